@@ -44,7 +44,9 @@ def _check_range(
         right = "inf" if hi is None else f"{hi}"
         lb = "(" if (lo_open or lo is None) else "["
         rb = ")" if (hi_open or hi is None) else "]"
-        raise ValueError(f"{name} must be a finite number in {lb}{left}, {right}{rb}; got {value!r}")
+        raise ValueError(
+            f"{name} must be a finite number in {lb}{left}, {right}{rb}; got {value!r}"
+        )
 
 
 def _check_int(name: str, value: int, lo: int, hi: int | None = None) -> None:

@@ -18,9 +18,7 @@ import numpy as np
 
 T = TypeVar("T", float, np.ndarray)
 
-NUMPY = SimpleNamespace(
-    cos=np.cos, sin=np.sin, sqrt=np.sqrt, hypot=np.hypot, arctan2=np.arctan2
-)
+NUMPY = SimpleNamespace(cos=np.cos, sin=np.sin, sqrt=np.sqrt, hypot=np.hypot, arctan2=np.arctan2)
 """Backend for NumPy arrays (any shape, broadcasting)."""
 
 SCALAR = SimpleNamespace(
@@ -88,8 +86,8 @@ def relative_drift(
 ) -> tuple[T, T]:
     """Drift ``b = (b_r, b_phi)`` of the relative coordinates (eq. 14–15, 17).
 
-        b_r   = -v cos(phi) + sigma^2 / (2 r)        (the Itô term is real)
-        b_phi = (v / r) sin(phi) - u / rho_min
+    b_r   = -v cos(phi) + sigma^2 / (2 r)        (the Itô term is real)
+    b_phi = (v / r) sin(phi) - u / rho_min
     """
     b_r = -v * xp.cos(phi) + sigma * sigma / (2.0 * r)
     b_phi = (v / r) * xp.sin(phi) - u / rho_min

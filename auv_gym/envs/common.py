@@ -1,0 +1,151 @@
+"""What the single and the vector environment share: spaces, missions, option handling.
+
+The physics lives in :mod:`auv_gym.dynamics` and :mod:`auv_gym.currents`; this module only
+holds the bookkeeping both environments need in the same form.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+
+from auv_gym.config import AUVConfig, replace_config
+
+#: ``info["reason"]`` values: why an episode ended ("" while it runs).
+REASON_RUNNING = ""
+REASON_REACHED = "reached"
+REASON_LOST = "lost"
+REASON_TIME = "time_limit"
+
+#: Options ``reset`` understands besides AUVConfig fields under ``"config"``.
+RESET_OPTIONS = ("mission", "heading", "config")
+
+#: Config fields that change the spaces or the shared current bank's shape and so may
+#: only be set at ``make`` time.
+MAKE_ONLY_FIELDS = ("obs_mode",)
+
+#: Names of the extended observation's components, in order.
+EXTENDED_OBS_NAMES = (
+    "r",
+    "phi",
+    "cos_phi",
+    "sin_phi",
+    "current_forward",
+    "current_left",
+    "next_forward",
+    "next_left",
+    "has_next",
+    "progress",
+    "time_fraction",
+)
+
+
+def observation_space(config: AUVConfig) -> spaces.Box:
+    """``(r, phi)`` or the extended vector (see the env docstring), float32."""
+    r_hi = 2.0 * config.r_max
+    if config.obs_mode == "paper":
+        low = np.array([0.0, -math.pi], dtype=np.float32)
+        high = np.array([r_hi, math.pi], dtype=np.float32)
+    else:
+        c_hi = 10.0  # current in units of v: a cap far above any default strength
+        n_hi = 2.0 * r_hi / config.v_r
+        low = np.array(
+            [0.0, -math.pi, -1, -1, -c_hi, -c_hi, -n_hi, -n_hi, 0, 0, 0], dtype=np.float32
+        )
+        high = np.array([r_hi, math.pi, 1, 1, c_hi, c_hi, n_hi, n_hi, 1, 1, 1], dtype=np.float32)
+    return spaces.Box(low=low, high=high, dtype=np.float32)
+
+
+def action_space() -> spaces.Box:
+    """The control ``u`` in ``[-1, 1]`` (eq. 5)."""
+    return spaces.Box(low=-1.0, high=1.0, shape=(1,), dtype=np.float32)
+
+
+def coerce_mission(mission: Any, config: AUVConfig) -> np.ndarray:
+    """Waypoints as a float64 ``(n, 2)`` array; accepts an array-like or an object with
+    ``.waypoints`` (e.g. :class:`auv_gym.planning.Mission`).
+
+    The first point is the start (``p_1``); at least one target must follow. Every leg must
+    be shorter than ``r_max - delta``, or the vehicle would start a leg already lost.
+    """
+    if hasattr(mission, "waypoints"):
+        mission = mission.waypoints
+    try:
+        wp = np.array(mission, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"mission must be an (n, 2) array of waypoints; got {mission!r}") from exc
+    if wp.ndim != 2 or wp.shape[1] != 2 or wp.shape[0] < 2:
+        raise ValueError(f"mission must have shape (n, 2) with n >= 2; got shape {wp.shape}")
+    if not np.all(np.isfinite(wp)):
+        raise ValueError("mission waypoints must all be finite")
+    legs = np.hypot(*np.diff(wp, axis=0).T)
+    limit = config.r_max - config.delta
+    if np.any(legs >= limit):
+        i = int(np.argmax(legs >= limit))
+        raise ValueError(
+            f"mission leg {i} -> {i + 1} has length {legs[i]:.4g}; every leg must be shorter "
+            f"than r_max - delta = {limit:.4g} (else the vehicle starts the leg lost)"
+        )
+    return wp
+
+
+def draw_random_mission(rng: np.random.Generator, config: AUVConfig) -> np.ndarray:
+    """A random feasible mission from the origin: ``random_mission_waypoints`` points,
+    steps of length ``U[random_mission_min_step, v_r)`` in uniformly random directions.
+
+    Always draws ``2 (n - 1)`` uniforms, whether or not the caller then uses the result,
+    so that the draws after it (heading, current placement, noise) do not depend on it.
+    """
+    n = config.random_mission_waypoints
+    u = rng.random((n - 1, 2))
+    lo = config.random_mission_min_step
+    hi = min(config.v_r, config.r_max - config.delta)
+    length = lo + (hi - lo) * u[:, 0]
+    angle = 2.0 * math.pi * u[:, 1]
+    steps = np.stack([length * np.cos(angle), length * np.sin(angle)], axis=1)
+    return np.concatenate([np.zeros((1, 2)), np.cumsum(steps, axis=0)])
+
+
+def episode_config(base: AUVConfig, options: Mapping[str, Any] | None) -> AUVConfig:
+    """The config an episode runs with: ``base`` with ``options["config"]`` applied."""
+    if not options:
+        return base
+    unknown = sorted(set(options) - set(RESET_OPTIONS))
+    if unknown:
+        raise ValueError(f"unknown reset option(s) {unknown}; allowed: {list(RESET_OPTIONS)}")
+    overrides = options.get("config")
+    if not overrides:
+        return base
+    if not isinstance(overrides, Mapping):
+        raise ValueError(
+            f"options['config'] must be a mapping of AUVConfig fields; got {overrides!r}"
+        )
+    fixed = sorted(
+        k for k in overrides if k in MAKE_ONLY_FIELDS and overrides[k] != getattr(base, k)
+    )
+    if fixed:
+        raise ValueError(f"{fixed} change the observation space and can only be set at make time")
+    return replace_config(base, dict(overrides))
+
+
+def check_heading(heading: Any) -> float:
+    """A finite start heading (radians) from ``options['heading']``."""
+    try:
+        h = float(heading)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"heading must be a finite angle in radians; got {heading!r}") from exc
+    if not math.isfinite(h):
+        raise ValueError(f"heading must be a finite angle in radians; got {heading!r}")
+    return h
+
+
+def config_from_kwargs(config: AUVConfig | None, kwargs: Mapping[str, Any]) -> AUVConfig:
+    """``config`` (default :class:`AUVConfig`) with the ``gym.make`` keyword overrides."""
+    base = AUVConfig() if config is None else config
+    if not isinstance(base, AUVConfig):
+        raise ValueError(f"config must be an AUVConfig; got {type(base).__name__}")
+    return replace_config(base, dict(kwargs)) if kwargs else base

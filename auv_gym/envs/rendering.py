@@ -1,0 +1,96 @@
+"""Matplotlib rendering of a mission, as in the paper's Fig. 6."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+
+def draw_mission(
+    ax: Any,
+    waypoints: np.ndarray,
+    delta: float,
+    *,
+    bank: Any = None,
+    placement: tuple[int, float, float, int] | None = None,
+    trajectories: dict[str, np.ndarray] | None = None,
+    margin: float = 0.4,
+    n_quiver: int = 25,
+) -> None:
+    """Draw currents (quiver), waypoints as dashed circles of radius ``delta`` and the
+    trajectories (``{label: (T, 2) array}``) on ``ax``."""
+    import matplotlib.patches as mpatches
+
+    pts = [np.asarray(waypoints)]
+    for tr in (trajectories or {}).values():
+        if len(tr):
+            pts.append(np.asarray(tr))
+    allp = np.concatenate(pts)
+    lo = allp.min(axis=0) - margin
+    hi = allp.max(axis=0) + margin
+    if bank is not None and placement is not None:
+        xs = np.linspace(lo[0], hi[0], n_quiver)
+        ys = np.linspace(lo[1], hi[1], n_quiver)
+        gx, gy = np.meshgrid(xs, ys)
+        m = gx.size
+        i, sx, sy, sym = placement
+        cx, cy = bank.velocity(
+            np.full(m, i), np.full(m, sx), np.full(m, sy), np.full(m, sym), gx.ravel(), gy.ravel()
+        )
+        ax.quiver(gx, gy, cx.reshape(gx.shape), cy.reshape(gx.shape), color="0.6", width=0.002)
+    for j, (px, py) in enumerate(waypoints):
+        ax.add_patch(
+            mpatches.Circle((px, py), delta, fill=False, linestyle="--", color="tab:red", lw=1)
+        )
+        ax.annotate(str(j + 1), (px, py), textcoords="offset points", xytext=(4, 4), fontsize=7)
+    ax.plot(waypoints[:, 0], waypoints[:, 1], ":", color="tab:red", lw=0.8)
+    for label, tr in (trajectories or {}).items():
+        tr = np.asarray(tr)
+        if len(tr):
+            ax.plot(tr[:, 0], tr[:, 1], lw=1.2, label=label)
+    ax.set_xlim(lo[0], hi[0])
+    ax.set_ylim(lo[1], hi[1])
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (lon)")
+    ax.set_ylabel("y (lat)")
+
+
+class MissionRenderer:
+    """Renders an :class:`~auv_gym.envs.waypoint.AUVWaypointEnv` to RGB or a window."""
+
+    def __init__(self, human: bool = False) -> None:
+        import matplotlib
+
+        if not human:
+            matplotlib.use("Agg", force=False)
+        import matplotlib.pyplot as plt
+
+        self._plt = plt
+        self.human = human
+        if human:
+            plt.ion()
+        self.fig, self.ax = plt.subplots(figsize=(6, 6), dpi=80)
+
+    def draw(self, env: Any) -> np.ndarray | None:
+        self.ax.clear()
+        draw_mission(
+            self.ax,
+            env.waypoints,
+            env.config.delta,
+            bank=env.current_bank,
+            placement=env.current_placement,
+            trajectories={"AUV": np.asarray(env.trajectory)},
+        )
+        x, y = env.trajectory[-1]
+        self.ax.plot([x], [y], "ko", ms=4)
+        self.ax.set_title(f"t = {env._t:.2f}   target {env._k + 1}")
+        self.fig.canvas.draw()
+        if self.human:
+            self._plt.pause(0.001)
+            return None
+        buf = np.asarray(self.fig.canvas.buffer_rgba())
+        return np.ascontiguousarray(buf[..., :3])
+
+    def close(self) -> None:
+        self._plt.close(self.fig)

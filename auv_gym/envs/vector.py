@@ -1,0 +1,356 @@
+"""Native batched ``AUVWaypoint-v0``: one NumPy state for ``num_envs`` vehicles."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+from gymnasium.utils import seeding
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from auv_gym.config import AUVConfig
+from auv_gym.dynamics import NUMPY, euler_maruyama_step, relative_coordinates, wrap_angle
+from auv_gym.envs import common
+from auv_gym.envs.common import REASON_LOST, REASON_REACHED, REASON_RUNNING, REASON_TIME
+from auv_gym.envs.waypoint import _bank_for, _max_steps
+
+_RUNNING, _REACHED, _LOST, _TIME = 0, 1, 2, 3
+_REASON_NAMES = np.array([REASON_RUNNING, REASON_REACHED, REASON_LOST, REASON_TIME], dtype=object)
+
+
+class AUVWaypointVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
+    """``num_envs`` independent ``AUVWaypoint-v0`` episodes stepped as one batch.
+
+    The physics is the single environment's (:func:`auv_gym.dynamics.euler_maruyama_step`
+    and :meth:`auv_gym.currents.CurrentBank.velocity`, on arrays). Autoreset is
+    ``NEXT_STEP``: the step after an episode ends returns the first observation of the next
+    episode, reward 0, and ignores that sub-environment's action.
+
+    Each sub-environment owns a generator (``reset(seed=s)`` seeds sub-environment ``i``
+    with ``s + i``, or pass a list of seeds) and draws exactly as the single environment
+    does (see its docstring): sub-environment ``i`` seeded with ``s`` reproduces the single
+    environment seeded with ``s`` step for step, whatever the other sub-environments do.
+
+    ``reset(options=...)`` accepts ``"mission"`` (one mission for every sub-environment),
+    ``"missions"`` (a sequence of ``num_envs`` missions), ``"heading"`` (a scalar or one per
+    sub-environment), ``"config"`` (AUVConfig overrides, kept by autoresets until the next
+    ``reset``) and ``"reset_mask"`` (reset only those sub-environments; the others keep
+    running). ``info`` holds arrays (with ``_key`` masks) of the single env's keys, with
+    ``position`` split into ``x`` and ``y``.
+    """
+
+    metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
+
+    def __init__(
+        self,
+        num_envs: int = 1,
+        config: AUVConfig | None = None,
+        mission: Any = None,
+        render_mode: str | None = None,
+        **kwargs: Any,
+    ) -> None:
+        if not isinstance(num_envs, int) or isinstance(num_envs, bool) or num_envs < 1:
+            raise ValueError(f"num_envs must be an integer >= 1; got {num_envs!r}")
+        if render_mode is not None:
+            raise ValueError("the vector env does not render; render a single env instead")
+        self.num_envs = num_envs
+        self.config = common.config_from_kwargs(config, kwargs)
+        self._cfg = self.config
+        self._mission = None if mission is None else common.coerce_mission(mission, self.config)
+        self.single_observation_space = common.observation_space(self.config)
+        self.single_action_space = common.action_space()
+        self.observation_space = batch_space(self.single_observation_space, num_envs)
+        self.action_space = batch_space(self.single_action_space, num_envs)
+        self.render_mode = None
+
+        n = num_envs
+        self._ar = np.arange(n)
+        self._rngs: list[np.random.Generator] = [seeding.np_random(None)[0] for _ in range(n)]
+        self._x = np.zeros(n)
+        self._y = np.zeros(n)
+        self._theta = np.zeros(n)
+        self._cx = np.zeros(n)
+        self._cy = np.zeros(n)
+        self._r = np.zeros(n)
+        self._phi = np.zeros(n)
+        self._tx = np.zeros(n)
+        self._ty = np.zeros(n)
+        self._k = np.ones(n, dtype=np.int64)
+        self._steps = np.zeros(n, dtype=np.int64)
+        self._max_steps = np.ones(n, dtype=np.int64)
+        self._n_wp = np.full(n, 2, dtype=np.int64)
+        self._wp = np.zeros((n, 2, 2))
+        self._reason = np.zeros(n, dtype=np.int64)
+        self._autoreset = np.zeros(n, dtype=bool)
+        self._bank: Any = None
+        self._p_index = np.zeros(n, dtype=np.int64)
+        self._p_sx = np.zeros(n)
+        self._p_sy = np.zeros(n)
+        self._p_sym = np.zeros(n, dtype=np.int64)
+        self._alloc_noise()
+        self._all_true = np.ones(n, dtype=bool)
+
+    # -- reset ----------------------------------------------------------------------------
+    def reset(
+        self,
+        *,
+        seed: int | Sequence[int | None] | None = None,
+        options: dict[str, Any] | None = None,
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        n = self.num_envs
+        opts = dict(options or {})
+        mask = opts.pop("reset_mask", None)
+        if mask is None:
+            idx = self._ar
+        else:
+            mask = np.asarray(mask, dtype=bool)
+            if mask.shape != (n,):
+                raise ValueError(f"reset_mask must have shape ({n},); got {mask.shape}")
+            idx = np.flatnonzero(mask)
+        missions = opts.pop("missions", None)
+        headings = opts.pop("heading", None)
+        cfg = common.episode_config(self.config, opts)
+        if mask is None or cfg is not self.config:
+            self._set_config(cfg)
+        if seed is not None:
+            seeds = [seed + int(i) for i in range(n)] if isinstance(seed, int) else list(seed)
+            if len(seeds) != n:
+                raise ValueError(
+                    f"seed must be an int or a sequence of {n} seeds; got {len(seeds)}"
+                )
+            for i in idx:
+                self._rngs[i] = seeding.np_random(seeds[i])[0]
+        if missions is not None:
+            if len(missions) != n:
+                raise ValueError(f"missions must hold {n} missions; got {len(missions)}")
+            missions = [common.coerce_mission(m, cfg) for m in missions]
+        if "mission" in opts and opts["mission"] is not None:
+            missions = [common.coerce_mission(opts["mission"], cfg)] * n
+        if headings is not None:
+            h = np.broadcast_to(np.asarray(headings, dtype=np.float64), (n,))
+            headings = [common.check_heading(v) for v in h]
+        for i in idx:
+            self._reset_one(
+                int(i),
+                None if missions is None else missions[i],
+                None if headings is None else headings[i],
+            )
+        self._autoreset[idx] = False
+        self._update_targets(idx)
+        return self._obs(), self._info(np.zeros(n), np.zeros(n), np.zeros(n))
+
+    def _set_config(self, cfg: AUVConfig) -> None:
+        self._cfg = cfg
+        self._bank = _bank_for(cfg)
+        self._alloc_noise()
+
+    def _alloc_noise(self) -> None:
+        cfg = self._cfg
+        self._noise = np.zeros((self.num_envs, cfg.noise_chunk, cfg.n_substeps, 2))
+        self._noise_pos = np.full(self.num_envs, cfg.noise_chunk, dtype=np.int64)
+
+    def _reset_one(self, i: int, mission: np.ndarray | None, heading: float | None) -> None:
+        """Reset sub-environment ``i`` with the single env's draw order."""
+        cfg = self._cfg
+        rng = self._rngs[i]
+        random_mission = common.draw_random_mission(rng, cfg)
+        drawn_heading = float(rng.uniform(-math.pi, math.pi))
+        if mission is None:
+            mission = self._mission if self._mission is not None else random_mission
+            if self._mission is not None and cfg is not self.config:
+                mission = common.coerce_mission(mission, cfg)
+        if heading is None:
+            heading = drawn_heading
+        if self._bank is not None:
+            p = self._bank.draw_placement(rng)
+            self._p_index[i], self._p_sx[i], self._p_sy[i], self._p_sym[i] = p
+        m = len(mission)
+        if m > self._wp.shape[1]:
+            grown = np.zeros((self.num_envs, m, 2))
+            grown[:, : self._wp.shape[1]] = self._wp
+            self._wp = grown
+        self._wp[i, :m] = mission
+        self._n_wp[i] = m
+        self._x[i], self._y[i] = mission[0]
+        self._theta[i] = wrap_angle(heading)
+        self._k[i] = 1
+        self._tx[i], self._ty[i] = mission[1]
+        self._steps[i] = 0
+        self._max_steps[i] = _max_steps(cfg, m)
+        self._reason[i] = _RUNNING
+        self._noise_pos[i] = cfg.noise_chunk  # exhausted: the first step draws a chunk
+        if self._bank is not None:
+            cx, cy = self._bank.velocity(
+                self._p_index[i : i + 1], self._p_sx[i : i + 1], self._p_sy[i : i + 1],
+                self._p_sym[i : i + 1], self._x[i : i + 1], self._y[i : i + 1],
+            )  # fmt: skip
+            self._cx[i], self._cy[i] = float(cx[0]), float(cy[0])
+        else:
+            self._cx[i] = self._cy[i] = 0.0
+
+    # -- step -----------------------------------------------------------------------------
+    def step(
+        self, actions: Any
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
+        cfg = self._cfg
+        n = self.num_envs
+        u = np.asarray(actions, dtype=np.float64).reshape(n, -1)
+        if u.shape[1] != 1:
+            raise ValueError(f"actions must have shape ({n}, 1); got {np.shape(actions)}")
+        u = u[:, 0]
+        if not np.all(np.isfinite(u)):
+            raise ValueError("actions must be finite")
+        u = np.clip(u, -1.0, 1.0)
+        resetting = self._autoreset
+        any_reset = bool(resetting.any())
+        active = ~resetting if any_reset else self._all_true
+
+        exhausted = (self._noise_pos >= cfg.noise_chunk) & active
+        if exhausted.any():
+            size = cfg.noise_chunk * cfg.n_substeps * 2
+            shape = (cfg.noise_chunk, cfg.n_substeps, 2)
+            for i in np.flatnonzero(exhausted):
+                self._noise[i] = self._rngs[i].standard_normal(size).reshape(shape)
+            self._noise_pos[exhausted] = 0
+        noise = self._noise[self._ar, np.minimum(self._noise_pos, cfg.noise_chunk - 1)]
+        self._noise_pos += 1
+
+        h = cfg.substep_dt
+        x, y, th = self._x, self._y, self._theta
+        for s in range(cfg.n_substeps):
+            x, y, th = euler_maruyama_step(
+                x, y, th, u, self._cx, self._cy, noise[:, s, 0], noise[:, s, 1],
+                v=cfg.v, sigma=cfg.sigma, rho_min=cfg.rho_min, dt=h, xp=NUMPY,
+            )  # fmt: skip
+            if self._bank is not None:
+                self._cx, self._cy = self._bank.velocity(
+                    self._p_index, self._p_sx, self._p_sy, self._p_sym, x, y
+                )
+        self._x, self._y, self._theta = x, y, wrap_angle(th)
+        self._steps += 1
+
+        r_time = np.full(n, -cfg.dt)
+        r_control = -cfg.epsilon * cfg.dt * u * u
+        self._update_targets(None)
+        reached = self._reason == _REACHED
+        lost = ~reached & (self._r >= cfg.r_max)
+        self._reason[lost] = _LOST
+        r_boundary = np.where(lost, -cfg.boundary_penalty, 0.0)
+        terminated = reached | lost
+        truncated = ~terminated & (self._steps >= self._max_steps)
+        self._reason[truncated] = _TIME
+        rewards = r_time + r_control + r_boundary
+
+        if any_reset:
+            idx = np.flatnonzero(resetting)
+            for i in idx:
+                self._reset_one(int(i), None, None)
+            self._update_targets(idx)
+            rewards[idx] = 0.0
+            terminated[idx] = False
+            truncated[idx] = False
+            r_time[idx] = r_control[idx] = r_boundary[idx] = 0.0
+        self._autoreset = terminated | truncated
+        return (
+            self._obs(),
+            rewards,
+            terminated,
+            truncated,
+            self._info(r_time, r_control, r_boundary),
+        )
+
+    # -- helpers --------------------------------------------------------------------------
+    def _update_targets(self, idx: np.ndarray | None) -> None:
+        """Recompute (r, phi) for ``idx`` (all if None) and hand over inside the ball."""
+        delta = self._cfg.delta
+        sel = self._ar if idx is None else idx
+        if idx is None:
+            r, phi = relative_coordinates(self._x, self._y, self._theta, self._tx, self._ty)
+        else:
+            r, phi = relative_coordinates(
+                self._x[sel], self._y[sel], self._theta[sel], self._tx[sel], self._ty[sel]
+            )
+        inside = r <= delta
+        if inside.any():
+            self._r[sel], self._phi[sel] = r, phi
+            todo = sel[inside]
+            while todo.size:
+                last = self._k[todo] == self._n_wp[todo] - 1
+                self._reason[todo[last]] = _REACHED
+                adv = todo[~last]
+                self._k[adv] += 1
+                self._tx[adv] = self._wp[adv, self._k[adv], 0]
+                self._ty[adv] = self._wp[adv, self._k[adv], 1]
+                r2, p2 = relative_coordinates(
+                    self._x[adv], self._y[adv], self._theta[adv], self._tx[adv], self._ty[adv]
+                )
+                self._r[adv], self._phi[adv] = r2, p2
+                todo = adv[r2 <= delta]
+        elif idx is None:
+            self._r, self._phi = r, phi
+        else:
+            self._r[sel], self._phi[sel] = r, phi
+
+    def _obs(self) -> np.ndarray:
+        cfg = self._cfg
+        r = np.minimum(self._r, 2.0 * cfg.r_max)
+        if cfg.obs_mode == "paper":
+            return np.stack((r, self._phi), axis=1).astype(np.float32)
+        c, s = np.cos(self._theta), np.sin(self._theta)
+        cf = (c * self._cx + s * self._cy) / cfg.v
+        cl = (-s * self._cx + c * self._cy) / cfg.v
+        has = self._k + 1 < self._n_wp
+        k_next = np.minimum(self._k + 1, self._n_wp - 1)
+        dx = self._wp[self._ar, k_next, 0] - self._x
+        dy = self._wp[self._ar, k_next, 1] - self._y
+        nf = np.where(has, (c * dx + s * dy) / cfg.v_r, 0.0)
+        nl = np.where(has, (-s * dx + c * dy) / cfg.v_r, 0.0)
+        reached = np.where(self._reason == _REACHED, self._n_wp - 1, self._k - 1)
+        progress = reached / (self._n_wp - 1)
+        tfrac = np.minimum(self._steps / self._max_steps, 1.0)
+        obs = np.stack(
+            (r, self._phi, np.cos(self._phi), np.sin(self._phi), cf, cl, nf, nl,
+             has.astype(np.float64), progress, tfrac),
+            axis=1,
+        ).astype(np.float32)  # fmt: skip
+        space = self.single_observation_space
+        return np.clip(obs, space.low, space.high)
+
+    def _info(
+        self, r_time: np.ndarray, r_control: np.ndarray, r_boundary: np.ndarray
+    ) -> dict[str, Any]:
+        reached = np.where(self._reason == _REACHED, self._n_wp - 1, self._k - 1)
+        info: dict[str, Any] = {
+            "waypoint_index": self._k.copy(),
+            "waypoints_reached": reached,
+            "x": self._x.copy(),
+            "y": self._y.copy(),
+            "heading": self._theta.copy(),
+            "time": self._steps * self._cfg.dt,
+            "reward_time": r_time,
+            "reward_control": r_control,
+            "reward_boundary": r_boundary,
+            "reason": _REASON_NAMES[self._reason],
+        }
+        for key in list(info):
+            info["_" + key] = self._all_true
+        return info
+
+    @property
+    def waypoints(self) -> list[np.ndarray]:
+        """Each sub-environment's current mission."""
+        return [self._wp[i, : self._n_wp[i]].copy() for i in range(self.num_envs)]
+
+    @property
+    def current_placements(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None:
+        """Per sub-environment ``(field index, shift_x, shift_y, symmetry)``."""
+        if self._bank is None:
+            return None
+        return self._p_index, self._p_sx, self._p_sy, self._p_sym
+
+    @property
+    def current_bank(self) -> Any:
+        return self._bank

@@ -1,0 +1,374 @@
+"""``AUVWaypoint-v0``: hit a sequence of waypoints under uncertain ocean currents."""
+
+from __future__ import annotations
+
+import math
+from typing import Any, SupportsFloat
+
+import gymnasium as gym
+import numpy as np
+
+from auv_gym.config import AUVConfig
+from auv_gym.dynamics import SCALAR, euler_maruyama_step, relative_coordinates, wrap_angle
+from auv_gym.envs import common
+from auv_gym.envs.common import REASON_LOST, REASON_REACHED, REASON_RUNNING, REASON_TIME
+
+
+class AUVWaypointEnv(gym.Env[np.ndarray, np.ndarray]):
+    r"""
+    ## Description
+
+    A Dubins-like autonomous underwater vehicle moves at constant speed ``v`` and turns at
+    a rate ``u / rho_min``, ``|u| <= 1``, while white noise of intensity ``sigma`` and,
+    optionally, a spatially correlated Gaussian-process current push it around
+    (Anderson et al., ASME DSCC 2012, eq. 3–5 and Results; ``shared/MODEL.md`` §2–3). It
+    must hit the waypoints ``p_2, ..., p_N`` of a mission in order: reaching the ball of
+    radius ``delta`` around the current target hands over to the next one (eq. 10–11 are
+    then measured to the new target). The paper's feedback is a function of the distance
+    ``r`` and the viewing angle ``phi`` to the current target only.
+
+    World dynamics per control step ``dt`` (Euler–Maruyama, ``n_substeps`` substeps, the
+    action held): ``x += (v cos(theta) + c_x(x, y)) h + sigma sqrt(h) N(0, 1)``, likewise
+    ``y``; ``theta += (u / rho_min) h``. The physics is
+    :func:`auv_gym.dynamics.euler_maruyama_step`, shared with the vector environment.
+
+    ## Action Space
+
+    ``Box(-1, 1, (1,), float32)``: the turning control ``u``. Values outside ``[-1, 1]`` are
+    clipped; a non-finite action raises ``ValueError``.
+
+    ## Observation Space
+
+    ``obs_mode="paper"`` (default): ``Box((2,), float32)``
+
+    | index | observation | min | max | unit |
+    |-------|-------------|-----|-----|------|
+    | 0 | ``r``, distance to the current target | 0 | 2 r_max | map units |
+    | 1 | ``phi``, target bearing minus heading, wrapped | -pi | pi | rad |
+
+    ``obs_mode="extended"``: ``Box((11,), float32)``, the above followed by
+
+    | index | observation | range |
+    |-------|-------------|-------|
+    | 2, 3 | ``cos phi``, ``sin phi`` | [-1, 1] |
+    | 4, 5 | local current (forward, left) in the vehicle frame, in units of ``v`` | [-10, 10] |
+    | 6, 7 | vector to the waypoint after the target, vehicle frame, in units of ``v_r`` (0 if none) | |
+    | 8 | 1 if a waypoint follows the target, else 0 | {0, 1} |
+    | 9 | fraction of the mission's targets already reached | [0, 1] |
+    | 10 | elapsed time / time limit | [0, 1] |
+
+    ``r`` is clipped to ``2 r_max`` (the episode ends at ``r_max`` anyway).
+
+    ## Rewards
+
+    ``-(1 + epsilon u^2) dt`` per step, so the return is minus the paper's cost (eq. 9)
+    summed over the legs; leaving ``r_max`` adds ``-boundary_penalty`` (eq. 23: 100). The
+    terms are in ``info["reward_time"]``, ``info["reward_control"]`` and
+    ``info["reward_boundary"]``. The hitting time is resolved to the step: the step that
+    enters the target ball is charged in full.
+
+    ## Starting State
+
+    At ``p_1`` (the mission's first point) heading ``options["heading"]`` or, by default,
+    uniform in ``[-pi, pi)``. Without a mission (at ``make`` or in ``reset`` options) each
+    episode draws a random feasible one from the origin: ``random_mission_waypoints`` points,
+    steps ``U[random_mission_min_step, v_r)`` in uniform directions.
+
+    ## Episode End
+
+    - Termination: the last waypoint's ``delta``-ball is reached (``info["reason"] ==
+      "reached"``).
+    - Termination: ``r >= r_max`` (``"lost"``), with the boundary penalty.
+    - Truncation: elapsed time reaches ``max_time`` (default ``time_per_leg`` x legs),
+      ``"time_limit"``.
+
+    ## Arguments
+
+    ```python
+    >>> import gymnasium as gym, auv_gym
+    >>> env = gym.make("AUVWaypoint-v0", current_model="gradient", sigma=0.05)
+    >>> obs, info = env.reset(seed=0)
+    >>> obs.shape
+    (2,)
+
+    ```
+
+    Every :class:`auv_gym.AUVConfig` field is a keyword (or pass ``config=AUVConfig(...)``),
+    plus ``mission`` (an ``(n, 2)`` array-like or an object with ``.waypoints``) and
+    ``render_mode`` (``"rgb_array"`` or ``"human"``). ``reset(options=...)`` takes
+    ``"mission"``, ``"heading"`` and ``"config"`` (a dict of AUVConfig overrides for that
+    episode; ``obs_mode`` is make-only).
+
+    ## Randomness
+
+    All draws come from the env's generator, in a fixed order per episode: the random
+    mission (always drawn, even when one is given), the heading (always drawn), the current
+    placement (field, shift, symmetry), then the noise in chunks of ``noise_chunk`` steps.
+    The noise an episode sees therefore depends only on the seed and the episode's place in
+    the sequence, never on the actions; the vector environment draws the same way, so its
+    sub-environment seeded with ``s`` reproduces this env seeded with ``s``.
+
+    ## Vectorized environment
+
+    ``gym.make_vec("AUVWaypoint-v0", num_envs=N, vectorization_mode="vector_entry_point")``
+    gives :class:`auv_gym.envs.vector.AUVWaypointVectorEnv` (NEXT_STEP autoreset).
+
+    ## Version History
+
+    - v0: initial release.
+    """
+
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 30}
+
+    def __init__(
+        self,
+        config: AUVConfig | None = None,
+        mission: Any = None,
+        render_mode: str | None = None,
+        **kwargs: Any,
+    ) -> None:
+        self.config = common.config_from_kwargs(config, kwargs)
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(
+                f"render_mode must be one of {self.metadata['render_modes']} or None; "
+                f"got {render_mode!r}"
+            )
+        self.render_mode = render_mode
+        self._mission = None if mission is None else common.coerce_mission(mission, self.config)
+        self.observation_space = common.observation_space(self.config)
+        self.action_space = common.action_space()
+        self._cfg = self.config
+        self._renderer: Any = None
+        self._bank: Any = None
+        self._placement: tuple[int, float, float, int] = (0, 0.0, 0.0, 0)
+        self._wp_list: list[tuple[float, float]] = []
+        self._waypoints = np.zeros((2, 2))
+        self._noise: list[float] = []
+        self._noise_pos = 0
+        self._x = self._y = self._theta = 0.0
+        self._cx = self._cy = 0.0
+        self._k = 1
+        self._t = 0.0
+        self._steps = 0
+        self._max_steps = 1
+        self._r = self._phi = 0.0
+        self._done = True
+        self._reason = REASON_RUNNING
+        self.trajectory: list[tuple[float, float]] = []
+
+    # -- reset ----------------------------------------------------------------------------
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        super().reset(seed=seed)
+        cfg = common.episode_config(self.config, options)
+        self._cfg = cfg
+        rng = self.np_random
+        random_mission = common.draw_random_mission(rng, cfg)
+        heading = float(rng.uniform(-math.pi, math.pi))
+        opts = options or {}
+        if opts.get("mission") is not None:
+            wp = common.coerce_mission(opts["mission"], cfg)
+        elif self._mission is not None:
+            wp = (
+                common.coerce_mission(self._mission, cfg)
+                if cfg is not self.config
+                else self._mission
+            )
+        else:
+            wp = random_mission
+        if opts.get("heading") is not None:
+            heading = common.check_heading(opts["heading"])
+        self._bank = _bank_for(cfg)
+        if self._bank is not None:
+            idx, sx, sy, sym = self._bank.draw_placement(rng)
+            self._placement = (int(idx), float(sx), float(sy), int(sym))
+        self._waypoints = wp
+        self._wp_list = [(float(a), float(b)) for a, b in wp]
+        self._x, self._y = self._wp_list[0]
+        self._theta = wrap_angle(heading)
+        self._cx, self._cy = self._current(self._x, self._y)
+        self._noise = []
+        self._noise_pos = 0
+        self._k = 1
+        self._t = 0.0
+        self._steps = 0
+        self._max_steps = _max_steps(cfg, len(wp))
+        self._done = False
+        self._reason = REASON_RUNNING
+        self.trajectory = [(self._x, self._y)]
+        self._update_target()
+        if self._reason == REASON_REACHED:
+            # A mission whose every target lies within delta of the start is already done.
+            self._done = True
+        if self.render_mode == "human":
+            self.render()
+        return self._obs(), self._info(0.0, 0.0, 0.0)
+
+    # -- step -----------------------------------------------------------------------------
+    def step(self, action: Any) -> tuple[np.ndarray, SupportsFloat, bool, bool, dict[str, Any]]:
+        if self._done:
+            raise RuntimeError("step() called on a finished episode; call reset() first")
+        u = _action_to_float(action)
+        cfg = self._cfg
+        h = cfg.substep_dt
+        x, y, th = self._x, self._y, self._theta
+        for _ in range(cfg.n_substeps):
+            if self._noise_pos >= len(self._noise):
+                self._refill_noise()
+            nx = self._noise[self._noise_pos]
+            ny = self._noise[self._noise_pos + 1]
+            self._noise_pos += 2
+            x, y, th = euler_maruyama_step(
+                x, y, th, u, self._cx, self._cy, nx, ny,
+                v=cfg.v, sigma=cfg.sigma, rho_min=cfg.rho_min, dt=h, xp=SCALAR,
+            )  # fmt: skip
+            self._cx, self._cy = self._current(x, y)
+        self._x, self._y, self._theta = x, y, wrap_angle(th)
+        self._steps += 1
+        self._t = self._steps * cfg.dt
+        self.trajectory.append((x, y))
+
+        r_time = -cfg.dt
+        r_control = -cfg.epsilon * u * u * cfg.dt
+        r_boundary = 0.0
+        self._update_target()
+        terminated = self._reason == REASON_REACHED
+        if not terminated and self._r >= cfg.r_max:
+            terminated = True
+            self._reason = REASON_LOST
+            r_boundary = -cfg.boundary_penalty
+        truncated = not terminated and self._steps >= self._max_steps
+        if truncated:
+            self._reason = REASON_TIME
+        self._done = terminated or truncated
+        if self.render_mode == "human":
+            self.render()
+        reward = r_time + r_control + r_boundary
+        return self._obs(), reward, terminated, truncated, self._info(r_time, r_control, r_boundary)
+
+    # -- helpers --------------------------------------------------------------------------
+    def _current(self, x: float, y: float) -> tuple[float, float]:
+        if self._bank is None:
+            return 0.0, 0.0
+        i, sx, sy, sym = self._placement
+        cx, cy = self._bank.velocity_scalar(i, sx, sy, sym, x, y)
+        return float(cx), float(cy)
+
+    def _refill_noise(self) -> None:
+        cfg = self._cfg
+        self._noise = self.np_random.standard_normal(cfg.noise_chunk * cfg.n_substeps * 2).tolist()
+        self._noise_pos = 0
+
+    def _update_target(self) -> None:
+        """Recompute (r, phi); hand over while inside the target ball (MODEL.md §2)."""
+        last = len(self._wp_list) - 1
+        delta = self._cfg.delta
+        while True:
+            tx, ty = self._wp_list[self._k]
+            r, phi = relative_coordinates(self._x, self._y, self._theta, tx, ty, xp=SCALAR)
+            if r > delta:
+                break
+            if self._k == last:
+                self._reason = REASON_REACHED
+                break
+            self._k += 1
+        self._r, self._phi = r, phi
+
+    def _obs(self) -> np.ndarray:
+        cfg = self._cfg
+        r = min(self._r, 2.0 * cfg.r_max)
+        if cfg.obs_mode == "paper":
+            return np.array((r, self._phi), dtype=np.float32)
+        c, s = math.cos(self._theta), math.sin(self._theta)
+        cf = (c * self._cx + s * self._cy) / cfg.v
+        cl = (-s * self._cx + c * self._cy) / cfg.v
+        n = len(self._wp_list)
+        if self._k + 1 < n:
+            nxw, nyw = self._wp_list[self._k + 1]
+            dx, dy = nxw - self._x, nyw - self._y
+            nf, nl, has = (c * dx + s * dy) / cfg.v_r, (-s * dx + c * dy) / cfg.v_r, 1.0
+        else:
+            nf = nl = has = 0.0
+        reached = (n - 1) if self._reason == REASON_REACHED else (self._k - 1)
+        progress = reached / (n - 1)
+        tfrac = min(self._steps / self._max_steps, 1.0)
+        obs = np.array(
+            (r, self._phi, math.cos(self._phi), math.sin(self._phi), cf, cl, nf, nl, has,
+             progress, tfrac),
+            dtype=np.float32,
+        )  # fmt: skip
+        return np.clip(obs, self.observation_space.low, self.observation_space.high)
+
+    def _info(self, r_time: float, r_control: float, r_boundary: float) -> dict[str, Any]:
+        n = len(self._wp_list)
+        reached = (n - 1) if self._reason == REASON_REACHED else (self._k - 1)
+        return {
+            "waypoint_index": self._k,
+            "waypoints_reached": reached,
+            "position": (self._x, self._y),
+            "heading": self._theta,
+            "time": self._t,
+            "reward_time": r_time,
+            "reward_control": r_control,
+            "reward_boundary": r_boundary,
+            "reason": self._reason,
+        }
+
+    @property
+    def waypoints(self) -> np.ndarray:
+        """The current episode's mission, ``(n, 2)``."""
+        return self._waypoints
+
+    @property
+    def current_placement(self) -> tuple[int, float, float, int] | None:
+        """``(field index, shift_x, shift_y, symmetry)`` of this episode's current."""
+        return None if self._bank is None else self._placement
+
+    @property
+    def current_bank(self) -> Any:
+        """The shared :class:`auv_gym.currents.CurrentBank` (``None`` without currents)."""
+        return self._bank
+
+    # -- rendering ------------------------------------------------------------------------
+    def render(self) -> np.ndarray | None:
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode; pass render_mode to make")
+            return None
+        from auv_gym.envs.rendering import MissionRenderer
+
+        if self._renderer is None:
+            self._renderer = MissionRenderer(human=self.render_mode == "human")
+        return self._renderer.draw(self)
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+
+def _bank_for(cfg: AUVConfig) -> Any:
+    if cfg.current_model == "none" or cfg.current_rms_speed == 0.0:
+        return None
+    from auv_gym.currents import CurrentBank
+
+    return CurrentBank.from_config(cfg)
+
+
+def _max_steps(cfg: AUVConfig, n_waypoints: int) -> int:
+    return max(1, math.ceil(cfg.mission_time_limit(n_waypoints) / cfg.dt - 1e-9))
+
+
+def _action_to_float(action: Any) -> float:
+    try:
+        u = float(action[0])
+    except (TypeError, IndexError):
+        arr = np.asarray(action, dtype=np.float64).reshape(-1)
+        if arr.size != 1:
+            raise ValueError(
+                f"action must hold one value u; got shape {np.shape(action)}"
+            ) from None
+        u = float(arr[0])
+    if not math.isfinite(u):
+        raise ValueError(f"action must be finite; got {u!r}")
+    return -1.0 if u < -1.0 else (1.0 if u > 1.0 else u)
