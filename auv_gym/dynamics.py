@@ -31,7 +31,7 @@ TWO_PI = 2.0 * math.pi
 
 def wrap_angle(angle: T) -> T:
     """Wrap an angle (array or float) to ``[-pi, pi)``."""
-    return (angle + math.pi) % TWO_PI - math.pi  # type: ignore[return-value]
+    return (angle + math.pi) % TWO_PI - math.pi
 
 
 def euler_maruyama_step(
@@ -63,7 +63,7 @@ def euler_maruyama_step(
     x_new = x + (v * xp.cos(theta) + current_x) * dt + s * noise_x
     y_new = y + (v * xp.sin(theta) + current_y) * dt + s * noise_y
     theta_new = theta + (u / rho_min) * dt
-    return x_new, y_new, theta_new  # type: ignore[return-value]
+    return x_new, y_new, theta_new
 
 
 def relative_coordinates(
@@ -91,17 +91,17 @@ def relative_drift(
     """
     b_r = -v * xp.cos(phi) + sigma * sigma / (2.0 * r)
     b_phi = (v / r) * xp.sin(phi) - u / rho_min
-    return b_r, b_phi  # type: ignore[return-value]
+    return b_r, b_phi
 
 
 def relative_diffusion(r: T, *, sigma: float) -> tuple[T, T]:
     """Diagonal diffusion ``a = diag(sigma^2, sigma^2 / r^2)`` of eq. 17 (``a_rr, a_phiphi``)."""
     s2 = sigma * sigma
-    return s2 + 0.0 * r, s2 / (r * r)  # type: ignore[return-value]
+    return s2 + 0.0 * r, s2 / (r * r)
 
 
 def world_to_vehicle_frame(vx: T, vy: T, theta: T, *, xp: Any = NUMPY) -> tuple[T, T]:
     """Rotate a world-frame vector into the vehicle frame (forward, left)."""
     c = xp.cos(theta)
     s = xp.sin(theta)
-    return c * vx + s * vy, -s * vx + c * vy  # type: ignore[return-value]
+    return c * vx + s * vy, -s * vx + c * vy

@@ -89,7 +89,7 @@ class MissionRenderer:
         if self.human:
             self._plt.pause(0.001)
             return None
-        buf = np.asarray(self.fig.canvas.buffer_rgba())
+        buf = np.asarray(self.fig.canvas.buffer_rgba())  # type: ignore[attr-defined]
         return np.ascontiguousarray(buf[..., :3])
 
     def close(self) -> None:

@@ -60,7 +60,8 @@ class AUVWaypointVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         self.config = common.config_from_kwargs(config, kwargs)
         self._cfg = self.config
         self._mission = None if mission is None else common.coerce_mission(mission, self.config)
-        self.single_observation_space = common.observation_space(self.config)
+        self.single_observation_space = space = common.observation_space(self.config)
+        self._obs_low, self._obs_high = space.low, space.high
         self.single_action_space = common.action_space()
         self.observation_space = batch_space(self.single_observation_space, num_envs)
         self.action_space = batch_space(self.single_action_space, num_envs)
@@ -316,8 +317,7 @@ class AUVWaypointVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
              has.astype(np.float64), progress, tfrac),
             axis=1,
         ).astype(np.float32)  # fmt: skip
-        space = self.single_observation_space
-        return np.clip(obs, space.low, space.high)
+        return np.clip(obs, self._obs_low, self._obs_high)
 
     def _info(
         self, r_time: np.ndarray, r_control: np.ndarray, r_boundary: np.ndarray

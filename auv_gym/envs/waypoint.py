@@ -135,7 +135,8 @@ class AUVWaypointEnv(gym.Env[np.ndarray, np.ndarray]):
             )
         self.render_mode = render_mode
         self._mission = None if mission is None else common.coerce_mission(mission, self.config)
-        self.observation_space = common.observation_space(self.config)
+        self.observation_space = space = common.observation_space(self.config)
+        self._obs_low, self._obs_high = space.low, space.high
         self.action_space = common.action_space()
         self._cfg = self.config
         self._renderer: Any = None
@@ -298,7 +299,7 @@ class AUVWaypointEnv(gym.Env[np.ndarray, np.ndarray]):
              progress, tfrac),
             dtype=np.float32,
         )  # fmt: skip
-        return np.clip(obs, self.observation_space.low, self.observation_space.high)
+        return np.clip(obs, self._obs_low, self._obs_high)
 
     def _info(self, r_time: float, r_control: float, r_boundary: float) -> dict[str, Any]:
         n = len(self._wp_list)
