@@ -217,7 +217,7 @@ def torus_spectrum(
 
 def _wavenumbers(n: int, spacing: float) -> NDArray[np.float64]:
     """Angular wavenumbers ``2 pi k / L`` in FFT order, Nyquist set to 0 (derivative use)."""
-    kappa: NDArray[np.float64] = 2.0 * math.pi * np.fft.fftfreq(n, d=spacing)
+    kappa = (2.0 * math.pi * np.fft.fftfreq(n, d=spacing)).astype(np.float64)
     kappa[n // 2] = 0.0
     return kappa
 
