@@ -85,11 +85,15 @@ class AUVConfig:
 
     Time stepping (chosen defaults):
 
-    - ``dt`` -- control step: the action is held for ``dt``. The default 0.005 keeps the
-      heading change per step (``dt/rho_min`` = 0.033 rad) below the HJB grid's angular
-      step (2*pi/128 = 0.049 rad), so the tabulated feedback, which switches from -1 to +1
-      across about one grid cell, behaves like its continuous-time self instead of
-      chattering; see the README's step-size table (measured by ``scripts/bench_dt.py``).
+    - ``dt`` -- control step: the action is held for ``dt``. Default 0.02 (heading change
+      per step ``dt/rho_min`` = 0.13 rad). The max turning rate is 6.7 rad/time and the
+      tabulated HJB feedback switches from -1 to +1 across about one grid cell in phi, so a
+      coarse step chatters. Measured (``scripts/bench_dt.py``, README): the HJB feedback's
+      mean cost exceeds the continuous-time value V by 0.8 % at dt = 0.05 (4 standard
+      errors), by 0.3-0.4 % at dt = 0.02, 0.01 and 0.005 (indistinguishable from each other
+      at SE 0.2 %) and by 0.0 % at 0.0025. 0.02 is the coarsest step in the flat part of
+      that curve, and keeps a 2-unit leg at ~670 steps, a horizon a learning agent can
+      handle (0.0025 would need 5,300).
     - ``n_substeps`` -- Euler–Maruyama substeps per control step (``dt / n_substeps`` each).
 
     Currents (MODEL.md §3):
@@ -130,7 +134,7 @@ class AUVConfig:
     delta: float = 0.1
     r_max: float = 3.5
     boundary_penalty: float = 100.0
-    dt: float = 0.005
+    dt: float = 0.02
     n_substeps: int = 1
     current_model: CurrentModel = "none"
     current_strength: float = 0.4
