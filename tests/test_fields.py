@@ -1,0 +1,219 @@
+"""Tests of auv_gym.fields: interpolation, land mask, loaders, the shipped default field."""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+import pytest
+
+from auv_gym.fields import (
+    CALIFORNIA_BOX,
+    UncertaintyField,
+    make_california_field,
+)
+
+
+def _bilinear_field(lon: np.ndarray, lat: np.ndarray) -> tuple[UncertaintyField, object]:
+    """A field sampling f = 1 + 2x - 3y + 0.5xy, which bilinear interpolation reproduces."""
+
+    def f(x, y):
+        return 1.0 + 2.0 * x - 3.0 * y + 0.5 * x * y
+
+    x, y = np.meshgrid(lon, lat)
+    return UncertaintyField(lon, lat, f(x, y)), f
+
+
+def test_interpolation_is_exact_for_bilinear_functions_on_uniform_and_nonuniform_grids():
+    rng = np.random.default_rng(0)
+    for lon in (np.linspace(-3.0, 2.0, 11), np.array([-3.0, -2.5, -1.0, 0.2, 0.3, 2.0])):
+        lat = np.array([1.0, 1.7, 2.0, 3.5])
+        field, f = _bilinear_field(lon, lat)
+        pts = rng.uniform([lon[0], lat[0]], [lon[-1], lat[-1]], size=(500, 2))
+        np.testing.assert_allclose(field(pts), f(pts[:, 0], pts[:, 1]), rtol=1e-12, atol=1e-12)
+        # grid nodes and corners exactly
+        np.testing.assert_allclose(field(np.array([lon[-1], lat[-1]])), f(lon[-1], lat[-1]))
+        scalar, vector = field.scalar_function(), field.vector_function()
+        np.testing.assert_allclose([scalar(a, b) for a, b in pts], field(pts), rtol=1e-13)
+        np.testing.assert_allclose(vector(pts[:, 0], pts[:, 1]), field(pts), rtol=1e-13)
+
+
+def test_points_outside_the_grid_get_the_fill_value_and_shapes_broadcast():
+    field, _ = _bilinear_field(np.linspace(0, 1, 5), np.linspace(0, 1, 4))
+    out = field(np.array([[[-0.1, 0.5], [0.5, 1.2]], [[0.5, 0.5], [2.0, 2.0]]]))
+    assert out.shape == (2, 2)
+    assert out[0, 0] == 0.0 and out[0, 1] == 0.0 and out[1, 1] == 0.0 and out[1, 0] != 0.0
+    assert field.scalar_function()(-0.1, 0.5) == 0.0
+    with pytest.raises(ValueError, match="points"):
+        field(np.zeros((3, 3)))
+
+
+def test_land_at_uses_the_nearest_node_and_is_false_outside():
+    lon, lat = np.arange(4.0), np.arange(3.0)
+    land = np.zeros((3, 4), dtype=bool)
+    land[1, 2] = True
+    field = UncertaintyField(lon, lat, np.zeros((3, 4)), land)
+    pts = np.array([[2.0, 1.0], [1.6, 1.4], [2.4, 0.6], [1.4, 1.0], [2.0, 1.6], [9.0, 1.0]])
+    expected = [True, True, True, False, False, False]
+    assert field.land_at(pts).tolist() == expected
+    scalar = field.scalar_land_function()
+    assert [scalar(a, b) for a, b in pts] == expected
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"values": np.zeros((3, 3))}, "values must have shape"),
+        ({"lon": np.array([0.0, 2.0, 1.0, 3.0])}, "lon must be strictly increasing"),
+        ({"values": np.full((3, 4), np.nan)}, "finite"),
+        ({"land": np.zeros((4, 3), dtype=bool)}, "land must have shape"),
+    ],
+)
+def test_constructor_rejects_bad_input_with_named_errors(kwargs, match):
+    args = {"lon": np.arange(4.0), "lat": np.arange(3.0), "values": np.zeros((3, 4))}
+    args.update(kwargs)
+    with pytest.raises(ValueError, match=match):
+        UncertaintyField(**args)
+
+
+def test_npz_round_trip_preserves_arrays_and_metadata(tmp_path):
+    rng = np.random.default_rng(1)
+    land = rng.random((5, 6)) < 0.3
+    field = UncertaintyField(
+        np.linspace(0, 1, 6),
+        np.linspace(2, 3, 5),
+        rng.random((5, 6)),
+        land,
+        name="x",
+        metadata={"a": [1, 2]},
+    )
+    path = tmp_path / "f.npz"
+    field.to_npz(path)
+    back = UncertaintyField.from_npz(path)
+    np.testing.assert_array_equal(back.values, field.values)
+    np.testing.assert_array_equal(back.land, land)
+    np.testing.assert_array_equal(back.lon, field.lon)
+    assert back.name == "x" and back.metadata == {"a": [1, 2]}
+    assert os.listdir(tmp_path) == ["f.npz"]  # atomic: no temporary file left behind
+
+
+def test_npz_with_missing_arrays_is_a_clear_error(tmp_path):
+    path = tmp_path / "bad.npz"
+    np.savez(path, lon=np.arange(3.0), values=np.zeros((2, 3)))
+    with pytest.raises(ValueError, match="missing array"):
+        UncertaintyField.from_npz(path)
+
+
+def _write_roms(path, *, values=None, curvilinear=False, drop=None, flip=False):
+    xr = pytest.importorskip("xarray")
+    lon = np.linspace(-125.0, -122.0, 7)
+    lat = np.linspace(35.0, 38.0, 5)
+    if flip:
+        lat = lat[::-1]
+    lon2, lat2 = np.meshgrid(lon, lat)
+    if curvilinear:
+        lon2 = lon2 + 0.1 * lat2
+    mask = np.ones((5, 7))
+    mask[:, -2:] = 0.0  # land to the east
+    vals = 1.0 + lon2 + 2.0 * lat2 if values is None else values
+    vals = np.where(mask > 0, vals, np.nan)  # ROMS stores fill values on land
+    ds = xr.Dataset(
+        {
+            "lon_rho": (("eta_rho", "xi_rho"), lon2),
+            "lat_rho": (("eta_rho", "xi_rho"), lat2),
+            "mask_rho": (("eta_rho", "xi_rho"), mask),
+            "transport_err": (("ocean_time", "eta_rho", "xi_rho"), vals[None]),
+        }
+    )
+    if drop:
+        ds = ds.drop_vars(drop)
+    ds.to_netcdf(path, engine="scipy", format="NETCDF3_64BIT")
+    return lon, lat, vals, mask
+
+
+@pytest.mark.parametrize("flip", [False, True])
+def test_roms_netcdf_round_trip_zeroes_land_and_orders_latitude(tmp_path, flip):
+    path = tmp_path / "roms.nc"
+    lon, lat, vals, mask = _write_roms(path, flip=flip)
+    field = UncertaintyField.from_netcdf(path, variable="transport_err")
+    order = slice(None, None, -1) if flip else slice(None)
+    np.testing.assert_allclose(field.lon, lon)
+    np.testing.assert_allclose(field.lat, lat[order])
+    np.testing.assert_array_equal(field.land, (mask == 0)[order])
+    np.testing.assert_allclose(field.values, np.nan_to_num(vals, nan=0.0)[order])
+    assert np.all(np.diff(field.lat) > 0)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"drop": ["mask_rho"]}, "missing variable"),
+        ({"curvilinear": True}, "curvilinear"),
+        ({"values": np.full((5, 7), np.inf)}, "non-finite"),
+    ],
+)
+def test_bad_roms_files_give_clear_errors(tmp_path, kwargs, match):
+    path = tmp_path / "bad.nc"
+    _write_roms(path, **kwargs)
+    with pytest.raises(ValueError, match=match):
+        UncertaintyField.from_netcdf(path, variable="transport_err")
+
+
+def test_roms_file_with_mismatched_shapes_is_a_clear_error(tmp_path):
+    xr = pytest.importorskip("xarray")
+    lon2, lat2 = np.meshgrid(np.linspace(0, 1, 4), np.linspace(0, 1, 3))
+    ds = xr.Dataset(
+        {
+            "lon_rho": (("eta_rho", "xi_rho"), lon2),
+            "lat_rho": (("eta_rho", "xi_rho"), lat2),
+            "mask_rho": (("eta_rho", "xi_rho"), np.ones((3, 4))),
+            "err": (("eta_v", "xi_v"), np.zeros((2, 4))),
+        }
+    )
+    path = tmp_path / "shape.nc"
+    ds.to_netcdf(path, engine="scipy")
+    with pytest.raises(ValueError, match="must match"):
+        UncertaintyField.from_netcdf(path, variable="err")
+
+
+def test_default_field_is_the_synthetic_california_current_field():
+    field = UncertaintyField.default()
+    assert field.bounds == CALIFORNIA_BOX
+    assert field.metadata["synthetic"] is True
+    # the real coastline: inland at 121.5°W 37°N, open sea at 123°W 37°N
+    assert field.land_at(np.array([[-121.5, 37.0], [-123.0, 37.0]])).tolist() == [True, False]
+    assert np.all(field.values[field.land] == 0.0)
+    peak = field.peak
+    assert -124.0 < peak[0] < -122.5 and 36.5 < peak[1] < 37.5 and not field.land_at(peak)
+    start, end = np.array(field.metadata["start"]), np.array(field.metadata["end"])
+    assert field.land_at(np.stack([start, end])).all()
+    # on the coast: a sea node within 0.05° to the west
+    assert not field.land_at(np.stack([start, end]) - [0.05, 0.0]).any()
+    # mostly flat with one concentrated region: 75% of the sea below a tenth of the peak,
+    # under 5% of it above half the peak
+    sea = field.values[~field.land]
+    assert np.quantile(sea, 0.75) < 0.1 * sea.max()
+    assert np.mean(sea > 0.5 * sea.max()) < 0.05
+
+
+def test_default_field_is_reproduced_by_its_recipe():
+    shipped = UncertaintyField.default()
+
+    def is_land(lat, lon):  # the shipped mask, standing in for global-land-mask
+        return shipped.land_at(np.stack([lon, lat], axis=-1))
+
+    made = make_california_field(is_land=is_land)
+    np.testing.assert_array_equal(made.land, shipped.land)
+    np.testing.assert_allclose(made.values, shipped.values, rtol=1e-6, atol=1e-7)  # float32 file
+    assert made.metadata["start"] == shipped.metadata["start"]
+    assert made.metadata["end"] == shipped.metadata["end"]
+
+
+def test_gaussian_bumps_match_their_formula():
+    lon, lat = np.linspace(0, 4, 41), np.linspace(0, 3, 31)
+    field = UncertaintyField.from_gaussians(
+        lon, lat, [[1.0, 1.0], [3.0, 2.0]], [1.0, 0.5], [0.3, 0.5]
+    )
+    p = np.array([1.0, 2.0])
+    expected = np.exp(-1.0 / (2 * 0.09)) + 0.5 * np.exp(-4.0 / (2 * 0.25))
+    np.testing.assert_allclose(field(p), expected, rtol=1e-12)
