@@ -1,0 +1,36 @@
+"""Stochastic HJB feedback for hitting the next waypoint (MODEL.md §2; paper eq. 16–23).
+
+    >>> from auv_gym.hjb import HJBConfig, solve_hjb
+    >>> solution = solve_hjb(HJBConfig(n_r=20, n_phi=16), method="policy_iteration")
+    >>> solution.value.shape
+    (21, 16)
+
+Modules: :mod:`~auv_gym.hjb.config` (parameters and grid), :mod:`~auv_gym.hjb.chain`
+(Kushner–Dupuis Markov chain, eq. 20–22), :mod:`~auv_gym.hjb.solvers` (value iteration,
+Gauss–Seidel, policy iteration; policy evaluation and hitting times),
+:mod:`~auv_gym.hjb.solution` (tables, interpolation, save/load) and
+:mod:`~auv_gym.hjb.cache` (solutions cached by config).
+"""
+
+from __future__ import annotations
+
+from auv_gym.hjb.cache import default_cache_dir, load_or_solve
+from auv_gym.hjb.config import HJBConfig
+from auv_gym.hjb.solution import HJBSolution
+from auv_gym.hjb.solvers import (
+    METHODS,
+    evaluate_policy,
+    expected_exit_time,
+    solve_hjb,
+)
+
+__all__ = [
+    "METHODS",
+    "HJBConfig",
+    "HJBSolution",
+    "default_cache_dir",
+    "evaluate_policy",
+    "expected_exit_time",
+    "load_or_solve",
+    "solve_hjb",
+]

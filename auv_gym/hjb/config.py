@@ -1,0 +1,136 @@
+"""The HJB solver's parameter set (MODEL.md §2).
+
+:class:`HJBConfig` holds the physical parameters of the relative-coordinate problem
+(eq. 14–19, paper values), the boundary of the computational domain (eq. 23, chosen
+defaults) and the Kushner–Dupuis grid (chosen defaults; the paper states none of them).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+from dataclasses import dataclass
+from typing import Any
+
+from auv_gym.config import AUVConfig, _check_int, _check_range, replace_config
+
+#: Fields of :class:`HJBConfig` that are copied from :class:`auv_gym.config.AUVConfig`.
+PHYSICAL_FIELDS: tuple[str, ...] = (
+    "v",
+    "sigma",
+    "epsilon",
+    "rho_min",
+    "delta",
+    "r_max",
+    "boundary_penalty",
+)
+
+
+@dataclass(frozen=True)
+class HJBConfig:
+    """Parameters of the stochastic optimal control problem and its Markov chain.
+
+    Physics (eq. 3–5, 9, 14–15; paper values unless noted):
+
+    - ``v`` -- vehicle speed, map units / time (paper: 0.15).
+    - ``sigma`` -- noise intensity, map units / sqrt(time) (paper: 0.05, also 0.25). Must
+      be positive: the chain's diffusion terms keep every state connected to the boundary.
+    - ``epsilon`` -- control penalty in the running cost ``1 + epsilon u^2`` (paper: 0.1).
+    - ``rho_min`` -- minimum turning radius; the turning rate is ``u / rho_min`` (paper: 0.15).
+
+    Domain (eq. 23; chosen defaults, the paper is silent):
+
+    - ``delta`` -- target-ball radius: ``V = 0`` for ``r <= delta`` (default 0.1).
+    - ``r_max`` -- outer boundary, absorbing with ``V = boundary_penalty`` (default 3.5).
+    - ``boundary_penalty`` -- cost charged on reaching ``r_max`` (eq. 23: 100).
+
+    Kushner–Dupuis grid (chosen defaults):
+
+    - ``n_r`` -- intervals in ``r`` from ``delta`` to ``r_max``: ``n_r + 1`` nodes, both
+      ends absorbing (default 120, ``h_r = 3.4 / 120``).
+    - ``n_phi`` -- periodic nodes in ``phi`` from ``-pi`` (default 128). Must be even, so
+      that ``phi = 0`` is a node and the grid is symmetric under ``phi -> -phi`` (and so
+      that the red–black Gauss–Seidel colouring is consistent across the periodic seam).
+    - ``n_controls`` -- controls evenly spaced in ``[-1, 1]`` (default 41, step 0.05). Must
+      be odd, so that ``u = 0`` is one of them.
+    - ``tol`` -- value iteration stops when the sup-norm change of one sweep is below
+      ``tol`` (paper: 1e-10).
+    """
+
+    v: float = 0.15
+    sigma: float = 0.05
+    epsilon: float = 0.1
+    rho_min: float = 0.15
+    delta: float = 0.1
+    r_max: float = 3.5
+    boundary_penalty: float = 100.0
+    n_r: int = 120
+    n_phi: int = 128
+    n_controls: int = 41
+    tol: float = 1e-10
+
+    def __post_init__(self) -> None:
+        _check_range("v", self.v, 0.0, None, lo_open=True)
+        _check_range("sigma", self.sigma, 0.0, None, lo_open=True)
+        _check_range("epsilon", self.epsilon, 0.0, None)
+        _check_range("rho_min", self.rho_min, 0.0, None, lo_open=True)
+        _check_range("delta", self.delta, 0.0, None, lo_open=True)
+        _check_range("r_max", self.r_max, self.delta, None, lo_open=True)
+        _check_range("boundary_penalty", self.boundary_penalty, 0.0, None)
+        _check_int("n_r", self.n_r, 2, 100_000)
+        _check_int("n_phi", self.n_phi, 4, 100_000)
+        if self.n_phi % 2:
+            raise ValueError(f"n_phi must be an even integer in [4, 100000]; got {self.n_phi!r}")
+        _check_int("n_controls", self.n_controls, 1, 10_001)
+        if self.n_controls % 2 == 0:
+            raise ValueError(
+                f"n_controls must be an odd integer in [1, 10001]; got {self.n_controls!r}"
+            )
+        _check_range("tol", self.tol, 0.0, None, lo_open=True)
+
+    # -- named constructors -----------------------------------------------------------------
+    @classmethod
+    def from_env_config(cls, env_config: AUVConfig, **grid: Any) -> HJBConfig:
+        """The config whose physics matches ``env_config`` (fields :data:`PHYSICAL_FIELDS`).
+
+        ``grid`` overrides any other field (``n_r``, ``n_phi``, ``n_controls``, ``tol``).
+        """
+        if not isinstance(env_config, AUVConfig):
+            raise TypeError(f"env_config must be an AUVConfig; got {type(env_config).__name__}")
+        physics = {name: getattr(env_config, name) for name in PHYSICAL_FIELDS}
+        return replace_config(cls(), {**physics, **grid})
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> HJBConfig:
+        """Inverse of :meth:`to_dict` (unknown names raise ``ValueError``)."""
+        return replace_config(cls(), dict(data))
+
+    def to_dict(self) -> dict[str, Any]:
+        """Field names to values (JSON-serialisable)."""
+        return dataclasses.asdict(self)
+
+    def to_json(self) -> str:
+        """Canonical JSON (sorted keys, exact float repr): the cache key is its hash."""
+        return json.dumps(self.to_dict(), sort_keys=True)
+
+    def replace(self, **changes: Any) -> HJBConfig:
+        """A validated copy with ``changes`` applied (unknown names raise ``ValueError``)."""
+        out: HJBConfig = replace_config(self, changes)
+        return out
+
+    # -- derived values ---------------------------------------------------------------------
+    @property
+    def h_r(self) -> float:
+        """Grid step in ``r``: ``(r_max - delta) / n_r``."""
+        return (self.r_max - self.delta) / self.n_r
+
+    @property
+    def h_phi(self) -> float:
+        """Grid step in ``phi``: ``2 pi / n_phi``."""
+        return 2.0 * math.pi / self.n_phi
+
+    @property
+    def max_turn_rate(self) -> float:
+        """Maximum turning rate ``1 / rho_min`` in rad per time unit."""
+        return 1.0 / self.rho_min

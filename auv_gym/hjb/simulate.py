@@ -1,0 +1,100 @@
+"""Monte Carlo of the HJB feedback in the world-frame kinematics (no currents).
+
+Used to check that the tabulated feedback, applied with a zero-order hold of ``dt`` to
+the Euler–Maruyama discretisation of eq. 3–5, achieves the cost ``V`` the solver
+predicts (and so to choose the environment's step ``dt``). The physics is
+:func:`auv_gym.dynamics.euler_maruyama_step` and :func:`auv_gym.dynamics.relative_coordinates`.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from auv_gym.dynamics import euler_maruyama_step, relative_coordinates
+from auv_gym.hjb.solution import HJBSolution
+
+
+class FeedbackRollouts(NamedTuple):
+    """Per-episode results, each an ``(n_episodes,)`` array.
+
+    ``cost`` is eq. 9 on the discretised path plus ``boundary_penalty`` if lost; ``time``
+    the hitting (or stopping) time; ``reached`` / ``lost`` whether the episode ended in the
+    target ball or at ``r >= r_max`` (neither: truncated at ``max_time``).
+    """
+
+    cost: np.ndarray
+    time: np.ndarray
+    reached: np.ndarray
+    lost: np.ndarray
+
+    @property
+    def mean_cost(self) -> float:
+        return float(np.mean(self.cost))
+
+    @property
+    def standard_error(self) -> float:
+        """Standard error of :attr:`mean_cost` (sample std / sqrt(n))."""
+        n = self.cost.size
+        return float(np.std(self.cost, ddof=1) / math.sqrt(n)) if n > 1 else math.inf
+
+
+def simulate_feedback(
+    solution: HJBSolution,
+    r0: float,
+    phi0: float,
+    *,
+    n_episodes: int,
+    dt: float,
+    rng: np.random.Generator,
+    max_time: float = 60.0,
+    sigma: float | None = None,
+) -> FeedbackRollouts:
+    """Roll out ``u = solution.control_at(r, phi)`` from ``(r0, phi0)``, batched.
+
+    The vehicle starts at the origin with heading ``-phi0`` and the target at ``(r0, 0)``,
+    so the first observation is ``(r0, phi0)``. Each step of ``dt`` holds the control, adds
+    ``(1 + epsilon u^2) dt`` to the cost and makes one Euler–Maruyama step; an episode ends
+    after the step that brings ``r <= delta`` (reached) or ``r >= r_max`` (lost, plus
+    ``boundary_penalty``), as in ``AUVWaypoint-v0``. ``sigma`` defaults to the solution's.
+    """
+    cfg = solution.config
+    sig = cfg.sigma if sigma is None else sigma
+    if not dt > 0.0:
+        raise ValueError(f"dt must be > 0; got {dt!r}")
+    if not (isinstance(n_episodes, int) and n_episodes >= 1):
+        raise ValueError(f"n_episodes must be an integer >= 1; got {n_episodes!r}")
+    n = n_episodes
+    x = np.zeros(n)
+    y = np.zeros(n)
+    theta = np.full(n, -float(phi0))
+    cost = np.zeros(n)
+    time = np.zeros(n)
+    reached = np.zeros(n, dtype=bool)
+    lost = np.zeros(n, dtype=bool)
+    active = np.arange(n)
+    n_steps = int(math.ceil(max_time / dt))
+    for _ in range(n_steps):
+        if active.size == 0:
+            break
+        xa, ya, ta = x[active], y[active], theta[active]
+        r, phi = relative_coordinates(xa, ya, ta, r0, 0.0)
+        u = np.clip(solution.control_at(r, phi), -1.0, 1.0)
+        cost[active] += (1.0 + cfg.epsilon * u * u) * dt
+        time[active] += dt
+        noise = rng.standard_normal((2, active.size))
+        xa, ya, ta = euler_maruyama_step(
+            xa, ya, ta, u, 0.0, 0.0, noise[0], noise[1],
+            v=cfg.v, sigma=sig, rho_min=cfg.rho_min, dt=dt,
+        )  # fmt: skip
+        x[active], y[active], theta[active] = xa, ya, ta
+        r_new = np.hypot(r0 - xa, -ya)
+        hit = r_new <= cfg.delta
+        out = ~hit & (r_new >= cfg.r_max)
+        reached[active[hit]] = True
+        lost[active[out]] = True
+        cost[active[out]] += cfg.boundary_penalty
+        active = active[~(hit | out)]
+    return FeedbackRollouts(cost=cost, time=time, reached=reached, lost=lost)

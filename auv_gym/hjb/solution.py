@@ -1,0 +1,231 @@
+"""The solved feedback: tables, interpolating queries, save and load.
+
+A solution file is a ``.npz`` archive readable with ``allow_pickle=False``: the arrays, the
+config as canonical JSON, a format version and a SHA-256 checksum over all of it, so that a
+damaged file or one made for another config is refused with a clear ``ValueError``.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+import zipfile
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from auv_gym.hjb.config import HJBConfig
+from auv_gym.io import write_atomic
+
+FORMAT_VERSION = 1
+_ARRAYS = ("r", "phi", "value", "control", "history")
+
+
+def _wrap_index(phi: np.ndarray, n_phi: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Lower/upper periodic node index and weight of ``phi`` on ``-pi + j 2 pi / n_phi``."""
+    f = np.mod(phi + math.pi, 2.0 * math.pi) * (n_phi / (2.0 * math.pi))
+    j0f = np.floor(f)
+    w = f - j0f
+    j0 = j0f.astype(np.int64) % n_phi
+    return j0, (j0 + 1) % n_phi, w
+
+
+@dataclass(frozen=True, eq=False)
+class HJBSolution:
+    """Value function and feedback of the discrete HJB equation on an ``(r, phi)`` grid.
+
+    - ``r`` -- ``(n_r + 1,)`` nodes from ``delta`` to ``r_max``.
+    - ``phi`` -- ``(n_phi,)`` periodic nodes from ``-pi`` (step ``2 pi / n_phi``).
+    - ``value`` -- ``(n_r + 1, n_phi)``: cost-to-go ``V`` (eq. 9 on the chain); row 0 is 0,
+      the last row ``boundary_penalty`` (eq. 23).
+    - ``control`` -- ``(n_r + 1, n_phi)``: minimising control of eq. 20 in ``[-1, 1]``
+      (absorbing rows copy their interior neighbour).
+    - ``method``, ``iterations`` (sweeps or policies), ``residual`` (final sup-norm Bellman
+      residual ``max |min_u T_u V - V|``), ``error_bound`` (value iteration's a posteriori
+      error estimate, 0 for policy iteration), ``wall_time`` (s), ``history`` (per
+      iteration: the change for value iteration, the Bellman residual for policy iteration).
+    """
+
+    config: HJBConfig
+    r: np.ndarray
+    phi: np.ndarray
+    value: np.ndarray
+    control: np.ndarray
+    method: str
+    iterations: int = 0
+    residual: float = math.nan
+    error_bound: float = math.nan
+    wall_time: float = math.nan
+    history: np.ndarray = field(default_factory=lambda: np.zeros(0))
+
+    def __post_init__(self) -> None:
+        shape = (self.config.n_r + 1, self.config.n_phi)
+        for name, arr, want in (
+            ("r", self.r, shape[:1]),
+            ("phi", self.phi, shape[1:]),
+            ("value", self.value, shape),
+            ("control", self.control, shape),
+        ):
+            if np.shape(arr) != want:
+                raise ValueError(
+                    f"{name} must have shape {want} for this config; got {np.shape(arr)}"
+                )
+        for arr in (self.r, self.phi, self.value, self.control, self.history):
+            if isinstance(arr, np.ndarray):
+                arr.setflags(write=False)
+
+    @classmethod
+    def from_tables(
+        cls, config: HJBConfig, value: np.ndarray, control: np.ndarray, method: str = "given"
+    ) -> HJBSolution:
+        """A solution from ``(n_r + 1, n_phi)`` tables on ``config``'s grid."""
+        from auv_gym.hjb.chain import phi_grid, r_grid
+
+        return cls(
+            config,
+            r_grid(config),
+            phi_grid(config),
+            np.asarray(value, float),
+            np.asarray(control, float),
+            method,
+        )
+
+    # -- queries ----------------------------------------------------------------------------
+    def _interpolate(self, table: np.ndarray, r: Any, phi: Any) -> np.ndarray:
+        r_arr, phi_arr = np.broadcast_arrays(
+            np.asarray(r, dtype=np.float64), np.asarray(phi, dtype=np.float64)
+        )
+        if not (np.all(np.isfinite(r_arr)) and np.all(np.isfinite(phi_arr))):
+            raise ValueError("r and phi must be finite")
+        cfg = self.config
+        f = (np.clip(r_arr, cfg.delta, cfg.r_max) - cfg.delta) / cfg.h_r
+        i0 = np.minimum(np.floor(f).astype(np.int64), cfg.n_r - 1)
+        t = f - i0
+        j0, j1, s = _wrap_index(phi_arr, cfg.n_phi)
+        lo = table[i0, j0] * (1.0 - s) + table[i0, j1] * s
+        hi = table[i0 + 1, j0] * (1.0 - s) + table[i0 + 1, j1] * s
+        return lo * (1.0 - t) + hi * t
+
+    def value_at(self, r: Any, phi: Any) -> np.ndarray:
+        """``V(r, phi)`` by bilinear interpolation, periodic in ``phi``; broadcasting.
+
+        ``r`` is clamped into ``[delta, r_max]`` (``V = 0`` inside the target ball and
+        ``boundary_penalty`` beyond ``r_max``, as in eq. 23).
+        """
+        return self._interpolate(self.value, r, phi)
+
+    def control_at(self, r: Any, phi: Any) -> np.ndarray:
+        """Feedback ``u(r, phi)`` in ``[-1, 1]`` by bilinear interpolation of the table.
+
+        Periodic in ``phi``; ``r`` is clamped into ``[delta, r_max]``; broadcasting.
+        """
+        return self._interpolate(self.control, r, phi)
+
+    def hitting_time(self) -> np.ndarray:
+        """``(n_r + 1, n_phi)`` expected exit time ``E[T]`` under this feedback (Fig. 5).
+
+        Backward Kolmogorov equation ``L^u T + 1 = 0`` on the chain, ``T = 0`` at
+        ``r = delta`` and at ``r = r_max``; one sparse direct solve.
+        """
+        from auv_gym.hjb.solvers import expected_exit_time
+
+        return expected_exit_time(self.config, self.control)
+
+    def feedback_cost(self, control: np.ndarray | None = None) -> np.ndarray:
+        """``(n_r + 1, n_phi)`` cost-to-go (eq. 9, boundary eq. 23) of a feedback table.
+
+        ``control`` defaults to this solution's; for it the result equals ``value`` up to
+        round-off (policy evaluation of the optimal policy).
+        """
+        from auv_gym.hjb.solvers import evaluate_policy
+
+        return evaluate_policy(self.config, self.control if control is None else control)
+
+    # -- persistence ------------------------------------------------------------------------
+    def _payload(self) -> dict[str, np.ndarray]:
+        meta = {
+            "format_version": FORMAT_VERSION,
+            "method": self.method,
+            "iterations": int(self.iterations),
+            "residual": float(self.residual),
+            "error_bound": float(self.error_bound),
+            "wall_time": float(self.wall_time),
+        }
+        data: dict[str, np.ndarray] = {
+            "config_json": np.array(self.config.to_json()),
+            "meta_json": np.array(json.dumps(meta, sort_keys=True)),
+        }
+        for name in _ARRAYS:
+            data[name] = np.ascontiguousarray(getattr(self, name), dtype=np.float64)
+        return data
+
+    @staticmethod
+    def _checksum(data: dict[str, np.ndarray]) -> str:
+        h = hashlib.sha256()
+        for name in ("config_json", "meta_json", *_ARRAYS):
+            h.update(name.encode())
+            arr = data[name]
+            h.update(str(arr.shape).encode())
+            h.update(str(arr.item()).encode() if arr.dtype.kind == "U" else arr.tobytes())
+        return h.hexdigest()
+
+    def save(self, path: str | os.PathLike[str]) -> Path:
+        """Write the solution to ``path`` (``.npz``) atomically; returns the path."""
+        path = Path(path)
+        data = self._payload()
+        data["checksum"] = np.array(self._checksum(data))
+        write_atomic(path, lambda fh: np.savez_compressed(fh, **data))  # type: ignore[arg-type]
+        return path
+
+    @classmethod
+    def load(cls, path: str | os.PathLike[str], config: HJBConfig | None = None) -> HJBSolution:
+        """Read a solution written by :meth:`save`.
+
+        Raises ``FileNotFoundError`` if ``path`` does not exist and ``ValueError`` if it is
+        damaged, not an HJB solution, of another format version, or (when ``config`` is
+        given) made for a different config (the differing fields are named).
+        """
+        path = Path(path)
+        if not path.is_file():
+            raise FileNotFoundError(f"no HJB solution file at {path}")
+        try:
+            with np.load(path, allow_pickle=False) as npz:
+                data = {name: npz[name] for name in npz.files}
+            meta = json.loads(str(data["meta_json"].item()))
+            stored = json.loads(str(data["config_json"].item()))
+            checksum = str(data.pop("checksum").item())
+        except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as exc:
+            raise ValueError(
+                f"{path} is not a readable HJB solution file (damaged or not written by "
+                f"HJBSolution.save): {exc}"
+            ) from exc
+        if meta.get("format_version") != FORMAT_VERSION:
+            raise ValueError(
+                f"{path} has format version {meta.get('format_version')!r}; "
+                f"this auv_gym reads version {FORMAT_VERSION}"
+            )
+        if checksum != cls._checksum(data):
+            raise ValueError(f"{path} is damaged: its checksum does not match its contents")
+        file_config = HJBConfig.from_dict(stored)
+        if config is not None and file_config != config:
+            diff = {k: (stored[k], v) for k, v in config.to_dict().items() if stored.get(k) != v}
+            raise ValueError(
+                f"{path} was solved for another config; differing fields (file, requested): {diff}"
+            )
+        return cls(
+            config=file_config,
+            r=data["r"],
+            phi=data["phi"],
+            value=data["value"],
+            control=data["control"],
+            method=str(meta["method"]),
+            iterations=int(meta["iterations"]),
+            residual=float(meta["residual"]),
+            error_bound=float(meta["error_bound"]),
+            wall_time=float(meta["wall_time"]),
+            history=data["history"],
+        )
