@@ -565,3 +565,41 @@ def make_california_field(
         "end": _coast_node(lon, lat, land, CALIFORNIA_ENDPOINT_LATS[1]),
     }
     return UncertaintyField(lon, lat, values, land, name="california-synthetic", metadata=meta)
+
+
+def random_peaks_field(
+    rng: np.random.Generator,
+    *,
+    n_peaks: int = 4,
+    box: tuple[float, float, float, float] = (0.0, 8.0, 0.0, 8.0),
+    min_separation: float = 2.5,
+    sigma: float = 0.4,
+    heights: tuple[float, float] = (0.5, 1.0),
+    resolution: float = 0.04,
+    margin: float = 1.0,
+) -> UncertaintyField:
+    """A multi-peak benchmark field: ``n_peaks`` Gaussian bumps a few degrees apart.
+
+    Centres uniform in ``box`` shrunk by ``margin``, redrawn until every pair is at least
+    ``min_separation`` apart; heights uniform in ``heights``; common standard deviation
+    ``sigma`` (degrees); no land. With the paper's ``D_R = 0.3`` a bump holds a handful of
+    useful points, so a 15-point path has to choose which peaks to visit.
+    """
+    if not isinstance(rng, np.random.Generator):
+        raise ValueError("rng must be a numpy.random.Generator")
+    lo0, lo1, la0, la1 = box
+    for _ in range(10_000):
+        c = rng.uniform(
+            [lo0 + margin, la0 + margin], [lo1 - margin, la1 - margin], size=(n_peaks, 2)
+        )
+        d = np.hypot(*(c[:, None, :] - c[None, :, :]).transpose(2, 0, 1))
+        if n_peaks < 2 or d[np.triu_indices(n_peaks, 1)].min() >= min_separation:
+            break
+    else:
+        raise ValueError(f"cannot place {n_peaks} peaks {min_separation} apart in {box}")
+    h = rng.uniform(*heights, size=n_peaks)
+    lon = np.round(np.arange(lo0, lo1 + resolution / 2, resolution), 9)
+    lat = np.round(np.arange(la0, la1 + resolution / 2, resolution), 9)
+    return UncertaintyField.from_gaussians(
+        lon, lat, c, h, np.full(n_peaks, sigma), name="random-peaks"
+    )

@@ -19,10 +19,13 @@ so a point within ``D_R`` of any *earlier* point adds nothing, subject to
   constraints hold (re-draws are not attempts); accept when ``exp((E - E')/tau) > U[0, 1)``.
   The initial guess is ``n`` points evenly spaced on the segment start–end.
 - ``"adaptive"`` -- the stronger option (beyond the paper): ``chains`` independent chains
-  (default 8) started from the greedy path and from randomised greedy paths, each on the
-  same cooling schedule but with the step standard deviation adapted per level towards
-  :data:`ADAPTIVE_TARGET_ACCEPTANCE` (between ``step_std`` and ``V_R / 2``), so the hot
-  phase crosses the map instead of diffusing by 0.01° steps; the best chain is returned.
+  (default 8) started from the greedy path and from randomised (GRASP-style) greedy paths,
+  each cooled like the paper but 3x faster by default (:meth:`AnnealingSchedule.adaptive`)
+  with the step standard deviation adapted per level towards
+  :data:`ADAPTIVE_TARGET_ACCEPTANCE` (between ``step_std / 100`` and ``V_R / 2``), so the
+  hot phase crosses the map instead of diffusing by 0.01° steps and the cold phase refines;
+  a chain stops once frozen (:data:`ADAPTIVE_FREEZE_LEVELS` levels below
+  :data:`ADAPTIVE_FREEZE_RATE` acceptance); the best chain is returned.
   ``scripts/bench_planning.py`` measures what it gains over ``"paper"``.
 - ``"greedy"`` -- baseline: each interior point in turn is the grid node of largest
   marginal gain reachable from the previous one from which the end stays reachable.
@@ -77,8 +80,8 @@ ADAPTIVE_STEP_FLOOR = 0.01
 #: The ``"adaptive"`` method stops a chain after ADAPTIVE_FREEZE_LEVELS consecutive
 #: temperature levels with acceptance rate below ADAPTIVE_FREEZE_RATE (it is frozen; the
 #: paper's method always runs down to t_min).
-ADAPTIVE_FREEZE_LEVELS = 20
-ADAPTIVE_FREEZE_RATE = 0.01
+ADAPTIVE_FREEZE_LEVELS = 10
+ADAPTIVE_FREEZE_RATE = 0.05
 #: Randomisation of the greedy initial guesses of chains 2.. of the ``"adaptive"`` method.
 ADAPTIVE_GREEDY_ALPHA = 0.5
 #: Default number of chains of the ``"adaptive"`` method.
@@ -136,6 +139,12 @@ class AnnealingSchedule:
         """A short schedule (``cooling = 0.9``: 219 levels, 500 attempts / 20 successes) for
         tests and quick looks; not the paper's."""
         return cls(cooling=0.9, max_attempts=500)
+
+    @classmethod
+    def adaptive(cls) -> AnnealingSchedule:
+        """Default of the ``"adaptive"`` method: the paper's, cooled 3x faster
+        (``cooling = 0.97``: 763 levels); adapted steps make up for the fewer levels."""
+        return cls(cooling=0.97)
 
     @property
     def n_levels(self) -> int:
@@ -688,6 +697,7 @@ def _anneal(
             frozen = frozen + 1 if rate < ADAPTIVE_FREEZE_RATE else 0
             if adaptive and frozen >= ADAPTIVE_FREEZE_LEVELS:
                 break
+            if adaptive:
                 std = min(
                     max(std * math.exp(2.0 * (rate - ADAPTIVE_TARGET_ACCEPTANCE)), std_min), std_max
                 )
@@ -840,7 +850,8 @@ def plan_waypoints(
     n, d_r, v_r:
         ``N``, ``D_R``, ``V_R`` (paper: 15, 0.3, 2 degrees).
     schedule:
-        Cooling schedule; default :meth:`AnnealingSchedule.paper`.
+        Cooling schedule; default :meth:`AnnealingSchedule.paper`
+        (:meth:`AnnealingSchedule.adaptive` for ``method="adaptive"``).
     seed:
         Seed of every random draw (``None``: fresh entropy, recorded in the mission).
     method:
@@ -872,7 +883,10 @@ def plan_waypoints(
         start = ds if start is None else start
         end = de if end is None else end
     s, e = _check_problem(start, end, n, d_r, v_r)
-    sched = AnnealingSchedule.paper() if schedule is None else schedule
+    if schedule is None:
+        sched = AnnealingSchedule.adaptive() if method == "adaptive" else AnnealingSchedule.paper()
+    else:
+        sched = schedule
     if not isinstance(sched, AnnealingSchedule):
         raise ValueError(f"schedule must be an AnnealingSchedule; got {type(sched).__name__}")
     _check_int("chains", chains, 1)

@@ -217,3 +217,16 @@ def test_gaussian_bumps_match_their_formula():
     p = np.array([1.0, 2.0])
     expected = np.exp(-1.0 / (2 * 0.09)) + 0.5 * np.exp(-4.0 / (2 * 0.25))
     np.testing.assert_allclose(field(p), expected, rtol=1e-12)
+
+
+def test_random_peaks_fields_have_separated_peaks_and_are_seeded():
+    from auv_gym.fields import random_peaks_field
+
+    a = random_peaks_field(np.random.default_rng(5))
+    b = random_peaks_field(np.random.default_rng(5))
+    np.testing.assert_array_equal(a.values, b.values)
+    c = np.array(a.metadata["centers"])
+    d = np.hypot(*(c[:, None] - c[None]).transpose(2, 0, 1))
+    assert c.shape == (4, 2) and d[np.triu_indices(4, 1)].min() >= 2.5
+    # bilinear error at a peak <= (h/2)^2 / (2 sigma^2) ~ 1.3e-3 relative
+    np.testing.assert_allclose(a(c), a.metadata["heights"], rtol=3e-3)

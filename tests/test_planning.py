@@ -239,3 +239,13 @@ def test_paper_annealing_beats_the_random_baseline_on_the_default_field(default_
     assert len(sa.history) == AnnealingSchedule.paper().n_levels + 1
     rand = plan_waypoints(default_field, s, e, seed=0, method="random", restarts=200)
     assert sa.total_reduction > 1.5 * rand.total_reduction
+
+
+def test_adaptive_chains_widen_steps_when_hot_and_narrow_them_when_cold(default_field):
+    s, e = default_endpoints(default_field)
+    m = plan_waypoints(default_field, s, e, schedule=SHORT, seed=6, method="adaptive", chains=1)
+    std = np.array(m.history.step_std)
+    assert std.max() == pytest.approx(1.0)  # V_R / 2 while everything is accepted
+    assert std[-1] < SHORT.step_std  # below the paper's step once cold
+    paper = plan_waypoints(default_field, s, e, schedule=SHORT, seed=6)
+    assert set(paper.history.step_std) == {SHORT.step_std}
