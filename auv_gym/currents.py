@@ -27,10 +27,11 @@ Newsam 1997, circulant embedding; here the torus is the model, so no embedding i
 A ``512 x 512`` pair costs two FFTs.
 
 ``k_L`` differs from the SE kernel only by the periodic images: for a separation ``d`` with
-``|d_x|, |d_y| <= L - D``, ``|k_L(d) - k(d)| <= A (2 e + e^2)`` with
-``e = exp(-D^2 / (2 l^2)) / (1 - exp(-L D / l^2))``; ``D = 7.5 l`` gives ``<= 1.2e-12 A``.
-So on any mission area of extent at most ``L - 7.5 l`` per axis (default: 12.8 - 0.75 =
-12.05 map units) the sampled field *is* the paper's GP to 1e-12; farther apart, points see
+``|d_x|, |d_y| <= L - D``, ``|k_L(d) - k(d)| <= A (4 e + 4 e^2)`` with
+``e = exp(-D^2 / (2 l^2)) / (1 - exp(-L D / l^2))`` (each axis has images at distances
+``>= D`` on one side and ``>= L`` on the other); ``D = 7.6 l`` gives ``<= 1.2e-12 A``.
+So on any mission area of extent at most ``L - 7.6 l`` per axis (default: 12.8 - 0.76 =
+12.04 map units) the sampled field *is* the paper's GP to 1e-12; farther apart, points see
 the field repeat with period ``L`` (it stays smooth and continuous everywhere).
 
 Gradient and interpolation
@@ -524,9 +525,9 @@ class CurrentBank:
     ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Batched ``c_ep(p) = g^T c(g p + s)`` with bilinear interpolation, periodic wrap.
 
-        All six arguments are arrays of one shape (usually ``(N,)``: entry ``j`` is
-        environment ``j`` with its own placement). Returns ``(c_x, c_y)`` float64 of that
-        shape. ``check`` validates the index and symmetry ranges and the shapes (two cheap
+        All six arguments are 1-D arrays of one shape ``(N,)``: entry ``j`` is point (or
+        environment) ``j`` with its own placement; use :meth:`placement_velocity` for one
+        placement on arrays of any shape. Returns ``(c_x, c_y)``, each ``(N,)`` float64. ``check`` validates the index and symmetry ranges and the shapes (two cheap
         reductions); pass ``check=False`` only with placements from :meth:`draw_placement`.
         Positions must be finite. Gives the same numbers as :meth:`velocity_scalar`.
         """
@@ -546,6 +547,8 @@ class CurrentBank:
             i &= self.n - 1
         else:
             i %= self.n
+        if index.dtype != np.intp:  # int32 products could overflow on large banks
+            index = index.astype(np.intp)
         k = index * self._field_stride
         k += i[1] * self._stride
         k += i[0]
@@ -585,6 +588,8 @@ class CurrentBank:
         for name, a in arrays.items():
             if not isinstance(a, np.ndarray):
                 raise ValueError(f"{name} must be a numpy array; got {type(a).__name__}")
+            if a.ndim != 1:
+                raise ValueError(f"{name} must be a 1-D array (one entry per point); got {a.shape}")
             if shape is None:
                 shape = a.shape
             elif a.shape != shape:

@@ -280,6 +280,9 @@ def test_batched_and_scalar_paths_give_the_same_numbers() -> None:
     np.testing.assert_allclose(cx, ref[:, 0], rtol=1e-13, atol=1e-16)
     np.testing.assert_allclose(cy, ref[:, 1], rtol=1e-13, atol=1e-16)
     assert all(isinstance(v, float) for v in ref[0])
+    cx32, cy32 = bank.velocity(idx.astype(np.int32), sx, sy, sym.astype(np.int32), x, y)
+    np.testing.assert_array_equal(cx32, cx)
+    np.testing.assert_array_equal(cy32, cy)
 
 
 def test_bilinear_interpolation_is_exact_at_nodes_and_linear_along_edges() -> None:
@@ -387,6 +390,10 @@ def test_bank_rejects_bad_input() -> None:
         bank.velocity(f, f, f, one, f, f)
     with pytest.raises(ValueError, match="x"):
         bank.velocity(one, f, f, one, np.zeros(5), f)
+    with pytest.raises(ValueError, match="1-D"):
+        bank.velocity(*(a.reshape(2, 2) for a in (one, f, f, one, f, f)))
+    with pytest.raises(ValueError, match="shift_x"):
+        bank.velocity(one, [0.0] * 4, f, one, f, f)  # type: ignore[arg-type]
     with pytest.raises(ValueError, match="symmetry"):
         bank.velocity_scalar(0, 0.0, 0.0, 8, 0.0, 0.0)
     with pytest.raises(ValueError, match="index"):
