@@ -200,6 +200,8 @@ def test_coarse_grid_start_reaches_the_same_fixed_point(
     lines: list[str] = []
     warm = solve_hjb(medium.config, progress=lines.append)
     assert any("start from 30x32" in line for line in lines)
+    assert any("approximate evaluation" in line for line in lines)  # optimistic steps ran
+    assert "exact evaluation, 0 controls changed" in lines[-1]
     assert np.max(np.abs(warm.value - medium.value)) < 1e-9
 
 

@@ -63,6 +63,15 @@ SOLVE_RTOL = 2e-15
 #: GMRES steps with the reused LU before the matrix is refactored instead.
 GMRES_MAX_STEPS = 40
 
+#: On grids above :data:`COARSE_START_NODES`, intermediate policies are evaluated only
+#: approximately, by this many GMRES steps preconditioned with the last LU ("optimistic"
+#: policy iteration, Puterman §6.5); once the policy stops changing it is evaluated
+#: exactly and checked again, so the result is still the exact fixed point.
+INEXACT_STEPS = 10
+
+#: At most this many approximate evaluations in a row before an exact one.
+MAX_INEXACT_IN_A_ROW = 6
+
 #: GMRES with the reused LU is tried only when at most this fraction of the controls
 #: changed since the factorised policy (a bigger change needs too many steps).
 GMRES_MAX_CHANGED = 0.002
@@ -294,17 +303,35 @@ class _PolicyEvaluator:
         return self.lu
 
     def solve(
-        self, a: sp.csc_matrix, rhs: np.ndarray, x0: np.ndarray | None, changed: float = 1.0
-    ) -> np.ndarray:
-        """Solve ``a x = rhs``; ``changed`` is the fraction of rows changed since ``x0``."""
+        self,
+        a: sp.csc_matrix,
+        rhs: np.ndarray,
+        x0: np.ndarray | None,
+        changed: float = 1.0,
+        exact: bool = True,
+    ) -> tuple[np.ndarray, bool]:
+        """Solve ``a x = rhs``; returns ``(x, is_exact)``.
+
+        ``changed`` is the fraction of rows changed since the previous call. With
+        ``exact=False`` and an LU at hand, only :data:`INEXACT_STEPS` GMRES steps are
+        taken (an approximate policy value, for an intermediate policy improvement).
+        """
         q = a.diagonal()
         self.changed += changed
-        if self.lu is not None and x0 is not None and self.changed <= GMRES_MAX_CHANGED:
-            target = SOLVE_RTOL * max(1.0, float(np.max(np.abs(x0))))
-            x = _gmres(a, self.lu.solve, rhs, x0, GMRES_MAX_STEPS, target * float(q.min()))
-            if np.max(np.abs((rhs - a @ x) / q)) <= target:
-                return x
-        return np.asarray(self._factor(a).solve(rhs))
+        target = SOLVE_RTOL * max(1.0, float(np.max(np.abs(x0)))) if x0 is not None else 0.0
+
+        def converged(x: np.ndarray) -> bool:
+            return bool(np.max(np.abs((rhs - a @ x) / q)) <= target)
+
+        if self.lu is not None and x0 is not None:
+            if not exact:
+                x = _gmres(a, self.lu.solve, rhs, x0, INEXACT_STEPS, converged)
+                return x, converged(x)
+            if self.changed <= GMRES_MAX_CHANGED:
+                x = _gmres(a, self.lu.solve, rhs, x0, GMRES_MAX_STEPS, converged)
+                if converged(x):
+                    return x, True
+        return np.asarray(self._factor(a).solve(rhs)), True
 
 
 def _gmres(
@@ -313,17 +340,20 @@ def _gmres(
     b: np.ndarray,
     x0: np.ndarray,
     max_steps: int,
-    atol: float,
+    converged: Callable[[np.ndarray], bool],
+    check_every: int = 5,
 ) -> np.ndarray:
     """Right-preconditioned GMRES (Saad, *Iterative Methods for Sparse Linear Systems*, §9.3).
 
     One cycle of at most ``max_steps`` Arnoldi steps (classical Gram–Schmidt, applied
-    twice), stopped early once the 2-norm residual estimate is below ``atol``.
+    twice); every ``check_every`` steps the iterate is formed and returned if
+    ``converged(x)`` (the caller's sup-norm test, which the 2-norm residual of GMRES does
+    not bound tightly). Returns the last iterate otherwise.
     (``scipy.sparse.linalg.gmres`` spends most of its time in Python bookkeeping here.)
     """
     r0 = b - a @ x0
     beta = float(np.linalg.norm(r0))
-    if beta <= atol:
+    if beta == 0.0 or converged(x0):
         return x0
     basis = np.zeros((max_steps + 1, b.size))
     hess = np.zeros((max_steps + 1, max_steps))
@@ -332,17 +362,22 @@ def _gmres(
     sn = np.zeros(max_steps)
     g = np.zeros(max_steps + 1)
     g[0] = beta
-    k = 0
+
+    def iterate(m: int) -> np.ndarray:
+        y = np.linalg.solve(np.triu(hess[:m, :m]), g[:m])
+        return np.asarray(x0 + precondition(y @ basis[:m]))
+
+    x = x0
     for k in range(max_steps):
         w = a @ precondition(basis[k])
         for _ in range(2):
             h = basis[: k + 1] @ w
-            w -= basis[: k + 1].T @ h
+            w -= h @ basis[: k + 1]
             hess[: k + 1, k] += h
         hess[k + 1, k] = float(np.linalg.norm(w))
         if hess[k + 1, k] > 0.0:
             basis[k + 1] = w / hess[k + 1, k]
-        for j in range(k):  # apply earlier Givens rotations to the new column
+        for j in range(k):  # apply the earlier Givens rotations to the new column
             t = cs[j] * hess[j, k] + sn[j] * hess[j + 1, k]
             hess[j + 1, k] = -sn[j] * hess[j, k] + cs[j] * hess[j + 1, k]
             hess[j, k] = t
@@ -351,11 +386,12 @@ def _gmres(
         hess[k, k], hess[k + 1, k] = den, 0.0
         g[k + 1] = -sn[k] * g[k]
         g[k] = cs[k] * g[k]
-        if abs(g[k + 1]) <= atol or den == 0.0:
-            break
-    m = k + 1
-    y = np.linalg.solve(np.triu(hess[:m, :m]), g[:m])
-    return np.asarray(x0 + precondition(basis[:m].T @ y))
+        last = k + 1 == max_steps or g[k + 1] == 0.0
+        if (k + 1) % check_every == 0 or last:
+            x = iterate(k + 1)
+            if converged(x) or last:
+                return x
+    return x
 
 
 def evaluate_policy(
@@ -407,16 +443,21 @@ def _interpolate_value(fine: HJBConfig, coarse: HJBSolution) -> np.ndarray:
 
 
 def _policy_iteration(
-    config: HJBConfig, report: ProgressFn | None, max_iterations: int
-) -> tuple[np.ndarray, np.ndarray, int, list[float]]:
-    split = control_split(config)
+    config: HJBConfig,
+    report: ProgressFn | None,
+    max_iterations: int,
+    split: ControlSplit | None = None,
+) -> tuple[np.ndarray, np.ndarray, int, list[float], float]:
+    """Howard's policy iteration; returns ``(V, policy index, iterations, history, residual)``."""
+    split = control_split(config) if split is None else split
     u_set = control_set(config)
     n_int = (config.n_r - 1) * config.n_phi
-    if n_int > COARSE_START_NODES:
+    large = n_int > COARSE_START_NODES
+    if large:
         coarse_cfg = _coarse(config)
         if report is not None:
             report(f"policy_iteration: start from {coarse_cfg.n_r}x{coarse_cfg.n_phi} grid")
-        v_c, _, _, _ = _policy_iteration(coarse_cfg, report, max_iterations)
+        v_c = _policy_iteration(coarse_cfg, report, max_iterations)[0]
         coarse_sol = HJBSolution.from_tables(
             coarse_cfg, v_c, np.zeros_like(v_c), method="policy_iteration"
         )
@@ -433,11 +474,16 @@ def _policy_iteration(
     evaluator = _PolicyEvaluator((config.n_r - 1, config.n_phi))
     changed = 1.0
     value: np.ndarray | None = None
+    inexact_in_a_row = 0
+    want_exact = True
     t0 = time.perf_counter()
     for it in range(1, max_iterations + 1):
         a, rhs = policy_system(config, u_set[policy])
         x0 = None if value is None else value[1:-1].ravel()
-        value = pad_rows(config, evaluator.solve(a, rhs, x0, changed).reshape(policy.shape))
+        exact_request = not large or want_exact or inexact_in_a_row >= MAX_INEXACT_IN_A_ROW
+        x, exact = evaluator.solve(a, rhs, x0, changed, exact=exact_request)
+        inexact_in_a_row = 0 if exact else inexact_in_a_row + 1
+        value = pad_rows(config, x.reshape(policy.shape))
         cand = bellman_candidates(split, value)
         best = cand.min(axis=0)
         current = np.take_along_axis(cand, policy[None], axis=0)[0]
@@ -448,12 +494,17 @@ def _policy_iteration(
         if report is not None:
             report(
                 f"policy_iteration {config.n_r}x{config.n_phi}: iteration {it}, "
+                f"{'exact' if exact else 'approximate'} evaluation, "
                 f"{n_changed} controls changed, Bellman residual {residual:.3e}, "
-                f"{evaluator.factorizations} LU, "
-                f"{time.perf_counter() - t0:.1f} s"
+                f"{evaluator.factorizations} LU, {time.perf_counter() - t0:.1f} s"
             )
         if n_changed == 0:
-            return value, policy, it, history
+            if exact:
+                return value, policy, it, history, residual
+            want_exact = True  # the policy is stable on an approximate value: check it
+            changed = 0.0
+            continue
+        want_exact = False
         policy = np.where(improve, np.argmin(cand, axis=0), policy)
         changed = n_changed / policy.size
     raise RuntimeError(f"policy iteration did not converge in {max_iterations} iterations")
@@ -493,8 +544,11 @@ def solve_hjb(
     t0 = time.perf_counter()
     split = control_split(config)
     if method == "policy_iteration":
-        value, _, iterations, history = _policy_iteration(config, report, max_iterations or 200)
+        value, index, iterations, history, residual = _policy_iteration(
+            config, report, max_iterations or 200, split
+        )
         error_bound = 0.0
+        index = np.concatenate([index[:1], index, index[-1:]])  # absorbing rows: neighbour's
     else:
         value = _initial_value(config)
         sweep = (
@@ -504,8 +558,8 @@ def solve_hjb(
             config, sweep, value, max_iterations or 10_000_000, report, str(method)
         )
         error_bound = _contraction_bound(history)
-    index = greedy_control_index(config, value, split)
-    residual = float(np.max(np.abs(bellman_candidates(split, value).min(axis=0) - value[1:-1])))
+        index = greedy_control_index(config, value, split)
+        residual = float(np.max(np.abs(bellman_candidates(split, value).min(axis=0) - value[1:-1])))
     wall = time.perf_counter() - t0
     return HJBSolution(
         config=config,
