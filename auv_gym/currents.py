@@ -24,7 +24,8 @@ is diagonalised by the 2-D DFT: its eigenvalues are ``lambda = A ghat(k_y) ghat(
 (xi_1 + i xi_2)``, ``xi`` independent standard normal, ``Y = FFT2(W)`` has ``Re Y`` and
 ``Im Y`` two *independent exact* samples with covariance ``k_L`` on the nodes (Dietrich &
 Newsam 1997, circulant embedding; here the torus is the model, so no embedding is needed).
-A ``512 x 512`` pair costs two FFTs.
+One complex FFT gives a pair of potentials; a pair's currents take two (``x`` and ``y``
+derivatives), about 20 ms at ``512 x 512``.
 
 ``k_L`` differs from the SE kernel only by the periodic images: for a separation ``d`` with
 ``|d_x|, |d_y| <= L - D``, ``|k_L(d) - k(d)| <= A (4 e + 4 e^2)`` with
@@ -86,6 +87,9 @@ FIELD_MODELS: tuple[str, ...] = ("gradient", "stream")
 
 #: Uniform draws consumed by :meth:`CurrentBank.draw_placement` (always exactly this many).
 PLACEMENT_DRAWS = 4
+
+#: Unsigned integer type of each signed integer size (for one-reduction range checks).
+_UNSIGNED = {1: np.uint8, 2: np.uint16, 4: np.uint32, 8: np.uint64}
 
 #: Number of symmetries of the square (the dihedral group D4).
 N_SYMMETRIES = 8
@@ -531,8 +535,8 @@ class CurrentBank:
         reductions); pass ``check=False`` only with placements from :meth:`draw_placement`.
         Positions must be finite. Gives the same numbers as :meth:`velocity_scalar`.
         """
-        if check:
-            self._check_batch(index, shift_x, shift_y, symmetry, x, y)
+        if check and not self._batch_ok(index, shift_x, shift_y, symmetry, x, y):
+            self._check_batch(index, shift_x, shift_y, symmetry, x, y)  # raises, naming why
         tab = self._table.take(symmetry, axis=1)
         q = tab[0:2] * x  # (2, N): g p ...
         t = tab[2:4] * y
@@ -566,6 +570,38 @@ class CurrentBank:
         out = tab[4:6] * e[0]  # g^T c
         out += tab[6:8] * e[1]
         return out[0], out[1]
+
+    def _batch_ok(
+        self,
+        index: NDArray[np.integer],
+        shift_x: NDArray[np.floating],
+        shift_y: NDArray[np.floating],
+        symmetry: NDArray[np.integer],
+        x: NDArray[np.floating],
+        y: NDArray[np.floating],
+    ) -> bool:
+        """Fast validity test (attribute checks and two reductions, ~3 us at N = 1024)."""
+        try:
+            shape = index.shape
+            if (
+                len(shape) != 1
+                or shape[0] == 0
+                or not shape == shift_x.shape == shift_y.shape == symmetry.shape
+                or not shape == x.shape == y.shape
+            ):
+                return False
+            # Negative values become huge unsigned ones: one reduction checks both ends.
+            iu = index.view(_UNSIGNED[index.dtype.itemsize]) if index.dtype.kind == "i" else index
+            su = (
+                symmetry.view(_UNSIGNED[symmetry.dtype.itemsize])
+                if symmetry.dtype.kind == "i"
+                else symmetry
+            )
+            if iu.dtype.kind != "u" or su.dtype.kind != "u":
+                return False
+            return bool(iu.max() < self.size) and bool(su.max() < N_SYMMETRIES)
+        except (AttributeError, KeyError):
+            return False
 
     def _check_batch(
         self,
