@@ -1,0 +1,440 @@
+"""PPO (stable-baselines3) on ``AUVWaypoint-v0``: hyperparameters, environments, callbacks.
+
+The pieces a training run is made of, used by ``scripts/train.py`` and ``auv-gym train``:
+
+- :func:`load_hyperparams` reads one entry of the versioned, rl-baselines3-zoo-style YAML
+  file ``baselines/hyperparams/ppo.yml`` (one entry per observation setting).
+- :func:`make_train_env` / :func:`make_eval_env` build the native batched environment
+  behind :class:`baselines.sb3_vec.NativeVecEnv` with SB3's ``VecMonitor``. Rewards may be
+  normalised during training (``VecNormalize(norm_obs=False)``); observations never are,
+  so a saved model acts on raw environment observations with ``PPO.load`` alone.
+- :func:`make_callbacks`: periodic checkpoints (with the reward-normalisation statistics,
+  so that resuming continues them) and an ``EvalCallback`` that evaluates the
+  deterministic policy at the environment's *default* control step ``dt`` -- the step the
+  benchmark is evaluated at -- whatever ``dt`` the agent trains with.
+- :func:`train` runs one training from :class:`TrainArgs`, top to bottom, writing
+  everything under ``runs/<run-name>/``; :func:`ship_model` copies a trained model into
+  ``baselines/models/`` with a JSON record of the command, seed, steps and wall time.
+
+Why a coarse training step: at the default ``dt`` = 0.005 a 2-unit leg is ~2700 control
+steps, far too long a credit-assignment horizon for PPO; at ``dt`` = 0.05 it is ~290. The
+learned policy is a smooth MLP feedback ``u(obs)``, so it does not chatter when applied at
+a finer step (unlike a tabulated bang-bang law).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+import platform
+import shlex
+import shutil
+import subprocess
+import sys
+import time
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+import auv_gym  # noqa: F401  (registers AUVWaypoint-v0)
+from auv_gym.config import AUVConfig, _check_choice, _check_int
+from auv_gym.io import write_json_atomic
+
+#: The versioned hyperparameter file (one entry per observation setting).
+HYPERPARAMS_PATH = Path(__file__).with_name("hyperparams") / "ppo.yml"
+#: Where shipped models live (``ppo_<setting>.zip`` + ``ppo_<setting>.json``).
+MODELS_DIR = Path(__file__).with_name("models")
+#: Observation settings with an entry in the YAML file and a shipped model.
+SETTINGS: tuple[str, ...] = ("paper", "extended")
+#: YAML keys that are not ``stable_baselines3.PPO`` keywords.
+_NON_PPO_KEYS = ("env_kwargs", "n_envs", "n_timesteps", "normalize_reward")
+
+
+@dataclass(frozen=True)
+class Hyperparams:
+    """One YAML entry: environment keywords, batch size in envs, budget, PPO keywords."""
+
+    setting: str
+    env_kwargs: dict[str, Any]
+    n_envs: int
+    n_timesteps: int
+    normalize_reward: bool
+    ppo_kwargs: dict[str, Any]
+
+    def to_dict(self) -> dict[str, Any]:
+        return dataclasses.asdict(self)
+
+
+def load_hyperparams(setting: str, path: str | os.PathLike[str] | None = None) -> Hyperparams:
+    """The entry ``setting`` of the YAML file ``path`` (default :data:`HYPERPARAMS_PATH`).
+
+    ``env_kwargs`` are validated as :class:`auv_gym.AUVConfig` fields at once, so a typo
+    fails here and not an hour into training.
+    """
+    path = Path(path) if path is not None else HYPERPARAMS_PATH
+    with open(path, encoding="utf-8") as fh:
+        data = yaml.safe_load(fh)
+    if not isinstance(data, dict) or setting not in data:
+        allowed = sorted(data) if isinstance(data, dict) else []
+        raise ValueError(f"setting must be one of {allowed} (entries of {path}); got {setting!r}")
+    entry = dict(data[setting])
+    env_kwargs = dict(entry.get("env_kwargs") or {})
+    AUVConfig().replace(**env_kwargs)  # validates names and ranges
+    n_envs = entry.get("n_envs", 8)
+    n_timesteps = int(float(entry.get("n_timesteps", 1e6)))
+    _check_int("n_envs", n_envs, 1, 4096)
+    _check_int("n_timesteps", n_timesteps, 1)
+    ppo_kwargs = {k: v for k, v in entry.items() if k not in _NON_PPO_KEYS}
+    return Hyperparams(
+        setting=setting,
+        env_kwargs=env_kwargs,
+        n_envs=n_envs,
+        n_timesteps=n_timesteps,
+        normalize_reward=bool(entry.get("normalize_reward", False)),
+        ppo_kwargs=ppo_kwargs,
+    )
+
+
+def make_train_env(
+    env_kwargs: Mapping[str, Any],
+    n_envs: int,
+    seed: int,
+    *,
+    normalize_reward: bool = False,
+    gamma: float = 0.99,
+) -> Any:
+    """``VecMonitor(NativeVecEnv)``, optionally inside ``VecNormalize(norm_obs=False)``.
+
+    Sub-environment ``i`` is seeded with ``seed + i`` (its own generator, see
+    :class:`auv_gym.envs.vector.AUVWaypointVectorEnv`).
+    """
+    from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
+
+    from baselines.sb3_vec import NativeVecEnv
+
+    venv: Any = VecMonitor(NativeVecEnv.make(n_envs, **dict(env_kwargs)))
+    venv.seed(seed)
+    if normalize_reward:
+        venv = VecNormalize(venv, norm_obs=False, norm_reward=True, gamma=gamma)
+    return venv
+
+
+def eval_env_kwargs(env_kwargs: Mapping[str, Any]) -> dict[str, Any]:
+    """The training keywords with the control step ``dt`` back at the env's default."""
+    out = dict(env_kwargs)
+    out.pop("dt", None)
+    out.pop("n_substeps", None)
+    return out
+
+
+def make_eval_env(env_kwargs: Mapping[str, Any], n_envs: int, seed: int) -> Any:
+    """The evaluation env: raw rewards, default ``dt``, wrapped like the training env.
+
+    It is wrapped in a pass-through ``VecNormalize`` (no statistics used) so that SB3's
+    ``EvalCallback`` finds the same wrapper types as in a reward-normalised training env.
+    """
+    from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
+
+    from baselines.sb3_vec import NativeVecEnv
+
+    venv: Any = VecMonitor(NativeVecEnv.make(n_envs, **eval_env_kwargs(env_kwargs)))
+    venv.seed(seed)
+    return VecNormalize(venv, training=False, norm_obs=False, norm_reward=False)
+
+
+def make_model(hp: Hyperparams, env: Any, seed: int, *, tensorboard_log: str | None = None) -> Any:
+    """A fresh ``stable_baselines3.PPO`` with the entry's keywords, on the CPU."""
+    from stable_baselines3 import PPO
+
+    kwargs = dict(hp.ppo_kwargs)
+    policy = kwargs.pop("policy", "MlpPolicy")
+    return PPO(
+        policy, env, seed=seed, tensorboard_log=tensorboard_log, device="cpu", verbose=0,
+        **kwargs,
+    )  # fmt: skip
+
+
+def make_callbacks(
+    run_dir: Path,
+    eval_env: Any,
+    *,
+    n_envs: int,
+    checkpoint_freq: int,
+    eval_freq: int,
+    n_eval_episodes: int,
+    extra: list[Any] | None = None,
+) -> Any:
+    """Checkpoints and evaluation under ``run_dir`` (frequencies in total env steps)."""
+    from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback, EvalCallback
+
+    cbs: list[Any] = []
+    if checkpoint_freq > 0:
+        cbs.append(
+            CheckpointCallback(
+                save_freq=max(checkpoint_freq // n_envs, 1),
+                save_path=str(run_dir / "checkpoints"),
+                name_prefix="ppo",
+                save_vecnormalize=True,
+            )
+        )
+    if eval_freq > 0:
+        cbs.append(
+            EvalCallback(
+                eval_env,
+                n_eval_episodes=n_eval_episodes,
+                eval_freq=max(eval_freq // n_envs, 1),
+                log_path=str(run_dir / "eval"),
+                best_model_save_path=str(run_dir / "eval"),
+                deterministic=True,
+                verbose=1,
+            )
+        )
+    cbs.extend(extra or [])
+    return CallbackList(cbs)
+
+
+def _help(text: str, **kw: Any) -> Any:
+    return field(metadata={"help": text}, **kw)
+
+
+@dataclass(frozen=True)
+class TrainArgs:
+    """Arguments of one training run (``scripts/train.py --help`` shows the help texts)."""
+
+    setting: str = _help("observation setting: an entry of the YAML file", default="paper")
+    hyperparams: str = _help("hyperparameter YAML file", default=str(HYPERPARAMS_PATH))
+    seed: int = _help("seed of PPO and of sub-environment i (seed + i)", default=0)
+    total_timesteps: int = _help("env steps to train; 0 = the YAML's n_timesteps", default=0)
+    run_name: str = _help("folder under runs_dir; '' = ppo-<setting>-s<seed>", default="")
+    runs_dir: str = _help("root folder of the runs", default="runs")
+    resume: str = _help("checkpoint .zip to continue from ('' = fresh start)", default="")
+    checkpoint_freq: int = _help("env steps between checkpoints (0 = none)", default=100_000)
+    eval_freq: int = _help("env steps between evaluations at the default dt (0 = none)",
+                           default=100_000)  # fmt: skip
+    n_eval_episodes: int = _help("episodes per evaluation", default=32)
+    eval_envs: int = _help("sub-environments of the evaluation env", default=16)
+    progress_bar: bool = _help("show SB3's progress bar (tqdm + rich)", default=True)
+    tensorboard: bool = _help("write TensorBoard logs to <run>/tb", default=True)
+    torch_threads: int = _help("torch intra-op threads (1 is fastest for small MLPs)",
+                               default=1)  # fmt: skip
+    ship: bool = _help("copy the final model to baselines/models/ppo_<setting>.zip",
+                       default=False)  # fmt: skip
+
+    def __post_init__(self) -> None:
+        _check_int("seed", self.seed, 0)
+        _check_int("total_timesteps", self.total_timesteps, 0)
+        _check_int("checkpoint_freq", self.checkpoint_freq, 0)
+        _check_int("eval_freq", self.eval_freq, 0)
+        _check_int("n_eval_episodes", self.n_eval_episodes, 1)
+        _check_int("eval_envs", self.eval_envs, 1, 4096)
+        _check_int("torch_threads", self.torch_threads, 1, 256)
+
+    @property
+    def name(self) -> str:
+        return self.run_name or f"ppo-{self.setting}-s{self.seed}"
+
+
+@dataclass(frozen=True)
+class TrainResult:
+    """What :func:`train` produced."""
+
+    run_dir: Path
+    model_path: Path
+    total_timesteps: int
+    wall_time: float
+    record: dict[str, Any]
+
+
+def _git_commit() -> str:
+    try:
+        out = subprocess.run(
+            ["git", "rev-parse", "HEAD"], capture_output=True, text=True, timeout=5,
+            cwd=Path(__file__).parent,
+        )  # fmt: skip
+        return out.stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        return ""
+
+
+def train(args: TrainArgs, command: str | None = None) -> TrainResult:
+    """Train PPO as ``args`` says; everything goes to ``<runs_dir>/<run-name>/``.
+
+    Files: ``args.json`` (the arguments and the resolved hyperparameters), ``tb/``
+    (TensorBoard), ``checkpoints/ppo_<steps>_steps.zip`` (+ the VecNormalize statistics),
+    ``eval/`` (``evaluations.npz``, ``best_model.zip``), ``model.zip`` and ``model.json``
+    (the record: command, seed, steps, wall time, versions). Resuming from a checkpoint
+    loads its weights, optimiser state, step count and normalisation statistics and trains
+    up to the same total.
+    """
+    import stable_baselines3
+    import torch
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    torch.set_num_threads(args.torch_threads)
+    hp = load_hyperparams(args.setting, args.hyperparams)
+    total = args.total_timesteps or hp.n_timesteps
+    run_dir = Path(args.runs_dir) / args.name
+    run_dir.mkdir(parents=True, exist_ok=True)
+    command = command or shlex.join([sys.executable, *sys.argv])
+    write_json_atomic(
+        run_dir / "args.json",
+        {"args": dataclasses.asdict(args), "hyperparams": hp.to_dict(), "command": command},
+    )
+    gamma = float(hp.ppo_kwargs.get("gamma", 0.99))
+    env = make_train_env(
+        hp.env_kwargs, hp.n_envs, args.seed, normalize_reward=hp.normalize_reward, gamma=gamma
+    )
+    eval_env = make_eval_env(hp.env_kwargs, args.eval_envs, args.seed + 1_000_000)
+    tb = str(run_dir / "tb") if args.tensorboard else None
+    if args.resume:
+        stats = _vecnormalize_path(Path(args.resume))
+        if hp.normalize_reward and stats.is_file():
+            env = VecNormalize.load(str(stats), env.venv)
+        model = PPO.load(args.resume, env=env, device="cpu", tensorboard_log=tb)
+        remaining = max(total - model.num_timesteps, 0)
+        print(f"resuming {args.resume} at {model.num_timesteps} steps; {remaining} to go")
+    else:
+        model = make_model(hp, env, args.seed, tensorboard_log=tb)
+        remaining = total
+    callbacks = make_callbacks(
+        run_dir, eval_env, n_envs=hp.n_envs, checkpoint_freq=args.checkpoint_freq,
+        eval_freq=args.eval_freq, n_eval_episodes=args.n_eval_episodes,
+    )  # fmt: skip
+    t0 = time.perf_counter()
+    if remaining > 0:
+        model.learn(
+            total_timesteps=remaining, callback=callbacks, progress_bar=args.progress_bar,
+            reset_num_timesteps=not args.resume, tb_log_name="ppo",
+        )  # fmt: skip
+    wall = time.perf_counter() - t0
+    model_path = run_dir / "model.zip"
+    model.save(str(model_path))
+    if isinstance(env, VecNormalize):
+        env.save(str(run_dir / "vecnormalize.pkl"))
+    previous_wall = 0.0
+    if args.resume:
+        prev = run_dir / "model.json"
+        if prev.is_file():
+            previous_wall = float(json.loads(prev.read_text()).get("wall_time_s", 0.0))
+    record = {
+        "setting": args.setting,
+        "command": command,
+        "seed": args.seed,
+        "total_timesteps": int(model.num_timesteps),
+        "wall_time_s": round(previous_wall + wall, 1),
+        "resumed_from": args.resume or None,
+        "train_dt": hp.env_kwargs.get("dt", AUVConfig().dt),
+        "env_kwargs": hp.env_kwargs,
+        "eval_env_kwargs": eval_env_kwargs(hp.env_kwargs),
+        "hyperparams": hp.to_dict(),
+        "torch_threads": args.torch_threads,
+        "machine": f"{platform.machine()} {platform.system()}, {os.cpu_count()} CPUs",
+        "versions": {
+            "python": platform.python_version(),
+            "stable_baselines3": stable_baselines3.__version__,
+            "torch": torch.__version__,
+            "numpy": np.__version__,
+        },
+        "git_commit": _git_commit(),
+        "last_eval_mean_return": _last_eval(run_dir),
+    }
+    write_json_atomic(run_dir / "model.json", record)
+    env.close()
+    eval_env.close()
+    if args.ship:
+        ship_model(model_path, args.setting, record)
+    return TrainResult(run_dir, model_path, int(model.num_timesteps), wall, record)
+
+
+def _vecnormalize_path(checkpoint: Path) -> Path:
+    """SB3's CheckpointCallback name for the statistics saved with ``ppo_<n>_steps.zip``."""
+    steps = checkpoint.stem.removeprefix("ppo_").removesuffix("_steps")
+    return checkpoint.with_name(f"ppo_vecnormalize_{steps}_steps.pkl")
+
+
+def _last_eval(run_dir: Path) -> float | None:
+    path = run_dir / "eval" / "evaluations.npz"
+    if not path.is_file():
+        return None
+    with np.load(path) as data:
+        results = data["results"]
+    return float(np.mean(results[-1])) if len(results) else None
+
+
+def ship_model(
+    model_path: str | os.PathLike[str],
+    setting: str,
+    record: Mapping[str, Any],
+    models_dir: str | os.PathLike[str] | None = None,
+) -> Path:
+    """Copy ``model_path`` to ``<models_dir>/ppo_<setting>.zip`` with its JSON record."""
+    _check_choice("setting", setting, SETTINGS)
+    folder = Path(models_dir) if models_dir is not None else MODELS_DIR
+    folder.mkdir(parents=True, exist_ok=True)
+    dest = folder / f"ppo_{setting}.zip"
+    tmp = dest.with_name(f".{dest.name}.tmp")
+    shutil.copyfile(model_path, tmp)
+    os.replace(tmp, dest)
+    write_json_atomic(dest.with_suffix(".json"), dict(record))
+    return dest
+
+
+def shipped_model_path(setting: str, models_dir: str | os.PathLike[str] | None = None) -> Path:
+    """``baselines/models/ppo_<setting>.zip``."""
+    _check_choice("setting", setting, SETTINGS)
+    return (Path(models_dir) if models_dir is not None else MODELS_DIR) / f"ppo_{setting}.zip"
+
+
+def load_shipped_model(setting: str, models_dir: str | os.PathLike[str] | None = None) -> Any:
+    """``PPO.load`` of a shipped model on the CPU (raises ``FileNotFoundError`` if absent)."""
+    from stable_baselines3 import PPO
+
+    path = shipped_model_path(setting, models_dir)
+    if not path.is_file():
+        raise FileNotFoundError(f"no shipped model at {path}; train one with auv-gym train")
+    return PPO.load(str(path), device="cpu")
+
+
+def args_parser(cls: type, description: str) -> Any:
+    """An ``argparse`` parser from a dataclass whose fields carry ``metadata['help']``."""
+    import argparse
+
+    parser = argparse.ArgumentParser(description=description)
+    for f in dataclasses.fields(cls):
+        flag = "--" + f.name.replace("_", "-")
+        default = f.default
+        help_text = f"{f.metadata.get('help', '')} (default: {default!r})"
+        if f.type in ("bool", bool):
+            parser.add_argument(flag, action=argparse.BooleanOptionalAction, default=default,
+                                help=help_text)  # fmt: skip
+        else:
+            kind = {"int": int, "float": float, "str": str}.get(str(f.type), str)
+            parser.add_argument(flag, type=kind, default=default, help=help_text)
+    return parser
+
+
+__all__ = [
+    "HYPERPARAMS_PATH",
+    "MODELS_DIR",
+    "SETTINGS",
+    "Hyperparams",
+    "TrainArgs",
+    "TrainResult",
+    "args_parser",
+    "eval_env_kwargs",
+    "load_hyperparams",
+    "load_shipped_model",
+    "make_callbacks",
+    "make_eval_env",
+    "make_model",
+    "make_train_env",
+    "ship_model",
+    "shipped_model_path",
+    "train",
+]
