@@ -1,0 +1,226 @@
+"""The evaluation harness: common random numbers, consistent outputs, honest intervals."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+
+import numpy as np
+import pytest
+
+from auv_gym.config import AUVConfig
+from baselines.evaluate import (
+    FIG6_SETTINGS,
+    Agent,
+    Setting,
+    episode_seeds,
+    evaluate,
+    load_evaluation,
+    mean_ci,
+    run_batch,
+    stratified_mean_ci,
+    summarize,
+    wilson_ci,
+    write_report,
+)
+
+#: Short missions: a few hundred control steps each at the default dt.
+MISSIONS = {
+    "square": np.array([[0.0, 0.0], [0.5, 0.0], [0.5, 0.5]]),
+    "hop": np.array([[1.0, 1.0], [1.4, 1.3]]),
+}
+SMALL_GRID = {"n_r": 40, "n_phi": 32, "n_controls": 21}
+
+
+class Constant:
+    """Always the same turn ``u`` (acts on any observation)."""
+
+    def __init__(self, u: float) -> None:
+        self.u = u
+
+    def predict(self, obs, state=None, episode_start=None, deterministic=True):  # type: ignore[no-untyped-def]
+        return np.full((len(obs), 1), self.u, dtype=np.float32), state
+
+
+class Pursuit:
+    """Turn towards the target: ``u = clip(3 phi)`` (a simple, decent feedback)."""
+
+    def predict(self, obs, state=None, episode_start=None, deterministic=True):  # type: ignore[no-untyped-def]
+        return np.clip(3.0 * obs[:, 1:2], -1, 1).astype(np.float32), state
+
+
+@pytest.fixture(autouse=True)
+def _tmp_cache(tmp_path, monkeypatch):  # type: ignore[no-untyped-def]
+    monkeypatch.setenv("AUV_GYM_CACHE", str(tmp_path / "cache"))
+
+
+def _agents() -> dict[str, Agent]:
+    return {
+        "HJB": Agent.hjb(**SMALL_GRID),
+        "pursuit": Agent.fixed("pursuit", Pursuit(), "paper"),
+    }
+
+
+def test_tiny_evaluation_writes_every_output_with_consistent_contents(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    settings = FIG6_SETTINGS[:2]
+    episodes = 3
+    ev = evaluate(_agents(), MISSIONS, settings, episodes, seed=5, progress=False)
+    out = tmp_path / "report"
+    paths = write_report(ev, out, echo=False)
+    for name in ("table.md", "episodes.csv", "summary.json", "costs.png", "trajectories.npz",
+                 "fig6_square.png", "fig6_hop.png"):  # fmt: skip
+        assert (out / name).is_file() and (out / name).stat().st_size > 0, name
+    assert (out / "costs.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert set(paths) >= {"table", "episodes", "summary", "costs"}
+
+    rows = list(csv.DictReader(open(out / "episodes.csv", encoding="utf-8")))
+    assert len(rows) == 2 * len(settings) * len(MISSIONS) * episodes
+    summary = json.loads((out / "summary.json").read_text())
+    for g in summary["groups"]:
+        sel = [r for r in rows if r["agent"] == g["agent"] and r["setting"] == g["setting"]
+               and (g["mission"] == "all" or r["mission"] == g["mission"])]  # fmt: skip
+        # Over missions: the mean of the per-mission means (equal episodes, so the plain mean).
+        assert g["cost"]["mean"] == pytest.approx(np.mean([float(r["cost"]) for r in sel]))
+        assert g["lost"]["k"] == sum(r["lost"] == "True" for r in sel)
+        for r in sel:  # cost = eq. 9 terms + boundary; legs add up to the mission time
+            parts = float(r["cost_time"]) + float(r["cost_control"]) + float(r["cost_boundary"])
+            assert float(r["cost"]) == pytest.approx(parts)
+            legs = [float(r[k]) for k in r if k.startswith("leg_time_") and r[k]]
+            if r["reached_all"] == "True":
+                assert sum(legs) == pytest.approx(float(r["mission_time"]))
+                assert float(r["cost_time"]) == pytest.approx(float(r["mission_time"]))
+    for p in summary["paired"]:
+        diffs = []
+        for r in rows:
+            if (
+                r["agent"] == p["agent"]
+                and r["setting"] == p["setting"]
+                and (p["mission"] == "all" or r["mission"] == p["mission"])
+            ):
+                ref = next(q for q in rows if q["agent"] == "HJB" and q["setting"] == r["setting"]
+                           and q["mission"] == r["mission"] and q["episode"] == r["episode"])  # fmt: skip
+                diffs.append(float(r["cost"]) - float(ref["cost"]))
+        assert p["cost"]["mean"] == pytest.approx(np.mean(diffs))
+    table = (out / "table.md").read_text()
+    for name in ("HJB", "pursuit", *(s.label for s in settings), "square", "hop"):
+        assert name in table
+
+    back = load_evaluation(out)
+    assert back.agents == ev.agents and back.n_episodes == episodes
+    assert [r.cost for r in back.episodes] == [r.cost for r in ev.episodes]
+    assert summarize(back)["groups"] == summarize(ev)["groups"]
+
+
+def test_identical_agents_give_identical_episodes_and_metrics() -> None:
+    hjb = Agent.hjb(**SMALL_GRID)
+    twin = Agent("twin", hjb.obs_mode, hjb.build)
+    ev = evaluate({"HJB": hjb, "twin": twin}, MISSIONS, FIG6_SETTINGS[1:2], 4, 1, progress=False)
+    by = {(r.agent, r.mission, r.episode): r for r in ev.episodes}
+    for (agent, m, e), r in by.items():
+        if agent != "twin":
+            continue
+        a, b = vars(r).copy(), vars(by[("HJB", m, e)]).copy()
+        a.pop("agent"), b.pop("agent")
+        assert a == b
+    diff = [p for p in summarize(ev)["paired"] if p["mission"] == "all"][0]["cost"]
+    assert diff["mean"] == 0.0 and diff["half_width"] == 0.0
+    # ...while the episodes themselves differ (the seeds are not all the same).
+    assert len({r.cost for r in ev.episodes}) > 2
+
+
+def _noise(track: np.ndarray, cfg: AUVConfig) -> np.ndarray:
+    """Invert the Euler–Maruyama step (no current): N = (dx - v cos(theta) dt) / (sigma sqrt dt)."""
+    x, y, th = track[:, 0], track[:, 1], track[:, 2]
+    s = cfg.sigma * math.sqrt(cfg.dt)
+    nx = (np.diff(x) - cfg.v * np.cos(th[:-1]) * cfg.dt) / s
+    ny = (np.diff(y) - cfg.v * np.sin(th[:-1]) * cfg.dt) / s
+    return np.stack([nx, ny], axis=1)
+
+
+def test_noise_stream_is_the_same_for_different_agents() -> None:
+    cfg = AUVConfig(sigma=0.05, n_substeps=1)
+    mission = np.array([[0.0, 0.0], [1.5, 0.0]])
+    seeds = episode_seeds(3, 0, 2)
+    noises = []
+    for agent in (Constant(1.0), Constant(-0.3), Pursuit()):
+        _, tracks, _ = run_batch(agent, cfg, [mission, mission], seeds, track=(0, 1), stride=1)
+        noises.append([_noise(tracks[0], cfg), _noise(tracks[1], cfg)])
+    n = min(len(z[0]) for z in noises)
+    assert n > 100
+    for other in noises[1:]:
+        np.testing.assert_allclose(other[0][:n], noises[0][0][:n], atol=1e-6)
+    # The recovered increments are standard normal, and another seed gives another stream.
+    z = noises[0][0][:n].ravel()
+    assert abs(z.mean()) < 4 / math.sqrt(z.size) and abs(z.std() - 1) < 0.1
+    assert not np.allclose(noises[0][0][:n], noises[0][1][:n])
+
+
+def test_episode_seeds_do_not_depend_on_agent_or_setting_but_on_mission() -> None:
+    assert episode_seeds(0, 0, 5) == episode_seeds(0, 0, 5)
+    assert episode_seeds(0, 0, 5) != episode_seeds(0, 1, 5)
+    assert len(set(episode_seeds(0, 0, 100))) == 100
+
+
+def test_only_the_first_episode_of_a_sub_environment_counts() -> None:
+    # A spinning agent never arrives: every episode is truncated at the time limit, once.
+    cfg = AUVConfig(max_time=1.0)
+    out, _, _ = run_batch(Constant(1.0), cfg, [MISSIONS["hop"]] * 2, [1, 2])
+    np.testing.assert_allclose(out["time"], 1.0)
+    np.testing.assert_allclose(out["cost_time"], 1.0)
+    np.testing.assert_allclose(out["cost_control"], cfg.epsilon * 1.0)
+    assert out["truncated"].all() and not out["lost"].any()
+
+
+def test_lost_episodes_carry_the_boundary_penalty() -> None:
+    # No noise, no turning: the vehicle flies straight along its random start heading, so it
+    # hits a target 0.45 away only if it starts aimed within asin(delta / 0.45) of it.
+    cfg = AUVConfig(r_max=0.6, sigma=0.0)
+    mission = np.array([[0.0, 0.0], [0.45, 0.0]])
+    out, _, _ = run_batch(Constant(0.0), cfg, [mission] * 12, list(range(12)))
+    assert out["lost"].sum() >= 6
+    np.testing.assert_array_equal(out["cost_boundary"], 100.0 * out["lost"])
+    np.testing.assert_array_equal(out["lost"], out["reached"] == 0)
+    # Flying straight out from the start, r grows from 0.45 to r_max = 0.6 at most at speed v.
+    lost_t = out["time"][out["lost"]]
+    assert np.all(lost_t >= (0.6 - 0.45) / cfg.v - cfg.dt)
+    assert np.all(lost_t <= (0.6 + 0.45) / cfg.v + cfg.dt)
+
+
+def test_mean_ci_covers_the_true_mean_at_the_nominal_rate() -> None:
+    rng = np.random.default_rng(0)
+    trials, hits = 2000, 0
+    for _ in range(trials):
+        c = mean_ci(rng.normal(3.0, 2.0, 8))
+        hits += c["ci_low"] <= 3.0 <= c["ci_high"]
+    se = math.sqrt(0.95 * 0.05 / trials)
+    assert abs(hits / trials - 0.95) < 3.5 * se
+
+
+def test_stratified_interval_covers_the_mean_of_stratum_means() -> None:
+    rng = np.random.default_rng(1)
+    trials, hits = 2000, 0
+    for _ in range(trials):
+        c = stratified_mean_ci([rng.normal(0.0, 0.5, 40), rng.normal(10.0, 3.0, 40)])
+        hits += c["ci_low"] <= 5.0 <= c["ci_high"]
+    assert abs(hits / trials - 0.95) < 3.5 * math.sqrt(0.95 * 0.05 / trials)
+
+
+def test_wilson_interval_matches_the_closed_form() -> None:
+    # k = 0: upper bound z^2 / (n + z^2).
+    z = 1.959963984540054
+    c = wilson_ci(0, 10)
+    assert c["ci_low"] == 0.0 and c["ci_high"] == pytest.approx(z * z / (10 + z * z))
+    c = wilson_ci(10, 10)
+    assert c["ci_high"] == pytest.approx(1.0) and c["ci_low"] == pytest.approx(10 / (10 + z * z))
+
+
+def test_bad_arguments_are_value_errors() -> None:
+    with pytest.raises(ValueError, match="episodes"):
+        evaluate(_agents(), MISSIONS, FIG6_SETTINGS[:1], 0, 0, progress=False)
+    with pytest.raises(ValueError, match="agents"):
+        evaluate({}, MISSIONS, FIG6_SETTINGS[:1], 1, 0, progress=False)
+    with pytest.raises(ValueError, match="obs_mode"):
+        Agent.fixed("x", Pursuit())
+    with pytest.raises(ValueError, match="sigma"):
+        Setting("bad", "bad", {"sigma": -1.0}).config(AUVConfig())
