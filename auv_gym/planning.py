@@ -894,7 +894,7 @@ def plan_waypoints(
     seed_i = _resolve_seed(seed)
     ss = np.random.SeedSequence(seed_i)
     bounds = field.bounds if within_bounds else None
-    t_start = time.perf_counter()
+    t_start, c_start = time.perf_counter(), time.process_time()
 
     def finish(p: FloatArray, history: AnnealingHistory | None, info: dict[str, Any]) -> Mission:
         bad = constraint_violations(p, s, e, v_r)
@@ -903,6 +903,7 @@ def plan_waypoints(
         info = dict(
             info,
             seconds=time.perf_counter() - t_start,
+            cpu_seconds=time.process_time() - c_start,
             allow_land=allow_land,
             within_bounds=within_bounds,
         )

@@ -29,6 +29,7 @@ import platform
 import statistics
 import tempfile
 import time
+from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
@@ -48,6 +49,41 @@ def _write(path: Path, text: str) -> None:
     os.replace(tmp, path)
 
 
+def _same_chain(
+    field: UncertaintyField,
+    s: np.ndarray,
+    e: np.ndarray,
+    sched: AnnealingSchedule,
+    initial: np.ndarray | None,
+    label: str,
+) -> dict[str, Any]:
+    """Incremental vs full re-evaluation on one chain (same seed, same random numbers)."""
+    fast = plan_waypoints(field, s, e, schedule=sched, seed=0, initial=initial)
+    ref = plan_waypoints(
+        field, s, e, schedule=sched, seed=0, initial=initial, incremental=False, progress=True
+    )
+    out = {
+        "label": label,
+        "schedule": asdict(sched),
+        "levels": sched.n_levels,
+        "attempts": fast.info["attempts"],
+        "batched_attempts": fast.info["batched_attempts"],
+        "incremental_cpu_seconds": fast.info["cpu_seconds"],
+        "full_reevaluation_cpu_seconds": ref.info["cpu_seconds"],
+        "same_chain": bool(np.array_equal(fast.waypoints, ref.waypoints)),
+        "speedup": ref.info["cpu_seconds"] / fast.info["cpu_seconds"],
+        "full_reevaluation_cpu_seconds_per_attempt": ref.info["cpu_seconds"] / ref.info["attempts"],
+    }
+    print(
+        f"[timing] {label}: {out['attempts']} attempts ({out['batched_attempts']} batched), "
+        f"incremental {out['incremental_cpu_seconds']:.2f} s vs full re-evaluation "
+        f"{out['full_reevaluation_cpu_seconds']:.2f} s CPU: {out['speedup']:.1f}x, "
+        f"identical chain: {out['same_chain']}",
+        flush=True,
+    )
+    return out
+
+
 def timing(args: argparse.Namespace) -> dict[str, Any]:
     field = UncertaintyField.default()
     s, e = default_endpoints(field)
@@ -57,56 +93,66 @@ def timing(args: argparse.Namespace) -> dict[str, Any]:
         runs.append(
             {
                 "seed": seed,
-                "seconds": m.info["seconds"],
+                "wall_seconds": m.info["seconds"],
+                "cpu_seconds": m.info["cpu_seconds"],
                 "attempts": m.info["attempts"],
                 "batched_attempts": m.info["batched_attempts"],
                 "total_reduction": m.total_reduction,
             }
         )
         print(
-            f"[timing] paper schedule seed {seed}: {m.info['seconds']:.2f} s, "
-            f"{m.info['attempts']} attempts, R_tot {m.total_reduction:.4f}",
+            f"[timing] paper schedule seed {seed}: {m.info['cpu_seconds']:.2f} s CPU "
+            f"({m.info['seconds']:.2f} s wall), {m.info['attempts']} attempts, "
+            f"R_tot {m.total_reduction:.4f}",
             flush=True,
         )
-    ref_sched = AnnealingSchedule.paper() if args.full_reference else AnnealingSchedule(cooling=0.9)
-    fast = plan_waypoints(field, s, e, schedule=ref_sched, seed=0)
-    print(
-        f"[timing] reference schedule ({ref_sched.n_levels} levels), incremental: "
-        f"{fast.info['seconds']:.2f} s, {fast.info['attempts']} attempts",
-        flush=True,
-    )
-    ref = plan_waypoints(field, s, e, schedule=ref_sched, seed=0, incremental=False, progress=True)
-    print(f"[timing] same chain, full re-evaluation: {ref.info['seconds']:.2f} s", flush=True)
-    same = bool(np.array_equal(fast.waypoints, ref.waypoints))
-    per_attempt_ref = ref.info["seconds"] / ref.info["attempts"]
-    med = statistics.median(r["seconds"] for r in runs)
+    med = statistics.median(r["cpu_seconds"] for r in runs)
     med_attempts = statistics.median(r["attempts"] for r in runs)
+    comparisons = []
+    if args.full_reference:
+        comparisons.append(
+            _same_chain(field, s, e, AnnealingSchedule.paper(), None, "full paper schedule")
+        )
+    else:
+        # hot to cold at a tenth of the levels (mostly scalar O(N) steps) ...
+        comparisons.append(
+            _same_chain(
+                field,
+                s,
+                e,
+                AnnealingSchedule(cooling=0.9),
+                None,
+                "paper schedule at cooling 0.9 (hot to cold)",
+            )
+        )
+        # ... and the cold end, where the paper's chain spends most attempts (batched)
+        greedy = plan_waypoints(field, s, e, method="greedy").waypoints
+        comparisons.append(
+            _same_chain(
+                field,
+                s,
+                e,
+                AnnealingSchedule(t0=1e-5, cooling=0.8),
+                greedy,
+                "cold tail 1e-5 -> 1e-8 at cooling 0.8, from the greedy path",
+            )
+        )
+    per_attempt = max(c["full_reevaluation_cpu_seconds_per_attempt"] for c in comparisons)
     out = {
         "machine": {
             "python": platform.python_version(),
-            "processor": platform.processor(),
             "cpu_count": os.cpu_count(),
+            "load_average_1min": os.getloadavg()[0],
         },
         "paper_schedule_runs": runs,
-        "paper_schedule_median_seconds": med,
-        "reference_schedule": {
-            "cooling": ref_sched.cooling,
-            "levels": ref_sched.n_levels,
-            "full_paper_schedule": bool(args.full_reference),
-        },
-        "incremental_seconds": fast.info["seconds"],
-        "full_reevaluation_seconds": ref.info["seconds"],
-        "attempts": fast.info["attempts"],
-        "same_chain": same,
-        "speedup_same_chain": ref.info["seconds"] / fast.info["seconds"],
-        "full_reevaluation_seconds_per_attempt": per_attempt_ref,
-        "full_reevaluation_extrapolated_paper_schedule_seconds": per_attempt_ref * med_attempts,
-        "speedup_paper_schedule_extrapolated": per_attempt_ref * med_attempts / med,
+        "paper_schedule_median_cpu_seconds": med,
+        "same_chain_comparisons": comparisons,
+        "full_reevaluation_extrapolated_paper_schedule_cpu_seconds": per_attempt * med_attempts,
+        "speedup_paper_schedule_extrapolated": per_attempt * med_attempts / med,
     }
     print(
-        f"[timing] paper schedule median {med:.2f} s; same-chain speedup "
-        f"{out['speedup_same_chain']:.1f}x (identical: {same}); extrapolated full-schedule "
-        f"speedup {out['speedup_paper_schedule_extrapolated']:.1f}x",
+        f"[timing] paper schedule median {med:.2f} s CPU; extrapolated full-schedule speedup "
+        f"{out['speedup_paper_schedule_extrapolated']:.1f}x",
         flush=True,
     )
     return out
@@ -134,6 +180,7 @@ def study(args: argparse.Namespace) -> tuple[list[dict[str, Any]], dict[str, Any
                         "seed": seed,
                         "total_reduction": m.total_reduction,
                         "seconds": m.info["seconds"],
+                        "cpu_seconds": m.info["cpu_seconds"],
                         "attempts": m.info.get("attempts", 0),
                     }
                 )
@@ -149,7 +196,7 @@ def study(args: argparse.Namespace) -> tuple[list[dict[str, Any]], dict[str, Any
         per: dict[str, Any] = {"best_found": best}
         for method in ("greedy", "random", "paper", "adaptive"):
             v = np.array([r["total_reduction"] for r in sel if r["method"] == method])
-            t = np.array([r["seconds"] for r in sel if r["method"] == method])
+            t = np.array([r["cpu_seconds"] for r in sel if r["method"] == method])
             per[method] = {
                 "n": int(v.size),
                 "mean": float(v.mean()),
@@ -158,7 +205,7 @@ def study(args: argparse.Namespace) -> tuple[list[dict[str, Any]], dict[str, Any
                 "std": float(v.std(ddof=1)) if v.size > 1 else 0.0,
                 "mean_fraction_of_best": float(v.mean() / best),
                 "min_fraction_of_best": float(v.min() / best),
-                "mean_seconds": float(t.mean()),
+                "mean_cpu_seconds": float(t.mean()),
             }
         per["adaptive_over_paper_mean"] = per["adaptive"]["mean"] / per["paper"]["mean"]
         summary[name] = per
@@ -195,7 +242,7 @@ def main() -> None:
                 f"{name}: best {per['best_found']:.3f}; "
                 + "; ".join(
                     f"{m} mean {per[m]['mean']:.3f} [{per[m]['min']:.3f}, {per[m]['max']:.3f}] "
-                    f"({per[m]['mean_seconds']:.1f} s)"
+                    f"({per[m]['mean_cpu_seconds']:.1f} s CPU)"
                     for m in ("greedy", "random", "paper", "adaptive")
                 )
             )
