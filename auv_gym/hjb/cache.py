@@ -52,5 +52,8 @@ def load_or_solve(
         except ValueError as exc:
             print(f"auv_gym.hjb: ignoring cached {path}: {exc}", file=sys.stderr)
     solution = solve_hjb(config, method=method, progress=progress)
-    solution.save(path)
+    try:
+        solution.save(path)
+    except OSError as exc:  # a read-only or full cache must not lose the solve
+        print(f"auv_gym.hjb: could not cache the solution at {path}: {exc}", file=sys.stderr)
     return solution

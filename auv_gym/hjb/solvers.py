@@ -8,11 +8,15 @@ of the Kushner–Dupuis chain (:mod:`auv_gym.hjb.chain`) over the finite control
 - ``"gauss_seidel"`` -- value iteration with red–black Gauss–Seidel sweeps (nodes with
   even ``i + j`` first, then odd ones from the new even values); same stopping rule.
 - ``"policy_iteration"`` -- Howard's policy iteration (Puterman, *Markov Decision
-  Processes*, §6.4 / §10): solve ``(I - P_pi) V = c_pi`` exactly by a sparse LU
-  (``scipy.sparse.linalg.splu``), improve the policy greedily, stop when it no longer
-  changes. On grids larger than :data:`COARSE_START_NODES` the first policy is the greedy
-  policy of the solution on a twice coarser grid (solved the same way, recursively), so
-  only a few sparse solves are needed on the fine grid.
+  Processes*, §6.4 / §10): evaluate the policy exactly, ``Q (I - P_pi) V = Q c_pi dt``,
+  by a sparse LU (SuperLU in a nested-dissection order, :class:`PolicyLU`), improve it
+  greedily, stop when no control changes. Later policies reuse the last LU as a GMRES
+  preconditioner when few controls changed. On grids above :data:`COARSE_START_NODES`
+  the first policy is the greedy policy of the solution on a twice coarser grid (solved
+  the same way, recursively), and intermediate policies are evaluated only approximately
+  (a few preconditioned GMRES steps; "optimistic" policy iteration); the policy that
+  stops changing is then evaluated exactly and checked once more, so every grid ends at
+  the exact fixed point (Bellman residual at round-off, ~1e-13).
 
 Value iteration's stopping rule bounds the change, not the error: near the fixed point the
 error is about ``change / (1 - lambda)``, where ``lambda`` is the contraction factor of a
@@ -70,7 +74,7 @@ GMRES_MAX_STEPS = 40
 INEXACT_STEPS = 10
 
 #: At most this many approximate evaluations in a row before an exact one.
-MAX_INEXACT_IN_A_ROW = 6
+MAX_INEXACT_IN_A_ROW = 4
 
 #: GMRES with the reused LU is tried only when at most this fraction of the controls
 #: changed since the factorised policy (a bigger change needs too many steps).
