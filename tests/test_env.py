@@ -358,3 +358,12 @@ def test_rgb_render() -> None:
     assert frame.ndim == 3 and frame.shape[2] == 3 and frame.dtype == np.uint8
     assert frame.std() > 0
     env.close()
+
+
+def test_noise_is_shared_with_and_without_currents() -> None:
+    """A negligible GP current gives the no-current trajectory: the draws line up."""
+    a = rollout_single(4, 200, current_model="none")
+    b = rollout_single(
+        4, 200, current_model="gradient", current_strength=1e-9, current_grid_size=64
+    )
+    np.testing.assert_allclose(np.array(a), np.array(b), atol=1e-5)

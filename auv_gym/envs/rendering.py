@@ -32,13 +32,9 @@ def draw_mission(
     if bank is not None and placement is not None:
         xs = np.linspace(lo[0], hi[0], n_quiver)
         ys = np.linspace(lo[1], hi[1], n_quiver)
-        gx, gy = np.meshgrid(xs, ys)
-        m = gx.size
         i, sx, sy, sym = placement
-        cx, cy = bank.velocity(
-            np.full(m, i), np.full(m, sx), np.full(m, sy), np.full(m, sym), gx.ravel(), gy.ravel()
-        )
-        ax.quiver(gx, gy, cx.reshape(gx.shape), cy.reshape(gx.shape), color="0.6", width=0.002)
+        cx, cy = bank.grid_velocity(i, (sx, sy), sym, xs, ys)
+        ax.quiver(xs, ys, cx, cy, color="0.6", width=0.002)
     for j, (px, py) in enumerate(waypoints):
         ax.add_patch(
             mpatches.Circle((px, py), delta, fill=False, linestyle="--", color="tab:red", lw=1)

@@ -12,6 +12,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from auv_gym.config import AUVConfig
+from auv_gym.currents import PLACEMENT_DRAWS
 from auv_gym.dynamics import NUMPY, euler_maruyama_step, relative_coordinates, wrap_angle
 from auv_gym.envs import common
 from auv_gym.envs.common import REASON_LOST, REASON_REACHED, REASON_RUNNING, REASON_TIME
@@ -168,6 +169,8 @@ class AUVWaypointVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         if self._bank is not None:
             p = self._bank.draw_placement(rng)
             self._p_index[i], self._p_sx[i], self._p_sy[i], self._p_sym[i] = p
+        else:
+            rng.random(PLACEMENT_DRAWS)
         m = len(mission)
         if m > self._wp.shape[1]:
             grown = np.zeros((self.num_envs, m, 2))

@@ -9,6 +9,7 @@ import gymnasium as gym
 import numpy as np
 
 from auv_gym.config import AUVConfig
+from auv_gym.currents import PLACEMENT_DRAWS
 from auv_gym.dynamics import SCALAR, euler_maruyama_step, relative_coordinates, wrap_angle
 from auv_gym.envs import common
 from auv_gym.envs.common import REASON_LOST, REASON_REACHED, REASON_RUNNING, REASON_TIME
@@ -103,7 +104,8 @@ class AUVWaypointEnv(gym.Env[np.ndarray, np.ndarray]):
 
     All draws come from the env's generator, in a fixed order per episode: the random
     mission (always drawn, even when one is given), the heading (always drawn), the current
-    placement (field, shift, symmetry), then the noise in chunks of ``noise_chunk`` steps.
+    placement (field, shift, symmetry; drawn even without currents, so that runs with and
+    without currents share their noise), then the noise in chunks of ``noise_chunk`` steps.
     The noise an episode sees therefore depends only on the seed and the episode's place in
     the sequence, never on the actions; the vector environment draws the same way, so its
     sub-environment seeded with ``s`` reproduces this env seeded with ``s``.
@@ -184,6 +186,8 @@ class AUVWaypointEnv(gym.Env[np.ndarray, np.ndarray]):
         if self._bank is not None:
             idx, sx, sy, sym = self._bank.draw_placement(rng)
             self._placement = (int(idx), float(sx), float(sy), int(sym))
+        else:  # same draws as a placement, so the noise is the same with and without currents
+            rng.random(PLACEMENT_DRAWS)
         self._waypoints = wp
         self._wp_list = [(float(a), float(b)) for a, b in wp]
         self._x, self._y = self._wp_list[0]
