@@ -23,7 +23,6 @@ import bisect
 import json
 import math
 import os
-import tempfile
 from collections.abc import Callable
 from importlib import resources
 from pathlib import Path
@@ -31,6 +30,8 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+
+from auv_gym.io import write_atomic
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -41,20 +42,6 @@ DEFAULT_FIELD_FILE = "default_field.npz"
 # Relative tolerance under which a coordinate axis counts as uniformly spaced (then the
 # scalar interpolator finds the cell by arithmetic instead of bisection).
 _UNIFORM_RTOL = 1e-9
-
-
-def _atomic_write_bytes(path: Path, write: Callable[[Any], None], suffix: str) -> None:
-    """Call ``write(fileobj)`` on a temporary file next to ``path``, then ``os.replace``."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=suffix)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            write(fh)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
 
 
 def _as_axis(name: str, axis: ArrayLike) -> FloatArray:
@@ -353,7 +340,7 @@ class UncertaintyField:
                 meta=np.array(json.dumps(meta)),
             )
 
-        _atomic_write_bytes(Path(path), write, suffix=".npz")
+        write_atomic(path, write)
 
     @classmethod
     def from_netcdf(

@@ -53,10 +53,8 @@ from __future__ import annotations
 import json
 import math
 import os
-import tempfile
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
-from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
@@ -64,6 +62,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from auv_gym.config import _check_choice, _check_int, _check_range
 from auv_gym.fields import UncertaintyField
+from auv_gym.io import write_text_atomic
 
 FloatArray = NDArray[np.float64]
 Method = Literal["paper", "adaptive", "greedy", "random"]
@@ -171,19 +170,6 @@ class AnnealingHistory:
 
 
 # ------------------------------------------------------------------------------- mission
-def _atomic_write_text(path: Path, text: str) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
 @dataclass(frozen=True, eq=False)
 class Mission:
     """A planned sequence of waypoints (what ``AUVWaypoint-v0`` runs).
@@ -261,7 +247,7 @@ class Mission:
 
     def to_json(self, path: str | os.PathLike[str]) -> None:
         """Write the mission as JSON, atomically (floats round-trip exactly)."""
-        _atomic_write_text(Path(path), json.dumps(self.to_dict()))
+        write_text_atomic(path, json.dumps(self.to_dict()))
 
     @classmethod
     def from_json(cls, path: str | os.PathLike[str]) -> Mission:

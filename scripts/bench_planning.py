@@ -27,7 +27,6 @@ import json
 import os
 import platform
 import statistics
-import tempfile
 import time
 from dataclasses import asdict
 from pathlib import Path
@@ -36,17 +35,10 @@ from typing import Any
 import numpy as np
 
 from auv_gym.fields import UncertaintyField, random_peaks_field
+from auv_gym.io import write_text_atomic
 from auv_gym.planning import AnnealingSchedule, default_endpoints, plan_waypoints
 
 MULTI_START_END = (np.array([0.5, 0.5]), np.array([7.5, 0.5]))
-
-
-def _write(path: Path, text: str) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
-    with os.fdopen(fd, "w", encoding="utf-8") as fh:
-        fh.write(text)
-    os.replace(tmp, path)
 
 
 def _same_chain(
@@ -228,15 +220,15 @@ def main() -> None:
     ap.add_argument("--skip-timing", action="store_true")
     args = ap.parse_args()
     if not args.skip_timing:
-        _write(args.out_dir / "timing.json", json.dumps(timing(args), indent=2))
+        write_text_atomic(args.out_dir / "timing.json", json.dumps(timing(args), indent=2))
     if not args.skip_study:
         rows, summary = study(args)
         buf = io.StringIO()
         w = csv.DictWriter(buf, fieldnames=list(rows[0]))
         w.writeheader()
         w.writerows(rows)
-        _write(args.out_dir / "study.csv", buf.getvalue())
-        _write(args.out_dir / "study.json", json.dumps(summary, indent=2))
+        write_text_atomic(args.out_dir / "study.csv", buf.getvalue())
+        write_text_atomic(args.out_dir / "study.json", json.dumps(summary, indent=2))
         for name, per in summary.items():
             print(
                 f"{name}: best {per['best_found']:.3f}; "

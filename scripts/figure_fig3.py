@@ -11,8 +11,6 @@ points joined in order, p_1 and p_N on the coast. Plans with ``plan_waypoints`` 
 from __future__ import annotations
 
 import argparse
-import os
-import tempfile
 from pathlib import Path
 
 import matplotlib
@@ -23,6 +21,7 @@ import numpy as np  # noqa: E402
 from matplotlib.colors import ListedColormap  # noqa: E402
 
 from auv_gym.fields import UncertaintyField  # noqa: E402
+from auv_gym.io import write_atomic  # noqa: E402
 from auv_gym.planning import METHODS, Mission, default_endpoints, plan_waypoints  # noqa: E402
 
 
@@ -71,10 +70,7 @@ def main() -> None:
     )
     fig.tight_layout()
     args.out.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=args.out.parent, prefix=f".{args.out.name}.", suffix=".png")
-    os.close(fd)
-    fig.savefig(tmp, dpi=150)
-    os.replace(tmp, args.out)
+    write_atomic(args.out, lambda fh: fig.savefig(fh, dpi=150, format="png"))
     print(
         f"wrote {args.out}: R_tot = {mission.total_reduction:.4f} ({mission.method}, seed {mission.seed})"
     )
