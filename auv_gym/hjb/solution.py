@@ -82,15 +82,15 @@ class HJBSolution:
     def from_tables(
         cls, config: HJBConfig, value: np.ndarray, control: np.ndarray, method: str = "given"
     ) -> HJBSolution:
-        """A solution from ``(n_r + 1, n_phi)`` tables on ``config``'s grid."""
+        """A solution from ``(n_r + 1, n_phi)`` tables on ``config``'s grid (copied)."""
         from auv_gym.hjb.chain import phi_grid, r_grid
 
         return cls(
             config,
             r_grid(config),
             phi_grid(config),
-            np.asarray(value, float),
-            np.asarray(control, float),
+            np.array(value, dtype=np.float64),
+            np.array(control, dtype=np.float64),
             method,
         )
 
