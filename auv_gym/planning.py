@@ -90,10 +90,11 @@ RANDOM_RESTARTS = 200
 #: Consecutive infeasible proposals after which a move is declared impossible.
 MAX_REDRAWS = 100_000
 #: Batched evaluation: batch size ~ _BATCH_FACTOR / (acceptance rate of the previous level),
-#: used once that size reaches _BATCH_MIN (tuned on the default field; speed only, the
+#: used once that size reaches _BATCH_MIN (break-even of ~7 us per scalar attempt against
+#: ~100 us per NumPy batch; tuned on the default field; speed only, the
 #: chain is the same either way).
-_BATCH_FACTOR = 3.0
-_BATCH_MIN = 16
+_BATCH_FACTOR = 2.0
+_BATCH_MIN = 48
 #: Relative margin kept inside the strict inequality ``|p_{i+1} - p_i| < V_R`` by the
 #: constructive planners (greedy, random, initial-guess repair).
 _STRICT_MARGIN = 1e-9
