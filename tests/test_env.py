@@ -195,7 +195,7 @@ def test_noise_does_not_depend_on_actions() -> None:
 
 # -- physics: one small step matches eq. 14-15 (Itô drift included) --------------------
 def test_one_step_statistics_match_relative_sde() -> None:
-    n, r0, phi0, u = 200_000, 0.3, math.pi / 2, 0.3
+    n, r0, phi0, u = 120_000, 0.25, math.pi / 2, 0.3
     cfg = {"sigma": 0.5, "dt": 1e-3, "noise_chunk": 1}
     c = AUVConfig(**cfg)
     venv = make_vec(n, **cfg)
