@@ -26,7 +26,11 @@ so a point within ``D_R`` of any *earlier* point adds nothing, subject to
   hot phase crosses the map instead of diffusing by 0.01° steps and the cold phase refines;
   a chain stops once frozen (:data:`ADAPTIVE_FREEZE_LEVELS` levels below
   :data:`ADAPTIVE_FREEZE_RATE` acceptance); the best chain is returned.
-  ``scripts/bench_planning.py`` measures what it gains over ``"paper"``.
+  ``scripts/bench_planning.py`` measures what it gains over ``"paper"``: over 10 seeds on
+  the default field the paper's method reaches 0.60–0.73 of the best value found (mean
+  0.67), ``"adaptive"`` 0.96–1.00 (mean 0.98); on three random 4-peak fields (8 seeds
+  each) the paper's reaches 0.34–0.81 and ``"adaptive"`` 0.96–1.00, 1.35–2.4x the paper's
+  mean. The greedy baseline alone beats the paper's method on all four fields.
 - ``"greedy"`` -- baseline: each interior point in turn is the grid node of largest
   marginal gain reachable from the previous one from which the end stays reachable.
 - ``"random"`` -- baseline: the best of ``restarts`` random feasible missions.
