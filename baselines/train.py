@@ -16,8 +16,9 @@ The pieces a training run is made of, used by ``scripts/train.py`` and ``auv-gym
   everything under ``runs/<run-name>/``; :func:`ship_model` copies a trained model into
   ``baselines/models/`` with a JSON record of the command, seed, steps and wall time.
 
-Why a coarse training step: at the default ``dt`` = 0.005 a 2-unit leg is ~2700 control
-steps, far too long a credit-assignment horizon for PPO; at ``dt`` = 0.05 it is ~290. The
+Why a coarse training step: a 2-unit leg takes ~14 time units, ~700 control steps at the
+default ``dt`` = 0.02 (~2800 at 0.005), a long credit-assignment horizon for PPO; at
+``dt`` = 0.05 it is ~280. The
 learned policy is a smooth MLP feedback ``u(obs)``, so it does not chatter when applied at
 a finer step (unlike a tabulated bang-bang law).
 """
@@ -90,6 +91,9 @@ def load_hyperparams(setting: str, path: str | os.PathLike[str] | None = None) -
     _check_int("n_envs", n_envs, 1, 4096)
     _check_int("n_timesteps", n_timesteps, 1)
     ppo_kwargs = {k: v for k, v in entry.items() if k not in _NON_PPO_KEYS}
+    for key in ("learning_rate", "clip_range"):
+        if key in ppo_kwargs:
+            schedule(ppo_kwargs[key], key)
     return Hyperparams(
         setting=setting,
         env_kwargs=env_kwargs,
@@ -147,12 +151,34 @@ def make_eval_env(env_kwargs: Mapping[str, Any], n_envs: int, seed: int) -> Any:
     return VecNormalize(venv, training=False, norm_obs=False, norm_reward=False)
 
 
+def schedule(value: Any, name: str = "learning_rate") -> Any:
+    """A YAML number, or ``"lin_<x>"`` (zoo style): ``x`` decayed linearly to 0 over training.
+
+    The linear schedule is SB3's own ``LinearSchedule`` class, so a saved model unpickles
+    with stable-baselines3 alone.
+    """
+    from stable_baselines3.common.utils import LinearSchedule
+
+    if isinstance(value, str):
+        if not value.startswith("lin_"):
+            raise ValueError(f"{name} must be a number or 'lin_<number>'; got {value!r}")
+        try:
+            start = float(value.removeprefix("lin_"))
+        except ValueError:
+            raise ValueError(f"{name} must be a number or 'lin_<number>'; got {value!r}") from None
+        return LinearSchedule(start, 0.0, 1.0)
+    return value
+
+
 def make_model(hp: Hyperparams, env: Any, seed: int, *, tensorboard_log: str | None = None) -> Any:
     """A fresh ``stable_baselines3.PPO`` with the entry's keywords, on the CPU."""
     from stable_baselines3 import PPO
 
     kwargs = dict(hp.ppo_kwargs)
     policy = kwargs.pop("policy", "MlpPolicy")
+    for key in ("learning_rate", "clip_range"):
+        if key in kwargs:
+            kwargs[key] = schedule(kwargs[key], key)
     return PPO(
         policy, env, seed=seed, tensorboard_log=tensorboard_log, device="cpu", verbose=0,
         **kwargs,
@@ -167,10 +193,17 @@ def make_callbacks(
     checkpoint_freq: int,
     eval_freq: int,
     n_eval_episodes: int,
+    eval_seed: int = 0,
     extra: list[Any] | None = None,
 ) -> Any:
-    """Checkpoints and evaluation under ``run_dir`` (frequencies in total env steps)."""
-    from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback, EvalCallback
+    """Checkpoints and evaluation under ``run_dir`` (frequencies in total env steps).
+
+    The evaluation reseeds its env with ``eval_seed`` every time (:func:`SeededEvalCallback`),
+    so with ``n_eval_episodes`` equal to the eval env's size every evaluation runs the same
+    episodes (same missions, headings, currents and noise): successive checkpoints are
+    compared with common random numbers and ``best_model.zip`` is picked on a paired basis.
+    """
+    from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback
 
     cbs: list[Any] = []
     if checkpoint_freq > 0:
@@ -184,7 +217,8 @@ def make_callbacks(
         )
     if eval_freq > 0:
         cbs.append(
-            EvalCallback(
+            SeededEvalCallback(
+                eval_seed,
                 eval_env,
                 n_eval_episodes=n_eval_episodes,
                 eval_freq=max(eval_freq // n_envs, 1),
@@ -196,6 +230,28 @@ def make_callbacks(
         )
     cbs.extend(extra or [])
     return CallbackList(cbs)
+
+
+def _seeded_eval_callback_class() -> type:
+    from stable_baselines3.common.callbacks import EvalCallback
+
+    class _SeededEvalCallback(EvalCallback):  # type: ignore[misc]
+        def __init__(self, eval_seed: int, *args: Any, **kwargs: Any) -> None:
+            super().__init__(*args, **kwargs)
+            self.eval_seed = eval_seed
+
+        def _on_step(self) -> bool:
+            if self.eval_freq > 0 and self.n_calls % self.eval_freq == 0:
+                self.eval_env.seed(self.eval_seed)
+            return bool(super()._on_step())
+
+    return _SeededEvalCallback
+
+
+def SeededEvalCallback(eval_seed: int, *args: Any, **kwargs: Any) -> Any:  # noqa: N802
+    """SB3's ``EvalCallback`` that reseeds the eval env with ``eval_seed`` before each
+    evaluation (common random numbers across evaluations)."""
+    return _seeded_eval_callback_class()(eval_seed, *args, **kwargs)
 
 
 def _help(text: str, **kw: Any) -> Any:
@@ -216,14 +272,17 @@ class TrainArgs:
     checkpoint_freq: int = _help("env steps between checkpoints (0 = none)", default=100_000)
     eval_freq: int = _help("env steps between evaluations at the default dt (0 = none)",
                            default=100_000)  # fmt: skip
-    n_eval_episodes: int = _help("episodes per evaluation", default=32)
-    eval_envs: int = _help("sub-environments of the evaluation env", default=16)
+    n_eval_episodes: int = _help("episodes per evaluation (= eval_envs: one each, CRN)",
+                                 default=64)  # fmt: skip
+    eval_envs: int = _help("sub-environments of the evaluation env", default=64)
     progress_bar: bool = _help("show SB3's progress bar (tqdm + rich)", default=True)
     tensorboard: bool = _help("write TensorBoard logs to <run>/tb", default=True)
     torch_threads: int = _help("torch intra-op threads (1 is fastest for small MLPs)",
                                default=1)  # fmt: skip
-    ship: bool = _help("copy the final model to baselines/models/ppo_<setting>.zip",
+    ship: bool = _help("copy the model to baselines/models/ppo_<setting>.zip",
                        default=False)  # fmt: skip
+    ship_best: bool = _help("ship the best evaluated checkpoint instead of the final model",
+                            default=False)  # fmt: skip
 
     def __post_init__(self) -> None:
         _check_int("seed", self.seed, 0)
@@ -290,7 +349,8 @@ def train(args: TrainArgs, command: str | None = None) -> TrainResult:
     env = make_train_env(
         hp.env_kwargs, hp.n_envs, args.seed, normalize_reward=hp.normalize_reward, gamma=gamma
     )
-    eval_env = make_eval_env(hp.env_kwargs, args.eval_envs, args.seed + 1_000_000)
+    eval_seed = args.seed + 1_000_000
+    eval_env = make_eval_env(hp.env_kwargs, args.eval_envs, eval_seed)
     tb = str(run_dir / "tb") if args.tensorboard else None
     if args.resume:
         stats = _vecnormalize_path(Path(args.resume))
@@ -304,7 +364,7 @@ def train(args: TrainArgs, command: str | None = None) -> TrainResult:
         remaining = total
     callbacks = make_callbacks(
         run_dir, eval_env, n_envs=hp.n_envs, checkpoint_freq=args.checkpoint_freq,
-        eval_freq=args.eval_freq, n_eval_episodes=args.n_eval_episodes,
+        eval_freq=args.eval_freq, n_eval_episodes=args.n_eval_episodes, eval_seed=eval_seed,
     )  # fmt: skip
     t0 = time.perf_counter()
     if remaining > 0:
@@ -342,13 +402,19 @@ def train(args: TrainArgs, command: str | None = None) -> TrainResult:
             "numpy": np.__version__,
         },
         "git_commit": _git_commit(),
-        "last_eval_mean_return": _last_eval(run_dir),
+        **_eval_record(run_dir),
     }
     write_json_atomic(run_dir / "model.json", record)
     env.close()
     eval_env.close()
     if args.ship:
-        ship_model(model_path, args.setting, record)
+        best = run_dir / "eval" / "best_model.zip"
+        if args.ship_best and best.is_file():
+            shipped = {**record, "shipped": "eval/best_model.zip",
+                       "total_timesteps": record["best_eval_timesteps"]}  # fmt: skip
+            ship_model(best, args.setting, shipped)
+        else:
+            ship_model(model_path, args.setting, {**record, "shipped": "model.zip"})
     return TrainResult(run_dir, model_path, int(model.num_timesteps), wall, record)
 
 
@@ -358,13 +424,22 @@ def _vecnormalize_path(checkpoint: Path) -> Path:
     return checkpoint.with_name(f"ppo_vecnormalize_{steps}_steps.pkl")
 
 
-def _last_eval(run_dir: Path) -> float | None:
+def _eval_record(run_dir: Path) -> dict[str, Any]:
+    """The last and the best evaluation (mean return at the default dt) and their steps."""
     path = run_dir / "eval" / "evaluations.npz"
     if not path.is_file():
-        return None
+        return {"last_eval_mean_return": None, "best_eval_mean_return": None,
+                "best_eval_timesteps": None}  # fmt: skip
     with np.load(path) as data:
-        results = data["results"]
-    return float(np.mean(results[-1])) if len(results) else None
+        means = data["results"].mean(axis=1)
+        steps = data["timesteps"]
+    best = int(np.argmax(means))
+    return {
+        "last_eval_mean_return": float(means[-1]),
+        "best_eval_mean_return": float(means[best]),
+        "best_eval_timesteps": int(steps[best]),
+        "eval_curve": [[int(t), round(float(m), 4)] for t, m in zip(steps, means, strict=True)],
+    }
 
 
 def ship_model(
@@ -429,11 +504,13 @@ __all__ = [
     "args_parser",
     "eval_env_kwargs",
     "load_hyperparams",
+    "SeededEvalCallback",
     "load_shipped_model",
     "make_callbacks",
     "make_eval_env",
     "make_model",
     "make_train_env",
+    "schedule",
     "ship_model",
     "shipped_model_path",
     "train",

@@ -133,3 +133,35 @@ def test_shipped_model_loads_with_ppo_load_alone_and_acts_on_raw_observations(se
         done = term or trunc
     straight = (math.hypot(1.5, 0.5) + math.hypot(1.0, 1.0)) / env.unwrapped.config.v
     assert info["reason"] == "reached" and info["time"] < 2.0 * straight
+
+
+def test_linear_schedule_strings_and_their_errors() -> None:
+    from baselines.train import schedule
+
+    f = schedule("lin_1e-3")
+    assert f(1.0) == pytest.approx(1e-3) and f(0.25) == pytest.approx(2.5e-4) and f(0.0) == 0.0
+    assert schedule(3e-4) == 3e-4
+    with pytest.raises(ValueError, match="learning_rate"):
+        schedule("cos_1e-3")
+
+
+def test_seeded_eval_callback_repeats_the_same_episodes(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    from baselines.train import SeededEvalCallback, make_eval_env, make_train_env
+
+    kw = TINY["tiny"]["env_kwargs"]
+    from stable_baselines3.common.logger import configure
+
+    env = make_train_env(kw, 2, 0, normalize_reward=True)
+    model = PPO("MlpPolicy", env, n_steps=16, batch_size=16, seed=0, device="cpu")
+    model.set_logger(configure(None, []))
+    eval_env = make_eval_env(kw, 3, 11)
+    cb = SeededEvalCallback(
+        11, eval_env, n_eval_episodes=3, eval_freq=1, verbose=0, log_path=str(tmp_path)
+    )
+    cb.init_callback(model)
+    cb.on_step()
+    cb.on_step()
+    first, second = cb.evaluations_results
+    assert first == second  # same policy, same seeds: the same three episodes
+    # ...and the episodes are not trivially equal to each other.
+    assert len(set(first)) > 1
