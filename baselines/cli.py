@@ -112,9 +112,12 @@ def _model_records(args: argparse.Namespace) -> dict[str, Any]:
 
 
 def cmd_plan(args: argparse.Namespace) -> None:
+    import dataclasses
+
     from auv_gym.fields import UncertaintyField
     from auv_gym.io import write_json_atomic
     from auv_gym.planning import plan_waypoints
+    from baselines.evaluate import MANIFEST
 
     field = UncertaintyField.default()
     out = Path(args.out)
@@ -128,13 +131,16 @@ def cmd_plan(args: argparse.Namespace) -> None:
             progress=True,
         )  # fmt: skip
         name = f"sa_{args.method}_s{seed}"
+        if not args.keep_history:  # the annealing record is ~150 kB per mission
+            levels = 0 if m.history is None else len(m.history)
+            m = dataclasses.replace(m, history=None, info={**m.info, "history_levels": levels})
         m.to_json(out / f"{name}.json")
         dt = time.perf_counter() - t0
         made.append({"name": name, "seed": seed, "seconds": round(dt, 1),
                      "total_reduction": m.total_reduction})  # fmt: skip
         print(f"{name}: R_tot = {m.total_reduction:.4g} in {dt:.0f} s -> {out / name}.json")
     write_json_atomic(
-        out / "manifest.json",
+        out / MANIFEST,
         {"command": command, "method": args.method, "n": args.n, "d_r": args.d_r,
          "v_r": args.v_r, "missions": made},
     )  # fmt: skip
@@ -253,6 +259,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--d-r", type=float, default=0.3, help="D_R (paper: 0.3)")
     p.add_argument("--v-r", type=float, default=2.0, help="V_R (paper: 2)")
     p.add_argument("--out", default=str(Path(__file__).with_name("missions")))
+    p.add_argument("--keep-history", action="store_true", help="store the annealing record")
     p.set_defaults(func=cmd_plan)
 
     p = sub.add_parser("solve", help="solve and cache the HJB feedback")

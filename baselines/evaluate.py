@@ -58,6 +58,8 @@ REFERENCE_AGENT = "HJB"
 TRAJECTORY_STRIDE = 10
 #: Where the shipped SA-planned missions live (``*.json``, :class:`auv_gym.planning.Mission`).
 MISSIONS_DIR = Path(__file__).with_name("missions")
+#: The file beside the missions that records how they were made (not a mission).
+MANIFEST = "manifest.json"
 
 
 class Predictor(Protocol):
@@ -222,12 +224,11 @@ def run_batch(
         raise ValueError(f"seeds must hold one seed per mission ({n}); got {len(seeds)}")
     venv = AUVWaypointVectorEnv(num_envs=n, config=config)
     obs, info = venv.reset(seed=list(seeds), options={"missions": list(missions)})
-    placements = venv.current_placements
-    if placements is not None:
-        placements = tuple(np.array(p, copy=True) for p in placements)
+    current = venv.current_placements
+    placements = None if current is None else tuple(np.array(p, copy=True) for p in current)
     n_legs = np.array([len(m) - 1 for m in missions])
     leg_end = np.full((n, int(n_legs.max())), np.nan)
-    out = {
+    out: dict[str, np.ndarray] = {
         "time": np.zeros(n),
         "cost_time": np.zeros(n),
         "cost_control": np.zeros(n),
@@ -253,8 +254,7 @@ def run_batch(
         out["cost_control"][active] -= info["reward_control"][active]
         out["cost_boundary"][active] -= info["reward_boundary"][active]
         reached = np.asarray(info["waypoints_reached"])
-        adv = np.flatnonzero(active & (reached > prev))
-        for i in adv:
+        for i in np.flatnonzero(active & (reached > prev)).tolist():
             leg_end[i, prev[i] : reached[i]] = info["time"][i]
         prev = np.where(active, reached, prev)
         for i in tracks:
@@ -270,8 +270,8 @@ def run_batch(
             out["lost"][fin] = reason[fin] == "lost"
             out["truncated"][fin] = reason[fin] == "time_limit"
             done |= fin
-    out["leg_end"] = leg_end
     venv.close()
+    out["leg_end"] = leg_end
     return out, {i: np.asarray(t) for i, t in tracks.items()}, placements
 
 
@@ -327,7 +327,7 @@ def evaluate(
             trajectories[(agent.name, setting.name, mname)] = tracks[first[j]]
             i0 = first[j]
             placements[(setting.name, mname)] = (
-                None if place is None else tuple(p[i0].item() for p in place)  # type: ignore[misc]
+                None if place is None else tuple(p[i0].item() for p in place)
             )
             n_legs = len(wps[mname]) - 1
             for e in range(episodes):
@@ -784,7 +784,8 @@ def shipped_missions(folder: str | Path | None = None) -> dict[str, Any]:
     from auv_gym.planning import Mission
 
     root = Path(folder) if folder is not None else MISSIONS_DIR
-    return {p.stem: Mission.from_json(p) for p in sorted(root.glob("*.json"))}
+    files = [p for p in sorted(root.glob("*.json")) if p.name != MANIFEST]
+    return {p.stem: Mission.from_json(p) for p in files}
 
 
 def random_missions(count: int, seed: int, n: int = 15, v_r: float = 2.0) -> dict[str, np.ndarray]:
