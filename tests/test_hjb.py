@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 import zipfile
 from pathlib import Path
@@ -374,6 +375,127 @@ def test_load_refuses_another_config_and_damaged_files(tmp_path: Path, small: HJ
         zf.writestr("value.npy", b"")
     with pytest.raises(ValueError, match="damaged"):
         HJBSolution.load(tmp_path / "partial.npz")
+
+
+def _archive(path: Path) -> dict[str, np.ndarray]:
+    with np.load(path, allow_pickle=False) as npz:
+        return {k: npz[k] for k in npz.files}
+
+
+def _write_archive(path: Path, data: dict[str, np.ndarray], *, reseal: bool) -> Path:
+    """Write ``data`` as an ``.npz``; ``reseal`` recomputes the checksum (a forged file that
+    passes it, to reach the checks behind it)."""
+    data = dict(data)
+    if reseal:
+        body = {k: v for k, v in data.items() if k != "checksum"}
+        data["checksum"] = np.array(HJBSolution._checksum(body))
+    np.savez(path, **data)
+    return path
+
+
+def _meta(data: dict[str, np.ndarray]) -> dict[str, Any]:
+    out: dict[str, Any] = json.loads(str(data["meta_json"].item()))
+    return out
+
+
+_DAMAGE: dict[str, tuple[Any, bool, str]] = {
+    # name: (edit of the archive's members, reseal the checksum, expected message)
+    "meta is a JSON list": (
+        lambda d: d.update(meta_json=np.array("[1, 2]")),
+        False,
+        "meta_json is not a JSON object",
+    ),
+    "meta is a JSON number": (
+        lambda d: d.update(meta_json=np.array("3")),
+        False,
+        "meta_json is not a JSON object",
+    ),
+    "meta is not JSON": (
+        lambda d: d.update(meta_json=np.array("{bad")),
+        False,
+        "meta_json is not valid JSON",
+    ),
+    "meta is not a string": (
+        lambda d: d.update(meta_json=np.arange(3.0)),
+        False,
+        "meta_json is not a string",
+    ),
+    "config is a JSON list": (
+        lambda d: d.update(config_json=np.array("[]")),
+        False,
+        "config_json is not a JSON object",
+    ),
+    "no history member": (lambda d: d.pop("history"), False, r"missing member\(s\) \['history'\]"),
+    "no checksum member": (
+        lambda d: d.pop("checksum"),
+        False,
+        r"missing member\(s\) \['checksum'\]",
+    ),
+    "meta lacks method": (
+        lambda d: d.update(
+            meta_json=np.array(json.dumps({k: v for k, v in _meta(d).items() if k != "method"}))
+        ),
+        True,
+        "lacks the field 'method'",
+    ),
+    "iterations is a string": (
+        lambda d: d.update(meta_json=np.array(json.dumps(dict(_meta(d), iterations="7")))),
+        True,
+        "'iterations' has type str",
+    ),
+    "value has the wrong shape": (
+        lambda d: d.update(value=d["value"][:-1]),
+        True,
+        "value must have shape",
+    ),
+    "control is not float": (
+        lambda d: d.update(control=d["control"].astype(str)),
+        True,
+        "control is not a float array",
+    ),
+    "config has an unknown field": (
+        lambda d: d.update(config_json=np.array(json.dumps({"bogus": 1}))),
+        True,
+        "config_json is not a valid HJBConfig",
+    ),
+}
+
+
+@pytest.mark.parametrize("kind", list(_DAMAGE))
+def test_load_names_each_kind_of_damaged_file_with_a_value_error(
+    tmp_path: Path, small: HJBSolution, kind: str
+) -> None:
+    edit, reseal, message = _DAMAGE[kind]
+    data = _archive(small.save(tmp_path / "sol.npz"))
+    edit(data)
+    bad = _write_archive(tmp_path / "bad.npz", data, reseal=reseal)
+    with pytest.raises(ValueError, match=message) as info:
+        HJBSolution.load(bad, config=SMALL)
+    assert str(bad) in str(info.value) and "damaged" in str(info.value)
+
+
+def test_load_names_fields_a_file_config_lacks(tmp_path: Path, small: HJBSolution) -> None:
+    data = _archive(small.save(tmp_path / "sol.npz"))
+    stored = json.loads(str(data["config_json"].item()))
+    del stored["sigma"]  # falls back to the default sigma, which is not SMALL's below
+    data["config_json"] = np.array(json.dumps(stored, sort_keys=True))
+    bad = _write_archive(tmp_path / "bad.npz", data, reseal=True)
+    with pytest.raises(ValueError, match=r"another config.*'sigma': \('<missing>', 0\.25\)"):
+        HJBSolution.load(bad, config=SMALL.replace(sigma=0.25))
+
+
+def test_cache_re_solves_over_a_file_whose_meta_is_not_an_object(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    cfg = HJBConfig(n_r=10, n_phi=8)
+    path = cache_path(cfg, tmp_path)
+    data = _archive(solve_hjb(cfg).save(path))
+    data["meta_json"] = np.array("[1, 2]")
+    _write_archive(path, data, reseal=True)
+    fresh = load_or_solve(cfg, cache_dir=tmp_path)
+    assert "meta_json is not a JSON object" in capsys.readouterr().err
+    assert fresh.config == cfg and math.isfinite(fresh.wall_time)
+    assert HJBSolution.load(path, config=cfg).method == fresh.method  # replaced on disk
 
 
 def test_cache_reuses_a_stored_solution_and_replaces_a_damaged_one(

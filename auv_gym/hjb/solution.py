@@ -170,7 +170,8 @@ class HJBSolution:
             h.update(name.encode())
             arr = data[name]
             h.update(str(arr.shape).encode())
-            h.update(str(arr.item()).encode() if arr.dtype.kind == "U" else arr.tobytes())
+            text = arr.dtype.kind == "U" and arr.ndim == 0
+            h.update(str(arr.item()).encode() if text else arr.tobytes())
         return h.hexdigest()
 
     def save(self, path: str | os.PathLike[str]) -> Path:
@@ -185,9 +186,12 @@ class HJBSolution:
     def load(cls, path: str | os.PathLike[str], config: HJBConfig | None = None) -> HJBSolution:
         """Read a solution written by :meth:`save`.
 
-        Raises ``FileNotFoundError`` if ``path`` does not exist and ``ValueError`` if it is
-        damaged, not an HJB solution, of another format version, or (when ``config`` is
-        given) made for a different config (the differing fields are named).
+        Raises ``FileNotFoundError`` if ``path`` does not exist and ``ValueError`` -- never
+        another exception -- if it is damaged (not a readable ``.npz``, a member missing,
+        ``meta_json``/``config_json`` not a JSON object, a metadata field missing or of the
+        wrong type, arrays of the wrong shape, checksum mismatch), of another format
+        version, or (when ``config`` is given) made for a different config (the differing
+        fields are named).
         """
         path = Path(path)
         if not path.is_file():
@@ -195,37 +199,103 @@ class HJBSolution:
         try:
             with np.load(path, allow_pickle=False) as npz:
                 data = {name: npz[name] for name in npz.files}
-            meta = json.loads(str(data["meta_json"].item()))
-            stored = json.loads(str(data["config_json"].item()))
-            checksum = str(data.pop("checksum").item())
         except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as exc:
             raise ValueError(
                 f"{path} is not a readable HJB solution file (damaged or not written by "
                 f"HJBSolution.save): {exc}"
             ) from exc
+        try:
+            return cls._from_data(path, data, config)
+        except _DamagedError as exc:
+            raise ValueError(f"{path} is damaged: {exc}") from None
+
+    @classmethod
+    def _from_data(
+        cls, path: Path, data: dict[str, np.ndarray], config: HJBConfig | None
+    ) -> HJBSolution:
+        """Validate the members of a loaded archive and build the solution.
+
+        ``_DamagedError`` for a structural problem (the caller names the file), plain
+        ``ValueError`` for a version or config mismatch.
+        """
+        missing = [k for k in ("config_json", "meta_json", "checksum", *_ARRAYS) if k not in data]
+        if missing:
+            raise _DamagedError(f"missing member(s) {missing}; found {sorted(data)}")
+        meta = _json_object(data, "meta_json")
+        stored = _json_object(data, "config_json")
+        checksum = _text(data, "checksum")
         if meta.get("format_version") != FORMAT_VERSION:
             raise ValueError(
                 f"{path} has format version {meta.get('format_version')!r}; "
                 f"this auv_gym reads version {FORMAT_VERSION}"
             )
-        if checksum != cls._checksum(data):
-            raise ValueError(f"{path} is damaged: its checksum does not match its contents")
-        file_config = HJBConfig.from_dict(stored)
+        for name in _ARRAYS:
+            if data[name].dtype.kind != "f":
+                raise _DamagedError(f"{name} is not a float array (dtype {data[name].dtype})")
+        body = {k: v for k, v in data.items() if k != "checksum"}
+        if checksum != cls._checksum(body):
+            raise _DamagedError("its checksum does not match its contents")
+        kinds: dict[str, type | tuple[type, ...]] = {
+            "method": str,
+            "iterations": int,
+            "residual": (int, float),
+            "error_bound": (int, float),
+            "wall_time": (int, float),
+        }
+        for key, kind in kinds.items():
+            if key not in meta:
+                raise _DamagedError(f"meta_json lacks the field {key!r}")
+            if isinstance(meta[key], bool) or not isinstance(meta[key], kind):
+                raise _DamagedError(f"meta_json field {key!r} has type {type(meta[key]).__name__}")
+        try:
+            file_config = HJBConfig.from_dict(stored)
+        except (ValueError, TypeError) as exc:
+            raise _DamagedError(f"config_json is not a valid HJBConfig: {exc}") from None
         if config is not None and file_config != config:
-            diff = {k: (stored[k], v) for k, v in config.to_dict().items() if stored.get(k) != v}
+            diff = {
+                k: (stored.get(k, "<missing>"), v)
+                for k, v in config.to_dict().items()
+                if stored.get(k) != v
+            }
             raise ValueError(
                 f"{path} was solved for another config; differing fields (file, requested): {diff}"
             )
-        return cls(
-            config=file_config,
-            r=data["r"],
-            phi=data["phi"],
-            value=data["value"],
-            control=data["control"],
-            method=str(meta["method"]),
-            iterations=int(meta["iterations"]),
-            residual=float(meta["residual"]),
-            error_bound=float(meta["error_bound"]),
-            wall_time=float(meta["wall_time"]),
-            history=data["history"],
-        )
+        try:
+            return cls(
+                config=file_config,
+                r=data["r"],
+                phi=data["phi"],
+                value=data["value"],
+                control=data["control"],
+                method=meta["method"],
+                iterations=meta["iterations"],
+                residual=float(meta["residual"]),
+                error_bound=float(meta["error_bound"]),
+                wall_time=float(meta["wall_time"]),
+                history=data["history"],
+            )
+        except ValueError as exc:
+            raise _DamagedError(str(exc)) from None
+
+
+class _DamagedError(Exception):
+    """A structural problem in a solution file (turned into ``ValueError`` by ``load``)."""
+
+
+def _text(data: dict[str, np.ndarray], name: str) -> str:
+    """The 0-d string member ``name`` of a loaded archive."""
+    arr = data[name]
+    if arr.ndim != 0 or arr.dtype.kind != "U":
+        raise _DamagedError(f"{name} is not a string (dtype {arr.dtype}, shape {arr.shape})")
+    return str(arr.item())
+
+
+def _json_object(data: dict[str, np.ndarray], name: str) -> dict[str, Any]:
+    """The JSON object held in the string member ``name`` of a loaded archive."""
+    try:
+        obj = json.loads(_text(data, name))
+    except json.JSONDecodeError as exc:
+        raise _DamagedError(f"{name} is not valid JSON: {exc}") from None
+    if not isinstance(obj, dict):
+        raise _DamagedError(f"{name} is not a JSON object (got {type(obj).__name__})")
+    return obj
