@@ -183,7 +183,11 @@ class AUVConfig:
         _check_int("random_mission_waypoints", self.random_mission_waypoints, 2, 10_000)
         _check_range("v_r", self.v_r, 0.0, None, lo_open=True)
         _check_range(
-            "random_mission_min_step", self.random_mission_min_step, 0.0, self.v_r, hi_open=True
+            "random_mission_min_step",
+            self.random_mission_min_step,
+            0.0,
+            min(self.v_r, self.r_max - self.delta),
+            hi_open=True,
         )
         _check_int("noise_chunk", self.noise_chunk, 1, 1_000_000)
 

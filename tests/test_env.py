@@ -120,14 +120,18 @@ def test_same_seed_same_episode(current_model: str) -> None:
     assert not np.array_equal(np.array(a), np.array(c))
 
 
-@pytest.mark.parametrize("current_model", ["none", "gradient"])
-def test_vector_subenv_reproduces_single_env(current_model: str) -> None:
+@pytest.mark.parametrize(
+    ("current_model", "extra"),
+    [("none", {}), ("gradient", {}),
+     ("stream", {"n_substeps": 3, "obs_mode": "extended"})],
+)  # fmt: skip
+def test_vector_subenv_reproduces_single_env(current_model: str, extra: dict) -> None:
     """Sub-env i seeded with s_i matches the single env seeded with s_i step for step,
     through terminations and autoresets, although the others act and reset differently."""
     kw = {
         "current_model": current_model, "current_grid_size": 64, "max_time": 3.0,
         "random_mission_waypoints": 2, "random_mission_min_step": 0.15, "v_r": 0.4,
-        "dt": 0.02, "noise_chunk": 7,
+        "dt": 0.02, "noise_chunk": 7, **extra,
     }  # fmt: skip
     seeds = [11, 12, 13, 14]
     n_steps = 400
@@ -323,7 +327,10 @@ def test_mission_object_and_per_episode_config() -> None:
     assert r == pytest.approx(-0.05)
     env.reset(seed=0)
     _, r, *_ = env.step(np.zeros(1, dtype=np.float32))
-    assert r == pytest.approx(-AUVConfig().dt)  # the override lasted one episode
+    assert r == pytest.approx(-0.05)  # the override stays until a reset passes "config"
+    env.reset(seed=0, options={"config": {}})
+    _, r, *_ = env.step(np.zeros(1, dtype=np.float32))
+    assert r == pytest.approx(-AUVConfig().dt)  # {} restores the make-time config
     with pytest.raises(ValueError, match="obs_mode"):
         env.reset(options={"config": {"obs_mode": "extended"}})
 
@@ -367,3 +374,66 @@ def test_noise_is_shared_with_and_without_currents() -> None:
         4, 200, current_model="gradient", current_strength=1e-9, current_grid_size=64
     )
     np.testing.assert_allclose(np.array(a), np.array(b), atol=1e-5)
+
+
+def test_masked_reset_leaves_running_subenvs_untouched() -> None:
+    kw = {"mission": [[0, 0], [2, 0]], "noise_chunk": 8, "current_model": "gradient",
+          "current_grid_size": 64}  # fmt: skip
+    venv = make_vec(2, **kw)
+    venv.reset(seed=[10, 11], options={"heading": 0.0})
+    a = np.zeros((2, 1), dtype=np.float32)
+    traj = []
+    for k in range(20):
+        if k == 5:
+            venv.reset(options={"reset_mask": np.array([True, False])})
+        traj.append(venv.step(a)[0][1])
+    env = gym.make(ENV_ID, **kw)
+    env.reset(seed=11, options={"heading": 0.0})
+    single = [env.step(a[1])[0] for _ in range(20)]
+    np.testing.assert_allclose(np.array(traj), np.array(single), rtol=0, atol=2e-6)
+    with pytest.raises(ValueError, match="full reset"):
+        venv.reset(options={"reset_mask": np.array([True, False]), "config": {"sigma": 0.1}})
+
+
+def test_mission_already_done_at_reset_ends_on_first_step_in_both_envs() -> None:
+    m = [[0, 0], [0.02, 0], [0.0, 0.03]]
+    env = gym.make(ENV_ID)
+    _, info = env.reset(seed=0, options={"mission": m})
+    assert info["reason"] == "" and info["waypoint_index"] == 2
+    _, r1, term1, _, info1 = env.step(np.zeros(1, dtype=np.float32))
+    venv = make_vec(1)
+    venv.reset(seed=0, options={"mission": m})
+    _, r2, term2, _, info2 = venv.step(np.zeros((1, 1), dtype=np.float32))
+    assert term1 and term2[0] and info1["reason"] == info2["reason"][0] == "reached"
+    assert r1 == pytest.approx(r2[0])
+
+
+def test_extended_observation_reports_the_local_current() -> None:
+    env = gym.make(ENV_ID, obs_mode="extended", current_model="gradient", current_grid_size=64,
+                   current_strength=0.8)  # fmt: skip
+    obs, info = env.reset(seed=2)
+    for _ in range(30):
+        obs, *_, info = env.step(np.array([0.3], dtype=np.float32))
+    u = env.unwrapped
+    x, y = info["position"]
+    cx, cy = u.current_bank.placement_velocity(u.current_placement, np.array([x]), np.array([y]))
+    th, v = info["heading"], u.config.v
+    fwd = (math.cos(th) * cx[0] + math.sin(th) * cy[0]) / v
+    left = (-math.sin(th) * cx[0] + math.cos(th) * cy[0]) / v
+    assert abs(fwd) + abs(left) > 0.05  # a real current is present
+    np.testing.assert_allclose(obs[4:6], [fwd, left], rtol=1e-5, atol=1e-6)
+
+
+def test_misuse_raises() -> None:
+    env = gym.make(ENV_ID)
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="exactly one value"):
+        env.step(np.array([0.5, 0.9], dtype=np.float32))
+    venv = make_vec(2)
+    with pytest.raises(RuntimeError, match="before reset"):
+        venv.step(np.zeros((2, 1), dtype=np.float32))
+    obs_a, _ = venv.reset(seed=np.int64(3))
+    obs_b, _ = venv.reset(seed=3)
+    np.testing.assert_array_equal(obs_a, obs_b)
+    with pytest.raises(ValueError, match="random_mission_min_step"):
+        AUVConfig(r_max=0.35)

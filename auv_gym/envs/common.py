@@ -110,16 +110,22 @@ def draw_random_mission(rng: np.random.Generator, config: AUVConfig) -> np.ndarr
     return np.concatenate([np.zeros((1, 2)), np.cumsum(steps, axis=0)])
 
 
-def episode_config(base: AUVConfig, options: Mapping[str, Any] | None) -> AUVConfig:
-    """The config an episode runs with: ``base`` with ``options["config"]`` applied."""
-    if not options:
-        return base
-    unknown = sorted(set(options) - set(RESET_OPTIONS))
-    if unknown:
-        raise ValueError(f"unknown reset option(s) {unknown}; allowed: {list(RESET_OPTIONS)}")
-    overrides = options.get("config")
-    if not overrides:
-        return base
+def episode_config(
+    base: AUVConfig, current: AUVConfig, options: Mapping[str, Any] | None
+) -> AUVConfig:
+    """The config a reset starts episodes with.
+
+    ``options["config"]`` (AUVConfig overrides) is applied to the make-time ``base``; with
+    no ``"config"`` option the ``current`` config stays in force (so an override lasts until
+    the next reset that passes ``"config"``; ``"config": {}`` restores ``base``).
+    """
+    if options:
+        unknown = sorted(set(options) - set(RESET_OPTIONS))
+        if unknown:
+            raise ValueError(f"unknown reset option(s) {unknown}; allowed: {list(RESET_OPTIONS)}")
+    if not options or options.get("config") is None:
+        return current
+    overrides = options["config"]
     if not isinstance(overrides, Mapping):
         raise ValueError(
             f"options['config'] must be a mapping of AUVConfig fields; got {overrides!r}"
@@ -129,7 +135,7 @@ def episode_config(base: AUVConfig, options: Mapping[str, Any] | None) -> AUVCon
     )
     if fixed:
         raise ValueError(f"{fixed} change the observation space and can only be set at make time")
-    return replace_config(base, dict(overrides))
+    return replace_config(base, dict(overrides)) if overrides else base
 
 
 def check_heading(heading: Any) -> float:

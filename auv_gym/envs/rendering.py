@@ -73,7 +73,7 @@ class MissionRenderer:
         draw_mission(
             self.ax,
             env.waypoints,
-            env.config.delta,
+            env.episode_config.delta,
             bank=env.current_bank,
             placement=env.current_placement,
             trajectories={"AUV": np.asarray(env.trajectory)},

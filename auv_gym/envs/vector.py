@@ -36,10 +36,12 @@ class AUVWaypointVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
     environment seeded with ``s`` step for step, whatever the other sub-environments do.
 
     ``reset(options=...)`` accepts ``"mission"`` (one mission for every sub-environment),
-    ``"missions"`` (a sequence of ``num_envs`` missions), ``"heading"`` (a scalar or one per
-    sub-environment), ``"config"`` (AUVConfig overrides, kept by autoresets until the next
-    ``reset``) and ``"reset_mask"`` (reset only those sub-environments; the others keep
-    running). ``info`` holds arrays (with ``_key`` masks) of the single env's keys, with
+    ``"missions"`` (a sequence of ``num_envs`` missions) and ``"heading"`` (a scalar or one
+    per sub-environment) -- these apply to the episodes that reset starts, autoresets draw
+    as usual --, ``"config"`` (AUVConfig overrides of the make-time config, in force for
+    every later episode until a reset passes ``"config"`` again, as in the single env; only
+    in a full reset) and ``"reset_mask"`` (reset only those sub-environments; the others
+    keep running untouched). ``info`` holds arrays (with ``_key`` masks) of the single env's keys, with
     ``position`` split into ``x`` and ``y``.
     """
 
@@ -87,7 +89,8 @@ class AUVWaypointVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         self._wp = np.zeros((n, 2, 2))
         self._reason = np.zeros(n, dtype=np.int64)
         self._autoreset = np.zeros(n, dtype=bool)
-        self._bank: Any = None
+        self._bank: Any = _bank_for(self.config)
+        self._needs_reset = True
         self._p_index = np.zeros(n, dtype=np.int64)
         self._p_sx = np.zeros(n)
         self._p_sy = np.zeros(n)
@@ -108,17 +111,27 @@ class AUVWaypointVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         if mask is None:
             idx = self._ar
         else:
+            if self._needs_reset:
+                raise ValueError("the first reset must be a full one (no reset_mask)")
             mask = np.asarray(mask, dtype=bool)
             if mask.shape != (n,):
                 raise ValueError(f"reset_mask must have shape ({n},); got {mask.shape}")
             idx = np.flatnonzero(mask)
         missions = opts.pop("missions", None)
         headings = opts.pop("heading", None)
-        cfg = common.episode_config(self.config, opts)
-        if mask is None or cfg is not self.config:
+        cfg = common.episode_config(self.config, self._cfg, opts)
+        if cfg != self._cfg:
+            if mask is not None:
+                raise ValueError(
+                    "options['config'] can only change the config in a full reset (without "
+                    "reset_mask): the running sub-environments share it"
+                )
             self._set_config(cfg)
         if seed is not None:
-            seeds = [seed + int(i) for i in range(n)] if isinstance(seed, int) else list(seed)
+            if isinstance(seed, (int, np.integer)):
+                seeds: list[Any] = [int(seed) + i for i in range(n)]
+            else:
+                seeds = list(seed)
             if len(seeds) != n:
                 raise ValueError(
                     f"seed must be an int or a sequence of {n} seeds; got {len(seeds)}"
@@ -141,7 +154,8 @@ class AUVWaypointVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
                 None if headings is None else headings[i],
             )
         self._autoreset[idx] = False
-        self._update_targets(idx)
+        self._update_targets(idx, at_reset=True)
+        self._needs_reset = False
         return self._obs(), self._info(np.zeros(n), np.zeros(n), np.zeros(n))
 
     def _set_config(self, cfg: AUVConfig) -> None:
@@ -199,6 +213,8 @@ class AUVWaypointVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
     def step(
         self, actions: Any
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
+        if self._needs_reset:
+            raise RuntimeError("step() called before reset()")
         cfg = self._cfg
         n = self.num_envs
         u = np.asarray(actions, dtype=np.float64).reshape(n, -1)
@@ -252,7 +268,7 @@ class AUVWaypointVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
             idx = np.flatnonzero(resetting)
             for i in idx:
                 self._reset_one(int(i), None, None)
-            self._update_targets(idx)
+            self._update_targets(idx, at_reset=True)
             rewards[idx] = 0.0
             terminated[idx] = False
             truncated[idx] = False
@@ -267,8 +283,9 @@ class AUVWaypointVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         )
 
     # -- helpers --------------------------------------------------------------------------
-    def _update_targets(self, idx: np.ndarray | None) -> None:
-        """Recompute (r, phi) for ``idx`` (all if None) and hand over inside the ball."""
+    def _update_targets(self, idx: np.ndarray | None, at_reset: bool = False) -> None:
+        """Recompute (r, phi) for ``idx`` (all if None) and hand over inside the ball;
+        at a reset the last target is never marked reached (the first step does that)."""
         delta = self._cfg.delta
         sel = self._ar if idx is None else idx
         if idx is None:
@@ -283,7 +300,8 @@ class AUVWaypointVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
             todo = sel[inside]
             while todo.size:
                 last = self._k[todo] == self._n_wp[todo] - 1
-                self._reason[todo[last]] = _REACHED
+                if not at_reset:
+                    self._reason[todo[last]] = _REACHED
                 adv = todo[~last]
                 self._k[adv] += 1
                 self._tx[adv] = self._wp[adv, self._k[adv], 0]

@@ -97,8 +97,10 @@ class AUVWaypointEnv(gym.Env[np.ndarray, np.ndarray]):
     Every :class:`auv_gym.AUVConfig` field is a keyword (or pass ``config=AUVConfig(...)``),
     plus ``mission`` (an ``(n, 2)`` array-like or an object with ``.waypoints``) and
     ``render_mode`` (``"rgb_array"`` or ``"human"``). ``reset(options=...)`` takes
-    ``"mission"``, ``"heading"`` and ``"config"`` (a dict of AUVConfig overrides for that
-    episode; ``obs_mode`` is make-only).
+    ``"mission"`` and ``"heading"`` (for that episode only) and ``"config"`` (a dict of
+    AUVConfig overrides of the make-time config; it stays in force for later resets that
+    pass no ``"config"``, and ``"config": {}`` restores the make-time config; ``obs_mode``
+    is make-only).
 
     ## Randomness
 
@@ -164,7 +166,7 @@ class AUVWaypointEnv(gym.Env[np.ndarray, np.ndarray]):
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
-        cfg = common.episode_config(self.config, options)
+        cfg = common.episode_config(self.config, self._cfg, options)
         self._cfg = cfg
         rng = self.np_random
         random_mission = common.draw_random_mission(rng, cfg)
@@ -202,10 +204,9 @@ class AUVWaypointEnv(gym.Env[np.ndarray, np.ndarray]):
         self._done = False
         self._reason = REASON_RUNNING
         self.trajectory = [(self._x, self._y)]
-        self._update_target()
-        if self._reason == REASON_REACHED:
-            # A mission whose every target lies within delta of the start is already done.
-            self._done = True
+        # Hand over at reset too, but never end an episode there: a mission whose every
+        # target lies within delta of the start terminates on its first step.
+        self._update_target(at_reset=True)
         if self.render_mode == "human":
             self.render()
         return self._obs(), self._info(0.0, 0.0, 0.0)
@@ -265,7 +266,7 @@ class AUVWaypointEnv(gym.Env[np.ndarray, np.ndarray]):
         self._noise = self.np_random.standard_normal(cfg.noise_chunk * cfg.n_substeps * 2).tolist()
         self._noise_pos = 0
 
-    def _update_target(self) -> None:
+    def _update_target(self, at_reset: bool = False) -> None:
         """Recompute (r, phi); hand over while inside the target ball (MODEL.md §2)."""
         last = len(self._wp_list) - 1
         delta = self._cfg.delta
@@ -275,7 +276,8 @@ class AUVWaypointEnv(gym.Env[np.ndarray, np.ndarray]):
             if r > delta:
                 break
             if self._k == last:
-                self._reason = REASON_REACHED
+                if not at_reset:
+                    self._reason = REASON_REACHED
                 break
             self._k += 1
         self._r, self._phi = r, phi
@@ -326,6 +328,11 @@ class AUVWaypointEnv(gym.Env[np.ndarray, np.ndarray]):
         return self._waypoints
 
     @property
+    def episode_config(self) -> AUVConfig:
+        """The config of the running episode (``config`` with any reset overrides)."""
+        return self._cfg
+
+    @property
     def current_placement(self) -> tuple[int, float, float, int] | None:
         """``(field index, shift_x, shift_y, symmetry)`` of this episode's current."""
         return None if self._bank is None else self._placement
@@ -365,15 +372,10 @@ def _max_steps(cfg: AUVConfig, n_waypoints: int) -> int:
 
 
 def _action_to_float(action: Any) -> float:
-    try:
-        u = float(action[0])
-    except (TypeError, IndexError):
-        arr = np.asarray(action, dtype=np.float64).reshape(-1)
-        if arr.size != 1:
-            raise ValueError(
-                f"action must hold one value u; got shape {np.shape(action)}"
-            ) from None
-        u = float(arr[0])
+    arr = action if type(action) is np.ndarray else np.asarray(action, dtype=np.float64)
+    if arr.size != 1:
+        raise ValueError(f"action must hold exactly one value u; got shape {np.shape(action)}")
+    u = float(arr.item())
     if not math.isfinite(u):
         raise ValueError(f"action must be finite; got {u!r}")
     return -1.0 if u < -1.0 else (1.0 if u > 1.0 else u)
