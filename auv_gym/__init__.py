@@ -2,17 +2,38 @@
 Anderson et al. (ASME DSCC 2012).
 
 Importing the package registers ``AUVWaypoint-v0`` (string entry points, so nothing heavy
-is imported here).
+is imported here). The main names are importable from the package and load lazily:
+``AUVConfig``, ``HJBConfig``, ``solve_hjb``, ``UncertaintyField``, ``plan_waypoints``,
+``Mission``, ``CurrentBank``.
 """
 
 from __future__ import annotations
+
+import importlib
+from typing import Any
 
 from gymnasium.envs.registration import register, registry
 
 from auv_gym.config import AUVConfig
 
 __version__ = "0.1.0"
-__all__ = ["AUVConfig", "__version__"]
+
+_LAZY = {
+    "HJBConfig": "auv_gym.hjb",
+    "solve_hjb": "auv_gym.hjb",
+    "UncertaintyField": "auv_gym.fields",
+    "plan_waypoints": "auv_gym.planning",
+    "Mission": "auv_gym.planning",
+    "CurrentBank": "auv_gym.currents",
+}
+__all__ = ["AUVConfig", "__version__", *_LAZY]
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module 'auv_gym' has no attribute {name!r}")
+
 
 if "AUVWaypoint-v0" not in registry:
     register(
