@@ -13,8 +13,12 @@ estimate obtained by observing point ``p``. In Anderson et al. (2012) it comes f
 - loaders for real data: :meth:`UncertaintyField.from_netcdf` (ROMS-style: ``lon_rho``,
   ``lat_rho``, ``mask_rho``; through xarray) and :meth:`UncertaintyField.from_npz`.
 
-Loaders set ``R = 0`` on land nodes (ROMS stores fill values there); a non-finite value at
-a sea node, missing variables or mismatched shapes raise ``ValueError``.
+Loaders read ``R = 0`` on land nodes: :meth:`~UncertaintyField.from_netcdf` on every land
+node (ROMS stores fill values there), :meth:`~UncertaintyField.from_npz` where a land node
+holds a non-finite value (finite ones are kept, so ``to_npz``/``from_npz`` round-trips). A
+non-finite value at a sea node, a missing variable, mismatched shapes or an unreadable file
+raise ``ValueError`` naming the file. NaN query points raise ``ValueError`` naming
+``points`` in every query (``__call__``, ``land_at``, the scalar and vector functions).
 """
 
 from __future__ import annotations
@@ -23,6 +27,7 @@ import bisect
 import json
 import math
 import os
+import zipfile
 from collections.abc import Callable
 from importlib import resources
 from pathlib import Path
@@ -139,6 +144,8 @@ class UncertaintyField:
         pts = np.asarray(points, dtype=np.float64)
         if pts.shape[-1:] != (2,):
             raise ValueError(f"points must have shape (..., 2) as (lon, lat); got {pts.shape}")
+        if np.isnan(pts).any():
+            raise ValueError("points must not contain NaN coordinates")
         x, y = pts[..., 0], pts[..., 1]
         inside = (x >= self.lon[0]) & (x <= self.lon[-1]) & (y >= self.lat[0]) & (y <= self.lat[-1])
         i = np.clip(np.searchsorted(self.lon, x, side="right") - 1, 0, self.lon.size - 2)
@@ -155,8 +162,6 @@ class UncertaintyField:
         NaN coordinates raise ``ValueError``; points outside the grid get ``fill_value``.
         """
         pts, i, j, tx, ty, inside = self._cells(points)
-        if np.isnan(pts).any():
-            raise ValueError("points must not contain NaN")
         v = self.values
         out = (1.0 - ty) * ((1.0 - tx) * v[j, i] + tx * v[j, i + 1]) + ty * (
             (1.0 - tx) * v[j + 1, i] + tx * v[j + 1, i + 1]
@@ -166,7 +171,8 @@ class UncertaintyField:
     def land_at(self, points: ArrayLike) -> BoolArray:
         """Land mask at the grid node nearest each point; ``(..., 2) -> (...)``.
 
-        Points outside the grid are not land (there is no coastline data there).
+        Points outside the grid are not land (there is no coastline data there); NaN
+        coordinates raise ``ValueError``.
         """
         pts, i, j, tx, ty, inside = self._cells(points)
         ii = i + (tx >= 0.5)
@@ -174,7 +180,8 @@ class UncertaintyField:
         return np.asarray(inside & self.land[jj, ii], dtype=bool)
 
     def contains(self, points: ArrayLike) -> BoolArray:
-        """Whether points of shape ``(..., 2)`` lie inside the grid's lon/lat box."""
+        """Whether points of shape ``(..., 2)`` lie inside the grid's lon/lat box (NaN
+        coordinates raise ``ValueError``)."""
         return self._cells(points)[5]
 
     def scalar_function(self) -> Callable[[float, float], float]:
@@ -182,7 +189,8 @@ class UncertaintyField:
 
         For the annealing inner loop, where a NumPy call per point would cost more than the
         arithmetic: the grid is held as a flat list and the cell found by arithmetic on a
-        uniform axis, by bisection otherwise.
+        uniform axis, by bisection otherwise. NaN coordinates raise ``ValueError`` (tested
+        only on the outside-the-grid branch, which NaN always takes: no cost inside).
         """
         lon, lat = self.lon.tolist(), self.lat.tolist()
         nx, ny = len(lon), len(lat)
@@ -197,6 +205,8 @@ class UncertaintyField:
 
         def value(x: float, y: float) -> float:
             if not (x0 <= x <= x1 and y0 <= y <= y1):
+                if x != x or y != y:
+                    raise ValueError("points must not contain NaN coordinates")
                 return fill
             if ux:
                 i = min(int((x - x0) / dx), nx - 2)
@@ -224,7 +234,8 @@ class UncertaintyField:
 
         On uniform axes the cell is found by arithmetic (no ``searchsorted``), and the grid
         is flattened once; used for batches of candidate moves in the annealing loop.
-        ``assume_inside=True`` skips the outside-the-grid test (the caller guarantees it).
+        ``assume_inside=True`` skips the outside-the-grid test (the caller guarantees it,
+        so NaN is excluded too); otherwise NaN coordinates raise ``ValueError``.
         """
         nx, ny = self.lon.size, self.lat.size
         x0, x1, y0, y1 = self.bounds
@@ -242,6 +253,8 @@ class UncertaintyField:
         def value(x: FloatArray, y: FloatArray) -> FloatArray:
             if not assume_inside:
                 inside = (x >= x0) & (x <= x1) & (y >= y0) & (y <= y1)
+                if not inside.all() and (np.isnan(x).any() or np.isnan(y).any()):
+                    raise ValueError("points must not contain NaN coordinates")
             i = np.minimum(((x - x0) / dx).astype(np.intp), nx - 2)
             j = np.minimum(((y - y0) / dy).astype(np.intp), ny - 2)
             np.maximum(i, 0, out=i)
@@ -260,7 +273,8 @@ class UncertaintyField:
         return value
 
     def scalar_land_function(self) -> Callable[[float, float], bool]:
-        """A pure-Python ``land(lon, lat) -> bool`` equal to :meth:`land_at` for one point."""
+        """A pure-Python ``land(lon, lat) -> bool`` equal to :meth:`land_at` for one point
+        (NaN coordinates raise ``ValueError``)."""
         lon, lat = self.lon.tolist(), self.lat.tolist()
         nx, ny = len(lon), len(lat)
         flat = self.land.ravel().tolist()
@@ -269,6 +283,8 @@ class UncertaintyField:
 
         def land(x: float, y: float) -> bool:
             if not (x0 <= x <= x1 and y0 <= y <= y1):
+                if x != x or y != y:
+                    raise ValueError("points must not contain NaN coordinates")
                 return False
             i = min(bl(lon, x) - 1, nx - 2)
             j = min(bl(lat, y) - 1, ny - 2)
@@ -305,26 +321,69 @@ class UncertaintyField:
     @classmethod
     def from_npz(cls, path: str | os.PathLike[str]) -> UncertaintyField:
         """Load a field written by :meth:`to_npz` (arrays ``lon``, ``lat``, ``values``,
-        optional ``land`` and a JSON string ``meta``)."""
-        with np.load(Path(path), allow_pickle=False) as data:
-            missing = [k for k in ("lon", "lat", "values") if k not in data.files]
-            if missing:
-                raise ValueError(f"{path}: missing array(s) {missing}; found {data.files}")
-            land = data["land"] if "land" in data.files else None
-            meta: dict[str, Any] = {}
-            if "meta" in data.files:
-                meta = json.loads(str(data["meta"]))
-            name = str(meta.pop("name", Path(path).stem))
+        optional ``land`` and a JSON object string ``meta``).
+
+        Non-finite ``values`` on land nodes are read as 0 (finite ones are kept, so that
+        ``to_npz``/``from_npz`` round-trips exactly). Every problem -- not an ``.npz``
+        archive, a damaged one, a missing array, ``meta`` not a JSON object, mismatched
+        shapes, a non-finite value at a sea node -- raises one ``ValueError`` naming the file.
+        """
+        p = Path(path)
+        try:
+            with open(p, "rb") as fh:
+                magic = fh.read(4)
+        except OSError as exc:
+            if isinstance(exc, FileNotFoundError):
+                raise
+            raise ValueError(f"{p}: cannot read the field file: {exc}") from exc
+        if magic[:2] != b"PK":
+            raise ValueError(
+                f"{p} is not an .npz archive (a zip file as written by UncertaintyField.to_npz)"
+            )
+        try:
+            with np.load(p, allow_pickle=False) as data:
+                arrays = {k: data[k] for k in data.files}
+        except (OSError, ValueError, EOFError, zipfile.BadZipFile) as exc:
+            raise ValueError(f"{p} is a damaged or unreadable .npz archive: {exc}") from exc
+        missing = [k for k in ("lon", "lat", "values") if k not in arrays]
+        if missing:
+            raise ValueError(f"{p}: missing array(s) {missing}; found {sorted(arrays)}")
+        meta: dict[str, Any] = {}
+        if "meta" in arrays:
+            raw = arrays["meta"]
+            if raw.ndim != 0 or raw.dtype.kind != "U":
+                raise ValueError(f"{p}: meta must be a JSON string; got {raw.dtype} {raw.shape}")
+            try:
+                parsed = json.loads(str(raw.item()))
+            except json.JSONDecodeError as exc:
+                raise ValueError(f"{p}: meta is not valid JSON: {exc}") from exc
+            if not isinstance(parsed, dict):
+                raise ValueError(f"{p}: meta must be a JSON object; got {type(parsed).__name__}")
+            meta = parsed
+        try:
+            vals = np.asarray(arrays["values"], dtype=np.float64)
+            land = arrays.get("land")
+            if land is not None and land.shape == vals.shape:
+                # Land nodes may hold fill values (NaN) in the file: R = 0 there.
+                vals = np.where(land.astype(bool) & ~np.isfinite(vals), 0.0, vals)
+            elif land is not None:
+                raise ValueError(f"land has shape {land.shape} but values {vals.shape}")
+            if vals.ndim == 2 and not np.all(np.isfinite(vals)):
+                bad = int(np.count_nonzero(~np.isfinite(vals)))
+                raise ValueError(f"values are non-finite at {bad} sea node(s)")
+            name = str(meta.pop("name", p.stem))
             fill = float(meta.pop("fill_value", 0.0))
             return cls(
-                data["lon"],
-                data["lat"],
-                data["values"],
+                arrays["lon"],
+                arrays["lat"],
+                vals,
                 land,
                 name=name,
                 fill_value=fill,
                 metadata=meta,
             )
+        except (ValueError, TypeError) as exc:
+            raise ValueError(f"{p}: {exc}") from exc
 
     def to_npz(self, path: str | os.PathLike[str], *, dtype: type = np.float64) -> None:
         """Write the field atomically as a compressed ``.npz`` (``dtype`` for ``values``)."""

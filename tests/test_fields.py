@@ -6,6 +6,7 @@ import os
 
 import numpy as np
 import pytest
+import xarray as xr
 
 from auv_gym.fields import (
     CALIFORNIA_BOX,
@@ -104,8 +105,98 @@ def test_npz_with_missing_arrays_is_a_clear_error(tmp_path):
         UncertaintyField.from_npz(path)
 
 
+def _save(path, **arrays):
+    np.savez(path, **arrays)
+    return path
+
+
+_LON, _LAT = np.arange(4.0), np.arange(3.0)
+
+
+def test_npz_reads_nan_on_land_nodes_as_zero_and_keeps_finite_land_values(tmp_path):
+    vals = np.ones((3, 4))
+    land = np.zeros((3, 4), bool)
+    land[:, 0] = True
+    vals[:, 0] = np.nan  # fill values on land, as ROMS-derived files hold
+    vals[0, 1] = 0.7
+    land[0, 1] = True  # a finite value on land is kept (exact round trip)
+    path = _save(tmp_path / "f.npz", lon=_LON, lat=_LAT, values=vals, land=land)
+    field = UncertaintyField.from_npz(path)
+    np.testing.assert_array_equal(field.values[:, 0], 0.0)
+    assert field.values[0, 1] == 0.7 and np.all(field.values[:, 2:] == 1.0)
+    np.testing.assert_array_equal(field.land, land)
+
+
+@pytest.mark.parametrize(
+    ("arrays", "match"),
+    [
+        (
+            {"values": np.ones((4, 3))},
+            r"values must have shape \(ny, nx\) = \(3, 4\); got \(4, 3\)",
+        ),
+        ({"values": np.ones((3, 4)), "land": np.zeros((3, 5), bool)}, r"land has shape \(3, 5\)"),
+        ({"values": np.where(np.eye(3, 4) > 0, np.nan, 1.0)}, r"non-finite at 3 sea node"),
+        (
+            {"values": np.where(np.eye(3, 4) > 0, np.inf, 1.0), "land": np.eye(3, 4, k=1) > 0},
+            r"non-finite at 3 sea node",
+        ),
+        ({"values": np.ones((3, 4)), "meta": np.array("{bad json")}, "meta is not valid JSON"),
+        ({"values": np.ones((3, 4)), "meta": np.array("[1, 2]")}, "meta must be a JSON object"),
+        ({"values": np.ones((3, 4)), "meta": np.arange(2)}, "meta must be a JSON string"),
+    ],
+)
+def test_npz_with_bad_contents_is_a_clear_error_naming_the_file(tmp_path, arrays, match):
+    path = _save(tmp_path / "bad.npz", lon=_LON, lat=_LAT, **arrays)
+    with pytest.raises(ValueError, match=match) as info:
+        UncertaintyField.from_npz(path)
+    assert str(path) in str(info.value)
+
+
+def test_a_file_that_is_not_an_npz_archive_is_a_clear_error(tmp_path):
+    path = tmp_path / "f.npz"
+    path.write_bytes(b"garbage, not a zip archive")
+    with pytest.raises(ValueError, match=r"is not an \.npz archive") as info:
+        UncertaintyField.from_npz(path)
+    assert "pickle" not in str(info.value) and str(path) in str(info.value)
+    np.save(tmp_path / "a.npy", np.ones(3))  # a .npy, not an .npz
+    with pytest.raises(ValueError, match=r"is not an \.npz archive"):
+        UncertaintyField.from_npz(tmp_path / "a.npy")
+    good = _save(tmp_path / "g.npz", lon=_LON, lat=_LAT, values=np.ones((3, 4)))
+    raw = good.read_bytes()
+    (tmp_path / "cut.npz").write_bytes(raw[: len(raw) // 2])
+    with pytest.raises(ValueError, match="damaged or unreadable"):
+        UncertaintyField.from_npz(tmp_path / "cut.npz")
+    with pytest.raises(FileNotFoundError):
+        UncertaintyField.from_npz(tmp_path / "missing.npz")
+
+
+_NAN_PTS = np.array([[0.5, 0.5], [np.nan, 0.5]])
+_NAN_QUERIES = {
+    "__call__": lambda f: f(_NAN_PTS),
+    "land_at": lambda f: f.land_at(_NAN_PTS),
+    "contains": lambda f: f.contains(_NAN_PTS),
+    "scalar lon": lambda f: f.scalar_function()(float("nan"), 0.5),
+    "scalar lat": lambda f: f.scalar_function()(0.5, float("nan")),
+    "scalar land": lambda f: f.scalar_land_function()(float("nan"), 0.5),
+    "vector": lambda f: f.vector_function()(_NAN_PTS[:, 0], _NAN_PTS[:, 1]),
+}
+
+
+@pytest.mark.parametrize("query", list(_NAN_QUERIES))
+@pytest.mark.parametrize(
+    "lon", [np.arange(3.0), np.array([0.0, 1.0, 3.0])], ids=["uniform", "nonuniform"]
+)
+def test_every_query_rejects_nan_points_naming_points(query, lon):
+    field = UncertaintyField(lon, np.arange(2.0), np.ones((2, 3)))
+    with pytest.raises(ValueError, match="points must not contain NaN"):
+        _NAN_QUERIES[query](field)
+    # Finite points outside the grid still get the fill value in every form.
+    assert field.scalar_function()(-1.0, 0.5) == 0.0
+    assert field.vector_function()(np.array([-1.0]), np.array([0.5]))[0] == 0.0
+    assert field(np.array([-1.0, 0.5])) == 0.0
+
+
 def _write_roms(path, *, values=None, curvilinear=False, drop=None, flip=False):
-    xr = pytest.importorskip("xarray")
     lon = np.linspace(-125.0, -122.0, 7)
     lat = np.linspace(35.0, 38.0, 5)
     if flip:
@@ -160,7 +251,6 @@ def test_bad_roms_files_give_clear_errors(tmp_path, kwargs, match):
 
 
 def test_roms_file_with_mismatched_shapes_is_a_clear_error(tmp_path):
-    xr = pytest.importorskip("xarray")
     lon2, lat2 = np.meshgrid(np.linspace(0, 1, 4), np.linspace(0, 1, 3))
     ds = xr.Dataset(
         {
