@@ -17,7 +17,12 @@ so a point within ``D_R`` of any *earlier* point adds nothing, subject to
   reset to 1, so a level holds at most 1999 attempts or 19 acceptances), stop when
   ``tau < 1e-8``; a move adds ``N(0, 0.01^2 I)`` to one interior point, re-drawn until the
   constraints hold (re-draws are not attempts); accept when ``exp((E - E')/tau) > U[0, 1)``.
-  The initial guess is ``n`` points evenly spaced on the segment start–end.
+  The initial guess is ``n`` points evenly spaced on the segment start–end (with
+  ``allow_land=False``, points of it on land are moved to the nearest sea grid node within
+  the step limits, :func:`repair_initial_guess`). The chain's *final* state is returned, as
+  in Algorithm 1; the best state it visited is reported beside it in
+  ``Mission.info["best_seen_reduction"]`` / ``["best_seen_waypoints"]`` (on the default
+  field they coincide for seeds 0–2: the schedule ends frozen in a local optimum).
 - ``"adaptive"`` -- the stronger option (beyond the paper): ``chains`` independent chains
   (default 8) started from the greedy path and from randomised (GRASP-style) greedy paths,
   each cooled like the paper but 3x faster by default (:meth:`AnnealingSchedule.adaptive`)
@@ -25,15 +30,24 @@ so a point within ``D_R`` of any *earlier* point adds nothing, subject to
   :data:`ADAPTIVE_TARGET_ACCEPTANCE` (between ``step_std / 100`` and ``V_R / 2``), so the
   hot phase crosses the map instead of diffusing by 0.01° steps and the cold phase refines;
   a chain stops once frozen (:data:`ADAPTIVE_FREEZE_LEVELS` levels below
-  :data:`ADAPTIVE_FREEZE_RATE` acceptance); the best chain is returned.
-  ``scripts/bench_planning.py`` measures what it gains over ``"paper"``: over 10 seeds on
-  the default field the paper's method reaches 0.60–0.73 of the best value found (mean
-  0.67), ``"adaptive"`` 0.96–1.00 (mean 0.98); on three random 4-peak fields (8 seeds
-  each) the paper's reaches 0.34–0.81 and ``"adaptive"`` 0.96–1.00, 1.35–2.4x the paper's
-  mean. The greedy baseline alone beats the paper's method on all four fields.
+  :data:`ADAPTIVE_FREEZE_RATE` acceptance). Each chain keeps the best state it visited
+  (standard SA practice, unlike Algorithm 1's final state; its initial state counts, so
+  the result is never below the greedy path chain 0 starts from) and the best of those
+  is returned (``info["chain_values"]``; ``info["chain_final_values"]`` holds the final
+  states).
 - ``"greedy"`` -- baseline: each interior point in turn is the grid node of largest
   marginal gain reachable from the previous one from which the end stays reachable.
-- ``"random"`` -- baseline: the best of ``restarts`` random feasible missions.
+- ``"random"`` -- baseline: the best of ``restarts`` random feasible missions
+  (:func:`random_feasible_mission`; off land when ``allow_land=False``).
+
+Measured by ``scripts/bench_planning.py --skip-timing`` (10 seeds on the default field,
+8 seeds on each of three random 4-peak fields; fractions of the best value found). On
+the default field **the greedy baseline (8.11, 0.92 of the best) beats the paper's literal
+Algorithm 1** (mean 5.88, 0.60–0.73 of the best): the paper's method only beats the
+random baseline (mean 3.20). ``"adaptive"`` reaches 8.46–8.79 (0.96–1.00, mean 0.98),
+above greedy on every seed. On the 4-peak fields greedy reaches 0.72–0.82, the paper's
+method 0.34–0.81 (its mean below greedy's on every field), ``"adaptive"`` 0.96–1.00
+(1.35–2.4x the paper's mean).
 
 Speed. A move changes one point, so ``Delta R_tot`` is computed in O(N) from a cached
 closeness matrix and the per-point count of earlier points within ``D_R`` (instead of the
@@ -49,7 +63,9 @@ Constraints beyond the paper, both documented flags of :func:`plan_waypoints`:
 ``within_bounds=True`` keeps interior points inside the field's lon/lat box (``R`` is not
 known outside); ``allow_land=True`` lets interior points lie over land (the paper does not
 forbid it; ``R = 0`` on land in the shipped field, so they gain nothing there), and
-``allow_land=False`` rejects moves onto land nodes.
+``allow_land=False`` keeps them off land nodes in every method (annealing moves onto land
+are rejected; greedy and random draw only sea points; the paper's default guess is
+repaired).
 """
 
 from __future__ import annotations
@@ -102,6 +118,8 @@ _BATCH_MIN = 48
 #: Relative margin kept inside the strict inequality ``|p_{i+1} - p_i| < V_R`` by the
 #: constructive planners (greedy, random, initial-guess repair).
 _STRICT_MARGIN = 1e-9
+#: Batches of 1000 rejection draws per point of :func:`random_feasible_mission`.
+_RANDOM_DRAW_BATCHES = 10
 
 
 # ------------------------------------------------------------------------------ schedule
@@ -377,6 +395,56 @@ def straight_initial_guess(
     return p
 
 
+def repair_initial_guess(
+    field: UncertaintyField,
+    guess: ArrayLike,
+    v_r: float = PAPER_V_R,
+    *,
+    within_bounds: bool = True,
+    allow_land: bool = False,
+) -> FloatArray:
+    """``(n, 2)``: ``guess`` with each inadmissible interior point moved to a grid node.
+
+    For ``i = 2..n-1`` in turn, ``p_i`` is kept if it is admissible -- off land (unless
+    ``allow_land``), inside the grid (if ``within_bounds``), ``|p_i - p_{i-1}| < V_R`` from
+    the (possibly moved) previous point and ``|p_i - p_end| < (n - i) V_R`` -- and is
+    otherwise replaced by the admissible grid node nearest to it. ``p_1``, ``p_n`` are
+    kept. This is how :func:`plan_waypoints` makes Algorithm 1's evenly spaced guess
+    feasible when ``allow_land=False`` and the segment start–end crosses land. Raises
+    ``ValueError`` if some point has no admissible node.
+    """
+    p = np.array(guess, dtype=np.float64)
+    if p.ndim != 2 or p.shape[1] != 2 or p.shape[0] < 2:
+        raise ValueError(f"guess must have shape (n >= 2, 2); got {p.shape}")
+    n = p.shape[0]
+    s, e = _check_problem(p[0], p[-1], n, 0.0, v_r)
+    reach = v_r * (1.0 - _STRICT_MARGIN)
+    cx, cy = np.meshgrid(field.lon, field.lat)
+    nodes = np.stack([cx.ravel(), cy.ravel()], axis=-1)
+    if not allow_land:
+        nodes = nodes[~field.land.ravel()]
+    for i in range(1, n - 1):
+        remaining = (n - 1 - i) * reach
+        pt = p[i : i + 1]
+        ok = bool(np.hypot(*(pt[0] - p[i - 1])) < reach and np.hypot(*(pt[0] - e)) < remaining)
+        if within_bounds:
+            ok = ok and bool(field.contains(pt)[0])
+        if not allow_land:
+            ok = ok and not bool(field.land_at(pt)[0])
+        if ok:
+            continue
+        good = (np.hypot(*(nodes - p[i - 1]).T) < reach) & (np.hypot(*(nodes - e).T) < remaining)
+        if not good.any():
+            raise ValueError(
+                f"cannot repair point {i + 1} of {n}: no grid node off land within V_R = "
+                f"{v_r:g} of point {i} from which the end stays reachable"
+            )
+        cand = nodes[good]
+        p[i] = cand[int(np.argmin(np.hypot(*(cand - p[i]).T)))]
+    p[0], p[-1] = s, e
+    return p
+
+
 def random_feasible_mission(
     start: ArrayLike,
     end: ArrayLike,
@@ -385,13 +453,17 @@ def random_feasible_mission(
     rng: np.random.Generator,
     *,
     bounds: tuple[float, float, float, float] | None = None,
+    land: Callable[[FloatArray], NDArray[np.bool_]] | None = None,
 ) -> FloatArray:
     """``(n, 2)``: a random path satisfying eq. 6–8 (a random "bridge" from start to end).
 
     Point ``p_i`` (``i = 2..n-1``) is uniform on the disc ``|p - p_{i-1}| < V_R``
-    conditioned on ``|p - p_end| < (n - i) V_R`` (so the end stays reachable) and, if
-    given, on ``bounds = (lon_min, lon_max, lat_min, lat_max)``; by rejection, falling back
-    to the evenly spaced step towards the end if 1000 draws fail.
+    conditioned on ``|p - p_end| < (n - i) V_R`` (so the end stays reachable), if given on
+    ``bounds = (lon_min, lon_max, lat_min, lat_max)``, and if given on ``not land(p)``
+    (``land`` maps ``(B, 2)`` points to ``(B,)`` booleans, e.g.
+    :meth:`~auv_gym.fields.UncertaintyField.land_at`). By rejection: up to
+    :data:`_RANDOM_DRAW_BATCHES` batches of 1000 draws, then the evenly spaced step towards
+    the end if it passes the same tests; if even that fails, ``ValueError``.
     """
     s, e = _check_problem(start, end, n, 0.0, v_r)
     if not isinstance(rng, np.random.Generator):
@@ -399,16 +471,33 @@ def random_feasible_mission(
     reach = v_r * (1.0 - _STRICT_MARGIN)
     p = np.empty((n, 2))
     p[0], p[-1] = s, e
+
+    def acceptable(c: FloatArray, prev: FloatArray, remaining: float) -> NDArray[np.bool_]:
+        ok = (np.hypot(*(c - prev).T) < reach) & (np.hypot(*(c - e).T) < remaining)
+        if bounds is not None:
+            ok &= (c[:, 0] >= bounds[0]) & (c[:, 0] <= bounds[1])
+            ok &= (c[:, 1] >= bounds[2]) & (c[:, 1] <= bounds[3])
+        if land is not None:
+            ok &= ~np.asarray(land(c), dtype=bool)
+        return np.asarray(ok)
+
     for i in range(1, n - 1):
         remaining = (n - 1 - i) * reach  # steps left from p_i to p_end
         prev = p[i - 1]
-        cand = rng.uniform(-1.0, 1.0, size=(1000, 2)) * reach + prev
-        ok = (np.hypot(*(cand - prev).T) < reach) & (np.hypot(*(cand - e).T) < remaining)
-        if bounds is not None:
-            ok &= (cand[:, 0] >= bounds[0]) & (cand[:, 0] <= bounds[1])
-            ok &= (cand[:, 1] >= bounds[2]) & (cand[:, 1] <= bounds[3])
-        k = np.flatnonzero(ok)
-        p[i] = cand[k[0]] if k.size else prev + (e - prev) / (n - i)
+        for _ in range(_RANDOM_DRAW_BATCHES):
+            cand = rng.uniform(-1.0, 1.0, size=(1000, 2)) * reach + prev
+            k = np.flatnonzero(acceptable(cand, prev, remaining))
+            if k.size:
+                p[i] = cand[k[0]]
+                break
+        else:
+            step = (prev + (e - prev) / (n - i))[None, :]
+            if not acceptable(step, prev, remaining)[0]:
+                raise ValueError(
+                    f"random_feasible_mission: no admissible point {i + 1} of {n} found "
+                    f"(off land, inside bounds, within V_R = {v_r:g}); the problem is too tight"
+                )
+            p[i] = step[0]
     return p
 
 
@@ -507,11 +596,14 @@ class _Stream:
 
 @dataclass
 class _ChainResult:
+    """One chain: its final state ``waypoints`` and the best state it visited ``best``."""
+
     waypoints: FloatArray
     history: AnnealingHistory
     attempts: int
     proposals: int
     batched_attempts: int
+    best: FloatArray
 
 
 def _anneal(
@@ -535,7 +627,7 @@ def _anneal(
     n = initial.shape[0]
     if n < 3:
         hist = AnnealingHistory([], [], [], [], [])
-        return _ChainResult(initial.copy(), hist, 0, 0, 0)
+        return _ChainResult(initial.copy(), hist, 0, 0, 0, initial.copy())
     rng_prop, rng_u = (np.random.default_rng(s) for s in seed.spawn(2))
 
     def draw_proposals(k: int) -> list[NDArray[Any]]:
@@ -567,6 +659,8 @@ def _anneal(
     if not incremental:
         pts = initial.copy()
         r_cur = float(total_reduction(field, pts, d_r))
+    # Best state seen (the initial one included): returned by "adaptive", reported by "paper".
+    best_r, best_xs, best_ys = r_cur, xs.copy(), ys.copy()
 
     def feasible(i: int, px: float, py: float) -> bool:
         dx, dy = px - xs[i - 1], py - ys[i - 1]
@@ -750,6 +844,8 @@ def _anneal(
                 r_cur += dd
                 n_succ += 1
                 lvl_acc += 1
+                if r_cur > best_r:
+                    best_r, best_xs, best_ys = r_cur, xs.copy(), ys.copy()
             continue
         # Scalar: one attempt; re-draw until the constraints hold (Algorithm 1's repeat).
         while True:
@@ -793,12 +889,16 @@ def _anneal(
                 r_cur = r_new
             n_succ += 1
             lvl_acc += 1
+            if r_cur > best_r:
+                best_r, best_xs, best_ys = r_cur, xs.copy(), ys.copy()
     else:
         end_level()
     bar.close()
     out = np.column_stack([xs, ys])
     out[0], out[-1] = initial[0], initial[-1]
-    return _ChainResult(out, hist, total_att, total_props, total_batched)
+    best = np.column_stack([best_xs, best_ys])
+    best[0], best[-1] = initial[0], initial[-1]
+    return _ChainResult(out, hist, total_att, total_props, total_batched, best)
 
 
 # ------------------------------------------------------------------------------- planner
@@ -851,12 +951,15 @@ def plan_waypoints(
         feasible missions). See the module docstring.
     initial:
         ``(n, 2)`` feasible initial guess for ``"paper"`` (default: evenly spaced on the
-        segment, Algorithm 1).
+        segment, Algorithm 1, with points that break ``allow_land=False`` or
+        ``within_bounds`` moved to the nearest admissible grid node by
+        :func:`repair_initial_guess`; a given ``initial`` is not repaired).
     within_bounds:
         Keep interior points inside the field's grid box (default ``True``).
     allow_land:
         Interior points may lie over land (default ``True``, as in the paper); ``False``
-        rejects moves onto land nodes (the initial guess must then be off land).
+        rejects moves onto land nodes (a given ``initial`` must then be off land; the
+        default guess is repaired).
     incremental:
         ``False`` re-evaluates ``R_tot`` in full (O(N²)) at every attempt, sequentially: the
         reference implementation of the same chain, for tests and benchmarks.
@@ -914,8 +1017,12 @@ def plan_waypoints(
         return finish(greedy_waypoints(field, s, e, n, d_r, v_r, allow_land=allow_land), None, {})
     if method == "random":
         rng = np.random.default_rng(ss)
+        land = None if allow_land else field.land_at
         cands = np.stack(
-            [random_feasible_mission(s, e, n, v_r, rng, bounds=bounds) for _ in range(restarts)]
+            [
+                random_feasible_mission(s, e, n, v_r, rng, bounds=bounds, land=land)
+                for _ in range(restarts)
+            ]
         )
         vals = total_reduction(field, cands, d_r)
         best = int(np.argmax(vals))
@@ -942,18 +1049,31 @@ def plan_waypoints(
         )
 
     if method == "paper":
-        p0 = (
-            straight_initial_guess(s, e, n, v_r)
-            if initial is None
-            else np.array(initial, dtype=np.float64)
-        )
+        repaired = 0
+        if initial is None:
+            p0 = straight_initial_guess(s, e, n, v_r)
+            if not allow_land or within_bounds:
+                # Algorithm 1's guess, with points on land (allow_land=False) or outside the
+                # grid (within_bounds=True) moved to the nearest admissible grid node.
+                fixed = repair_initial_guess(
+                    field, p0, v_r, within_bounds=within_bounds, allow_land=allow_land
+                )
+                repaired = int(np.count_nonzero(np.any(fixed != p0, axis=1)))
+                p0 = fixed
+        else:
+            p0 = np.array(initial, dtype=np.float64)
         _check_initial(field, p0, s, e, n, v_r, within_bounds, allow_land)
         res = run_chain(p0, ss, False, "SA (paper)")
         info = {
+            "repaired_initial_points": repaired,
             "attempts": res.attempts,
             "proposals": res.proposals,
             "batched_attempts": res.batched_attempts,
             "schedule": asdict(sched),
+            # Algorithm 1 returns its final state; the best state the chain visited is
+            # reported beside it (not returned), for comparison.
+            "best_seen_reduction": float(total_reduction(field, res.best, d_r)),
+            "best_seen_waypoints": res.best.tolist(),
         }
         return finish(res.waypoints, res.history, info)
 
@@ -980,17 +1100,18 @@ def plan_waypoints(
         _check_initial(field, p0, s, e, n, v_r, within_bounds, allow_land)
         res = run_chain(p0, seeds[c], True, f"SA (adaptive {c + 1}/{chains})")
         results.append(res)
-        values.append(float(total_reduction(field, res.waypoints, d_r)))
+        values.append(float(total_reduction(field, res.best, d_r)))
     best = int(np.argmax(values))
     res = results[best]
     info = {
         "attempts": sum(r.attempts for r in results),
-        "chain_values": values,
+        "chain_values": values,  # best state seen by each chain
+        "chain_final_values": [float(total_reduction(field, r.waypoints, d_r)) for r in results],
         "best_chain": best,
         "chains": chains,
         "schedule": asdict(sched),
     }
-    return finish(res.waypoints, res.history, info)
+    return finish(res.best, res.history, info)
 
 
 def _check_initial(

@@ -19,6 +19,7 @@ from auv_gym.planning import (
     is_feasible,
     plan_waypoints,
     random_feasible_mission,
+    repair_initial_guess,
     straight_initial_guess,
     total_reduction,
 )
@@ -138,6 +139,64 @@ def test_allow_land_false_keeps_interior_points_off_land(default_field):
         plan_waypoints(default_field, s, e, schedule=SHORT, initial=land_guess, allow_land=False)
 
 
+def test_random_baseline_with_allow_land_false_keeps_interior_points_off_land(default_field):
+    s, e = default_endpoints(default_field)
+    m = plan_waypoints(default_field, s, e, seed=0, method="random", restarts=50, allow_land=False)
+    assert not default_field.land_at(m.waypoints[1:-1]).any()
+    assert is_feasible(m.waypoints, s, e, 2.0)
+    # And every one of the random missions, not just the best: a direct draw.
+    rng = np.random.default_rng(1)
+    for _ in range(30):
+        p = random_feasible_mission(
+            s, e, 15, 2.0, rng, bounds=default_field.bounds, land=default_field.land_at
+        )
+        assert is_feasible(p, s, e, 2.0) and not default_field.land_at(p[1:-1]).any()
+
+
+def test_random_mission_raises_when_no_sea_point_is_reachable():
+    lon, lat = np.linspace(0, 4, 41), np.linspace(0, 4, 41)
+    land = np.ones((41, 41), bool)  # all land
+    field = UncertaintyField(lon, lat, np.zeros((41, 41)), land)
+    with pytest.raises(ValueError, match="no admissible point 2 of 5"):
+        random_feasible_mission(
+            [0.5, 0.5],
+            [3.5, 0.5],
+            5,
+            2.0,
+            np.random.default_rng(0),
+            bounds=field.bounds,
+            land=field.land_at,
+        )
+
+
+def test_default_paper_call_with_allow_land_false_repairs_the_straight_guess(default_field):
+    """The straight start-end segment of the default field crosses land (2 of its 13
+    interior points); the default call repairs them instead of raising."""
+    s, e = default_endpoints(default_field)
+    straight = straight_initial_guess(s, e, 15)
+    assert default_field.land_at(straight[1:-1]).sum() == 2  # the case being tested
+    fixed = repair_initial_guess(default_field, straight, 2.0)
+    assert is_feasible(fixed, s, e, 2.0) and not default_field.land_at(fixed[1:-1]).any()
+    moved = np.any(fixed != straight, axis=1)
+    np.testing.assert_array_equal(moved[1:-1], default_field.land_at(straight[1:-1]))
+    # Each moved point went to the nearest admissible sea node (brute force over all nodes).
+    cx, cy = np.meshgrid(default_field.lon, default_field.lat)
+    nodes = np.stack([cx.ravel(), cy.ravel()], -1)[~default_field.land.ravel()]
+    for i in np.flatnonzero(moved):
+        ok = (np.hypot(*(nodes - fixed[i - 1]).T) < 2.0) & (
+            np.hypot(*(nodes - e).T) < (14 - i) * 2.0
+        )
+        d = np.hypot(*(nodes[ok] - straight[i]).T)
+        assert np.hypot(*(fixed[i] - straight[i])) == pytest.approx(d.min(), abs=1e-12)
+    m = plan_waypoints(default_field, *default_endpoints(default_field), allow_land=False)
+    assert m.info["repaired_initial_points"] == 2
+    assert not default_field.land_at(m.waypoints[1:-1]).any()
+    assert is_feasible(m.waypoints, s, e, 2.0)
+    # allow_land=True (the paper's default) leaves Algorithm 1's guess as it is.
+    lit = plan_waypoints(default_field, s, e, schedule=SHORT, seed=0)
+    assert lit.info["repaired_initial_points"] == 0
+
+
 def test_same_seed_gives_the_same_mission_and_another_seed_another(default_field):
     s, e = default_endpoints(default_field)
     a = plan_waypoints(default_field, s, e, schedule=SHORT, seed=7)
@@ -239,6 +298,32 @@ def test_paper_annealing_beats_the_random_baseline_on_the_default_field(default_
     assert len(sa.history) == AnnealingSchedule.paper().n_levels + 1
     rand = plan_waypoints(default_field, s, e, seed=0, method="random", restarts=200)
     assert sa.total_reduction > 1.5 * rand.total_reduction
+
+
+def test_adaptive_returns_the_best_state_each_chain_saw_and_beats_greedy(default_field):
+    """Greedy (8.11) beats the paper's literal schedule (~6.0) on the default field; the
+    adaptive planner starts chain 0 from the greedy path and keeps each chain's best state,
+    so it can never end below greedy (with final states, chain 0 of seed 0 ends at 7.89)."""
+    s, e = default_endpoints(default_field)
+    greedy = plan_waypoints(default_field, s, e, seed=0, method="greedy")
+    one = plan_waypoints(default_field, s, e, seed=0, method="adaptive", chains=1)
+    assert one.total_reduction >= greedy.total_reduction - 1e-12
+    # The best state seen is at least as good as every level-end state of the chain.
+    assert one.total_reduction >= max(-np.array(one.history.energy)) - 1e-9
+    assert one.info["chain_values"][0] >= one.info["chain_final_values"][0]
+    full = plan_waypoints(default_field, s, e, seed=0, method="adaptive")
+    assert full.total_reduction >= greedy.total_reduction
+    assert full.total_reduction == pytest.approx(max(full.info["chain_values"]), rel=1e-12)
+
+
+def test_paper_returns_its_final_state_and_reports_the_best_seen(default_field):
+    s, e = default_endpoints(default_field)
+    m = plan_waypoints(default_field, s, e, schedule=SHORT, seed=3)
+    assert m.total_reduction == pytest.approx(-m.history.energy[-1], rel=1e-9)  # final state
+    best = np.array(m.info["best_seen_waypoints"])
+    assert is_feasible(best, s, e, 2.0)
+    assert m.info["best_seen_reduction"] == pytest.approx(total_reduction(default_field, best))
+    assert m.info["best_seen_reduction"] >= max(-np.array(m.history.energy)) - 1e-9
 
 
 def test_adaptive_chains_widen_steps_when_hot_and_narrow_them_when_cold(default_field):
