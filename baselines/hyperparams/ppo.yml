@@ -3,15 +3,23 @@
 # key except n_envs / n_timesteps / normalize_reward is a stable_baselines3.PPO keyword.
 #
 # Why these values (see baselines/train.py and the README):
-# - dt = 0.05 while training: the env default (0.005) gives ~2700 steps per 2-unit leg,
-#   far too long a credit-assignment horizon; the learned feedback is a smooth function
-#   of the observation and is evaluated at the env's default dt.
+# - dt = 0.05 while training: a 2-unit leg takes ~14 time units, ~700 control steps at
+#   the env's default dt (0.02) and ~2800 at 0.005, too long a credit-assignment horizon;
+#   the learned feedback is a smooth function of the observation and is evaluated (by the
+#   EvalCallback and the benchmark) at the env's default dt.
 # - gamma = 0.999: the paper's cost (eq. 9) is undiscounted; at dt = 0.05 a 2-unit leg
 #   is ~290 steps, well inside the 1/(1 - gamma) = 1000-step horizon.
 # - paper: (r, phi) only, single-leg missions (random_mission_waypoints = 2), so that the
 #   cost-to-go is Markov in (r, phi), exactly the HJB problem.
-# - extended: GP currents, multi-leg missions, so that the local current and the next
-#   waypoint carry information.
+# - extended: GP currents, two-leg missions (random_mission_waypoints = 3), so that the
+#   local current and the next waypoint carry information while the cost-to-go stays
+#   Markov in the observation (with more legs it depends on legs not yet visible).
+#   Plain Gaussian exploration (no gSDE) and a linearly decaying learning rate: with gSDE
+#   the deterministic policy reached the HJB cost early (~150k steps) and then drifted
+#   away from it while the stochastic return stayed flat (final models 7.5 % above HJB
+#   with 5-waypoint missions, [64, 64], lr 5e-4; 8.7 % with 3 waypoints, [128, 128],
+#   lr 3e-4; 7 % at 1.2M steps even with lin_3.0e-4); without gSDE it converges to HJB's
+#   cost and keeps improving slowly (scripts in the README, runs/ logs).
 # - normalize_reward: returns are divided by a running std during training only (SB3
 #   VecNormalize with norm_obs = False); the saved policy acts on raw observations.
 
@@ -26,7 +34,7 @@ paper:
   n_timesteps: 1.0e6
   normalize_reward: true
   policy: MlpPolicy
-  learning_rate: 5.0e-4
+  learning_rate: lin_5.0e-4
   n_steps: 256
   batch_size: 512
   n_epochs: 10
@@ -36,8 +44,7 @@ paper:
   ent_coef: 0.0
   vf_coef: 0.5
   max_grad_norm: 0.5
-  use_sde: true
-  sde_sample_freq: 8
+  use_sde: false
   policy_kwargs:
     log_std_init: -1.0
     net_arch: [64, 64]
@@ -48,14 +55,14 @@ extended:
     current_model: gradient
     sigma: 0.05
     dt: 0.05
-    random_mission_waypoints: 5
+    random_mission_waypoints: 3
   n_envs: 16
-  n_timesteps: 2.0e6
+  n_timesteps: 2.5e6
   normalize_reward: true
   policy: MlpPolicy
-  learning_rate: 5.0e-4
-  n_steps: 256
-  batch_size: 512
+  learning_rate: lin_3.0e-4
+  n_steps: 512
+  batch_size: 1024
   n_epochs: 10
   gamma: 0.999
   gae_lambda: 0.95
@@ -63,8 +70,7 @@ extended:
   ent_coef: 0.0
   vf_coef: 0.5
   max_grad_norm: 0.5
-  use_sde: true
-  sde_sample_freq: 8
+  use_sde: false
   policy_kwargs:
     log_std_init: -1.0
-    net_arch: [64, 64]
+    net_arch: [128, 128]
