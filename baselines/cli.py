@@ -81,6 +81,7 @@ def cmd_evaluate(args: argparse.Namespace) -> None:
     from baselines.evaluate import evaluate, write_report
 
     t0 = time.perf_counter()
+    _torch_threads(args.torch_threads)
     agents = _agents(args.agents, args.models_dir)
     missions = _missions(args)
     settings = _settings(args.settings)
@@ -90,12 +91,19 @@ def cmd_evaluate(args: argparse.Namespace) -> None:
         f"{args.episodes} episodes (dt = {base.dt}, seed {args.seed})"
     )
     ev = evaluate(agents, missions, settings, args.episodes, args.seed, base_config=base)
-    extra = {"command": shlex.join(["auv-gym", *sys.argv[1:]]), "models": _model_records(args)}
+    extra = {"command": shlex.join(["auv-gym", *args.argv]), "models": _model_records(args)}
     write_report(
         ev, args.out, figures=not args.no_figures, background=UncertaintyField.default(),
         extra=extra,
     )  # fmt: skip
     print(f"total {time.perf_counter() - t0:.0f} s")
+
+
+def _torch_threads(n: int) -> None:
+    """Small MLP forward passes are fastest on one thread (and the machine is shared)."""
+    import torch
+
+    torch.set_num_threads(max(1, n))
 
 
 def _model_records(args: argparse.Namespace) -> dict[str, Any]:
@@ -121,7 +129,7 @@ def cmd_plan(args: argparse.Namespace) -> None:
 
     field = UncertaintyField.default()
     out = Path(args.out)
-    command = shlex.join(["auv-gym", *sys.argv[1:]])
+    command = shlex.join(["auv-gym", *args.argv])
     made = []
     for k in range(args.count):
         seed = args.seed + k
@@ -169,7 +177,7 @@ def cmd_train(args: argparse.Namespace) -> None:
 
     names = {f.name for f in dataclasses.fields(TrainArgs)}
     targs = TrainArgs(**{k: v for k, v in vars(args).items() if k in names})
-    result = train(targs, command=shlex.join(["auv-gym", *sys.argv[1:]]))
+    result = train(targs, command=shlex.join(["auv-gym", *args.argv]))
     print(
         f"done: {result.total_timesteps} steps in {result.wall_time:.0f} s -> {result.model_path}"
     )
@@ -191,6 +199,7 @@ def cmd_demo(args: argparse.Namespace) -> None:
     from auv_gym.fields import UncertaintyField
     from baselines.evaluate import evaluate, fig6
 
+    _torch_threads(args.torch_threads)
     agents = _agents(args.agents, args.models_dir)
     missions = _missions(args)
     name = args.mission or next(iter(missions))
@@ -234,13 +243,16 @@ def _add_mission_args(p: argparse.ArgumentParser) -> None:
         default="a,b,c",
         help="Fig. 6 settings: a (no currents), b (GP currents), c (sigma 0.25)",
     )
-    p.add_argument("--seed", type=int, default=0, help="seed of the episodes (CRN)")  # fmt: skip
+    p.add_argument("--seed", type=int, default=0, help="seed of the episodes (CRN)")
+    p.add_argument("--torch-threads", type=int, default=1, help="torch threads for PPO")
 
 
 def build_parser() -> argparse.ArgumentParser:
     from baselines.train import TrainArgs, args_parser
 
-    parser = argparse.ArgumentParser(prog="auv-gym", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(
+        prog="auv-gym", description="AUVWaypoint-v0 benchmark: PPO vs the paper's HJB feedback"
+    )
     sub = parser.add_subparsers(dest="command", required=True)
 
     p = sub.add_parser("evaluate", help="benchmark the agents (the README's main command)")
@@ -288,7 +300,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> None:
     parser = build_parser()
+    argv = list(sys.argv[1:] if argv is None else argv)
     args = parser.parse_args(argv)
+    args.argv = argv
     args.func(args)
 
 

@@ -235,7 +235,7 @@ def make_callbacks(
 def _seeded_eval_callback_class() -> type:
     from stable_baselines3.common.callbacks import EvalCallback
 
-    class _SeededEvalCallback(EvalCallback):  # type: ignore[misc]
+    class _SeededEvalCallback(EvalCallback):
         def __init__(self, eval_seed: int, *args: Any, **kwargs: Any) -> None:
             super().__init__(*args, **kwargs)
             self.eval_seed = eval_seed

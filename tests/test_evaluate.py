@@ -224,3 +224,19 @@ def test_bad_arguments_are_value_errors() -> None:
         Agent.fixed("x", Pursuit())
     with pytest.raises(ValueError, match="sigma"):
         Setting("bad", "bad", {"sigma": -1.0}).config(AUVConfig())
+
+
+def test_cli_evaluate_then_figures_writes_the_report(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    from baselines.cli import main
+
+    out = tmp_path / "cli"
+    main(["evaluate", "--agents", "HJB", "--max-sa", "1", "--random", "1", "--episodes", "2",
+          "--settings", "b", "--out", str(out)])  # fmt: skip
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["run"]["command"].startswith("auv-gym evaluate")
+    missions = list(summary["missions"])
+    assert len(missions) == 2 and missions[1] == "random_0"
+    for m in missions:
+        (out / f"fig6_{m}.png").unlink()
+    main(["figures", str(out)])
+    assert all((out / f"fig6_{m}.png").is_file() for m in missions)
