@@ -5,6 +5,8 @@ from __future__ import annotations
 import csv
 import json
 import math
+from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -30,7 +32,7 @@ MISSIONS = {
     "square": np.array([[0.0, 0.0], [0.5, 0.0], [0.5, 0.5]]),
     "hop": np.array([[1.0, 1.0], [1.4, 1.3]]),
 }
-SMALL_GRID = {"n_r": 40, "n_phi": 32, "n_controls": 21}
+SMALL_GRID: dict[str, Any] = {"n_r": 40, "n_phi": 32, "n_controls": 21}
 
 
 class Constant:
@@ -39,19 +41,31 @@ class Constant:
     def __init__(self, u: float) -> None:
         self.u = u
 
-    def predict(self, obs, state=None, episode_start=None, deterministic=True):  # type: ignore[no-untyped-def]
+    def predict(
+        self,
+        obs: np.ndarray,
+        state: Any = None,
+        episode_start: Any = None,
+        deterministic: bool = True,
+    ) -> tuple[np.ndarray, Any]:
         return np.full((len(obs), 1), self.u, dtype=np.float32), state
 
 
 class Pursuit:
     """Turn towards the target: ``u = clip(3 phi)`` (a simple, decent feedback)."""
 
-    def predict(self, obs, state=None, episode_start=None, deterministic=True):  # type: ignore[no-untyped-def]
+    def predict(
+        self,
+        obs: np.ndarray,
+        state: Any = None,
+        episode_start: Any = None,
+        deterministic: bool = True,
+    ) -> tuple[np.ndarray, Any]:
         return np.clip(3.0 * obs[:, 1:2], -1, 1).astype(np.float32), state
 
 
 @pytest.fixture(autouse=True)
-def _tmp_cache(tmp_path, monkeypatch):  # type: ignore[no-untyped-def]
+def _tmp_cache(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setenv("AUV_GYM_CACHE", str(tmp_path / "cache"))
 
 
@@ -62,7 +76,7 @@ def _agents() -> dict[str, Agent]:
     }
 
 
-def test_tiny_evaluation_writes_every_output_with_consistent_contents(tmp_path) -> None:  # type: ignore[no-untyped-def]
+def test_tiny_evaluation_writes_every_output_with_consistent_contents(tmp_path: Path) -> None:
     settings = FIG6_SETTINGS[:2]
     episodes = 3
     ev = evaluate(_agents(), MISSIONS, settings, episodes, seed=5, progress=False)
@@ -226,7 +240,7 @@ def test_bad_arguments_are_value_errors() -> None:
         Setting("bad", "bad", {"sigma": -1.0}).config(AUVConfig())
 
 
-def test_cli_evaluate_then_figures_writes_the_report(tmp_path) -> None:  # type: ignore[no-untyped-def]
+def test_cli_evaluate_then_figures_writes_the_report(tmp_path: Path) -> None:
     from baselines.cli import main
 
     out = tmp_path / "cli"

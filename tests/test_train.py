@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import json
 import math
+from pathlib import Path
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -12,6 +14,7 @@ import yaml
 from stable_baselines3 import PPO
 
 import auv_gym  # noqa: F401
+from auv_gym.config import AUVConfig
 from baselines.train import (
     SETTINGS,
     TrainArgs,
@@ -21,7 +24,7 @@ from baselines.train import (
     train,
 )
 
-TINY = {
+TINY: dict[str, dict[str, Any]] = {
     "tiny": {
         "env_kwargs": {"random_mission_waypoints": 2, "v_r": 0.6, "dt": 0.05, "max_time": 2.0},
         "n_envs": 2,
@@ -48,7 +51,7 @@ def test_every_setting_has_hyperparameters_with_valid_env_keywords() -> None:
         load_hyperparams("no-such-setting")
 
 
-def test_bad_env_keyword_in_yaml_fails_at_load(tmp_path) -> None:  # type: ignore[no-untyped-def]
+def test_bad_env_keyword_in_yaml_fails_at_load(tmp_path: Path) -> None:
     path = tmp_path / "bad.yml"
     path.write_text(yaml.safe_dump({"x": {"env_kwargs": {"sigmaa": 0.1}}}))
     with pytest.raises(ValueError, match="sigmaa"):
@@ -58,10 +61,10 @@ def test_bad_env_keyword_in_yaml_fails_at_load(tmp_path) -> None:  # type: ignor
         load_hyperparams("x", path)
 
 
-def test_training_smoke_writes_the_run_folder_and_resumes(tmp_path) -> None:  # type: ignore[no-untyped-def]
+def test_training_smoke_writes_the_run_folder_and_resumes(tmp_path: Path) -> None:
     hp = tmp_path / "hp.yml"
     hp.write_text(yaml.safe_dump(TINY))
-    common = dict(setting="tiny", hyperparams=str(hp), runs_dir=str(tmp_path / "runs"),
+    common: dict[str, Any] = dict(setting="tiny", hyperparams=str(hp), runs_dir=str(tmp_path / "runs"),
                   checkpoint_freq=128, eval_freq=128, n_eval_episodes=2, eval_envs=2,
                   progress_bar=False, run_name="smoke")  # fmt: skip
     res = train(TrainArgs(**common, total_timesteps=256), command="pytest")
@@ -98,7 +101,7 @@ def test_train_args_parser_round_trips_and_validates() -> None:
 
 
 @pytest.mark.parametrize("setting", SETTINGS)
-def test_shipped_model_loads_with_ppo_load_alone_and_acts_on_raw_observations(setting) -> None:  # type: ignore[no-untyped-def]
+def test_shipped_model_loads_with_ppo_load_alone_and_acts_on_raw_observations(setting: str) -> None:
     path = shipped_model_path(setting)
     record = json.loads(path.with_suffix(".json").read_text())
     for key in ("command", "seed", "total_timesteps", "wall_time_s"):
@@ -113,7 +116,8 @@ def test_shipped_model_loads_with_ppo_load_alone_and_acts_on_raw_observations(se
 
     # The geometry (eq. 15, d phi = ((v/r) sin phi - u / rho_min) dt): with the target ahead
     # and to the left (phi > 0) a good policy turns left (u > 0), to the right u < 0.
-    probe = np.zeros((2, *env.observation_space.shape), dtype=np.float32)
+    dim = int(np.prod(env.observation_space.shape or (0,)))
+    probe = np.zeros((2, dim), dtype=np.float32)
     probe[:, 0] = 1.5
     probe[:, 1] = [1.0, -1.0]
     if setting == "extended":
@@ -131,7 +135,7 @@ def test_shipped_model_loads_with_ppo_load_alone_and_acts_on_raw_observations(se
         action, _ = model.predict(obs, deterministic=True)
         obs, _, term, trunc, info = env.step(action)
         done = term or trunc
-    straight = (math.hypot(1.5, 0.5) + math.hypot(1.0, 1.0)) / env.unwrapped.config.v
+    straight = (math.hypot(1.5, 0.5) + math.hypot(1.0, 1.0)) / AUVConfig().v
     assert info["reason"] == "reached" and info["time"] < 2.0 * straight
 
 
@@ -145,7 +149,7 @@ def test_linear_schedule_strings_and_their_errors() -> None:
         schedule("cos_1e-3")
 
 
-def test_seeded_eval_callback_repeats_the_same_episodes(tmp_path) -> None:  # type: ignore[no-untyped-def]
+def test_seeded_eval_callback_repeats_the_same_episodes(tmp_path: Path) -> None:
     from baselines.train import SeededEvalCallback, make_eval_env, make_train_env
 
     kw = TINY["tiny"]["env_kwargs"]
