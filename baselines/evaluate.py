@@ -446,17 +446,32 @@ def _group_stats(recs: Sequence[EpisodeRecord], missions: Sequence[str]) -> dict
     return out
 
 
+def mission_groups(names: Sequence[str]) -> dict[str, list[str]]:
+    """Missions grouped by kind from their names: ``sa_*`` (SA-planned, as shipped by
+    ``auv-gym plan``) and ``random_*`` (:func:`random_missions`); empty groups and a group
+    holding every mission are left out."""
+    out = {
+        "SA-planned": [m for m in names if m.startswith("sa_")],
+        "random": [m for m in names if m.startswith("random_")],
+    }
+    return {k: v for k, v in out.items() if v and len(v) < len(names)}
+
+
 def summarize(ev: Evaluation, reference: str = REFERENCE_AGENT) -> dict[str, Any]:
-    """Aggregates per (agent, setting, mission) and per (agent, setting) over missions,
-    and paired differences ``agent - reference`` of the per-episode cost (and time)."""
+    """Aggregates per (agent, setting) over all missions (scope ``"all"``), over each group
+    of :func:`mission_groups` (scope ``"group:<name>"``) and per mission, and the paired
+    differences ``agent - reference`` of the per-episode cost (and time) for each."""
     missions = list(ev.missions)
+    kinds = mission_groups(missions)
+    scopes: dict[str, list[str]] = {"all": missions}
+    scopes.update({f"group:{k}": v for k, v in kinds.items()})
+    scopes.update({m: [m] for m in missions})
     groups: list[dict[str, Any]] = []
     paired: list[dict[str, Any]] = []
     index = {(r.agent, r.setting, r.mission, r.episode): r for r in ev.episodes}
     for s in ev.settings:
         for a in ev.agents:
-            for scope in [*missions, "all"]:
-                ms = missions if scope == "all" else [scope]
+            for scope, ms in scopes.items():
                 recs = [r for r in ev.episodes if r.agent == a and r.setting == s.name
                         and r.mission in ms]  # fmt: skip
                 groups.append({"agent": a, "setting": s.name, "mission": scope,
@@ -474,6 +489,7 @@ def summarize(ev: Evaluation, reference: str = REFERENCE_AGENT) -> dict[str, Any
         "agents": ev.agents,
         "settings": [asdict(s) for s in ev.settings],
         "missions": {k: v.tolist() for k, v in ev.missions.items()},
+        "mission_groups": kinds,
         "base_config": asdict(ev.base_config),
         "groups": groups,
         "paired": paired,
@@ -515,11 +531,12 @@ def _fmt_ci(stat: Mapping[str, float], digits: int = 2) -> str:
 
 
 def _fmt_rate(stat: Mapping[str, float]) -> str:
-    return f"{100 * stat['rate']:.0f} %" if math.isfinite(stat["rate"]) else "n/a"
+    return f"{100 * stat['rate']:.1f} %" if math.isfinite(stat["rate"]) else "n/a"
 
 
 def markdown_table(summary: Mapping[str, Any], per_mission: bool = True) -> str:
-    """The report's Markdown: one table over all missions, then one per mission."""
+    """The report's Markdown: a table over all missions, one per mission group, and (with
+    ``per_mission``) one per mission."""
     labels = {s["name"]: s["label"] for s in summary["settings"]}
     ref = summary["reference"]
     conf = int(round(100 * summary["confidence"]))
@@ -534,9 +551,17 @@ def markdown_table(summary: Mapping[str, Any], per_mission: bool = True) -> str:
         f"stratified mean of mission means.",
         "",
     ]
-    scopes = ["all", *(list(summary["missions"]) if per_mission else [])]
+    kinds = summary.get("mission_groups", {})
+    scopes = ["all", *(f"group:{k}" for k in kinds)]
+    scopes += list(summary["missions"]) if per_mission else []
     for scope in scopes:
-        title = "All missions" if scope == "all" else f"Mission `{scope}`"
+        if scope == "all":
+            title = f"All missions ({len(summary['missions'])})"
+        elif scope.startswith("group:"):
+            names = kinds[scope.removeprefix("group:")]
+            title = f"{scope.removeprefix('group:')} missions ({len(names)})"
+        else:
+            title = f"Mission `{scope}`"
         lines += [f"### {title}", "", head, rule]
         for g in summary["groups"]:
             if g["mission"] != scope:
@@ -821,6 +846,7 @@ __all__ = [
     "fig6",
     "load_evaluation",
     "markdown_table",
+    "mission_groups",
     "mean_ci",
     "random_missions",
     "run_batch",

@@ -250,6 +250,13 @@ def test_cli_evaluate_then_figures_writes_the_report(tmp_path: Path) -> None:
     assert summary["run"]["command"].startswith("auv-gym evaluate")
     missions = list(summary["missions"])
     assert len(missions) == 2 and missions[1] == "random_0"
+    assert summary["mission_groups"] == {"SA-planned": [missions[0]], "random": ["random_0"]}
+    stats = {(g["agent"], g["mission"]): g["cost"]["mean"] for g in summary["groups"]}
+    assert stats[("HJB", "group:random")] == stats[("HJB", "random_0")]
+    assert stats[("HJB", "all")] == pytest.approx(
+        (stats[("HJB", "random_0")] + stats[("HJB", missions[0])]) / 2
+    )
+    assert "SA-planned missions (1)" in (out / "table.md").read_text()
     for m in missions:
         (out / f"fig6_{m}.png").unlink()
     main(["figures", str(out)])
