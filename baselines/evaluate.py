@@ -573,7 +573,7 @@ def markdown_table(summary: Mapping[str, Any], per_mission: bool = True) -> str:
                 rel = f"{100 * p['cost']['relative']:+.1f} %"
             lines.append(
                 f"| {labels.get(g['setting'], g['setting'])} | {g['agent']} | {_fmt_ci(g['cost'])} "
-                f"| {_fmt_ci(g['mission_time'])} | {_fmt_ci(g['waypoints_reached'], 1)} "
+                f"| {_fmt_ci(g['mission_time'])} | {_fmt_ci(g['waypoints_reached'], 2)} "
                 f"| {_fmt_rate(g['reached_all'])} | {_fmt_rate(g['lost'])} "
                 f"| {_fmt_rate(g['truncated'])} | {diff} | {rel} |"
             )
