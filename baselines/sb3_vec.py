@@ -23,6 +23,8 @@ from stable_baselines3.common.vec_env.base_vec_env import (
     VecEnvStepReturn,
 )
 
+import auv_gym  # noqa: F401  (registers AUVWaypoint-v0 for NativeVecEnv.make)
+
 _INFO_KEYS = ("reason", "waypoints_reached", "time")
 
 

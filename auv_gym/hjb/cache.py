@@ -1,8 +1,9 @@
 """Solutions cached on disk, keyed by config, so agents do not re-solve on every run.
 
 The cache folder is ``$AUV_GYM_CACHE/hjb`` if that variable is set, else
-``~/.cache/auv_gym/hjb``. A file's name is a hash of the config's canonical JSON and the
-file format version; files are written atomically, and a damaged or mismatching file is
+``~/.cache/auv_gym/hjb``. A file's name is a hash of the config's canonical JSON, the
+file format version and the solver revision; files are written atomically, and a damaged
+or mismatching file is
 replaced by a fresh solve.
 """
 
@@ -17,6 +18,10 @@ from pathlib import Path
 from auv_gym.hjb.config import HJBConfig
 from auv_gym.hjb.solution import FORMAT_VERSION, HJBSolution
 
+#: Part of the cache key: bump whenever the solver's output can change for the same config
+#: (e.g. how exact ties between controls are broken), so stale files are not reused.
+SOLVER_REVISION = 2
+
 
 def default_cache_dir() -> Path:
     """``$AUV_GYM_CACHE/hjb`` or ``~/.cache/auv_gym/hjb``."""
@@ -27,7 +32,8 @@ def default_cache_dir() -> Path:
 
 def cache_path(config: HJBConfig, cache_dir: str | os.PathLike[str] | None = None) -> Path:
     """The file that holds (or will hold) ``config``'s solution."""
-    key = hashlib.sha256(f"{config.to_json()}|v{FORMAT_VERSION}".encode()).hexdigest()[:20]
+    tag = f"{config.to_json()}|v{FORMAT_VERSION}|s{SOLVER_REVISION}"
+    key = hashlib.sha256(tag.encode()).hexdigest()[:20]
     folder = Path(cache_dir) if cache_dir is not None else default_cache_dir()
     return folder / f"hjb-{key}.npz"
 
