@@ -3,8 +3,7 @@
 The cache folder is ``$AUV_GYM_CACHE/hjb`` if that variable is set, else
 ``~/.cache/auv_gym/hjb``. A file's name is a hash of the config's canonical JSON, the
 file format version and the solver revision; files are written atomically, and a damaged
-or mismatching file is
-replaced by a fresh solve.
+or mismatching file is replaced by a fresh solve.
 """
 
 from __future__ import annotations
