@@ -19,6 +19,16 @@ CurrentModel = Literal["none", "gradient", "stream"]
 StrengthUnits = Literal["vehicle_speed", "absolute"]
 ObsMode = Literal["paper", "extended"]
 
+#: The model's physical parameters, shared by :class:`AUVConfig` and
+#: :class:`auv_gym.hjb.HJBConfig`: paper values (Results) and MODEL.md §2 defaults.
+PAPER_V = 0.15
+PAPER_SIGMA = 0.05
+PAPER_EPSILON = 0.1
+PAPER_RHO_MIN = 0.15
+DEFAULT_DELTA = 0.1
+DEFAULT_R_MAX = 3.5
+BOUNDARY_PENALTY = 100.0  # eq. 23
+
 CURRENT_MODELS: tuple[str, ...] = ("none", "gradient", "stream")
 STRENGTH_UNITS: tuple[str, ...] = ("vehicle_speed", "absolute")
 OBS_MODES: tuple[str, ...] = ("paper", "extended")
@@ -128,13 +138,13 @@ class AUVConfig:
     - ``noise_chunk`` -- steps of noise drawn at once from an episode's generator.
     """
 
-    v: float = 0.15
-    sigma: float = 0.05
-    epsilon: float = 0.1
-    rho_min: float = 0.15
-    delta: float = 0.1
-    r_max: float = 3.5
-    boundary_penalty: float = 100.0
+    v: float = PAPER_V
+    sigma: float = PAPER_SIGMA
+    epsilon: float = PAPER_EPSILON
+    rho_min: float = PAPER_RHO_MIN
+    delta: float = DEFAULT_DELTA
+    r_max: float = DEFAULT_R_MAX
+    boundary_penalty: float = BOUNDARY_PENALTY
     dt: float = 0.02
     n_substeps: int = 1
     current_model: CurrentModel = "none"

@@ -13,7 +13,19 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
-from auv_gym.config import AUVConfig, _check_int, _check_range, replace_config
+from auv_gym.config import (
+    BOUNDARY_PENALTY,
+    DEFAULT_DELTA,
+    DEFAULT_R_MAX,
+    PAPER_EPSILON,
+    PAPER_RHO_MIN,
+    PAPER_SIGMA,
+    PAPER_V,
+    AUVConfig,
+    _check_int,
+    _check_range,
+    replace_config,
+)
 
 #: Fields of :class:`HJBConfig` that are copied from :class:`auv_gym.config.AUVConfig`.
 PHYSICAL_FIELDS: tuple[str, ...] = (
@@ -58,13 +70,13 @@ class HJBConfig:
       ``tol`` (paper: 1e-10).
     """
 
-    v: float = 0.15
-    sigma: float = 0.05
-    epsilon: float = 0.1
-    rho_min: float = 0.15
-    delta: float = 0.1
-    r_max: float = 3.5
-    boundary_penalty: float = 100.0
+    v: float = PAPER_V
+    sigma: float = PAPER_SIGMA
+    epsilon: float = PAPER_EPSILON
+    rho_min: float = PAPER_RHO_MIN
+    delta: float = DEFAULT_DELTA
+    r_max: float = DEFAULT_R_MAX
+    boundary_penalty: float = BOUNDARY_PENALTY
     n_r: int = 120
     n_phi: int = 128
     n_controls: int = 41
