@@ -68,6 +68,8 @@ def _missions(args: argparse.Namespace) -> dict[str, Any]:
 
     missions: dict[str, Any] = dict(shipped_missions(args.missions_dir))
     if args.max_sa is not None:
+        if args.max_sa < 0:
+            raise ValueError(f"--max-sa must be >= 0 (0 = no SA missions); got {args.max_sa}")
         missions = dict(list(missions.items())[: args.max_sa])
     missions.update(random_missions(args.random, args.mission_seed))
     if not missions:

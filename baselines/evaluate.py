@@ -5,10 +5,11 @@ seeds. Each episode seed fixes, through the environment's fixed draw order (see
 ``AUVWaypoint-v0``'s docstring), the start heading, the current placement (field, shift,
 symmetry) and the whole noise sequence -- noise drawn at step ``k`` never depends on the
 actions taken -- so two agents see the same current field and the same Wiener increments,
-and their per-episode costs can be compared pairwise. The seed of episode ``e`` of
-mission ``m`` is ``SeedSequence([seed, m]).generate_state(episodes)[e]``: it does not
-depend on the agent or the setting (so settings, too, share noise draws, scaled by their
-``sigma``).
+and their per-episode costs can be compared pairwise. The seed of episode ``e`` of the
+mission named ``m`` is ``SeedSequence([seed, crc32(m)]).generate_state(episodes)[e]``: it
+does not depend on the agent, the setting (so settings, too, share noise draws, scaled by
+their ``sigma``) or the other missions evaluated with it (so two reports with different
+mission sets are comparable episode by episode on the missions they share).
 
 All episodes of one (agent, setting) -- every mission times every episode -- run as one
 batch of the native vector environment (:class:`auv_gym.envs.vector.AUVWaypointVectorEnv`,
@@ -21,9 +22,13 @@ eq. 9 summed over the legs (``cost_time`` + ``cost_control``) plus ``cost_bounda
 (eq. 23's penalty when lost), waypoints reached, lost, truncated, and the time of each
 leg. Aggregates (:func:`summarize`): means with 95 % confidence intervals (Student t per
 mission; over missions the stratified mean of the per-mission means, each mission a
-stratum with its own variance), success / lost / truncated rates with Wilson intervals, and
-the paired difference agent - reference (default ``"HJB"``) per episode with its t
-interval, also relative to the reference's mean.
+stratum with its own variance, Student t with Welch-Satterthwaite degrees of freedom),
+success / lost / truncated rates with Wilson intervals, and the paired difference agent -
+reference (default ``"HJB"``) per episode with its interval, also relative to the
+reference's mean. The paired difference over several missions also gets an interval
+*across missions* (Student t over the per-mission mean differences, ``M - 1`` degrees of
+freedom): the stratified interval answers "on these missions", the across-missions one
+"on missions like these", treating the missions as a sample too.
 
 :func:`write_report` writes ``table.md`` (also printed), ``episodes.csv``,
 ``summary.json``, ``fig6_<mission>.png`` (the paper's Fig. 6: every agent's trajectory on
@@ -38,6 +43,7 @@ import csv
 import io
 import math
 import time
+import zlib
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -190,9 +196,20 @@ class Evaluation:
     wall_time: dict[str, float]
 
 
-def episode_seeds(seed: int, mission_index: int, episodes: int) -> list[int]:
-    """Per-episode seeds of mission ``mission_index`` (independent of agent and setting)."""
-    state = np.random.SeedSequence([seed, mission_index]).generate_state(episodes, np.uint32)
+def mission_key(mission: str) -> int:
+    """A stable 32-bit key of a mission's name: ``zlib.crc32(name.encode("utf-8"))``."""
+    return zlib.crc32(mission.encode("utf-8"))
+
+
+def episode_seeds(seed: int, mission: str, episodes: int) -> list[int]:
+    """Per-episode seeds of the mission named ``mission``.
+
+    ``SeedSequence([seed, crc32(mission)]).generate_state(episodes, uint32)``: independent of
+    the agent, the setting and the mission's position among the missions evaluated.
+    """
+    if not isinstance(mission, str):
+        raise ValueError(f"mission must be a mission name (str); got {mission!r}")
+    state = np.random.SeedSequence([seed, mission_key(mission)]).generate_state(episodes, np.uint32)
     return [int(s) for s in state]
 
 
@@ -213,7 +230,7 @@ def run_batch(
 
     Returns per-episode arrays (``time``, ``cost_time``, ``cost_control``,
     ``cost_boundary``, ``reached``, ``lost``, ``truncated``, ``leg_end``: the time each leg
-    was completed, NaN if not), the trajectories of the sub-environments in ``track``
+    was completed, 0 for targets already reached at reset, NaN if not reached), the trajectories of the sub-environments in ``track``
     (``(T, 3)`` arrays of ``x, y, heading`` at the start, every ``stride``-th step and the
     last step) and the sub-environments' current placements (``None`` without currents).
     """
@@ -238,6 +255,8 @@ def run_batch(
         "truncated": np.zeros(n, dtype=bool),
     }
     prev = np.asarray(info["waypoints_reached"]).copy()
+    for i in np.flatnonzero(prev > 0).tolist():
+        leg_end[i, : prev[i]] = 0.0  # targets already inside the start ball: legs of 0 time
     done = np.zeros(n, dtype=bool)
     tracks: dict[int, list[tuple[float, float, float]]] = {
         i: [(float(info["x"][i]), float(info["y"][i]), float(info["heading"][i]))] for i in track
@@ -303,7 +322,7 @@ def evaluate(
     wps = {name: coerce_mission(m, base) for name, m in missions.items()}
     names = list(wps)
     batch_missions = [wps[m] for m in names for _ in range(episodes)]
-    batch_seeds = [s for j in range(len(names)) for s in episode_seeds(seed, j, episodes)]
+    batch_seeds = [s for name in names for s in episode_seeds(seed, name, episodes)]
     first = [j * episodes for j in range(len(names))]
     records: list[EpisodeRecord] = []
     trajectories: dict[tuple[str, str, str], np.ndarray] = {}
@@ -391,11 +410,15 @@ def mean_ci(x: Sequence[float] | np.ndarray, confidence: float = CONFIDENCE) -> 
 def stratified_mean_ci(
     groups: Sequence[Sequence[float] | np.ndarray], confidence: float = CONFIDENCE
 ) -> dict[str, float]:
-    """Mean over strata of the stratum means, ``(1/M) sum_m mean_m``, with a normal interval.
+    """Mean over strata of the stratum means, ``(1/M) sum_m mean_m``, with a Student-t interval.
 
-    ``se^2 = (1/M^2) sum_m s_m^2 / n_m``: missions are fixed strata (not a random sample
-    of missions), episodes within a mission are i.i.d. With one stratum this is
-    :func:`mean_ci` (Student t).
+    ``se^2 = (1/M^2) sum_m v_m`` with ``v_m = s_m^2 / n_m``: missions are fixed strata (not
+    a random sample of missions), episodes within a mission are i.i.d. The half-width is
+    ``t_{(1+c)/2, df} se`` with the Welch-Satterthwaite degrees of freedom
+    ``df = (sum_m v_m)^2 / sum_m (v_m^2 / (n_m - 1))`` (Satterthwaite 1946; Welch 1947):
+    with few episodes per mission the normal ``z`` would undercover (about 81 % instead of
+    95 % at ``n_m = 2``). With one stratum this is :func:`mean_ci`. All strata with zero
+    variance give a zero half-width; a stratum with one episode an infinite one.
     """
     from scipy import stats
 
@@ -409,8 +432,14 @@ def stratified_mean_ci(
     if any(a.size < 2 for a in arrs):
         half = math.inf
     else:
-        se = math.sqrt(sum(a.var(ddof=1) / a.size for a in arrs)) / m
-        half = float(stats.norm.ppf(0.5 + confidence / 2) * se)
+        v = np.array([a.var(ddof=1) / a.size for a in arrs])
+        dof = np.array([a.size - 1 for a in arrs], dtype=np.float64)
+        total = float(v.sum())
+        if total == 0.0:
+            half = 0.0
+        else:
+            df = total**2 / float(np.sum(v**2 / dof))
+            half = float(stats.t.ppf(0.5 + confidence / 2, df) * math.sqrt(total) / m)
     n = int(sum(a.size for a in arrs))
     return {"mean": mean, "ci_low": mean - half, "ci_high": mean + half, "half_width": half,
             "std": float(np.concatenate(arrs).std(ddof=1)) if n > 1 else math.nan, "n": n}  # fmt: skip
@@ -505,6 +534,15 @@ def _paired_stats(
     missions: Sequence[str],
     episodes: int,
 ) -> dict[str, Any]:
+    """Paired differences ``agent - reference`` per episode of ``cost`` and ``mission_time``.
+
+    ``<key>``: the stratified mean over ``missions`` of the per-mission mean differences
+    with its Welch-Satterthwaite t interval (:func:`stratified_mean_ci`; "on these
+    missions"). ``<key>_across_missions`` (only with two or more missions): the same mean
+    with the Student t interval over the ``M`` per-mission mean differences, ``M - 1``
+    degrees of freedom (:func:`mean_ci`; "on missions like these", the missions a sample).
+    Both also relative to the reference's (stratified) mean.
+    """
     out: dict[str, Any] = {}
     for key in ("cost", "mission_time"):
         diffs, refs = [], []
@@ -513,13 +551,21 @@ def _paired_stats(
                  - getattr(index[(reference, setting, m, e)], key) for e in range(episodes)]  # fmt: skip
             diffs.append(d)
             refs.append([getattr(index[(reference, setting, m, e)], key) for e in range(episodes)])
-        stat = stratified_mean_ci(diffs)
         ref_mean = stratified_mean_ci(refs)["mean"]
-        stat["relative"] = stat["mean"] / ref_mean if ref_mean else math.nan
-        stat["relative_ci_low"] = stat["ci_low"] / ref_mean if ref_mean else math.nan
-        stat["relative_ci_high"] = stat["ci_high"] / ref_mean if ref_mean else math.nan
+        stat = _relative(stratified_mean_ci(diffs), ref_mean)
         out[key] = stat
+        if len(missions) > 1:
+            between = mean_ci([float(np.mean(d)) for d in diffs])
+            out[f"{key}_across_missions"] = _relative(between, ref_mean)
     return out
+
+
+def _relative(stat: dict[str, Any], ref_mean: float) -> dict[str, Any]:
+    """``stat`` with its mean and interval ends also relative to the reference's mean."""
+    stat["relative"] = stat["mean"] / ref_mean if ref_mean else math.nan
+    stat["relative_ci_low"] = stat["ci_low"] / ref_mean if ref_mean else math.nan
+    stat["relative_ci_high"] = stat["ci_high"] / ref_mean if ref_mean else math.nan
+    return stat
 
 
 # ------------------------------------------------------------------------------- reports
@@ -542,13 +588,16 @@ def markdown_table(summary: Mapping[str, Any], per_mission: bool = True) -> str:
     conf = int(round(100 * summary["confidence"]))
     paired = {(p["agent"], p["setting"], p["mission"]): p for p in summary["paired"]}
     head = (f"| setting | agent | cost ({conf} % CI) | mission time | targets reached | "
-            f"all reached | lost | truncated | cost − {ref} ({conf} % CI) | relative |")  # fmt: skip
-    rule = "|" + "---|" * 10
+            f"all reached | lost | truncated | cost − {ref} ({conf} % CI) | relative | "
+            f"cost − {ref} across missions ({conf} % CI) |")  # fmt: skip
+    rule = "|" + "---|" * 11
     lines = [
         f"Mission cost = −return = eq. 9 summed over legs + boundary penalty; "
         f"{summary['episodes_per_mission']} episodes per mission, common random numbers "
         f"(seed {summary['seed']}). Intervals: Student t per mission; over missions the "
-        f"stratified mean of mission means.",
+        f"stratified mean of mission means (Welch–Satterthwaite t, the missions fixed); "
+        f"'across missions': Student t over the per-mission mean differences (M − 1 "
+        f"degrees of freedom, the missions a sample).",
         "",
     ]
     kinds = summary.get("mission_groups", {})
@@ -567,15 +616,17 @@ def markdown_table(summary: Mapping[str, Any], per_mission: bool = True) -> str:
             if g["mission"] != scope:
                 continue
             p = paired.get((g["agent"], g["setting"], scope))
-            diff = rel = "—"
+            diff = rel = across = "—"
             if p is not None:
                 diff = _fmt_ci(p["cost"])
                 rel = f"{100 * p['cost']['relative']:+.1f} %"
+                if "cost_across_missions" in p:
+                    across = _fmt_ci(p["cost_across_missions"])
             lines.append(
                 f"| {labels.get(g['setting'], g['setting'])} | {g['agent']} | {_fmt_ci(g['cost'])} "
                 f"| {_fmt_ci(g['mission_time'])} | {_fmt_ci(g['waypoints_reached'], 2)} "
                 f"| {_fmt_rate(g['reached_all'])} | {_fmt_rate(g['lost'])} "
-                f"| {_fmt_rate(g['truncated'])} | {diff} | {rel} |"
+                f"| {_fmt_rate(g['truncated'])} | {diff} | {rel} | {across} |"
             )
         lines.append("")
     return "\n".join(lines)

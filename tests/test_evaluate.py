@@ -116,8 +116,17 @@ def test_tiny_evaluation_writes_every_output_with_consistent_contents(tmp_path: 
                            and q["mission"] == r["mission"] and q["episode"] == r["episode"])  # fmt: skip
                 diffs.append(float(r["cost"]) - float(ref["cost"]))
         assert p["cost"]["mean"] == pytest.approx(np.mean(diffs))
+        if p["mission"] == "all":  # t over the M = 2 per-mission mean differences, df = 1
+            per = [np.mean(diffs[k * episodes : (k + 1) * episodes]) for k in range(2)]
+            across = p["cost_across_missions"]
+            assert across["mean"] == pytest.approx(np.mean(per))
+            half = 12.706204736174707 * np.std(per, ddof=1) / math.sqrt(2)
+            assert across["half_width"] == pytest.approx(half)
+        else:
+            assert "cost_across_missions" not in p
     table = (out / "table.md").read_text()
-    for name in ("HJB", "pursuit", *(s.label for s in settings), "square", "hop"):
+    for name in ("HJB", "pursuit", *(s.label for s in settings), "square", "hop",
+                 "across missions"):  # fmt: skip
         assert name in table
 
     back = load_evaluation(out)
@@ -155,7 +164,7 @@ def _noise(track: np.ndarray, cfg: AUVConfig) -> np.ndarray:
 def test_noise_stream_is_the_same_for_different_agents() -> None:
     cfg = AUVConfig(sigma=0.05, n_substeps=1)
     mission = np.array([[0.0, 0.0], [1.5, 0.0]])
-    seeds = episode_seeds(3, 0, 2)
+    seeds = episode_seeds(3, "line", 2)
     noises = []
     for agent in (Constant(1.0), Constant(-0.3), Pursuit()):
         _, tracks, _ = run_batch(agent, cfg, [mission, mission], seeds, track=(0, 1), stride=1)
@@ -171,19 +180,74 @@ def test_noise_stream_is_the_same_for_different_agents() -> None:
 
 
 def test_episode_seeds_do_not_depend_on_agent_or_setting_but_on_mission() -> None:
-    assert episode_seeds(0, 0, 5) == episode_seeds(0, 0, 5)
-    assert episode_seeds(0, 0, 5) != episode_seeds(0, 1, 5)
-    assert len(set(episode_seeds(0, 0, 100))) == 100
+    assert episode_seeds(0, "a", 5) == episode_seeds(0, "a", 5)
+    assert episode_seeds(0, "a", 5) != episode_seeds(0, "b", 5)
+    assert episode_seeds(0, "a", 5) != episode_seeds(1, "a", 5)
+    assert len(set(episode_seeds(0, "a", 100))) == 100
+    with pytest.raises(ValueError, match="mission"):
+        episode_seeds(0, 0, 5)  # type: ignore[arg-type]
+
+
+def test_episode_seeds_follow_the_mission_name_not_its_position() -> None:
+    # The same mission evaluated alone, or after another one, gets the same episodes.
+    agent = {"p": Agent.fixed("p", Pursuit(), "paper")}
+    both = evaluate(agent, MISSIONS, FIG6_SETTINGS[1:2], 2, 3, progress=False)
+    alone = evaluate(agent, {"hop": MISSIONS["hop"]}, FIG6_SETTINGS[1:2], 2, 3, progress=False)
+    hop = [vars(r) for r in both.episodes if r.mission == "hop"]
+    assert list(MISSIONS).index("hop") == 1 and hop == [vars(r) for r in alone.episodes]
+    assert all(r["reached_all"] for r in hop)  # finite leg times: the dicts compare equal
+    assert [r["seed"] for r in hop] == episode_seeds(3, "hop", 2)
+    key = ("p", FIG6_SETTINGS[1].name, "hop")
+    np.testing.assert_array_equal(both.trajectories[key], alone.trajectories[key])
 
 
 def test_only_the_first_episode_of_a_sub_environment_counts() -> None:
     # A spinning agent never arrives: every episode is truncated at the time limit, once.
-    cfg = AUVConfig(max_time=1.0)
-    out, _, _ = run_batch(Constant(1.0), cfg, [MISSIONS["hop"]] * 2, [1, 2])
-    np.testing.assert_allclose(out["time"], 1.0)
-    np.testing.assert_allclose(out["cost_time"], 1.0)
-    np.testing.assert_allclose(out["cost_control"], cfg.epsilon * 1.0)
+    # The limit scales with the mission (the env's default max_time), so "hop" (one short
+    # leg) ends first; its autoreset second episode must not add time or cost while
+    # "square" runs on. Counting every step of every sub-environment would give "hop" the
+    # time of its first episode plus the steps of its second one until "square" ends.
+    cfg = AUVConfig()
+    out, _, _ = run_batch(Constant(1.0), cfg, [MISSIONS["hop"], MISSIONS["square"]], [1, 2])
+    t_hop, t_square = out["time"]
+    assert t_hop < t_square  # different time limits: the test can see the autoreset
+    np.testing.assert_allclose(out["cost_time"], out["time"])
+    np.testing.assert_allclose(out["cost_control"], cfg.epsilon * out["time"], rtol=1e-9)
     assert out["truncated"].all() and not out["lost"].any()
+
+
+def test_targets_inside_the_start_ball_take_zero_leg_time() -> None:
+    # The first target is 0.05 from the start, inside the ball of radius delta = 0.1: it is
+    # reached at reset, its leg takes no time and the legs still add up to the mission time.
+    mission = np.array([[0.0, 0.0], [0.05, 0.0], [0.8, 0.3]])
+    ev = evaluate({"p": Agent.fixed("p", Pursuit(), "paper")}, {"m": mission},
+                  FIG6_SETTINGS[:1], 2, 0, progress=False)  # fmt: skip
+    for r in ev.episodes:
+        assert r.reached_all and r.waypoints_reached == r.n_targets == 2
+        assert r.leg_times[0] == 0.0
+        assert all(math.isfinite(t) for t in r.leg_times)
+        assert sum(r.leg_times) == pytest.approx(r.mission_time)
+
+
+def test_gp_currents_and_noise_are_common_to_paper_and_extended_observations() -> None:
+    # CRN across observation modes: the observation is not part of the draw order, so with
+    # the same actions both agents meet the same current placements and fly the same tracks.
+    mission = np.array([[0.0, 0.0], [1.0, 0.2], [1.5, 1.0]])
+    seeds = episode_seeds(0, "gp", 3)
+    res = {}
+    for mode in ("paper", "extended"):
+        cfg = AUVConfig(current_model="gradient", sigma=0.05, obs_mode=mode, max_time=3.0)
+        res[mode] = run_batch(Constant(0.3), cfg, [mission] * 3, seeds, track=(0, 1, 2), stride=1)
+    (out_p, tr_p, pl_p), (out_e, tr_e, pl_e) = res["paper"], res["extended"]
+    assert pl_p is not None and pl_e is not None
+    for a, b in zip(pl_p, pl_e, strict=True):
+        np.testing.assert_array_equal(a, b)
+    assert len({tuple(p[i].item() for p in pl_p) for i in range(3)}) > 1  # placements vary
+    for i in range(3):
+        assert len(tr_p[i]) > 50
+        np.testing.assert_array_equal(tr_p[i], tr_e[i])
+    for key in ("time", "cost_time", "cost_control", "reached"):
+        np.testing.assert_array_equal(out_p[key], out_e[key])
 
 
 def test_lost_episodes_carry_the_boundary_penalty() -> None:
@@ -211,13 +275,30 @@ def test_mean_ci_covers_the_true_mean_at_the_nominal_rate() -> None:
     assert abs(hits / trials - 0.95) < 3.5 * se
 
 
-def test_stratified_interval_covers_the_mean_of_stratum_means() -> None:
+@pytest.mark.parametrize(("n", "trials"), [(40, 2000), (4, 4000), (2, 4000)])
+def test_stratified_interval_covers_the_mean_of_stratum_means(n: int, trials: int) -> None:
+    # Unequal strata (sd 0.5 and 3): at n = 2 the normal z would cover only ~0.7-0.8, far
+    # outside the tolerance; the Welch-Satterthwaite t is near-exact here. (With equal
+    # variances at n = 2 Welch is conservative, ~0.975.)
     rng = np.random.default_rng(1)
-    trials, hits = 2000, 0
+    hits = 0
     for _ in range(trials):
-        c = stratified_mean_ci([rng.normal(0.0, 0.5, 40), rng.normal(10.0, 3.0, 40)])
+        c = stratified_mean_ci([rng.normal(0.0, 0.5, n), rng.normal(10.0, 3.0, n)])
         hits += c["ci_low"] <= 5.0 <= c["ci_high"]
     assert abs(hits / trials - 0.95) < 3.5 * math.sqrt(0.95 * 0.05 / trials)
+
+
+def test_stratified_interval_uses_the_welch_satterthwaite_degrees_of_freedom() -> None:
+    from scipy import stats
+
+    a, b = np.array([1.0, 2.0, 4.0]), np.array([10.0, 13.0, 11.0, 17.0, 12.0])
+    va, vb = a.var(ddof=1) / 3, b.var(ddof=1) / 5
+    df = (va + vb) ** 2 / (va**2 / 2 + vb**2 / 4)
+    half = stats.t.ppf(0.975, df) * math.sqrt(va + vb) / 2
+    c = stratified_mean_ci([a, b])
+    assert c["mean"] == pytest.approx((a.mean() + b.mean()) / 2)
+    assert c["half_width"] == pytest.approx(half)
+    assert stratified_mean_ci([[1.0, 1.0], [2.0, 2.0]])["half_width"] == 0.0
 
 
 def test_wilson_interval_matches_the_closed_form() -> None:
@@ -261,3 +342,11 @@ def test_cli_evaluate_then_figures_writes_the_report(tmp_path: Path) -> None:
         (out / f"fig6_{m}.png").unlink()
     main(["figures", str(out)])
     assert all((out / f"fig6_{m}.png").is_file() for m in missions)
+
+
+def test_cli_rejects_a_negative_max_sa(tmp_path: Path) -> None:
+    from baselines.cli import main
+
+    with pytest.raises(ValueError, match="max-sa"):
+        main(["evaluate", "--agents", "HJB", "--max-sa", "-1", "--random", "1", "--episodes",
+              "1", "--settings", "b", "--out", str(tmp_path / "x")])  # fmt: skip
