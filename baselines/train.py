@@ -28,9 +28,9 @@ from __future__ import annotations
 import dataclasses
 import json
 import os
+import pickle
 import platform
 import shlex
-import shutil
 import subprocess
 import sys
 import time
@@ -44,7 +44,7 @@ import yaml
 
 import auv_gym  # noqa: F401  (registers AUVWaypoint-v0)
 from auv_gym.config import AUVConfig, _check_choice, _check_int
-from auv_gym.io import write_json_atomic
+from auv_gym.io import write_atomic, write_json_atomic
 
 #: The versioned hyperparameter file (one entry per observation setting).
 HYPERPARAMS_PATH = Path(__file__).with_name("hyperparams") / "ppo.yml"
@@ -185,6 +185,77 @@ def make_model(hp: Hyperparams, env: Any, seed: int, *, tensorboard_log: str | N
     )  # fmt: skip
 
 
+class WallClock:
+    """Training wall time across resumes: ``offset`` seconds before plus time since start."""
+
+    def __init__(self, offset: float = 0.0) -> None:
+        self.offset = float(offset)
+        self.t0 = time.perf_counter()
+
+    def elapsed(self) -> float:
+        return self.offset + time.perf_counter() - self.t0
+
+
+def save_model_atomic(model: Any, path: str | os.PathLike[str]) -> Path:
+    """``model.save`` into a temporary file beside ``path``, then ``os.replace`` it there."""
+    return write_atomic(path, lambda fh: model.save(fh))
+
+
+def save_vecnormalize_atomic(venv: Any, path: str | os.PathLike[str]) -> Path:
+    """``VecNormalize.save`` (a pickle of the wrapper), written atomically."""
+    return write_atomic(path, lambda fh: pickle.dump(venv, fh))
+
+
+def save_checkpoint(
+    model: Any, path: Path, stats_path: Path | None, meta: Mapping[str, Any]
+) -> Path:
+    """A checkpoint ``path`` (.zip) with its sidecar ``path.with_suffix('.json')`` (``meta``:
+    steps, cumulative wall time) and the reward-normalisation statistics at ``stats_path``.
+
+    Every file is written atomically, the sidecar and the statistics first, so a reader
+    never finds a checkpoint without them.
+    """
+    venv = model.get_vec_normalize_env()
+    if stats_path is not None and venv is not None:
+        save_vecnormalize_atomic(venv, stats_path)
+    write_json_atomic(path.with_suffix(".json"), dict(meta))
+    return save_model_atomic(model, path)
+
+
+def _checkpoint_meta(model: Any, clock: WallClock | None) -> dict[str, Any]:
+    return {
+        "num_timesteps": int(model.num_timesteps),
+        "wall_time_s": None if clock is None else round(clock.elapsed(), 3),
+    }
+
+
+def _atomic_checkpoint_callback_class() -> type:
+    from stable_baselines3.common.callbacks import CheckpointCallback
+
+    class _AtomicCheckpointCallback(CheckpointCallback):
+        def __init__(self, *args: Any, clock: WallClock | None = None, **kwargs: Any) -> None:
+            super().__init__(*args, **kwargs)
+            self.clock = clock
+
+        def _on_step(self) -> bool:
+            if self.n_calls % self.save_freq == 0:
+                stats = self._checkpoint_path("vecnormalize_", extension="pkl")
+                save_checkpoint(
+                    self.model, Path(self._checkpoint_path(extension="zip")),
+                    Path(stats) if self.save_vecnormalize else None,
+                    _checkpoint_meta(self.model, self.clock),
+                )  # fmt: skip
+            return True
+
+    return _AtomicCheckpointCallback
+
+
+def AtomicCheckpointCallback(*args: Any, clock: WallClock | None = None, **kwargs: Any) -> Any:  # noqa: N802
+    """SB3's ``CheckpointCallback`` (same file names) writing every file atomically, with a
+    ``ppo_<n>_steps.json`` sidecar: steps and the cumulative wall time at the checkpoint."""
+    return _atomic_checkpoint_callback_class()(*args, clock=clock, **kwargs)
+
+
 def make_callbacks(
     run_dir: Path,
     eval_env: Any,
@@ -195,6 +266,8 @@ def make_callbacks(
     n_eval_episodes: int,
     eval_seed: int = 0,
     extra: list[Any] | None = None,
+    clock: WallClock | None = None,
+    resume_timesteps: int | None = None,
 ) -> Any:
     """Checkpoints and evaluation under ``run_dir`` (frequencies in total env steps).
 
@@ -202,32 +275,38 @@ def make_callbacks(
     so with ``n_eval_episodes`` equal to the eval env's size every evaluation runs the same
     episodes (same missions, headings, currents and noise): successive checkpoints are
     compared with common random numbers and ``best_model.zip`` is picked on a paired basis.
+    With ``resume_timesteps`` the evaluation continues the run's ``eval/evaluations.npz``
+    (:meth:`resume_from`). Checkpoints, ``best_model.zip`` (with ``best_model.json`` and the
+    statistics ``eval/vecnormalize.pkl``) and ``evaluations.npz`` are written atomically.
     """
-    from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback
+    from stable_baselines3.common.callbacks import CallbackList
 
     cbs: list[Any] = []
     if checkpoint_freq > 0:
         cbs.append(
-            CheckpointCallback(
+            AtomicCheckpointCallback(
                 save_freq=max(checkpoint_freq // n_envs, 1),
                 save_path=str(run_dir / "checkpoints"),
                 name_prefix="ppo",
                 save_vecnormalize=True,
+                clock=clock,
             )
         )
     if eval_freq > 0:
-        cbs.append(
-            SeededEvalCallback(
-                eval_seed,
-                eval_env,
-                n_eval_episodes=n_eval_episodes,
-                eval_freq=max(eval_freq // n_envs, 1),
-                log_path=str(run_dir / "eval"),
-                best_model_save_path=str(run_dir / "eval"),
-                deterministic=True,
-                verbose=1,
-            )
+        cb = SeededEvalCallback(
+            eval_seed,
+            eval_env,
+            n_eval_episodes=n_eval_episodes,
+            eval_freq=max(eval_freq // n_envs, 1),
+            log_path=str(run_dir / "eval"),
+            best_model_save_path=str(run_dir / "eval"),
+            deterministic=True,
+            verbose=1,
+            clock=clock,
         )
+        if resume_timesteps is not None:
+            cb.resume_from(resume_timesteps)
+        cbs.append(cb)
     cbs.extend(extra or [])
     return CallbackList(cbs)
 
@@ -236,22 +315,91 @@ def _seeded_eval_callback_class() -> type:
     from stable_baselines3.common.callbacks import EvalCallback
 
     class _SeededEvalCallback(EvalCallback):
-        def __init__(self, eval_seed: int, *args: Any, **kwargs: Any) -> None:
+        def __init__(
+            self, eval_seed: int, *args: Any, clock: WallClock | None = None, **kwargs: Any
+        ) -> None:
+            best_dir = kwargs.pop("best_model_save_path", None)
+            log_dir = kwargs.pop("log_path", None)
             super().__init__(*args, **kwargs)
             self.eval_seed = eval_seed
+            self.clock = clock
+            self.best_dir = None if best_dir is None else Path(best_dir)
+            self.log_dir = None if log_dir is None else Path(log_dir)
+            # SB3 writes "<log_path>.npz" in place; it writes a partial name we then rename.
+            if self.log_dir is not None:
+                self.log_path = str(self.log_dir / ".evaluations.partial")
+
+        @property
+        def npz_path(self) -> Path | None:
+            return None if self.log_dir is None else self.log_dir / "evaluations.npz"
+
+        def resume_from(self, timesteps: int) -> None:
+            """Continue ``evaluations.npz``: keep its evaluations at ``<= timesteps`` (later
+            ones belong to the branch being replaced) and the best mean return among them.
+
+            A ``best_model.zip`` whose ``best_model.json`` says it is from after
+            ``timesteps`` is renamed ``best_model.replaced_<n>.zip`` (with its JSON and
+            statistics), so the best model is always one on the kept curve.
+            """
+            path = self.npz_path
+            if path is None or not path.is_file():
+                return
+            with np.load(path) as data:
+                steps = np.asarray(data["timesteps"])
+                keep = steps <= timesteps
+                self.evaluations_timesteps = [int(t) for t in steps[keep]]
+                self.evaluations_results = [list(r) for r in np.asarray(data["results"])[keep]]
+                self.evaluations_length = [
+                    [int(x) for x in r] for r in np.asarray(data["ep_lengths"])[keep]
+                ]
+            if self.evaluations_results:
+                means = [float(np.mean(r)) for r in self.evaluations_results]
+                self.best_mean_reward = max(means)
+                self.last_mean_reward = means[-1]
+            meta = None if self.best_dir is None else self.best_dir / "best_model.json"
+            if meta is not None and meta.is_file():
+                best_steps = int(json.loads(meta.read_text()).get("num_timesteps", -1))
+                if best_steps > timesteps:
+                    for name in ("best_model.zip", "best_model.json", "vecnormalize.pkl"):
+                        old = meta.with_name(name)
+                        if old.is_file():
+                            stem, dot, ext = name.partition(".")
+                            os.replace(
+                                old, old.with_name(f"{stem}.replaced_{best_steps}{dot}{ext}")
+                            )
 
         def _on_step(self) -> bool:
             if self.eval_freq > 0 and self.n_calls % self.eval_freq == 0:
                 self.eval_env.seed(self.eval_seed)
-            return bool(super()._on_step())
+            before = len(self.evaluations_timesteps)
+            best = self.best_mean_reward
+            ok = bool(super()._on_step())
+            npz = self.npz_path
+            if npz is not None and len(self.evaluations_timesteps) > before:
+                os.replace(npz.with_name(".evaluations.partial.npz"), npz)
+            if self.best_dir is not None and self.best_mean_reward > best:
+                meta = {**_checkpoint_meta(self.model, self.clock),
+                        "mean_reward": float(self.best_mean_reward)}  # fmt: skip
+                save_checkpoint(
+                    self.model, self.best_dir / "best_model.zip",
+                    self.best_dir / "vecnormalize.pkl", meta,
+                )  # fmt: skip
+            return ok
 
     return _SeededEvalCallback
 
 
-def SeededEvalCallback(eval_seed: int, *args: Any, **kwargs: Any) -> Any:  # noqa: N802
+def SeededEvalCallback(  # noqa: N802
+    eval_seed: int, *args: Any, clock: WallClock | None = None, **kwargs: Any
+) -> Any:
     """SB3's ``EvalCallback`` that reseeds the eval env with ``eval_seed`` before each
-    evaluation (common random numbers across evaluations)."""
-    return _seeded_eval_callback_class()(eval_seed, *args, **kwargs)
+    evaluation (common random numbers across evaluations).
+
+    ``evaluations.npz`` is written atomically; ``best_model.zip`` too, with the sidecar
+    ``best_model.json`` (steps, cumulative wall time from ``clock``, mean return) and the
+    statistics ``vecnormalize.pkl`` beside it (when the model has a ``VecNormalize``).
+    """
+    return _seeded_eval_callback_class()(eval_seed, *args, clock=clock, **kwargs)
 
 
 def _help(text: str, **kw: Any) -> Any:
@@ -327,8 +475,11 @@ def train(args: TrainArgs, command: str | None = None) -> TrainResult:
     (TensorBoard), ``checkpoints/ppo_<steps>_steps.zip`` (+ the VecNormalize statistics),
     ``eval/`` (``evaluations.npz``, ``best_model.zip``), ``model.zip`` and ``model.json``
     (the record: command, seed, steps, wall time, versions). Resuming from a checkpoint
-    loads its weights, optimiser state, step count and normalisation statistics and trains
-    up to the same total.
+    loads its weights, optimiser state, step count and normalisation statistics
+    (:func:`vecnormalize_path`; an error if the run normalises rewards and none are found),
+    continues ``evaluations.npz`` and the best evaluation so far, and trains up to the same
+    total (an error if the checkpoint is already there). The recorded wall time is the
+    checkpoint's own cumulative time (its JSON sidecar) plus this run's.
     """
     import stable_baselines3
     import torch
@@ -339,12 +490,18 @@ def train(args: TrainArgs, command: str | None = None) -> TrainResult:
     hp = load_hyperparams(args.setting, args.hyperparams)
     total = args.total_timesteps or hp.n_timesteps
     run_dir = Path(args.runs_dir) / args.name
-    run_dir.mkdir(parents=True, exist_ok=True)
     command = command or shlex.join([sys.executable, *sys.argv])
-    write_json_atomic(
-        run_dir / "args.json",
-        {"args": dataclasses.asdict(args), "hyperparams": hp.to_dict(), "command": command},
-    )
+    resume = Path(args.resume) if args.resume else None
+    if resume is not None:
+        if not resume.is_file():
+            raise ValueError(f"resume must be an existing checkpoint .zip; got {args.resume!r}")
+        stats = vecnormalize_path(resume)
+        if hp.normalize_reward and stats is None:
+            raise ValueError(
+                f"resume: {resume} has no reward-normalisation statistics beside it "
+                f"({_vecnormalize_candidates(resume)[0].name} or vecnormalize.pkl), and "
+                f"setting {args.setting!r} normalises rewards"
+            )
     gamma = float(hp.ppo_kwargs.get("gamma", 0.99))
     env = make_train_env(
         hp.env_kwargs, hp.n_envs, args.seed, normalize_reward=hp.normalize_reward, gamma=gamma
@@ -352,42 +509,51 @@ def train(args: TrainArgs, command: str | None = None) -> TrainResult:
     eval_seed = args.seed + 1_000_000
     eval_env = make_eval_env(hp.env_kwargs, args.eval_envs, eval_seed)
     tb = str(run_dir / "tb") if args.tensorboard else None
-    if args.resume:
-        stats = _vecnormalize_path(Path(args.resume))
-        if hp.normalize_reward and stats.is_file():
-            env = VecNormalize.load(str(stats), env.venv)
-        model = PPO.load(args.resume, env=env, device="cpu", tensorboard_log=tb)
-        remaining = max(total - model.num_timesteps, 0)
-        print(f"resuming {args.resume} at {model.num_timesteps} steps; {remaining} to go")
+    previous_wall: float | None = 0.0
+    if resume is not None:
+        if hp.normalize_reward:
+            env = VecNormalize.load(str(vecnormalize_path(resume)), env.venv)
+        model = PPO.load(str(resume), env=env, device="cpu", tensorboard_log=tb)
+        remaining = total - int(model.num_timesteps)
+        if remaining <= 0:
+            env.close()
+            eval_env.close()
+            raise ValueError(
+                f"total_timesteps ({total}) must exceed the checkpoint's steps "
+                f"({model.num_timesteps}) to resume {resume}: nothing left to train (and "
+                f"{run_dir / 'model.zip'} is not overwritten)"
+            )
+        previous_wall = checkpoint_wall_time(resume)
+        print(f"resuming {resume} at {model.num_timesteps} steps; {remaining} to go")
     else:
         model = make_model(hp, env, args.seed, tensorboard_log=tb)
         remaining = total
+    run_dir.mkdir(parents=True, exist_ok=True)
+    write_json_atomic(
+        run_dir / "args.json",
+        {"args": dataclasses.asdict(args), "hyperparams": hp.to_dict(), "command": command},
+    )
+    clock = WallClock(previous_wall or 0.0)
     callbacks = make_callbacks(
         run_dir, eval_env, n_envs=hp.n_envs, checkpoint_freq=args.checkpoint_freq,
         eval_freq=args.eval_freq, n_eval_episodes=args.n_eval_episodes, eval_seed=eval_seed,
+        clock=clock, resume_timesteps=None if resume is None else int(model.num_timesteps),
     )  # fmt: skip
     t0 = time.perf_counter()
-    if remaining > 0:
-        model.learn(
-            total_timesteps=remaining, callback=callbacks, progress_bar=args.progress_bar,
-            reset_num_timesteps=not args.resume, tb_log_name="ppo",
-        )  # fmt: skip
+    model.learn(
+        total_timesteps=remaining, callback=callbacks, progress_bar=args.progress_bar,
+        reset_num_timesteps=resume is None, tb_log_name="ppo",
+    )  # fmt: skip
     wall = time.perf_counter() - t0
     model_path = run_dir / "model.zip"
-    model.save(str(model_path))
-    if isinstance(env, VecNormalize):
-        env.save(str(run_dir / "vecnormalize.pkl"))
-    previous_wall = 0.0
-    if args.resume:
-        prev = run_dir / "model.json"
-        if prev.is_file():
-            previous_wall = float(json.loads(prev.read_text()).get("wall_time_s", 0.0))
+    meta = _checkpoint_meta(model, clock)
     record = {
         "setting": args.setting,
         "command": command,
         "seed": args.seed,
         "total_timesteps": int(model.num_timesteps),
-        "wall_time_s": round(previous_wall + wall, 1),
+        "wall_time_s": round(meta["wall_time_s"], 1) if previous_wall is not None else None,
+        "wall_time_this_run_s": round(wall, 1),
         "resumed_from": args.resume or None,
         "train_dt": hp.env_kwargs.get("dt", AUVConfig().dt),
         "env_kwargs": hp.env_kwargs,
@@ -404,24 +570,53 @@ def train(args: TrainArgs, command: str | None = None) -> TrainResult:
         "git_commit": _git_commit(),
         **_eval_record(run_dir),
     }
-    write_json_atomic(run_dir / "model.json", record)
+    # The record and the statistics first, the model last: never a model.zip without them.
+    save_checkpoint(model, model_path, run_dir / "vecnormalize.pkl", {**meta, **record})
     env.close()
     eval_env.close()
     if args.ship:
         best = run_dir / "eval" / "best_model.zip"
         if args.ship_best and best.is_file():
+            best_wall = checkpoint_wall_time(best)
             shipped = {**record, "shipped": "eval/best_model.zip",
-                       "total_timesteps": record["best_eval_timesteps"]}  # fmt: skip
+                       "total_timesteps": record["best_eval_timesteps"],
+                       "wall_time_s": None if best_wall is None else round(best_wall, 1)}  # fmt: skip
             ship_model(best, args.setting, shipped)
         else:
             ship_model(model_path, args.setting, {**record, "shipped": "model.zip"})
     return TrainResult(run_dir, model_path, int(model.num_timesteps), wall, record)
 
 
-def _vecnormalize_path(checkpoint: Path) -> Path:
-    """SB3's CheckpointCallback name for the statistics saved with ``ppo_<n>_steps.zip``."""
-    steps = checkpoint.stem.removeprefix("ppo_").removesuffix("_steps")
-    return checkpoint.with_name(f"ppo_vecnormalize_{steps}_steps.pkl")
+def _vecnormalize_candidates(checkpoint: Path) -> list[Path]:
+    out = []
+    if checkpoint.stem.startswith("ppo_") and checkpoint.stem.endswith("_steps"):
+        steps = checkpoint.stem.removeprefix("ppo_").removesuffix("_steps")
+        out.append(checkpoint.with_name(f"ppo_vecnormalize_{steps}_steps.pkl"))
+    out.append(checkpoint.with_name("vecnormalize.pkl"))
+    return out
+
+
+def vecnormalize_path(checkpoint: str | os.PathLike[str]) -> Path | None:
+    """The reward-normalisation statistics saved with ``checkpoint``, ``None`` if none.
+
+    ``checkpoints/ppo_<n>_steps.zip`` -> ``checkpoints/ppo_vecnormalize_<n>_steps.pkl``
+    (SB3's ``CheckpointCallback`` names); ``model.zip`` and ``eval/best_model.zip`` ->
+    ``vecnormalize.pkl`` beside them.
+    """
+    for p in _vecnormalize_candidates(Path(checkpoint)):
+        if p.is_file():
+            return p
+    return None
+
+
+def checkpoint_wall_time(checkpoint: str | os.PathLike[str]) -> float | None:
+    """Cumulative training wall time at ``checkpoint`` from its JSON sidecar
+    (``<name>.json``: ``wall_time_s``), ``None`` if there is none."""
+    meta = Path(checkpoint).with_suffix(".json")
+    if not meta.is_file():
+        return None
+    value = json.loads(meta.read_text(encoding="utf-8")).get("wall_time_s")
+    return None if value is None else float(value)
 
 
 def _eval_record(run_dir: Path) -> dict[str, Any]:
@@ -448,15 +643,17 @@ def ship_model(
     record: Mapping[str, Any],
     models_dir: str | os.PathLike[str] | None = None,
 ) -> Path:
-    """Copy ``model_path`` to ``<models_dir>/ppo_<setting>.zip`` with its JSON record."""
+    """Copy ``model_path`` to ``<models_dir>/ppo_<setting>.zip`` with its JSON record.
+
+    Both files are written atomically (unique temporary names, removed on failure), the
+    JSON first: a reader never finds a new zip beside an old record or no record.
+    """
     _check_choice("setting", setting, SETTINGS)
     folder = Path(models_dir) if models_dir is not None else MODELS_DIR
-    folder.mkdir(parents=True, exist_ok=True)
     dest = folder / f"ppo_{setting}.zip"
-    tmp = dest.with_name(f".{dest.name}.tmp")
-    shutil.copyfile(model_path, tmp)
-    os.replace(tmp, dest)
+    data = Path(model_path).read_bytes()
     write_json_atomic(dest.with_suffix(".json"), dict(record))
+    write_atomic(dest, lambda fh: fh.write(data))
     return dest
 
 
@@ -501,6 +698,13 @@ __all__ = [
     "Hyperparams",
     "TrainArgs",
     "TrainResult",
+    "WallClock",
+    "AtomicCheckpointCallback",
+    "checkpoint_wall_time",
+    "save_checkpoint",
+    "save_model_atomic",
+    "save_vecnormalize_atomic",
+    "vecnormalize_path",
     "args_parser",
     "eval_env_kwargs",
     "load_hyperparams",

@@ -169,3 +169,134 @@ def test_seeded_eval_callback_repeats_the_same_episodes(tmp_path: Path) -> None:
     assert first == second  # same policy, same seeds: the same three episodes
     # ...and the episodes are not trivially equal to each other.
     assert len(set(first)) > 1
+
+
+def _tiny_common(tmp_path: Path, run_name: str) -> dict[str, Any]:
+    hp = tmp_path / "hp.yml"
+    hp.write_text(yaml.safe_dump(TINY))
+    return dict(setting="tiny", hyperparams=str(hp), runs_dir=str(tmp_path / "runs"),
+                checkpoint_freq=128, eval_freq=128, n_eval_episodes=2, eval_envs=2,
+                progress_bar=False, tensorboard=False, run_name=run_name)  # fmt: skip
+
+
+def _npz(path: Path) -> tuple[np.ndarray, np.ndarray]:
+    with np.load(path) as data:
+        return np.asarray(data["timesteps"]), np.asarray(data["results"])
+
+
+def _ret_count(path: Path) -> float:
+    import pickle
+
+    with open(path, "rb") as fh:
+        return float(pickle.load(fh).ret_rms.count)
+
+
+def test_resume_continues_evaluations_best_model_statistics_and_wall_time(tmp_path: Path) -> None:
+    from baselines.train import checkpoint_wall_time, vecnormalize_path
+
+    common = _tiny_common(tmp_path, "r")
+    res = train(TrainArgs(**common, total_timesteps=512), command="pytest")
+    run = res.run_dir
+    steps1, results1 = _npz(run / "eval" / "evaluations.npz")
+    np.testing.assert_array_equal(steps1, [128, 256, 384, 512])
+    walls = [checkpoint_wall_time(run / "checkpoints" / f"ppo_{n}_steps.zip") for n in (128, 256)]
+    assert walls[0] is not None and walls[1] is not None
+    assert 0 < walls[0] < walls[1] <= res.record["wall_time_s"] + 0.05
+    # Statistics beside model.zip / best_model.zip, SB3's names beside checkpoints.
+    assert vecnormalize_path(run / "model.zip") == run / "vecnormalize.pkl"
+    assert vecnormalize_path(run / "eval" / "best_model.zip") == run / "eval" / "vecnormalize.pkl"
+    ckpt = run / "checkpoints" / "ppo_256_steps.zip"
+    assert vecnormalize_path(ckpt) == run / "checkpoints" / "ppo_vecnormalize_256_steps.pkl"
+
+    # (a) + (d): resume from step 256; the evaluations up to 256 are kept, the later ones
+    # (the replaced branch) dropped; the wall time is the checkpoint's plus this run's.
+    # A long first stretch (written into the sidecar) makes the sum visible on a tiny run.
+    meta = json.loads(ckpt.with_suffix(".json").read_text())
+    assert meta["num_timesteps"] == 256 and meta["wall_time_s"] == walls[1]
+    ckpt.with_suffix(".json").write_text(json.dumps({**meta, "wall_time_s": 1000.0}))
+    res2 = train(TrainArgs(**common, total_timesteps=768, resume=str(ckpt)), command="pytest")
+    steps2, results2 = _npz(run / "eval" / "evaluations.npz")
+    np.testing.assert_array_equal(steps2, [128, 256, 384, 512, 640, 768])
+    np.testing.assert_array_equal(results2[:2], results1[:2])
+    means = results2.mean(axis=1)
+    best = json.loads((run / "eval" / "best_model.json").read_text())
+    assert best["mean_reward"] == pytest.approx(means.max())
+    assert best["num_timesteps"] == steps2[int(np.argmax(means))]
+    rec = res2.record
+    assert rec["wall_time_s"] == pytest.approx(1000.0 + rec["wall_time_this_run_s"], abs=0.15)
+    assert checkpoint_wall_time(run / "model.zip") == rec["wall_time_s"]
+    assert checkpoint_wall_time(run / "checkpoints" / "ppo_384_steps.zip") > 1000.0
+
+    # (b): resuming from model.zip continues the reward statistics (not fresh ones).
+    count = _ret_count(run / "vecnormalize.pkl")
+    train(TrainArgs(**common, total_timesteps=1024, resume=str(run / "model.zip")),
+          command="pytest")  # fmt: skip
+    assert _ret_count(run / "vecnormalize.pkl") == pytest.approx(count + 256, abs=4)
+    # ...and a checkpoint without statistics is refused when rewards are normalised.
+    lone = tmp_path / "lone" / "model.zip"
+    lone.parent.mkdir()
+    lone.write_bytes((run / "model.zip").read_bytes())
+    with pytest.raises(ValueError, match="normalisation"):
+        train(TrainArgs(**common, total_timesteps=2048, resume=str(lone)), command="pytest")
+
+    # (c): nothing left to train -> an error, and the newer model.zip is left alone.
+    before = (run / "model.zip").read_bytes()
+    with pytest.raises(ValueError, match="total_timesteps"):
+        train(TrainArgs(**common, total_timesteps=1024, resume=str(run / "model.zip")),
+              command="pytest")  # fmt: skip
+    assert (run / "model.zip").read_bytes() == before
+    assert not [p for p in run.rglob("*") if ".tmp" in p.name or "partial" in p.name]
+
+
+def test_eval_callback_resume_keeps_the_earlier_curve_and_best(tmp_path: Path) -> None:
+    from baselines.train import SeededEvalCallback, make_eval_env
+
+    eval_dir = tmp_path / "eval"
+    eval_dir.mkdir()
+    np.savez(eval_dir / "evaluations.npz", timesteps=[100, 200, 300],
+             results=[[1.0, 3.0], [5.0, 7.0], [9.0, 9.0]],
+             ep_lengths=[[10, 10], [10, 10], [10, 10]])  # fmt: skip
+    (eval_dir / "best_model.json").write_text(json.dumps({"num_timesteps": 300}))
+    (eval_dir / "best_model.zip").write_bytes(b"old")
+    env = make_eval_env(TINY["tiny"]["env_kwargs"], 2, 0)
+    cb = SeededEvalCallback(0, env, n_eval_episodes=2, eval_freq=1, log_path=str(eval_dir),
+                            best_model_save_path=str(eval_dir), verbose=0)  # fmt: skip
+    cb.resume_from(200)
+    assert cb.evaluations_timesteps == [100, 200]
+    assert cb.evaluations_results == [[1.0, 3.0], [5.0, 7.0]]
+    assert cb.best_mean_reward == 6.0
+    # The best model came from the replaced branch (step 300): moved aside, not kept as best.
+    assert not (eval_dir / "best_model.zip").exists()
+    assert (eval_dir / "best_model.replaced_300.zip").read_bytes() == b"old"
+
+
+class _Saver:
+    """A model whose ``save`` writes part of a file, then fails (a crash mid-save)."""
+
+    def save(self, fh: Any) -> None:
+        fh.write(b"partial")
+        raise RuntimeError("disk full")
+
+
+def test_saves_are_atomic_and_clean_up_on_failure(tmp_path: Path) -> None:
+    from baselines.train import save_model_atomic, ship_model
+
+    path = tmp_path / "model.zip"
+    path.write_bytes(b"good model")
+    with pytest.raises(RuntimeError, match="disk full"):
+        save_model_atomic(_Saver(), path)
+    assert path.read_bytes() == b"good model"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["model.zip"]
+
+    models = tmp_path / "models"
+    src = tmp_path / "src.zip"
+    src.write_bytes(b"weights")
+    dest = ship_model(src, "paper", {"seed": 1}, models_dir=models)
+    assert dest.read_bytes() == b"weights"
+    assert json.loads(dest.with_suffix(".json").read_text()) == {"seed": 1}
+    assert sorted(p.name for p in models.iterdir()) == ["ppo_paper.json", "ppo_paper.zip"]
+    with pytest.raises(FileNotFoundError):
+        ship_model(tmp_path / "missing.zip", "paper", {"seed": 2}, models_dir=models)
+    assert dest.read_bytes() == b"weights"  # the shipped pair is untouched
+    assert json.loads(dest.with_suffix(".json").read_text()) == {"seed": 1}
+    assert sorted(p.name for p in models.iterdir()) == ["ppo_paper.json", "ppo_paper.zip"]
