@@ -898,6 +898,7 @@ __all__ = [
     "load_evaluation",
     "markdown_table",
     "mission_groups",
+    "mission_key",
     "mean_ci",
     "random_missions",
     "run_batch",
