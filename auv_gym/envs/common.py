@@ -110,6 +110,43 @@ def draw_random_mission(rng: np.random.Generator, config: AUVConfig) -> np.ndarr
     return np.concatenate([np.zeros((1, 2)), np.cumsum(steps, axis=0)])
 
 
+def draw_episode_start(
+    rng: np.random.Generator,
+    config: AUVConfig,
+    make_config: AUVConfig,
+    make_mission: np.ndarray | None,
+    mission: np.ndarray | None,
+    heading: float | None,
+    bank: Any,
+) -> tuple[np.ndarray, float, Any]:
+    """The draws that start an episode, in the one fixed order both environments use.
+
+    Always draws, from ``rng``: a random mission, a heading, and a current placement (or
+    as many uniforms as a placement takes when ``bank`` is ``None``), whether or not
+    ``mission`` / ``heading`` (already validated reset options) override them, so the noise
+    drawn afterwards depends only on the seed. Returns ``(waypoints, heading, placement)``:
+    the option's mission, else the make-time mission (re-validated when ``config`` is not
+    the make-time config), else the random one; ``placement`` is ``None`` without currents.
+    """
+    from auv_gym.currents import PLACEMENT_DRAWS
+
+    random_mission = draw_random_mission(rng, config)
+    drawn_heading = float(rng.uniform(-math.pi, math.pi))
+    if bank is not None:
+        placement = bank.draw_placement(rng)
+    else:  # same draws as a placement: runs with and without currents share their noise
+        rng.random(PLACEMENT_DRAWS)
+        placement = None
+    if mission is not None:
+        waypoints = mission
+    elif make_mission is not None:
+        same = config is make_config
+        waypoints = make_mission if same else coerce_mission(make_mission, config)
+    else:
+        waypoints = random_mission
+    return waypoints, drawn_heading if heading is None else heading, placement
+
+
 def episode_config(
     base: AUVConfig, current: AUVConfig, options: Mapping[str, Any] | None
 ) -> AUVConfig:

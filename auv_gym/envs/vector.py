@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from typing import Any
 
@@ -12,7 +11,6 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from auv_gym.config import AUVConfig
-from auv_gym.currents import PLACEMENT_DRAWS
 from auv_gym.dynamics import NUMPY, euler_maruyama_step, relative_coordinates, wrap_angle
 from auv_gym.envs import common
 from auv_gym.envs.common import REASON_LOST, REASON_REACHED, REASON_RUNNING, REASON_TIME
@@ -172,19 +170,11 @@ class AUVWaypointVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         """Reset sub-environment ``i`` with the single env's draw order."""
         cfg = self._cfg
         rng = self._rngs[i]
-        random_mission = common.draw_random_mission(rng, cfg)
-        drawn_heading = float(rng.uniform(-math.pi, math.pi))
-        if mission is None:
-            mission = self._mission if self._mission is not None else random_mission
-            if self._mission is not None and cfg is not self.config:
-                mission = common.coerce_mission(mission, cfg)
-        if heading is None:
-            heading = drawn_heading
-        if self._bank is not None:
-            p = self._bank.draw_placement(rng)
-            self._p_index[i], self._p_sx[i], self._p_sy[i], self._p_sym[i] = p
-        else:
-            rng.random(PLACEMENT_DRAWS)
+        mission, heading, placement = common.draw_episode_start(
+            rng, cfg, self.config, self._mission, mission, heading, self._bank
+        )
+        if placement is not None:
+            self._p_index[i], self._p_sx[i], self._p_sy[i], self._p_sym[i] = placement
         m = len(mission)
         if m > self._wp.shape[1]:
             grown = np.zeros((self.num_envs, m, 2))

@@ -9,7 +9,6 @@ import gymnasium as gym
 import numpy as np
 
 from auv_gym.config import AUVConfig
-from auv_gym.currents import PLACEMENT_DRAWS
 from auv_gym.dynamics import SCALAR, euler_maruyama_step, relative_coordinates, wrap_angle
 from auv_gym.envs import common
 from auv_gym.envs.common import REASON_LOST, REASON_REACHED, REASON_RUNNING, REASON_TIME
@@ -169,27 +168,22 @@ class AUVWaypointEnv(gym.Env[np.ndarray, np.ndarray]):
         cfg = common.episode_config(self.config, self._cfg, options)
         self._cfg = cfg
         rng = self.np_random
-        random_mission = common.draw_random_mission(rng, cfg)
-        heading = float(rng.uniform(-math.pi, math.pi))
         opts = options or {}
-        if opts.get("mission") is not None:
-            wp = common.coerce_mission(opts["mission"], cfg)
-        elif self._mission is not None:
-            wp = (
-                common.coerce_mission(self._mission, cfg)
-                if cfg is not self.config
-                else self._mission
-            )
-        else:
-            wp = random_mission
-        if opts.get("heading") is not None:
-            heading = common.check_heading(opts["heading"])
+        mission = opts.get("mission")
+        heading = opts.get("heading")
         self._bank = _bank_for(cfg)
-        if self._bank is not None:
-            idx, sx, sy, sym = self._bank.draw_placement(rng)
+        wp, heading, placement = common.draw_episode_start(
+            rng,
+            cfg,
+            self.config,
+            self._mission,
+            None if mission is None else common.coerce_mission(mission, cfg),
+            None if heading is None else common.check_heading(heading),
+            self._bank,
+        )
+        if placement is not None:
+            idx, sx, sy, sym = placement
             self._placement = (int(idx), float(sx), float(sy), int(sym))
-        else:  # same draws as a placement, so the noise is the same with and without currents
-            rng.random(PLACEMENT_DRAWS)
         self._waypoints = wp
         self._wp_list = [(float(a), float(b)) for a, b in wp]
         self._x, self._y = self._wp_list[0]
