@@ -1,6 +1,6 @@
 """Frozen, validated parameter sets.
 
-Every parameter of ``shared/MODEL.md`` is a named field here, with its unit and its source
+Every parameter of ``docs/MODEL.md`` is a named field here, with its unit and its source
 (``paper``: stated in Anderson et al. 2012; ``default``: chosen here where the paper is
 silent). Map units are degrees of lon/lat (the paper's), time units are the paper's.
 
@@ -11,9 +11,10 @@ re-runs the validation.
 from __future__ import annotations
 
 import dataclasses
-import math
 from dataclasses import dataclass
 from typing import Any, Literal
+
+from auv_gym.validation import check_choice, check_int, check_memory, check_range
 
 CurrentModel = Literal["none", "gradient", "stream"]
 StrengthUnits = Literal["vehicle_speed", "absolute"]
@@ -34,45 +35,25 @@ STRENGTH_UNITS: tuple[str, ...] = ("vehicle_speed", "absolute")
 OBS_MODES: tuple[str, ...] = ("paper", "extended")
 
 
-def _check_range(
-    name: str,
-    value: float,
-    lo: float | None = None,
-    hi: float | None = None,
-    *,
-    lo_open: bool = False,
-    hi_open: bool = False,
-) -> None:
-    """Raise ``ValueError`` naming ``name`` unless ``value`` is finite and in range."""
-    ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
-    if ok and lo is not None:
-        ok = value > lo if lo_open else value >= lo
-    if ok and hi is not None:
-        ok = value < hi if hi_open else value <= hi
-    if not ok:
-        left = "-inf" if lo is None else f"{lo}"
-        right = "inf" if hi is None else f"{hi}"
-        lb = "(" if (lo_open or lo is None) else "["
-        rb = ")" if (hi_open or hi is None) else "]"
-        raise ValueError(
-            f"{name} must be a finite number in {lb}{left}, {right}{rb}; got {value!r}"
-        )
+#: Memory the current bank's node currents may take, ``B (n + 1)^2`` complex64 values
+#: (8 bytes each): 4 GiB. The default bank (16 fields, 512 x 512) takes 34 MB.
+MAX_BANK_BYTES = 4 * 2**30
 
+#: Largest ``noise_chunk * n_substeps``: each (sub-)environment holds that many pairs of
+#: float64 normals, 16 MiB at the limit.
+MAX_NOISE_DRAWS = 2**20
 
-def _check_int(name: str, value: int, lo: int, hi: int | None = None) -> None:
-    if (
-        not isinstance(value, int)
-        or isinstance(value, bool)
-        or value < lo
-        or (hi is not None and value > hi)
-    ):
-        rng = f"[{lo}, {hi}]" if hi is not None else f">= {lo}"
-        raise ValueError(f"{name} must be an integer {rng}; got {value!r}")
+#: Largest ``|coordinate|`` of a mission waypoint and largest ``r_max``, ``v_r``, map units.
+#: At ``|x| <= 1e4`` the float64 spacing is at most ``1e4 * 2^-52 = 2.2e-12``, a million
+#: times below the default step ``v dt = 3e-3`` (and the noise step ``sigma sqrt(dt) = 7e-3``):
+#: positions keep about 9 significant digits of every step. Near ``1e15`` a step falls
+#: below the spacing and the vehicle would stop moving. The paper's area is 5 x 6 degrees.
+MAX_COORDINATE = 1e4
 
-
-def _check_choice(name: str, value: str, choices: tuple[str, ...]) -> None:
-    if value not in choices:
-        raise ValueError(f"{name} must be one of {choices}; got {value!r}")
+#: Old private names of the checks in :mod:`auv_gym.validation` (kept importable).
+_check_range = check_range
+_check_int = check_int
+_check_choice = check_choice
 
 
 @dataclass(frozen=True)
@@ -136,6 +117,29 @@ class AUVConfig:
       when none is given: that many waypoints (start included), consecutive steps uniform
       in ``[min_step, v_r)`` with uniformly random directions (V_R = 2, paper).
     - ``noise_chunk`` -- steps of noise drawn at once from an episode's generator.
+
+    Allowed ranges (a ``ValueError`` names the field otherwise; every real NumPy scalar is
+    accepted and stored as a Python ``float`` / ``int``, a ``bool`` is refused). They are
+    physical bounds far outside any useful setting, chosen so that no accepted config can
+    overflow, lose a step below float precision or exhaust memory:
+
+    | field | range | field | range |
+    |-------|-------|-------|-------|
+    | ``v`` | [1e-6, 1e3] | ``current_strength`` | [0, 1e3] |
+    | ``sigma`` | [0, 1e3] | ``current_length_scale`` | [1e-6, 1e3] |
+    | ``epsilon`` | [0, 1e6] | ``current_grid_size`` | even, [8, 8192] |
+    | ``rho_min`` | [1e-6, 1e6] | ``current_grid_spacing`` | [1e-6, 1e3] |
+    | ``delta`` | [1e-6, 1e3] | ``current_bank_size`` | [1, 4096] |
+    | ``r_max`` | (delta, 1e4] | ``current_bank_seed`` | [0, 2^128] |
+    | ``boundary_penalty`` | [0, 1e12] | ``max_time`` | None or (0, 1e7] |
+    | ``dt`` | [1e-6, 10] | ``time_per_leg`` | (0, 1e6] |
+    | ``n_substeps`` | [1, 10000] | ``random_mission_waypoints`` | [2, 10000] |
+    | ``noise_chunk`` | [1, 1e6] | ``v_r`` | (0, 1e4] |
+
+    ``random_mission_min_step`` is in ``[0, min(v_r, r_max - delta))``. Memory is checked
+    up front: the bank's ``current_bank_size (current_grid_size + 1)^2`` complex64 nodes
+    at most :data:`MAX_BANK_BYTES` (4 GiB), ``noise_chunk * n_substeps`` at most
+    :data:`MAX_NOISE_DRAWS`. Mission coordinates are bounded by :data:`MAX_COORDINATE`.
     """
 
     v: float = PAPER_V
@@ -164,42 +168,7 @@ class AUVConfig:
     noise_chunk: int = 256
 
     def __post_init__(self) -> None:
-        _check_range("v", self.v, 0.0, None, lo_open=True)
-        _check_range("sigma", self.sigma, 0.0, None)
-        _check_range("epsilon", self.epsilon, 0.0, None)
-        _check_range("rho_min", self.rho_min, 0.0, None, lo_open=True)
-        _check_range("delta", self.delta, 0.0, None, lo_open=True)
-        _check_range("r_max", self.r_max, self.delta, None, lo_open=True)
-        _check_range("boundary_penalty", self.boundary_penalty, 0.0, None)
-        _check_range("dt", self.dt, 0.0, 10.0, lo_open=True)
-        _check_int("n_substeps", self.n_substeps, 1, 10_000)
-        _check_choice("current_model", self.current_model, CURRENT_MODELS)
-        _check_range("current_strength", self.current_strength, 0.0, None)
-        _check_choice("current_strength_units", self.current_strength_units, STRENGTH_UNITS)
-        _check_range("current_length_scale", self.current_length_scale, 0.0, None, lo_open=True)
-        _check_int("current_grid_size", self.current_grid_size, 8, 8192)
-        if self.current_grid_size % 2:
-            raise ValueError(
-                f"current_grid_size must be an even integer in [8, 8192]; "
-                f"got {self.current_grid_size!r}"
-            )
-        _check_range("current_grid_spacing", self.current_grid_spacing, 0.0, None, lo_open=True)
-        _check_int("current_bank_size", self.current_bank_size, 1, 4096)
-        _check_int("current_bank_seed", self.current_bank_seed, 0)
-        if self.max_time is not None:
-            _check_range("max_time", self.max_time, 0.0, None, lo_open=True)
-        _check_range("time_per_leg", self.time_per_leg, 0.0, None, lo_open=True)
-        _check_choice("obs_mode", self.obs_mode, OBS_MODES)
-        _check_int("random_mission_waypoints", self.random_mission_waypoints, 2, 10_000)
-        _check_range("v_r", self.v_r, 0.0, None, lo_open=True)
-        _check_range(
-            "random_mission_min_step",
-            self.random_mission_min_step,
-            0.0,
-            min(self.v_r, self.r_max - self.delta),
-            hi_open=True,
-        )
-        _check_int("noise_chunk", self.noise_chunk, 1, 1_000_000)
+        _validate_auv_config(self)
 
     # -- derived values -------------------------------------------------------------------
     @property
@@ -239,6 +208,77 @@ class AUVConfig:
     def replace(self, **changes: Any) -> AUVConfig:
         """A validated copy with ``changes`` applied (unknown names raise ``ValueError``)."""
         return replace_config(self, changes)
+
+
+def _store(config: Any, name: str, value: Any) -> None:
+    """Set a frozen dataclass field to its checked, coerced value."""
+    object.__setattr__(config, name, value)
+
+
+def set_range(
+    config: Any,
+    name: str,
+    lo: float | None,
+    hi: float | None,
+    *,
+    lo_open: bool = False,
+    hi_open: bool = False,
+) -> None:
+    """Check ``config.name`` with :func:`check_range` and store it as a Python float."""
+    value = check_range(name, getattr(config, name), lo, hi, lo_open=lo_open, hi_open=hi_open)
+    _store(config, name, value)
+
+
+def set_int(config: Any, name: str, lo: int, hi: int | None = None, *, even: bool = False) -> None:
+    """Check ``config.name`` with :func:`check_int` and store it as a Python int."""
+    _store(config, name, check_int(name, getattr(config, name), lo, hi, even=even))
+
+
+def set_choice(config: Any, name: str, choices: tuple[str, ...]) -> None:
+    """Check ``config.name`` with :func:`check_choice` and store it as a ``str``."""
+    _store(config, name, check_choice(name, getattr(config, name), choices))
+
+
+def _validate_auv_config(c: AUVConfig) -> None:
+    """The ranges of the :class:`AUVConfig` docstring, then the memory caps."""
+    set_range(c, "v", 1e-6, 1e3)
+    set_range(c, "sigma", 0.0, 1e3)
+    set_range(c, "epsilon", 0.0, 1e6)
+    set_range(c, "rho_min", 1e-6, 1e6)
+    set_range(c, "delta", 1e-6, 1e3)
+    set_range(c, "r_max", c.delta, MAX_COORDINATE, lo_open=True)
+    set_range(c, "boundary_penalty", 0.0, 1e12)
+    set_range(c, "dt", 1e-6, 10.0)
+    set_int(c, "n_substeps", 1, 10_000)
+    set_choice(c, "current_model", CURRENT_MODELS)
+    set_range(c, "current_strength", 0.0, 1e3)
+    set_choice(c, "current_strength_units", STRENGTH_UNITS)
+    set_range(c, "current_length_scale", 1e-6, 1e3)
+    set_int(c, "current_grid_size", 8, 8192, even=True)
+    set_range(c, "current_grid_spacing", 1e-6, 1e3)
+    set_int(c, "current_bank_size", 1, 4096)
+    set_int(c, "current_bank_seed", 0, 2**128)
+    if c.max_time is not None:
+        set_range(c, "max_time", 0.0, 1e7, lo_open=True)
+    set_range(c, "time_per_leg", 0.0, 1e6, lo_open=True)
+    set_choice(c, "obs_mode", OBS_MODES)
+    set_int(c, "random_mission_waypoints", 2, 10_000)
+    set_range(c, "v_r", 0.0, MAX_COORDINATE, lo_open=True)
+    hi = min(c.v_r, c.r_max - c.delta)
+    set_range(c, "random_mission_min_step", 0.0, hi, hi_open=True)
+    set_int(c, "noise_chunk", 1, 1_000_000)
+    n = c.current_grid_size
+    check_memory(
+        "current_grid_size, current_bank_size",
+        c.current_bank_size * (n + 1) ** 2 * 8,
+        MAX_BANK_BYTES,
+        f"{c.current_bank_size} fields x ({n} + 1)^2 nodes x 8 bytes",
+    )
+    if c.noise_chunk * c.n_substeps > MAX_NOISE_DRAWS:
+        raise ValueError(
+            f"noise_chunk * n_substeps must be <= {MAX_NOISE_DRAWS}; got "
+            f"{c.noise_chunk} * {c.n_substeps} = {c.noise_chunk * c.n_substeps}"
+        )
 
 
 def replace_config(config: Any, changes: dict[str, Any]) -> Any:

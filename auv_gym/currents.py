@@ -77,7 +77,7 @@ from typing import TYPE_CHECKING, Literal, NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from auv_gym.config import _check_choice, _check_int, _check_range
+from auv_gym.validation import check_choice, check_int, check_range
 
 if TYPE_CHECKING:
     from auv_gym.config import AUVConfig
@@ -132,7 +132,7 @@ def symmetry_matrix(symmetry: int) -> NDArray[np.float64]:
     Elements 0–3 are rotations by 0, 90, 180, 270 degrees; 4–7 are those rotations applied
     after the reflection ``y -> -y`` (determinant -1).
     """
-    _check_int("symmetry", symmetry, 0, N_SYMMETRIES - 1)
+    check_int("symmetry", symmetry, 0, N_SYMMETRIES - 1)
     return np.array(SYMMETRIES[symmetry]).reshape(2, 2)
 
 
@@ -154,13 +154,21 @@ class Placement(NamedTuple):
 
 
 # -- sampling on the torus --------------------------------------------------------------------
-def _check_grid(n: int, spacing: float, length_scale: float) -> None:
-    _check_int("n", n, 2)
-    if n % 2:
-        raise ValueError(f"n must be an even integer >= 2; got {n!r}")
-    _check_range("spacing", spacing, 0.0, None, lo_open=True)
-    _check_range("length_scale", length_scale, 0.0, None, lo_open=True)
-    _check_range("spacing", spacing, 0.0, 0.5 * length_scale, lo_open=True)
+def _check_grid(n: int, spacing: float, length_scale: float) -> tuple[int, float, float]:
+    """Checked ``(n, spacing, length_scale)``: ``n`` even, ``0 < h <= l / 2``, ``n h >= l``.
+
+    The torus must be at least one length scale wide, so that at most
+    ``IMAGE_REACH + 2`` images per side enter the wrapped kernel (memory stays ``O(n)``).
+    """
+    n = check_int("n", n, 2, even=True)
+    length_scale = check_range("length_scale", length_scale, 0.0, None, lo_open=True)
+    spacing = check_range("spacing", spacing, 0.0, 0.5 * length_scale, lo_open=True)
+    if n * spacing < length_scale:
+        raise ValueError(
+            f"n * spacing (the torus side) must be >= length_scale = {length_scale}; "
+            f"got {n} * {spacing} = {n * spacing}"
+        )
+    return n, spacing, length_scale
 
 
 def wrapped_kernel_1d(n: int, spacing: float, length_scale: float) -> NDArray[np.float64]:
@@ -168,7 +176,7 @@ def wrapped_kernel_1d(n: int, spacing: float, length_scale: float) -> NDArray[np
 
     The torus covariance is ``A g(d_x) g(d_y)`` (separable). Shape ``(n,)``.
     """
-    _check_grid(n, spacing, length_scale)
+    n, spacing, length_scale = _check_grid(n, spacing, length_scale)
     period = n * spacing
     m_max = math.ceil(IMAGE_REACH * length_scale / period) + 1
     d = spacing * np.arange(n, dtype=np.float64)
@@ -185,8 +193,8 @@ def torus_kernel(
 
     Reference for tests and documentation (the sampler uses the node values only).
     """
-    _check_grid(n, spacing, length_scale)
-    _check_range("amplitude", amplitude, 0.0, None)
+    n, spacing, length_scale = _check_grid(n, spacing, length_scale)
+    amplitude = check_range("amplitude", amplitude, 0.0, None)
     period = n * spacing
     m_max = math.ceil(IMAGE_REACH * length_scale / period) + 1
     images = period * np.arange(-m_max, m_max + 1, dtype=np.float64)
@@ -208,7 +216,7 @@ def torus_spectrum(
     Gaussians). Round-off negatives are asserted to be ``>= -1e-12 max`` and clipped to 0.
     Shape ``(n, n)``, in :func:`numpy.fft.fft2` order.
     """
-    _check_range("amplitude", amplitude, 0.0, None)
+    check_range("amplitude", amplitude, 0.0, None)
     g = wrapped_kernel_1d(n, spacing, length_scale)
     ghat = np.fft.fft(g).real
     top = float(ghat.max())
@@ -303,7 +311,7 @@ def _sample(
     gradient: bool,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64] | None, NDArray[np.float64] | None]:
     _check_rng(rng)
-    _check_int("n_fields", n_fields, 1)
+    check_int("n_fields", n_fields, 1)
     root = _sqrt_scaled_spectrum(n, spacing, amplitude, length_scale)
     kappa = _wavenumbers(n, spacing)
     phi = np.empty((n_fields, n, n))
@@ -350,11 +358,11 @@ class CurrentBank:
         size: int,
         seed: int,
     ) -> None:
-        _check_choice("model", model, FIELD_MODELS)
-        _check_grid(n, spacing, length_scale)
-        _check_range("amplitude", amplitude, 0.0, None)
-        _check_int("size", size, 1)
-        _check_int("seed", seed, 0)
+        model = check_choice("model", model, FIELD_MODELS)  # type: ignore[assignment]
+        n, spacing, length_scale = _check_grid(n, spacing, length_scale)
+        amplitude = check_range("amplitude", amplitude, 0.0, None)
+        size = check_int("size", size, 1)
+        seed = check_int("seed", seed, 0)
         self.model: FieldModel = model
         self.n = n
         self.spacing = float(spacing)
@@ -437,7 +445,8 @@ class CurrentBank:
         by ``(model, amplitude, length scale, grid size, spacing, bank size, seed)``, so
         every environment with the same current settings shares one bank (a few recently
         used banks are kept). Raises ``ValueError`` if the grid does not resolve the kernel
-        (``current_grid_spacing > current_length_scale / 2``).
+        (``current_grid_spacing > current_length_scale / 2``) or the torus is narrower than
+        one length scale (``current_grid_size * current_grid_spacing < current_length_scale``).
         """
         if config.current_model == "none" or config.current_rms_speed == 0.0:
             return None
@@ -446,6 +455,12 @@ class CurrentBank:
                 "current_grid_spacing must be in (0, current_length_scale / 2] = "
                 f"(0, {0.5 * config.current_length_scale}] to resolve the kernel; "
                 f"got {config.current_grid_spacing!r}"
+            )
+        side = config.current_grid_size * config.current_grid_spacing
+        if side < config.current_length_scale:
+            raise ValueError(
+                "current_grid_size * current_grid_spacing (the torus side) must be >= "
+                f"current_length_scale = {config.current_length_scale}; got {side}"
             )
         return _cached_bank(
             config.current_model,
@@ -473,7 +488,7 @@ class CurrentBank:
 
     # -- node values ----------------------------------------------------------------------
     def _check_index(self, index: int) -> None:
-        _check_int("index", index, 0, self.size - 1)
+        check_int("index", index, 0, self.size - 1)
 
     def node_currents(self, index: int) -> NDArray[np.float32]:
         """Current of field ``index`` at the nodes, ``(2, n, n)`` float32: ``(c_x, c_y)``."""
@@ -684,7 +699,7 @@ class CurrentBank:
         """:meth:`velocity` of one placement at points ``x``, ``y`` of any (common) shape."""
         index, sx, sy, sym = placement
         self._check_index(int(index))
-        _check_int("symmetry", int(sym), 0, N_SYMMETRIES - 1)
+        check_int("symmetry", int(sym), 0, N_SYMMETRIES - 1)
         xa, ya = np.broadcast_arrays(
             np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
         )
@@ -732,7 +747,7 @@ class CurrentBank:
         gradient) is the episode current, so its contours are the current's equipotentials
         (streamlines).
         """
-        _check_int("symmetry", symmetry, 0, N_SYMMETRIES - 1)
+        check_int("symmetry", symmetry, 0, N_SYMMETRIES - 1)
         n = self.n
         pot = np.empty((n + 1, n + 1))
         pot[:n, :n] = self.potential(index)

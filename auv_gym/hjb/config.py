@@ -17,15 +17,22 @@ from auv_gym.config import (
     BOUNDARY_PENALTY,
     DEFAULT_DELTA,
     DEFAULT_R_MAX,
+    MAX_COORDINATE,
     PAPER_EPSILON,
     PAPER_RHO_MIN,
     PAPER_SIGMA,
     PAPER_V,
     AUVConfig,
-    _check_int,
-    _check_range,
     replace_config,
+    set_int,
+    set_range,
 )
+from auv_gym.validation import check_memory
+
+#: Memory the Kushner–Dupuis chain may take: about eight float64 arrays of
+#: ``n_controls x (n_r + 1) x n_phi`` (transition probabilities, costs, right-hand sides);
+#: 4 GiB. The default grid (41 x 121 x 128) takes 40 MB.
+MAX_CHAIN_BYTES = 4 * 2**30
 
 #: Fields of :class:`HJBConfig` that are copied from :class:`auv_gym.config.AUVConfig`.
 PHYSICAL_FIELDS: tuple[str, ...] = (
@@ -68,6 +75,12 @@ class HJBConfig:
       be odd, so that ``u = 0`` is one of them.
     - ``tol`` -- value iteration stops when the sup-norm change of one sweep is below
       ``tol`` (paper: 1e-10).
+
+    Ranges (``ValueError`` naming the field otherwise; NumPy scalars are accepted and
+    stored as Python numbers): the physical fields as in :class:`AUVConfig` except
+    ``sigma`` in ``[1e-6, 1e3]``; ``n_r`` in ``[2, 100000]``, ``n_phi`` even in
+    ``[4, 100000]``, ``n_controls`` odd in ``[1, 10001]``, ``tol`` in ``(0, 1]``, and the
+    chain at most :data:`MAX_CHAIN_BYTES` (``64 n_controls (n_r + 1) n_phi`` bytes).
     """
 
     v: float = PAPER_V
@@ -83,23 +96,28 @@ class HJBConfig:
     tol: float = 1e-10
 
     def __post_init__(self) -> None:
-        _check_range("v", self.v, 0.0, None, lo_open=True)
-        _check_range("sigma", self.sigma, 0.0, None, lo_open=True)
-        _check_range("epsilon", self.epsilon, 0.0, None)
-        _check_range("rho_min", self.rho_min, 0.0, None, lo_open=True)
-        _check_range("delta", self.delta, 0.0, None, lo_open=True)
-        _check_range("r_max", self.r_max, self.delta, None, lo_open=True)
-        _check_range("boundary_penalty", self.boundary_penalty, 0.0, None)
-        _check_int("n_r", self.n_r, 2, 100_000)
-        _check_int("n_phi", self.n_phi, 4, 100_000)
-        if self.n_phi % 2:
-            raise ValueError(f"n_phi must be an even integer in [4, 100000]; got {self.n_phi!r}")
-        _check_int("n_controls", self.n_controls, 1, 10_001)
+        set_range(self, "v", 1e-6, 1e3)
+        set_range(self, "sigma", 1e-6, 1e3)
+        set_range(self, "epsilon", 0.0, 1e6)
+        set_range(self, "rho_min", 1e-6, 1e6)
+        set_range(self, "delta", 1e-6, 1e3)
+        set_range(self, "r_max", self.delta, MAX_COORDINATE, lo_open=True)
+        set_range(self, "boundary_penalty", 0.0, 1e12)
+        set_int(self, "n_r", 2, 100_000)
+        set_int(self, "n_phi", 4, 100_000, even=True)
+        set_int(self, "n_controls", 1, 10_001)
         if self.n_controls % 2 == 0:
             raise ValueError(
                 f"n_controls must be an odd integer in [1, 10001]; got {self.n_controls!r}"
             )
-        _check_range("tol", self.tol, 0.0, None, lo_open=True)
+        set_range(self, "tol", 0.0, 1.0, lo_open=True)
+        nbytes = 8 * 8 * self.n_controls * (self.n_r + 1) * self.n_phi
+        check_memory(
+            "n_r, n_phi, n_controls",
+            nbytes,
+            MAX_CHAIN_BYTES,
+            "about 8 float64 arrays of n_controls x (n_r + 1) x n_phi",
+        )
 
     # -- named constructors -----------------------------------------------------------------
     @classmethod
