@@ -7,7 +7,7 @@
 Each episode is one random mission (the env's ``draw_random_mission``: ``waypoints`` points,
 steps ``U[0.3, V_R)`` in random directions) with its own seed; both agents run it with the
 same seed (same heading, current placement and noise), at the env's default ``dt`` unless
-``--dt`` is given. The work is :func:`baselines.evaluate.run_batch`.
+``--dt`` is given. The work is :func:`baselines.evaluation.run_batch`.
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ from stable_baselines3 import PPO
 
 from auv_gym.config import AUVConfig
 from auv_gym.envs.common import draw_random_mission
-from baselines.evaluate import mean_ci, run_batch
+from baselines.evaluation import mean_ci, run_batch
 from baselines.hjb_agent import HJBAgent
 
 
@@ -49,16 +49,16 @@ def main() -> None:
         ("PPO", PPO.load(a.model, device="cpu")),
     ):
         t0 = time.perf_counter()
-        out, _, _ = run_batch(agent, cfg, missions, seeds)
-        costs[name] = out["cost_time"] + out["cost_control"] + out["cost_boundary"]
+        out = run_batch(agent, cfg, missions, seeds).metrics
+        costs[name] = out.cost
         c = mean_ci(costs[name])
-        print(f"{name}: mean cost {c['mean']:.4f} ± {c['half_width']:.4f} (95 %), lost "
-              f"{int(out['lost'].sum())}, truncated {int(out['truncated'].sum())}, "
+        print(f"{name}: mean cost {c.mean:.4f} ± {c.half_width:.4f} (95 %), lost "
+              f"{int(out.lost.sum())}, truncated {int(out.truncated.sum())}, "
               f"{time.perf_counter() - t0:.1f} s")  # fmt: skip
     d = mean_ci(costs["PPO"] - costs["HJB"])
     ref = float(np.mean(costs["HJB"]))
-    print(f"dt = {cfg.dt}: PPO - HJB = {d['mean']:+.4f} ± {d['half_width']:.4f} "
-          f"({100 * d['mean'] / ref:+.2f} % ± {100 * d['half_width'] / ref:.2f} %)")  # fmt: skip
+    print(f"dt = {cfg.dt}: PPO - HJB = {d.mean:+.4f} ± {d.half_width:.4f} "
+          f"({100 * d.mean / ref:+.2f} % ± {100 * d.half_width / ref:.2f} %)")  # fmt: skip
 
 
 if __name__ == "__main__":

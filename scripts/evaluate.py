@@ -4,7 +4,7 @@
     python scripts/evaluate.py --episodes 64 --random 4 --out reports/big
 
 The same arguments as ``auv-gym evaluate --help``; the work is in
-:func:`baselines.evaluate.evaluate` and :func:`baselines.evaluate.write_report`.
+:func:`baselines.evaluation.evaluate` and :func:`baselines.evaluation.write_report`.
 """
 
 from __future__ import annotations

@@ -344,9 +344,14 @@ def test_cli_evaluate_then_figures_writes_the_report(tmp_path: Path) -> None:
     assert all((out / f"fig6_{m}.png").is_file() for m in missions)
 
 
-def test_cli_rejects_a_negative_max_sa(tmp_path: Path) -> None:
+def test_cli_rejects_a_negative_max_sa(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     from baselines.cli import main
 
-    with pytest.raises(ValueError, match="max-sa"):
+    # A user error: argparse style, exit status 2 and one line on stderr naming the flag.
+    with pytest.raises(SystemExit) as exc:
         main(["evaluate", "--agents", "HJB", "--max-sa", "-1", "--random", "1", "--episodes",
               "1", "--settings", "b", "--out", str(tmp_path / "x")])  # fmt: skip
+    assert exc.value.code == 2
+    err = capsys.readouterr().err.strip()
+    assert "max-sa" in err and len(err.splitlines()) == 1
+    assert not (tmp_path / "x").exists()

@@ -1,0 +1,270 @@
+"""Rollouts on the native vector environment with common random numbers.
+
+:func:`evaluate` runs every agent on every (setting, mission) with the same per-episode
+seeds. Each episode seed fixes, through the environment's fixed draw order (see
+``AUVWaypoint-v0``'s docstring), the start heading, the current placement (field, shift,
+symmetry) and the whole noise sequence -- noise drawn at step ``k`` never depends on the
+actions taken -- so two agents see the same current field and the same Wiener increments,
+and their per-episode costs can be compared pairwise. The seed of episode ``e`` of the
+mission named ``m`` is ``SeedSequence([seed, crc32(m)]).generate_state(episodes)[e]``: it
+does not depend on the agent, the setting (so settings, too, share noise draws, scaled by
+their ``sigma``) or the other missions evaluated with it (so two reports with different
+mission sets are comparable episode by episode on the missions they share).
+
+All episodes of one (agent, setting) -- every mission times every episode -- run as one
+batch of the native vector environment (:class:`auv_gym.envs.vector.AUVWaypointVectorEnv`,
+one sub-environment per episode, missions given per sub-environment). A sub-environment is
+counted up to the end of its *first* episode only; its NEXT_STEP autoreset afterwards is
+ignored (its actions are 0 and its rewards are not added). A predictor with ``bind(env)``
+(a privileged agent) is bound to the batch's env after its reset, before the first
+``predict``.
+"""
+
+from __future__ import annotations
+
+import time
+import zlib
+from collections.abc import Mapping, Sequence
+from typing import Any, NamedTuple
+
+import numpy as np
+
+import auv_gym  # noqa: F401  (registers AUVWaypoint-v0)
+from auv_gym.config import AUVConfig, _check_int
+from auv_gym.envs.common import coerce_mission
+from baselines.evaluation.agents import FIG6_SETTINGS, Agent, Predictor, Setting, as_agent
+from baselines.evaluation.missions import mission_kind
+from baselines.evaluation.records import (
+    BatchMetrics,
+    EpisodeRecord,
+    Evaluation,
+    PlacementTuple,
+)
+
+#: Trajectories kept for the figures: every ``TRAJECTORY_STRIDE``-th step of episode 0.
+TRAJECTORY_STRIDE = 10
+
+Placements = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
+
+
+class BatchRun(NamedTuple):
+    """:func:`run_batch`'s result: per-episode metrics, tracked trajectories, placements.
+
+    ``tracks[i]``: ``(T, 3)`` ``x, y, heading`` of sub-environment ``i``; ``placements``:
+    the four ``(N,)`` arrays ``(index, shift_x, shift_y, symmetry)``, ``None`` without
+    currents.
+    """
+
+    metrics: BatchMetrics
+    tracks: dict[int, np.ndarray]
+    placements: Placements | None
+
+
+def mission_key(mission: str) -> int:
+    """A stable 32-bit key of a mission's name: ``zlib.crc32(name.encode("utf-8"))``."""
+    return zlib.crc32(mission.encode("utf-8"))
+
+
+def episode_seeds(seed: int, mission: str, episodes: int) -> list[int]:
+    """Per-episode seeds of the mission named ``mission``.
+
+    ``SeedSequence([seed, crc32(mission)]).generate_state(episodes, uint32)``: independent of
+    the agent, the setting and the mission's position among the missions evaluated.
+    """
+    if not isinstance(mission, str):
+        raise ValueError(f"mission must be a mission name (str); got {mission!r}")
+    state = np.random.SeedSequence([seed, mission_key(mission)]).generate_state(episodes, np.uint32)
+    return [int(s) for s in state]
+
+
+class _Rollout:
+    """Bookkeeping of one batch: first-episode metrics, leg ends and tracked trajectories."""
+
+    def __init__(self, info: Mapping[str, Any], n_legs: np.ndarray, track: Sequence[int]):
+        n = len(n_legs)
+        self.out = BatchMetrics.zeros(n, int(n_legs.max()))
+        self.prev = np.asarray(info["waypoints_reached"]).copy()
+        for i in np.flatnonzero(self.prev > 0).tolist():
+            self.out.leg_end[i, : self.prev[i]] = 0.0  # targets inside the start ball: 0 time
+        self.done = np.zeros(n, dtype=bool)
+        self.tracks = {i: [_pose(info, i)] for i in track}
+        self.step = 0
+
+    def update(self, info: Mapping[str, Any], ended: np.ndarray, stride: int) -> None:
+        out, active = self.out, ~self.done
+        self.step += 1
+        out.cost_time[active] -= info["reward_time"][active]
+        out.cost_control[active] -= info["reward_control"][active]
+        out.cost_boundary[active] -= info["reward_boundary"][active]
+        reached = np.asarray(info["waypoints_reached"])
+        for i in np.flatnonzero(active & (reached > self.prev)).tolist():
+            out.leg_end[i, self.prev[i] : reached[i]] = info["time"][i]
+        self.prev = np.where(active, reached, self.prev)
+        for i, tr in self.tracks.items():
+            if active[i] and (self.step % stride == 0 or ended[i]):
+                tr.append(_pose(info, i))
+        fin = active & ended
+        if fin.any():
+            out.time[fin] = info["time"][fin]
+            out.reached[fin] = reached[fin]
+            out.lost[fin] = info["reason"][fin] == "lost"
+            out.truncated[fin] = info["reason"][fin] == "time_limit"
+            self.done |= fin
+
+
+def _pose(info: Mapping[str, Any], i: int) -> tuple[float, float, float]:
+    return float(info["x"][i]), float(info["y"][i]), float(info["heading"][i])
+
+
+def run_batch(
+    predictor: Predictor,
+    config: AUVConfig,
+    missions: Sequence[np.ndarray],
+    seeds: Sequence[int],
+    *,
+    track: Sequence[int] = (),
+    stride: int = TRAJECTORY_STRIDE,
+) -> BatchRun:
+    """Run one first episode per sub-environment: ``missions[i]`` with ``seeds[i]``.
+
+    Returns a :class:`BatchRun` (a ``(metrics, tracks, placements)`` tuple): the
+    per-episode :class:`BatchMetrics`, the trajectories of the sub-environments in
+    ``track`` (``(T, 3)`` arrays of ``x, y, heading`` at the start, every ``stride``-th
+    step and the last step) and the sub-environments' current placements. A predictor
+    with ``bind`` is bound to the env (``predictor.bind(env)``) after the reset.
+    """
+    from auv_gym.envs.vector import AUVWaypointVectorEnv
+
+    n = len(missions)
+    if len(seeds) != n:
+        raise ValueError(f"seeds must hold one seed per mission ({n}); got {len(seeds)}")
+    venv = AUVWaypointVectorEnv(num_envs=n, config=config)
+    obs, info = venv.reset(seed=list(seeds), options={"missions": list(missions)})
+    current = venv.current_placements
+    placements = None if current is None else _copy_placements(current)
+    bind = getattr(predictor, "bind", None)
+    if callable(bind):
+        bind(venv)
+    roll = _Rollout(info, np.array([len(m) - 1 for m in missions]), track)
+    while not roll.done.all():
+        action, _ = predictor.predict(obs, deterministic=True)
+        action = np.asarray(action, dtype=np.float32).reshape(n, 1)
+        action[roll.done] = 0.0
+        obs, _, terminated, truncated, info = venv.step(action)
+        roll.update(info, terminated | truncated, stride)
+    venv.close()
+    tracks = {i: np.asarray(t) for i, t in roll.tracks.items()}
+    return BatchRun(roll.out, tracks, placements)
+
+
+def _copy_placements(current: Sequence[np.ndarray]) -> Placements:
+    a, b, c, d = (np.array(p, copy=True) for p in current)
+    return a, b, c, d
+
+
+def _placement_of(place: Placements | None, i: int) -> PlacementTuple | None:
+    if place is None:
+        return None
+    return int(place[0][i]), float(place[1][i]), float(place[2][i]), int(place[3][i])
+
+
+def _episode_records(
+    agent: str,
+    setting: str,
+    mission: str,
+    n_legs: int,
+    run: BatchRun,
+    rows: range,
+    seeds: Sequence[int],
+) -> list[EpisodeRecord]:
+    """The records of the batch rows ``rows`` (episodes ``0, 1, ...`` of one mission)."""
+    out = run.metrics
+    records = []
+    for e, i in enumerate(rows):
+        legs = np.diff(np.concatenate([[0.0], out.leg_end[i, :n_legs]]))
+        ct, cc, cb = out.cost_time[i], out.cost_control[i], out.cost_boundary[i]
+        records.append(
+            EpisodeRecord(
+                agent=agent, setting=setting, mission=mission, episode=e, seed=seeds[i],
+                n_targets=n_legs, mission_time=float(out.time[i]), cost=float(ct + cc + cb),
+                cost_time=float(ct), cost_control=float(cc), cost_boundary=float(cb),
+                waypoints_reached=int(out.reached[i]),
+                reached_all=bool(out.reached[i] == n_legs),
+                lost=bool(out.lost[i]), truncated=bool(out.truncated[i]),
+                leg_times=[float(x) for x in legs],
+            )
+        )  # fmt: skip
+    return records
+
+
+def _check_evaluate_args(
+    agents: Mapping[str, Any], missions: Mapping[str, Any], episodes: int, seed: int
+) -> None:
+    _check_int("episodes", episodes, 1, 100_000)
+    _check_int("seed", seed, 0)
+    if not agents:
+        raise ValueError("agents must name at least one agent")
+    if not missions:
+        raise ValueError("missions must name at least one mission")
+
+
+def evaluate(
+    agents: Mapping[str, Agent | Predictor],
+    missions: Mapping[str, Any],
+    settings: Sequence[Setting] = FIG6_SETTINGS,
+    episodes: int = 16,
+    seed: int = 0,
+    *,
+    base_config: AUVConfig | None = None,
+    progress: bool = True,
+) -> Evaluation:
+    """Every agent on every (setting, mission), ``episodes`` episodes each, same seeds.
+
+    ``agents`` maps names to :class:`Agent` (built per setting) or to plain predictors
+    (``obs_mode`` inferred). ``missions`` maps names to ``(n, 2)`` waypoints,
+    :class:`auv_gym.planning.Mission` or :class:`~baselines.evaluation.missions.MissionSource`
+    (which carries the mission's kind). ``base_config`` (default :class:`AUVConfig`) is
+    overridden by each setting; its ``dt`` is the control step every agent acts at.
+    """
+    _check_evaluate_args(agents, missions, episodes, seed)
+    base = base_config or AUVConfig()
+    resolved = {name: as_agent(name, a) for name, a in agents.items()}
+    ev = Evaluation(
+        episodes=[], agents=list(resolved), settings=list(settings),
+        missions={name: coerce_mission(m, base) for name, m in missions.items()},
+        n_episodes=episodes, seed=seed, base_config=base, trajectories={}, placements={},
+        wall_time={}, mission_kinds={name: mission_kind(m) for name, m in missions.items()},
+    )  # fmt: skip
+    names = list(ev.missions)
+    batch_missions = [ev.missions[m] for m in names for _ in range(episodes)]
+    batch_seeds = [s for name in names for s in episode_seeds(seed, name, episodes)]
+    first = [j * episodes for j in range(len(names))]
+    jobs = [(a, s) for s in settings for a in resolved.values()]
+    bar = _progress_bar(len(jobs)) if progress else None
+    for agent, setting in jobs:
+        cfg = setting.config(base).replace(obs_mode=agent.obs_mode)
+        if bar is not None:
+            bar.set_postfix_str(f"{agent.name} / {setting.name}")
+        t0 = time.perf_counter()
+        run = run_batch(agent.build(cfg), cfg, batch_missions, batch_seeds, track=first)
+        ev.wall_time[f"{agent.name}/{setting.name}"] = time.perf_counter() - t0
+        for j, mname in enumerate(names):
+            i0 = first[j]
+            ev.trajectories[(agent.name, setting.name, mname)] = run.tracks[i0]
+            ev.placements[(setting.name, mname)] = _placement_of(run.placements, i0)
+            rows = range(i0, i0 + episodes)
+            n_legs = len(ev.missions[mname]) - 1
+            ev.episodes += _episode_records(
+                agent.name, setting.name, mname, n_legs, run, rows, batch_seeds
+            )
+        if bar is not None:
+            bar.update(1)
+    if bar is not None:
+        bar.close()
+    return ev
+
+
+def _progress_bar(total: int) -> Any:
+    from tqdm.auto import tqdm
+
+    return tqdm(total=total, desc="evaluate", unit="run")

@@ -1,0 +1,124 @@
+"""Mission sources, each mission with an explicit kind.
+
+:func:`shipped_missions` reads the SA-planned missions shipped under
+``baselines/missions/`` and :func:`random_missions` draws random feasible ones; both
+return :class:`MissionSource` values, which carry their kind (:data:`SA_PLANNED`,
+:data:`RANDOM`, or ``"<method>-planned"`` for a shipped mission planned another way).
+The report groups missions by that kind (:func:`mission_groups`), never by their names.
+A plain ``(n, 2)`` array or :class:`auv_gym.planning.Mission` given to the harness has no
+kind (:data:`UNSPECIFIED`) and belongs to no group.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from auv_gym.config import _check_int
+
+#: Where the shipped SA-planned missions live (``*.json``, :class:`auv_gym.planning.Mission`).
+MISSIONS_DIR = Path(__file__).resolve().parent.parent / "missions"
+#: The file beside the missions that records how they were made (not a mission).
+MANIFEST = "manifest.json"
+
+#: Kinds of missions.
+SA_PLANNED = "SA-planned"
+RANDOM = "random"
+UNSPECIFIED = ""
+#: Planning methods whose missions are SA-planned (:data:`auv_gym.planning.METHODS`).
+SA_METHODS = ("paper", "adaptive")
+
+
+@dataclass(frozen=True, eq=False)
+class MissionSource:
+    """A mission's ``(n, 2)`` waypoints, its kind, and the planner's record if any.
+
+    Has ``.waypoints``, so the environments accept it wherever a mission goes.
+    """
+
+    waypoints: np.ndarray
+    kind: str
+    record: Any = None
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.kind, str):
+            raise TypeError(f"kind must be a str; got {type(self.kind).__name__}")
+        wp = np.array(self.waypoints, dtype=np.float64)
+        wp.setflags(write=False)
+        object.__setattr__(self, "waypoints", wp)
+
+
+def mission_kind(mission: Any) -> str:
+    """The kind of a mission as given to the harness (:data:`UNSPECIFIED` if it has none)."""
+    return mission.kind if isinstance(mission, MissionSource) else UNSPECIFIED
+
+
+def shipped_missions(folder: str | Path | None = None) -> dict[str, MissionSource]:
+    """The missions shipped as JSON in ``folder`` (default :data:`MISSIONS_DIR`), by file stem.
+
+    Each one's kind follows its recorded planning method: :data:`SA_PLANNED` for
+    :data:`SA_METHODS`, else ``"<method>-planned"``. A missing folder, or one without a
+    mission file, is a ``ValueError`` naming the folder.
+    """
+    from auv_gym.planning import Mission
+
+    root = Path(folder) if folder is not None else MISSIONS_DIR
+    if not root.is_dir():
+        raise ValueError(f"missions folder {str(root)!r} does not exist or is not a folder")
+    files = [p for p in sorted(root.glob("*.json")) if p.name != MANIFEST]
+    if not files:
+        raise ValueError(f"missions folder {str(root)!r} holds no mission (*.json) file")
+    out = {}
+    for p in files:
+        m = Mission.from_json(p)
+        kind = SA_PLANNED if m.method in SA_METHODS else f"{m.method}-planned"
+        out[p.stem] = MissionSource(m.waypoints, kind, m)
+    return out
+
+
+def random_missions(
+    count: int, seed: int, n: int = 15, v_r: float = 2.0
+) -> dict[str, MissionSource]:
+    """``count`` random feasible missions (kind :data:`RANDOM`) between the default field's
+    coastal endpoints (:func:`auv_gym.planning.random_feasible_mission`, inside the field's
+    bounds), named ``random_<k>``."""
+    from auv_gym.fields import UncertaintyField
+    from auv_gym.planning import default_endpoints, random_feasible_mission
+
+    _check_int("count", count, 0)
+    field_ = UncertaintyField.default()
+    start, end = default_endpoints(field_)
+    rng = np.random.default_rng(seed)
+    return {
+        f"random_{k}": MissionSource(
+            random_feasible_mission(start, end, n, v_r, rng, bounds=field_.bounds), RANDOM
+        )
+        for k in range(count)
+    }
+
+
+def mission_groups(kinds: Mapping[str, str] | Sequence[str]) -> dict[str, list[str]]:
+    """Mission names grouped by kind, ``{kind: [names]}`` in order of first appearance.
+
+    ``kinds`` maps each mission's name to its kind. Missions of no kind, and a group that
+    would hold every mission, are left out. (Given a plain sequence of names, as reports
+    written before kinds were recorded did, ``sa_*`` names count as SA-planned and
+    ``random_*`` as random: the naming of ``auv-gym plan`` and :func:`random_missions`.)
+    """
+    if not isinstance(kinds, Mapping):
+        kinds = {m: _legacy_kind(m) for m in kinds}
+    groups: dict[str, list[str]] = {}
+    for name, kind in kinds.items():
+        if kind != UNSPECIFIED:
+            groups.setdefault(kind, []).append(name)
+    return {k: v for k, v in groups.items() if len(v) < len(kinds)}
+
+
+def _legacy_kind(name: str) -> str:
+    if name.startswith("sa_"):
+        return SA_PLANNED
+    return RANDOM if name.startswith("random_") else UNSPECIFIED

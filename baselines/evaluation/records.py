@@ -1,0 +1,125 @@
+"""The harness's result types: one episode's metrics, a batch's arrays, a whole evaluation.
+
+Every result of the evaluation package is a dataclass read by attribute. For code written
+against the earlier dict results, :class:`Keyed` adds read-only access by field name
+(``stat["mean"]``); ``in`` is false for a field that holds ``None``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from dataclasses import dataclass, field, fields
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from auv_gym.config import AUVConfig
+    from baselines.evaluation.agents import Setting
+
+#: A current placement ``(field index, shift_x, shift_y, symmetry)`` (``None`` without currents).
+PlacementTuple = tuple[int, float, float, int]
+
+
+class Keyed:
+    """Read-only mapping access to a dataclass's fields (``obj["name"]``, ``"name" in obj``)."""
+
+    def __getitem__(self, key: str) -> Any:
+        if key not in self:
+            raise KeyError(key)
+        return getattr(self, key)
+
+    def __contains__(self, key: object) -> bool:
+        names = {f.name for f in fields(self)}  # type: ignore[arg-type]
+        return key in names and getattr(self, str(key)) is not None
+
+    def keys(self) -> Iterator[str]:
+        return (f.name for f in fields(self) if getattr(self, f.name) is not None)  # type: ignore[arg-type]
+
+    def get(self, key: str, default: Any = None) -> Any:
+        return self[key] if key in self else default
+
+
+@dataclass
+class EpisodeRecord(Keyed):
+    """One episode's metrics (a CSV row).
+
+    ``cost = cost_time + cost_control + cost_boundary`` (eq. 9 summed over the legs plus
+    eq. 23's penalty when lost); ``leg_times[k]`` is the time of leg ``k`` (0 for a target
+    inside the start ball, NaN if not reached).
+    """
+
+    agent: str
+    setting: str
+    mission: str
+    episode: int
+    seed: int
+    n_targets: int
+    mission_time: float
+    cost: float
+    cost_time: float
+    cost_control: float
+    cost_boundary: float
+    waypoints_reached: int
+    reached_all: bool
+    lost: bool
+    truncated: bool
+    leg_times: list[float]
+
+
+@dataclass
+class BatchMetrics(Keyed):
+    """Per-episode arrays of one batch (each ``(N,)``; ``leg_end`` is ``(N, max legs)``).
+
+    ``leg_end[i, k]``: the time leg ``k`` was completed, 0 for targets already reached at
+    reset, NaN if not reached.
+    """
+
+    time: np.ndarray
+    cost_time: np.ndarray
+    cost_control: np.ndarray
+    cost_boundary: np.ndarray
+    reached: np.ndarray
+    lost: np.ndarray
+    truncated: np.ndarray
+    leg_end: np.ndarray
+
+    @property
+    def cost(self) -> np.ndarray:
+        """Mission cost per episode, ``cost_time + cost_control + cost_boundary``."""
+        return self.cost_time + self.cost_control + self.cost_boundary
+
+    @classmethod
+    def zeros(cls, n: int, max_legs: int) -> BatchMetrics:
+        return cls(
+            time=np.zeros(n),
+            cost_time=np.zeros(n),
+            cost_control=np.zeros(n),
+            cost_boundary=np.zeros(n),
+            reached=np.zeros(n, dtype=np.int64),
+            lost=np.zeros(n, dtype=bool),
+            truncated=np.zeros(n, dtype=bool),
+            leg_end=np.full((n, max_legs), np.nan),
+        )
+
+
+@dataclass
+class Evaluation:
+    """What :func:`baselines.evaluation.evaluate` measured.
+
+    ``trajectories[(agent, setting, mission)]`` is episode 0's ``(T, 3)`` track (for the
+    figures); ``placements[(setting, mission)]`` episode 0's current placement;
+    ``mission_kinds[mission]`` the mission's kind (:mod:`baselines.evaluation.missions`).
+    """
+
+    episodes: list[EpisodeRecord]
+    agents: list[str]
+    settings: list[Setting]
+    missions: dict[str, np.ndarray]
+    n_episodes: int
+    seed: int
+    base_config: AUVConfig
+    trajectories: dict[tuple[str, str, str], np.ndarray]
+    placements: dict[tuple[str, str], PlacementTuple | None]
+    wall_time: dict[str, float]
+    mission_kinds: dict[str, str] = field(default_factory=dict)

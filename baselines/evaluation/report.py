@@ -1,0 +1,251 @@
+"""Reports: ``table.md`` (Markdown), ``episodes.csv``, ``summary.json``, ``trajectories.npz``.
+
+:func:`write_report` writes them (and the figures of :mod:`baselines.evaluation.figures`)
+atomically; :func:`load_evaluation` reads a report folder back into an
+:class:`~baselines.evaluation.records.Evaluation`.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+from collections.abc import Mapping
+from dataclasses import fields
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from auv_gym.config import AUVConfig
+from auv_gym.io import write_atomic, write_json_atomic, write_text_atomic
+from baselines.evaluation.agents import REFERENCE_AGENT, Setting
+from baselines.evaluation.missions import UNSPECIFIED
+from baselines.evaluation.records import EpisodeRecord, Evaluation, PlacementTuple
+from baselines.evaluation.stats import GroupStats, Interval, PairedStats, Rate, Summary, summarize
+
+
+def _fmt_ci(stat: Interval, digits: int = 2) -> str:
+    m, h = stat.mean, stat.half_width
+    if not math.isfinite(m):
+        return "n/a"
+    return f"{m:.{digits}f} ± {h:.{digits}f}" if math.isfinite(h) else f"{m:.{digits}f}"
+
+
+def _fmt_rate(stat: Rate) -> str:
+    return f"{100 * stat.rate:.1f} %" if math.isfinite(stat.rate) else "n/a"
+
+
+def _preamble(summary: Summary) -> str:
+    return (
+        f"Mission cost = −return = eq. 9 summed over legs + boundary penalty; "
+        f"{summary.episodes_per_mission} episodes per mission, common random numbers "
+        f"(seed {summary.seed}). Intervals: Student t per mission; over missions the "
+        f"stratified mean of mission means (Welch–Satterthwaite t, the missions fixed); "
+        f"'across missions': Student t over the per-mission mean differences (M − 1 "
+        f"degrees of freedom, the missions a sample)."
+    )
+
+
+def _scope_title(summary: Summary, scope: str) -> str:
+    if scope == "all":
+        return f"All missions ({len(summary.missions)})"
+    if scope.startswith("group:"):
+        kind = scope.removeprefix("group:")
+        return f"{kind} missions ({len(summary.mission_groups[kind])})"
+    return f"Mission `{scope}`"
+
+
+def _row(g: GroupStats, p: PairedStats | None, label: str) -> str:
+    diff = rel = across = "—"
+    if p is not None:
+        diff = _fmt_ci(p.cost)
+        rel = f"{100 * p.cost.relative:+.1f} %"
+        if p.cost_across_missions is not None:
+            across = _fmt_ci(p.cost_across_missions)
+    return (
+        f"| {label} | {g.agent} | {_fmt_ci(g.cost)} | {_fmt_ci(g.mission_time)} "
+        f"| {_fmt_ci(g.waypoints_reached, 2)} | {_fmt_rate(g.reached_all)} "
+        f"| {_fmt_rate(g.lost)} | {_fmt_rate(g.truncated)} | {diff} | {rel} | {across} |"
+    )
+
+
+def markdown_table(summary: Summary, per_mission: bool = True) -> str:
+    """The report's Markdown: a table over all missions, one per mission group, and (with
+    ``per_mission``) one per mission."""
+    labels = {s.name: s.label for s in summary.settings}
+    ref = summary.reference
+    conf = int(round(100 * summary.confidence))
+    paired = {(p.agent, p.setting, p.mission): p for p in summary.paired}
+    head = (f"| setting | agent | cost ({conf} % CI) | mission time | targets reached | "
+            f"all reached | lost | truncated | cost − {ref} ({conf} % CI) | relative | "
+            f"cost − {ref} across missions ({conf} % CI) |")  # fmt: skip
+    rule = "|" + "---|" * 11
+    lines = [_preamble(summary), ""]
+    scopes = (
+        summary.scopes() if per_mission else summary.scopes()[: 1 + len(summary.mission_groups)]
+    )
+    for scope in scopes:
+        lines += [f"### {_scope_title(summary, scope)}", "", head, rule]
+        for g in summary.groups:
+            if g.mission == scope:
+                label = labels.get(g.setting, g.setting)
+                lines.append(_row(g, paired.get((g.agent, g.setting, scope)), label))
+        lines.append("")
+    return "\n".join(lines)
+
+
+#: ``episodes.csv``'s columns before the ``leg_time_<k>`` ones.
+CSV_COLUMNS = tuple(f.name for f in fields(EpisodeRecord) if f.name != "leg_times")
+
+
+def episodes_csv(ev: Evaluation) -> str:
+    """All episodes, one row each; ``leg_time_<k>`` columns (blank where not reached)."""
+    max_legs = max((len(r.leg_times) for r in ev.episodes), default=0)
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow([*CSV_COLUMNS, *(f"leg_time_{k + 1}" for k in range(max_legs))])
+    for r in ev.episodes:
+        row = [getattr(r, c) for c in CSV_COLUMNS]
+        row = [repr(v) if isinstance(v, float) else v for v in row]
+        legs = [repr(t) if math.isfinite(t) else "" for t in r.leg_times]
+        w.writerow(row + legs + [""] * (max_legs - len(legs)))
+    return buf.getvalue()
+
+
+def jsonable(obj: Any) -> Any:
+    """Replace non-finite floats by None (strict JSON) and numpy scalars by Python ones."""
+    if isinstance(obj, dict):
+        return {str(k): jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [jsonable(v) for v in obj]
+    if isinstance(obj, np.generic):
+        obj = obj.item()
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    return obj
+
+
+def write_report(
+    ev: Evaluation,
+    out_dir: str | Path,
+    *,
+    reference: str = REFERENCE_AGENT,
+    figures: bool = True,
+    background: Any = None,
+    echo: bool = True,
+    extra: Mapping[str, Any] | None = None,
+) -> dict[str, Path]:
+    """Write ``table.md``, ``episodes.csv``, ``summary.json`` and the figures to ``out_dir``.
+
+    Returns the paths by kind. ``extra`` is stored under ``"run"`` in the summary (e.g. the
+    command line and the models' records).
+    """
+    from baselines.evaluation.figures import cost_figure, fig6
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    summary = summarize(ev, reference)
+    if extra:
+        summary.run = dict(extra)
+    table = markdown_table(summary)
+    paths = {
+        "table": write_text_atomic(out / "table.md", "# AUVWaypoint-v0 evaluation\n\n" + table),
+        "episodes": write_text_atomic(out / "episodes.csv", episodes_csv(ev)),
+        "summary": write_json_atomic(out / "summary.json", jsonable(summary.to_dict())),
+    }
+    paths["trajectories"] = save_trajectories(ev, out / "trajectories.npz")
+    if figures:
+        for m in ev.missions:
+            paths[f"fig6_{m}"] = out / f"fig6_{m}.png"
+            fig6(ev, m, paths[f"fig6_{m}"], background=background)
+        paths["costs"] = out / "costs.png"
+        cost_figure(ev, paths["costs"], reference)
+    if echo:
+        print(markdown_table(summary, per_mission=False))
+        print(f"report written to {out}/")
+    return paths
+
+
+def save_trajectories(ev: Evaluation, path: Path) -> Path:
+    """Episode-0 trajectories and current placements as ``.npz`` (for ``auv-gym figures``)."""
+    keys = sorted(ev.trajectories)
+    arrays: dict[str, np.ndarray] = {
+        f"traj_{k}": ev.trajectories[key] for k, key in enumerate(keys)
+    }
+    pkeys = sorted(ev.placements)
+    for k, key in enumerate(pkeys):
+        p = ev.placements[key]
+        arrays[f"place_{k}"] = np.full(4, np.nan) if p is None else np.asarray(p, dtype=np.float64)
+    arrays["index_json"] = np.array(json.dumps({"trajectories": keys, "placements": pkeys}))
+
+    def write(fh: Any) -> None:
+        np.savez_compressed(fh, **arrays)  # type: ignore[arg-type]
+
+    return write_atomic(path, write)
+
+
+def _record_from_row(row: Mapping[str, str]) -> EpisodeRecord:
+    legs = [float(row[k]) if row[k] else math.nan for k in row if k.startswith("leg_time_")]
+    n_targets = int(row["n_targets"])
+    return EpisodeRecord(
+        agent=row["agent"], setting=row["setting"], mission=row["mission"],
+        episode=int(row["episode"]), seed=int(row["seed"]), n_targets=n_targets,
+        mission_time=float(row["mission_time"]), cost=float(row["cost"]),
+        cost_time=float(row["cost_time"]), cost_control=float(row["cost_control"]),
+        cost_boundary=float(row["cost_boundary"]),
+        waypoints_reached=int(row["waypoints_reached"]),
+        reached_all=row["reached_all"] == "True", lost=row["lost"] == "True",
+        truncated=row["truncated"] == "True", leg_times=legs[:n_targets],
+    )  # fmt: skip
+
+
+def _load_tracks(
+    path: Path,
+) -> tuple[dict[tuple[str, str, str], np.ndarray], dict[tuple[str, str], PlacementTuple | None]]:
+    trajectories: dict[tuple[str, str, str], np.ndarray] = {}
+    placements: dict[tuple[str, str], PlacementTuple | None] = {}
+    with np.load(path, allow_pickle=False) as npz:
+        index = json.loads(str(npz["index_json"].item()))
+        for k, key in enumerate(index["trajectories"]):
+            trajectories[(key[0], key[1], key[2])] = npz[f"traj_{k}"]
+        for k, key in enumerate(index["placements"]):
+            p = npz[f"place_{k}"]
+            placements[(key[0], key[1])] = (
+                None if np.isnan(p).any() else (int(p[0]), float(p[1]), float(p[2]), int(p[3]))
+            )
+    return trajectories, placements
+
+
+def _kinds_of(summary: Mapping[str, Any]) -> dict[str, str]:
+    """Mission kinds of a loaded summary (reports before kinds were recorded: the groups)."""
+    if "mission_kinds" in summary:
+        return dict(summary["mission_kinds"])
+    kinds = dict.fromkeys(summary["missions"], UNSPECIFIED)
+    for kind, names in summary.get("mission_groups", {}).items():
+        kinds.update(dict.fromkeys(names, kind))
+    return kinds
+
+
+def load_evaluation(out_dir: str | Path) -> Evaluation:
+    """Rebuild an :class:`Evaluation` from a report folder written by :func:`write_report`
+    (``summary.json``, ``episodes.csv``, ``trajectories.npz``)."""
+    out = Path(out_dir)
+    summary = json.loads((out / "summary.json").read_text(encoding="utf-8"))
+    with open(out / "episodes.csv", encoding="utf-8", newline="") as fh:
+        records = [_record_from_row(row) for row in csv.DictReader(fh)]
+    trajectories, placements = _load_tracks(out / "trajectories.npz")
+    return Evaluation(
+        episodes=records,
+        agents=list(summary["agents"]),
+        settings=[Setting(**s) for s in summary["settings"]],
+        missions={k: np.asarray(v, dtype=np.float64) for k, v in summary["missions"].items()},
+        n_episodes=int(summary["episodes_per_mission"]),
+        seed=int(summary["seed"]),
+        base_config=AUVConfig(**summary["base_config"]),
+        trajectories=trajectories,
+        placements=placements,
+        wall_time=dict(summary.get("wall_time_s", {})),
+        mission_kinds=_kinds_of(summary),
+    )

@@ -1,0 +1,354 @@
+"""Aggregates with confidence intervals, as typed results.
+
+- :func:`mean_ci`: Student t interval of a mean.
+- :func:`stratified_mean_ci`: the mean of stratum (mission) means, Welch-Satterthwaite t.
+- :func:`wilson_ci`: a proportion with the Wilson score interval.
+- :func:`summarize`: per (agent, setting, scope) :class:`GroupStats`, and the paired
+  differences agent - reference per episode (:class:`PairedStats`), in a :class:`Summary`.
+
+Scopes are ``"all"`` (every mission), ``"group:<kind>"`` (each mission kind of
+:func:`baselines.evaluation.missions.mission_groups`) and each mission's name. Over
+missions, a mean is the stratified mean of the per-mission means, each mission a stratum
+with its own variance. The paired difference over several missions also gets an interval
+*across missions* (Student t over the per-mission mean differences, ``M - 1`` degrees of
+freedom): the stratified interval answers "on these missions", the across-missions one
+"on missions like these", treating the missions as a sample too.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+import numpy as np
+
+from baselines.evaluation.agents import REFERENCE_AGENT, Setting
+from baselines.evaluation.missions import mission_groups
+from baselines.evaluation.records import EpisodeRecord, Evaluation, Keyed
+
+#: Two-sided confidence level of every interval.
+CONFIDENCE = 0.95
+
+
+def _t(confidence: float, df: float) -> float:
+    from scipy import stats
+
+    return float(stats.t.ppf(0.5 + confidence / 2, df))
+
+
+@dataclass(frozen=True)
+class Interval(Keyed):
+    """A mean with its two-sided interval ``[ci_low, ci_high] = mean -+ half_width``."""
+
+    mean: float
+    ci_low: float
+    ci_high: float
+    half_width: float
+    std: float
+    n: int
+
+    @classmethod
+    def of(cls, mean: float, half: float, std: float, n: int) -> Interval:
+        return cls(mean, mean - half, mean + half, half, std, int(n))
+
+    def relative_to(self, ref_mean: float) -> RelativeInterval:
+        """This interval, also divided by ``ref_mean`` (NaN where ``ref_mean`` is 0)."""
+
+        def rel(v: float) -> float:
+            return v / ref_mean if ref_mean else math.nan
+
+        return RelativeInterval(
+            self.mean, self.ci_low, self.ci_high, self.half_width, self.std, self.n,
+            relative=rel(self.mean), relative_ci_low=rel(self.ci_low),
+            relative_ci_high=rel(self.ci_high),
+        )  # fmt: skip
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+@dataclass(frozen=True)
+class RelativeInterval(Interval):
+    """An :class:`Interval` of a difference, also relative to the reference's mean."""
+
+    relative: float = math.nan
+    relative_ci_low: float = math.nan
+    relative_ci_high: float = math.nan
+
+
+@dataclass(frozen=True)
+class Rate(Keyed):
+    """A proportion ``k / n`` with its Wilson interval."""
+
+    rate: float
+    ci_low: float
+    ci_high: float
+    k: int
+    n: int
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+def mean_ci(x: Sequence[float] | np.ndarray, confidence: float = CONFIDENCE) -> Interval:
+    """Mean with a Student-t interval: ``mean +- t_{(1+c)/2, n-1} s / sqrt(n)``.
+
+    ``n = 1`` gives an infinite half-width (no spread to estimate); ``n = 0`` NaN.
+    """
+    a = np.asarray(x, dtype=np.float64)
+    n = a.size
+    if n == 0:
+        return Interval.of(math.nan, math.nan, math.nan, 0)
+    if n == 1:
+        return Interval.of(float(a.mean()), math.inf, math.nan, 1)
+    std = float(a.std(ddof=1))
+    return Interval.of(float(a.mean()), _t(confidence, n - 1) * std / math.sqrt(n), std, n)
+
+
+def stratified_mean_ci(
+    groups: Sequence[Sequence[float] | np.ndarray], confidence: float = CONFIDENCE
+) -> Interval:
+    """Mean over strata of the stratum means, ``(1/M) sum_m mean_m``, with a Student-t interval.
+
+    ``se^2 = (1/M^2) sum_m v_m`` with ``v_m = s_m^2 / n_m``: missions are fixed strata (not
+    a random sample of missions), episodes within a mission are i.i.d. The half-width is
+    ``t_{(1+c)/2, df} se`` with the Welch-Satterthwaite degrees of freedom
+    ``df = (sum_m v_m)^2 / sum_m (v_m^2 / (n_m - 1))`` (Satterthwaite 1946; Welch 1947):
+    with few episodes per mission the normal ``z`` would undercover (about 81 % instead of
+    95 % at ``n_m = 2``). With one stratum this is :func:`mean_ci`. All strata with zero
+    variance give a zero half-width; a stratum with one episode an infinite one.
+    """
+    arrs = [np.asarray(g, dtype=np.float64) for g in groups if len(g)]
+    if len(arrs) == 1:
+        return mean_ci(arrs[0], confidence)
+    if not arrs:
+        return mean_ci([], confidence)
+    m = len(arrs)
+    mean = float(np.mean([a.mean() for a in arrs]))
+    if any(a.size < 2 for a in arrs):
+        half = math.inf
+    else:
+        v = np.array([a.var(ddof=1) / a.size for a in arrs])
+        dof = np.array([a.size - 1 for a in arrs], dtype=np.float64)
+        total = float(v.sum())
+        if total == 0.0:
+            half = 0.0
+        else:
+            df = total**2 / float(np.sum(v**2 / dof))
+            half = _t(confidence, df) * math.sqrt(total) / m
+    n = int(sum(a.size for a in arrs))
+    std = float(np.concatenate(arrs).std(ddof=1)) if n > 1 else math.nan
+    return Interval.of(mean, half, std, n)
+
+
+def wilson_ci(k: int, n: int, confidence: float = CONFIDENCE) -> Rate:
+    """Proportion ``k/n`` with the Wilson score interval."""
+    from scipy import stats
+
+    if n == 0:
+        return Rate(math.nan, math.nan, math.nan, 0, 0)
+    z = float(stats.norm.ppf(0.5 + confidence / 2))
+    p = k / n
+    den = 1 + z * z / n
+    centre = (p + z * z / (2 * n)) / den
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / den
+    return Rate(p, max(0.0, centre - half), min(1.0, centre + half), int(k), int(n))
+
+
+#: Episode metrics averaged (with :func:`stratified_mean_ci`) and counted (:func:`wilson_ci`).
+MEAN_METRICS = ("cost", "mission_time", "cost_time", "cost_control", "cost_boundary",
+                "waypoints_reached")  # fmt: skip
+RATE_METRICS = ("reached_all", "lost", "truncated")
+
+
+@dataclass(frozen=True)
+class GroupStats(Keyed):
+    """One (agent, setting, scope)'s aggregates over its ``n`` episodes."""
+
+    agent: str
+    setting: str
+    mission: str
+    n: int
+    cost: Interval
+    mission_time: Interval
+    cost_time: Interval
+    cost_control: Interval
+    cost_boundary: Interval
+    waypoints_reached: Interval
+    reached_all: Rate
+    lost: Rate
+    truncated: Rate
+
+    def to_dict(self) -> dict[str, Any]:
+        out: dict[str, Any] = {"agent": self.agent, "setting": self.setting,
+                               "mission": self.mission, "n": self.n}  # fmt: skip
+        for key in (*MEAN_METRICS, *RATE_METRICS):
+            out[key] = getattr(self, key).to_dict()
+        return out
+
+
+@dataclass(frozen=True)
+class PairedStats(Keyed):
+    """Paired differences ``agent - reference`` per episode of ``cost`` and ``mission_time``.
+
+    ``cost``: the stratified mean over the scope's missions of the per-mission mean
+    differences with its Welch-Satterthwaite t interval ("on these missions").
+    ``cost_across_missions`` (only with two or more missions, else ``None``): the same mean
+    with the Student t interval over the ``M`` per-mission mean differences, ``M - 1``
+    degrees of freedom ("on missions like these"). Both also relative to the reference's
+    (stratified) mean; likewise for ``mission_time``.
+    """
+
+    agent: str
+    reference: str
+    setting: str
+    mission: str
+    cost: RelativeInterval
+    mission_time: RelativeInterval
+    cost_across_missions: RelativeInterval | None = None
+    mission_time_across_missions: RelativeInterval | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        out: dict[str, Any] = {"agent": self.agent, "reference": self.reference,
+                               "setting": self.setting, "mission": self.mission}  # fmt: skip
+        for key in ("cost", "mission_time"):
+            out[key] = getattr(self, key).to_dict()
+            across = getattr(self, f"{key}_across_missions")
+            if across is not None:
+                out[f"{key}_across_missions"] = across.to_dict()
+        return out
+
+
+@dataclass
+class Summary(Keyed):
+    """Everything :func:`summarize` computes; :meth:`to_dict` is ``summary.json``'s layout."""
+
+    confidence: float
+    reference: str | None
+    episodes_per_mission: int
+    seed: int
+    agents: list[str]
+    settings: list[Setting]
+    missions: dict[str, np.ndarray]
+    mission_kinds: dict[str, str]
+    mission_groups: dict[str, list[str]]
+    base_config: Any
+    groups: list[GroupStats]
+    paired: list[PairedStats]
+    wall_time_s: dict[str, float]
+    run: dict[str, Any] | None = None
+    extras: dict[str, Any] = field(default_factory=dict)
+
+    def scopes(self) -> list[str]:
+        """``"all"``, then ``"group:<kind>"`` per group, then each mission's name."""
+        return ["all", *(f"group:{k}" for k in self.mission_groups), *self.missions]
+
+    def to_dict(self) -> dict[str, Any]:
+        out: dict[str, Any] = {
+            "confidence": self.confidence,
+            "reference": self.reference,
+            "episodes_per_mission": self.episodes_per_mission,
+            "seed": self.seed,
+            "agents": list(self.agents),
+            "settings": [asdict(s) for s in self.settings],
+            "missions": {k: np.asarray(v).tolist() for k, v in self.missions.items()},
+            "mission_groups": {k: list(v) for k, v in self.mission_groups.items()},
+            "mission_kinds": dict(self.mission_kinds),
+            "base_config": asdict(self.base_config),
+            "groups": [g.to_dict() for g in self.groups],
+            "paired": [p.to_dict() for p in self.paired],
+            "wall_time_s": dict(self.wall_time_s),
+        }
+        out.update(self.extras)
+        if self.run is not None:
+            out["run"] = dict(self.run)
+        return out
+
+
+_Index = Mapping[tuple[str, str, str, int], EpisodeRecord]
+
+
+def group_stats(
+    agent: str, setting: str, scope: str, recs: Sequence[EpisodeRecord], missions: Sequence[str]
+) -> GroupStats:
+    """The aggregates of ``recs`` (one agent and setting) over ``missions`` (the strata)."""
+
+    def mean(key: str) -> Interval:
+        return stratified_mean_ci([[getattr(r, key) for r in recs if r.mission == m]
+                                   for m in missions])  # fmt: skip
+
+    def rate(key: str) -> Rate:
+        return wilson_ci(sum(bool(getattr(r, key)) for r in recs), len(recs))
+
+    return GroupStats(
+        agent, setting, scope, len(recs), cost=mean("cost"), mission_time=mean("mission_time"),
+        cost_time=mean("cost_time"), cost_control=mean("cost_control"),
+        cost_boundary=mean("cost_boundary"), waypoints_reached=mean("waypoints_reached"),
+        reached_all=rate("reached_all"), lost=rate("lost"), truncated=rate("truncated"),
+    )  # fmt: skip
+
+
+def paired_stats(
+    index: _Index, agent: str, reference: str, setting: str, scope: str,
+    missions: Sequence[str], episodes: int,
+) -> PairedStats:  # fmt: skip
+    """:class:`PairedStats` of ``agent`` against ``reference`` over ``missions``."""
+    found: dict[str, RelativeInterval | None] = {}
+    for key in ("cost", "mission_time"):
+        diffs, refs = [], []
+        for m in missions:
+            ref = [getattr(index[(reference, setting, m, e)], key) for e in range(episodes)]
+            own = [getattr(index[(agent, setting, m, e)], key) for e in range(episodes)]
+            diffs.append([a - b for a, b in zip(own, ref, strict=True)])
+            refs.append(ref)
+        ref_mean = stratified_mean_ci(refs).mean
+        found[key] = stratified_mean_ci(diffs).relative_to(ref_mean)
+        if len(missions) > 1:
+            between = mean_ci([float(np.mean(d)) for d in diffs])
+            found[f"{key}_across_missions"] = between.relative_to(ref_mean)
+    return PairedStats(agent, reference, setting, scope, **found)  # type: ignore[arg-type]
+
+
+def scope_missions(ev: Evaluation) -> dict[str, list[str]]:
+    """Each scope's missions: ``"all"``, ``"group:<kind>"`` per mission group, each mission."""
+    missions = list(ev.missions)
+    scopes: dict[str, list[str]] = {"all": missions}
+    kinds = {m: ev.mission_kinds.get(m, "") for m in missions}
+    scopes.update({f"group:{k}": v for k, v in mission_groups(kinds).items()})
+    scopes.update({m: [m] for m in missions})
+    return scopes
+
+
+def episode_index(ev: Evaluation) -> dict[tuple[str, str, str, int], EpisodeRecord]:
+    """The episodes by ``(agent, setting, mission, episode)``."""
+    return {(r.agent, r.setting, r.mission, r.episode): r for r in ev.episodes}
+
+
+def summarize(ev: Evaluation, reference: str = REFERENCE_AGENT) -> Summary:
+    """Aggregates per (agent, setting) over every scope (:func:`scope_missions`), and the
+    paired differences ``agent - reference`` of the per-episode cost (and time) for each."""
+    scopes = scope_missions(ev)
+    index = episode_index(ev)
+    groups: list[GroupStats] = []
+    paired: list[PairedStats] = []
+    for s in ev.settings:
+        for a in ev.agents:
+            for scope, ms in scopes.items():
+                chosen = set(ms)
+                recs = [r for r in ev.episodes
+                        if r.agent == a and r.setting == s.name and r.mission in chosen]  # fmt: skip
+                groups.append(group_stats(a, s.name, scope, recs, ms))
+                if reference in ev.agents and a != reference:
+                    paired.append(
+                        paired_stats(index, a, reference, s.name, scope, ms, ev.n_episodes)
+                    )
+    kinds = {m: ev.mission_kinds.get(m, "") for m in ev.missions}
+    return Summary(
+        confidence=CONFIDENCE, reference=reference if reference in ev.agents else None,
+        episodes_per_mission=ev.n_episodes, seed=ev.seed, agents=list(ev.agents),
+        settings=list(ev.settings), missions=dict(ev.missions), mission_kinds=kinds,
+        mission_groups=mission_groups(kinds), base_config=ev.base_config, groups=groups,
+        paired=paired, wall_time_s={k: round(v, 3) for k, v in ev.wall_time.items()},
+    )  # fmt: skip

@@ -1,0 +1,158 @@
+"""The evaluation package's pieces: mission sources with explicit kinds, typed results,
+privileged agents bound to the env."""
+
+from __future__ import annotations
+
+import json
+import math
+import shutil
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from baselines.evaluation import (
+    FIG6_SETTINGS,
+    MISSIONS_DIR,
+    RANDOM,
+    SA_PLANNED,
+    Agent,
+    Interval,
+    MissionSource,
+    evaluate,
+    mean_ci,
+    mission_groups,
+    random_missions,
+    run_batch,
+    shipped_missions,
+    summarize,
+)
+
+
+class Pursuit:
+    """``u = clip(3 phi)`` on the paper observation."""
+
+    def predict(self, obs: np.ndarray, state: Any = None, episode_start: Any = None,
+                deterministic: bool = True) -> tuple[np.ndarray, Any]:  # fmt: skip
+        return np.clip(3.0 * obs[:, 1:2], -1, 1).astype(np.float32), state
+
+
+class Privileged(Pursuit):
+    """Refuses to act before ``bind``; records what the bound env held at bind time."""
+
+    def __init__(self) -> None:
+        self.bound: list[list[np.ndarray]] = []
+        self.env: Any = None
+
+    def bind(self, env: Any) -> None:
+        self.env = env
+        self.bound.append([np.array(w, copy=True) for w in env.waypoints])
+
+    def predict(self, obs: np.ndarray, state: Any = None, episode_start: Any = None,
+                deterministic: bool = True) -> tuple[np.ndarray, Any]:  # fmt: skip
+        if self.env is None:
+            raise RuntimeError("predict before bind")
+        assert len(obs) == self.env.num_envs
+        return super().predict(obs, state, episode_start, deterministic)
+
+
+HOP = np.array([[1.0, 1.0], [1.4, 1.3]])
+SQUARE = np.array([[0.0, 0.0], [0.5, 0.0], [0.5, 0.5]])
+
+
+def test_missing_or_empty_missions_folder_is_a_value_error_naming_it(tmp_path: Path) -> None:
+    missing = tmp_path / "nowhere"
+    with pytest.raises(ValueError, match="nowhere"):
+        shipped_missions(missing)
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    (empty / "manifest.json").write_text("{}")  # the manifest alone is not a mission
+    with pytest.raises(ValueError, match="empty.*no mission"):
+        shipped_missions(empty)
+    a_file = tmp_path / "file.json"
+    a_file.write_text("{}")
+    with pytest.raises(ValueError, match="file.json"):
+        shipped_missions(a_file)
+
+
+def test_shipped_missions_carry_their_kind_from_the_planning_method(tmp_path: Path) -> None:
+    shipped = shipped_missions()
+    assert shipped and all(m.kind == SA_PLANNED for m in shipped.values())
+    name = sorted(p.stem for p in MISSIONS_DIR.glob("sa_*.json"))[0]
+    data = json.loads((MISSIONS_DIR / f"{name}.json").read_text())
+    np.testing.assert_array_equal(shipped[name].waypoints, data["waypoints"])
+    # The kind comes from the record, not the file name: a greedy plan named sa_* is not SA.
+    shutil.copy(MISSIONS_DIR / f"{name}.json", tmp_path / "sa_a.json")
+    data["method"] = "greedy"
+    (tmp_path / "sa_b.json").write_text(json.dumps(data))
+    kinds = {k: m.kind for k, m in shipped_missions(tmp_path).items()}
+    assert kinds == {"sa_a": SA_PLANNED, "sa_b": "greedy-planned"}
+    assert all(m.kind == RANDOM for m in random_missions(2, 0).values())
+
+
+def test_report_groups_follow_the_explicit_kind_not_the_name() -> None:
+    # Names that the old prefix rule would have put in the other group.
+    missions = {
+        "sa_hop": MissionSource(HOP, RANDOM),
+        "random_square": MissionSource(SQUARE, SA_PLANNED),
+        "plain": HOP + 0.5,  # no kind: in no group
+    }
+    ev = evaluate({"p": Agent.fixed("p", Pursuit(), "paper")}, missions, FIG6_SETTINGS[:1], 2,
+                  0, progress=False)  # fmt: skip
+    assert ev.mission_kinds == {"sa_hop": RANDOM, "random_square": SA_PLANNED, "plain": ""}
+    summary = summarize(ev)
+    assert summary.mission_groups == {RANDOM: ["sa_hop"], SA_PLANNED: ["random_square"]}
+    by_scope = {g.mission: g for g in summary.groups}
+    assert by_scope[f"group:{RANDOM}"].cost == by_scope["sa_hop"].cost
+    assert by_scope[f"group:{SA_PLANNED}"].n == 2
+    assert summary.to_dict()["mission_kinds"]["plain"] == ""
+    # A group holding every mission is no group; plain names keep the legacy prefix rule.
+    assert mission_groups({"a": RANDOM, "b": RANDOM}) == {}
+    assert mission_groups(["sa_1", "random_1", "x"]) == {SA_PLANNED: ["sa_1"], RANDOM: ["random_1"]}
+
+
+def test_results_are_typed_and_still_readable_by_key() -> None:
+    c = mean_ci([1.0, 2.0, 4.0])
+    assert isinstance(c, Interval)
+    assert c.mean == c["mean"] == pytest.approx(7 / 3)
+    assert c.ci_low == pytest.approx(c.mean - c.half_width) and c["n"] == 3
+    with pytest.raises(KeyError):
+        c["nope"]
+    ev = evaluate({"HJB": Agent.fixed("HJB", Pursuit(), "paper"),
+                   "q": Agent.fixed("q", Pursuit(), "paper")},
+                  {"hop": HOP, "square": SQUARE}, FIG6_SETTINGS[:1], 2, 0, progress=False)  # fmt: skip
+    paired = {p.mission: p for p in summarize(ev).paired}
+    assert (
+        paired["hop"].cost_across_missions is None and "cost_across_missions" not in paired["hop"]
+    )
+    assert (
+        paired["all"].cost_across_missions is not None and "cost_across_missions" in paired["all"]
+    )
+    assert paired["all"].cost.mean == 0.0 and paired["all"].cost.relative == 0.0
+    d = paired["all"].to_dict()
+    assert set(d["cost"]) == {"mean", "ci_low", "ci_high", "half_width", "std", "n", "relative",
+                              "relative_ci_low", "relative_ci_high"}  # fmt: skip
+    assert (
+        "mission_time_across_missions" in d
+        and "cost_across_missions" not in paired["hop"].to_dict()
+    )
+
+
+def test_privileged_agents_are_bound_to_the_batch_env_after_its_reset() -> None:
+    agent = Privileged()
+    missions = [HOP, SQUARE, HOP]
+    from auv_gym.config import AUVConfig
+
+    run = run_batch(agent, AUVConfig(), missions, [1, 2, 3])
+    assert len(agent.bound) == 1  # once per rollout, with the missions already in place
+    for got, want in zip(agent.bound[0], missions, strict=True):
+        np.testing.assert_array_equal(got, want)
+    plain = run_batch(Pursuit(), AUVConfig(), missions, [1, 2, 3])
+    np.testing.assert_array_equal(run.metrics.cost, plain.metrics.cost)
+    assert np.all(np.isfinite(run.metrics.cost)) and run.metrics.reached.sum() > 0
+    # Through evaluate: one bind per (agent, setting) batch.
+    evaluate({"priv": Agent.fixed("priv", agent, "paper")}, {"hop": HOP}, FIG6_SETTINGS[:2], 2, 0,
+             progress=False)  # fmt: skip
+    assert len(agent.bound) == 3
+    assert math.isfinite(run.metrics.cost.mean())
