@@ -223,9 +223,20 @@ def set_range(
     *,
     lo_open: bool = False,
     hi_open: bool = False,
+    lo_label: str | None = None,
+    hi_label: str | None = None,
 ) -> None:
     """Check ``config.name`` with :func:`check_range` and store it as a Python float."""
-    value = check_range(name, getattr(config, name), lo, hi, lo_open=lo_open, hi_open=hi_open)
+    value = check_range(
+        name,
+        getattr(config, name),
+        lo,
+        hi,
+        lo_open=lo_open,
+        hi_open=hi_open,
+        lo_label=lo_label,
+        hi_label=hi_label,
+    )
     _store(config, name, value)
 
 
@@ -246,7 +257,7 @@ def _validate_auv_config(c: AUVConfig) -> None:
     set_range(c, "epsilon", 0.0, 1e6)
     set_range(c, "rho_min", 1e-6, 1e6)
     set_range(c, "delta", 1e-6, 1e3)
-    set_range(c, "r_max", c.delta, MAX_COORDINATE, lo_open=True)
+    set_range(c, "r_max", c.delta, MAX_COORDINATE, lo_open=True, lo_label="delta")
     set_range(c, "boundary_penalty", 0.0, 1e12)
     set_range(c, "dt", 1e-6, 10.0)
     set_int(c, "n_substeps", 1, 10_000)
@@ -265,7 +276,14 @@ def _validate_auv_config(c: AUVConfig) -> None:
     set_int(c, "random_mission_waypoints", 2, 10_000)
     set_range(c, "v_r", 0.0, MAX_COORDINATE, lo_open=True)
     hi = min(c.v_r, c.r_max - c.delta)
-    set_range(c, "random_mission_min_step", 0.0, hi, hi_open=True)
+    set_range(
+        c,
+        "random_mission_min_step",
+        0.0,
+        hi,
+        hi_open=True,
+        hi_label="min(v_r, r_max - delta)",
+    )
     set_int(c, "noise_chunk", 1, 1_000_000)
     n = c.current_grid_size
     check_memory(
@@ -284,7 +302,7 @@ def _validate_auv_config(c: AUVConfig) -> None:
 def replace_config(config: Any, changes: dict[str, Any]) -> Any:
     """``dataclasses.replace`` that names unknown fields in a ``ValueError``."""
     names = {f.name for f in dataclasses.fields(config)}
-    unknown = sorted(set(changes) - names)
+    unknown = sorted((k for k in changes if k not in names), key=repr)
     if unknown:
         raise ValueError(
             f"unknown {type(config).__name__} field(s) {unknown}; allowed: {sorted(names)}"

@@ -73,9 +73,20 @@ def as_int(name: str, value: Any) -> int:
     return int(value)
 
 
-def _interval(lo: float | None, hi: float | None, lo_open: bool, hi_open: bool) -> str:
+def _interval(
+    lo: float | None,
+    hi: float | None,
+    lo_open: bool,
+    hi_open: bool,
+    lo_label: str | None = None,
+    hi_label: str | None = None,
+) -> str:
     left = "-inf" if lo is None else f"{lo}"
     right = "inf" if hi is None else f"{hi}"
+    if lo_label is not None:
+        left = f"{lo_label} = {left}"
+    if hi_label is not None:
+        right = f"{hi_label} = {right}"
     lb = "(" if (lo_open or lo is None) else "["
     rb = ")" if (hi_open or hi is None) else "]"
     return f"{lb}{left}, {right}{rb}"
@@ -89,10 +100,14 @@ def check_range(
     *,
     lo_open: bool = False,
     hi_open: bool = False,
+    lo_label: str | None = None,
+    hi_label: str | None = None,
 ) -> float:
     """A finite real number in ``[lo, hi]`` (ends open on request, ``None`` = unbounded).
 
     Returns it as a Python float; raises ``ValueError`` naming ``name`` and the interval.
+    ``lo_label`` / ``hi_label`` name a bound set by another field (``"delta"``), so the
+    message names both fields.
     """
     try:
         x = as_real(name, value)
@@ -105,7 +120,8 @@ def check_range(
         ok = x < hi if hi_open else x <= hi
     if not ok:
         raise ValueError(
-            f"{name} must be a finite number in {_interval(lo, hi, lo_open, hi_open)}; "
+            f"{name} must be a finite number in "
+            f"{_interval(lo, hi, lo_open, hi_open, lo_label, hi_label)}; "
             f"got {describe(value)}"
         )
     return x

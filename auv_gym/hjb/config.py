@@ -101,7 +101,7 @@ class HJBConfig:
         set_range(self, "epsilon", 0.0, 1e6)
         set_range(self, "rho_min", 1e-6, 1e6)
         set_range(self, "delta", 1e-6, 1e3)
-        set_range(self, "r_max", self.delta, MAX_COORDINATE, lo_open=True)
+        set_range(self, "r_max", self.delta, MAX_COORDINATE, lo_open=True, lo_label="delta")
         set_range(self, "boundary_penalty", 0.0, 1e12)
         set_int(self, "n_r", 2, 100_000)
         set_int(self, "n_phi", 4, 100_000, even=True)
