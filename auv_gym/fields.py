@@ -27,7 +27,6 @@ import bisect
 import json
 import math
 import os
-import zipfile
 from collections.abc import Callable
 from importlib import resources
 from pathlib import Path
@@ -36,7 +35,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from auv_gym.io import write_atomic
+from auv_gym.io import ArchiveError, NpzArchive, write_atomic
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -341,34 +340,19 @@ class UncertaintyField:
                 f"{p} is not an .npz archive (a zip file as written by UncertaintyField.to_npz)"
             )
         try:
-            with np.load(p, allow_pickle=False) as data:
-                arrays = {k: data[k] for k in data.files}
-        except (OSError, ValueError, EOFError, zipfile.BadZipFile) as exc:
+            with NpzArchive(p) as archive:
+                arrays, meta = _read_field_archive(archive)
+        except ArchiveError as exc:
             raise ValueError(f"{p} is a damaged or unreadable .npz archive: {exc}") from exc
-        missing = [k for k in ("lon", "lat", "values") if k not in arrays]
-        if missing:
-            raise ValueError(f"{p}: missing array(s) {missing}; found {sorted(arrays)}")
-        meta: dict[str, Any] = {}
-        if "meta" in arrays:
-            raw = arrays["meta"]
-            if raw.ndim != 0 or raw.dtype.kind != "U":
-                raise ValueError(f"{p}: meta must be a JSON string; got {raw.dtype} {raw.shape}")
-            try:
-                parsed = json.loads(str(raw.item()))
-            except json.JSONDecodeError as exc:
-                raise ValueError(f"{p}: meta is not valid JSON: {exc}") from exc
-            if not isinstance(parsed, dict):
-                raise ValueError(f"{p}: meta must be a JSON object; got {type(parsed).__name__}")
-            meta = parsed
+        except ValueError as exc:
+            raise ValueError(f"{p}: {exc}") from None
         try:
-            vals = np.asarray(arrays["values"], dtype=np.float64)
+            vals = arrays["values"].astype(np.float64)
             land = arrays.get("land")
-            if land is not None and land.shape == vals.shape:
+            if land is not None:
                 # Land nodes may hold fill values (NaN) in the file: R = 0 there.
                 vals = np.where(land.astype(bool) & ~np.isfinite(vals), 0.0, vals)
-            elif land is not None:
-                raise ValueError(f"land has shape {land.shape} but values {vals.shape}")
-            if vals.ndim == 2 and not np.all(np.isfinite(vals)):
+            if not np.all(np.isfinite(vals)):
                 bad = int(np.count_nonzero(~np.isfinite(vals)))
                 raise ValueError(f"values are non-finite at {bad} sea node(s)")
             name = str(meta.pop("name", p.stem))
@@ -382,7 +366,7 @@ class UncertaintyField:
                 fill_value=fill,
                 metadata=meta,
             )
-        except (ValueError, TypeError) as exc:
+        except (ValueError, TypeError, OverflowError) as exc:
             raise ValueError(f"{p}: {exc}") from exc
 
     def to_npz(self, path: str | os.PathLike[str], *, dtype: type = np.float64) -> None:
@@ -409,7 +393,7 @@ class UncertaintyField:
         *,
         lon: str = "lon_rho",
         lat: str = "lat_rho",
-        mask: str | None = "mask_rho",
+        mask: str | None = "auto",
         engine: str | None = None,
         name: str | None = None,
         atol: float = 1e-6,
@@ -419,56 +403,28 @@ class UncertaintyField:
         ``lon``/``lat`` may be 2-D ``(eta, xi)`` arrays (ROMS ``lon_rho``, ``lat_rho``) of a
         rectilinear grid -- every row of ``lon`` equal and every column of ``lat`` equal to
         within ``atol`` -- or 1-D axes. ``variable`` must be ``(eta, xi)`` after dropping
-        length-1 dimensions (e.g. ``ocean_time``). ``mask`` (ROMS ``mask_rho``: 1 sea,
-        0 land) is optional; if present, land nodes get ``R = 0`` whatever the file holds
-        there. A latitude axis stored north-to-south is flipped. Requires ``xarray`` (the
-        ``netcdf`` extra) and a NetCDF backend (``scipy`` reads NetCDF3; ``netCDF4`` or
-        ``h5netcdf`` read NetCDF4), selected by ``engine``.
+        length-1 dimensions (e.g. ``ocean_time``). A latitude axis stored north-to-south is
+        flipped.
+
+        ``mask`` is optional: the land mask (ROMS convention: 1 sea, 0 land), and land
+        nodes get ``R = 0`` whatever the file holds there. ``"auto"`` (default) uses
+        ``mask_rho`` if the file has it and otherwise treats every node as sea; a variable
+        name requires that variable; ``None`` ignores any mask.
+
+        Requires ``xarray`` (the ``netcdf`` extra) and a NetCDF backend (``scipy`` reads
+        NetCDF3; ``netCDF4`` or ``h5netcdf`` read NetCDF4), selected by ``engine``. A
+        missing variable, mismatched shapes, a non-finite value at a sea node or a file
+        the backend cannot read (truncated, garbled) raise ``ValueError`` naming the file;
+        a missing file raises ``FileNotFoundError``.
         """
-        try:
-            import xarray as xr
-        except ImportError as exc:  # pragma: no cover - depends on the environment
-            raise ImportError(
-                "UncertaintyField.from_netcdf needs xarray: pip install 'auv_gym[netcdf]'"
-            ) from exc
         p = Path(path)
-        with xr.open_dataset(p, engine=engine) as ds:
-            names = [variable, lon, lat] + ([mask] if mask is not None else [])
-            missing = [n for n in names if n not in ds.variables]
-            if missing:
-                raise ValueError(
-                    f"{p}: missing variable(s) {missing}; found {sorted(map(str, ds.variables))}"
-                )
-            vals = np.asarray(ds[variable].squeeze().values, dtype=np.float64)
-            lon2 = np.asarray(ds[lon].values, dtype=np.float64)
-            lat2 = np.asarray(ds[lat].values, dtype=np.float64)
-            msk = None if mask is None else np.asarray(ds[mask].squeeze().values)
+        if not p.is_file():
+            raise FileNotFoundError(f"no NetCDF file at {p}")
+        vals, lon2, lat2, msk = _read_netcdf(p, variable, lon, lat, mask, engine)
         if vals.ndim != 2:
             raise ValueError(f"{p}: {variable} must be 2-D (eta, xi); got shape {vals.shape}")
         shape = vals.shape
-        if lon2.ndim == 2 and lat2.ndim == 2:
-            if lon2.shape != shape or lat2.shape != shape:
-                raise ValueError(
-                    f"{p}: {lon} {lon2.shape} and {lat} {lat2.shape} must match {variable} {shape}"
-                )
-            if not (
-                np.allclose(lon2, lon2[:1, :], atol=atol)
-                and np.allclose(lat2, lat2[:, :1], atol=atol)
-            ):
-                raise ValueError(
-                    f"{p}: {lon}/{lat} describe a curvilinear grid; only rectilinear grids "
-                    f"(lon constant along eta, lat constant along xi) are supported"
-                )
-            lon1, lat1 = lon2[0, :], lat2[:, 0]
-        elif lon2.ndim == 1 and lat2.ndim == 1:
-            lon1, lat1 = lon2, lat2
-            if (lat1.size, lon1.size) != shape:
-                raise ValueError(
-                    f"{p}: {variable} shape {shape} must be ({lat}.size, {lon}.size) = "
-                    f"{(lat1.size, lon1.size)}"
-                )
-        else:
-            raise ValueError(f"{p}: {lon} and {lat} must both be 1-D or both 2-D")
+        lon1, lat1 = _rectilinear_axes(p, variable, shape, (lon, lon2), (lat, lat2), atol)
         land = None
         if msk is not None:
             if msk.shape != shape:
@@ -480,7 +436,10 @@ class UncertaintyField:
         if lat1.size > 1 and lat1[0] > lat1[-1]:
             lat1, vals = lat1[::-1], vals[::-1]
             land = None if land is None else land[::-1]
-        return cls(lon1, lat1, vals, land, name=name or f"{p.stem}:{variable}")
+        try:
+            return cls(lon1, lat1, vals, land, name=name or f"{p.stem}:{variable}")
+        except ValueError as exc:
+            raise ValueError(f"{p}: {exc}") from None
 
     @classmethod
     def from_gaussians(
@@ -649,3 +608,123 @@ def random_peaks_field(
     return UncertaintyField.from_gaussians(
         lon, lat, c, h, np.full(n_peaks, sigma), name="random-peaks"
     )
+
+
+#: ``from_netcdf``'s default ``mask``: ROMS ``mask_rho`` if present, else no land mask.
+_AUTO_MASK = "auto"
+_ROMS_MASK = "mask_rho"
+
+
+def _read_netcdf(
+    p: Path, variable: str, lon: str, lat: str, mask: str | None, engine: str | None
+) -> tuple[FloatArray, FloatArray, FloatArray, np.ndarray | None]:
+    """``(values squeezed, lon, lat, mask or None)`` as read by xarray from ``p``.
+
+    A missing variable (or an explicitly named missing mask) is a ``ValueError`` naming
+    the file; so is anything the backend raises on a truncated or garbled file.
+    """
+    try:
+        import xarray as xr
+    except ImportError as exc:  # pragma: no cover - depends on the environment
+        raise ImportError(
+            "UncertaintyField.from_netcdf needs xarray: pip install 'auv_gym[netcdf]'"
+        ) from exc
+    try:
+        ds = xr.open_dataset(p, engine=engine)
+    except Exception as exc:  # any backend's error on a damaged file
+        raise ValueError(f"{p}: cannot read the NetCDF file: {type(exc).__name__}: {exc}") from exc
+    with ds:
+        found = set(map(str, ds.variables))
+        if mask == _AUTO_MASK:
+            mask = _ROMS_MASK if _ROMS_MASK in found else None
+        names = [variable, lon, lat] + ([mask] if mask is not None else [])
+        missing = [n for n in names if n not in found]
+        if missing:
+            raise ValueError(f"{p}: missing variable(s) {missing}; found {sorted(found)}")
+        try:
+            vals = np.asarray(ds[variable].squeeze().values, dtype=np.float64)
+            lon2 = np.asarray(ds[lon].values, dtype=np.float64)
+            lat2 = np.asarray(ds[lat].values, dtype=np.float64)
+            msk = None if mask is None else np.asarray(ds[mask].squeeze().values)
+        except Exception as exc:  # truncated data, undecodable values, ...
+            raise ValueError(
+                f"{p}: cannot read the NetCDF data: {type(exc).__name__}: {exc}"
+            ) from exc
+    return vals, lon2, lat2, msk
+
+
+def _rectilinear_axes(
+    p: Path,
+    variable: str,
+    shape: tuple[int, ...],
+    lon: tuple[str, FloatArray],
+    lat: tuple[str, FloatArray],
+    atol: float,
+) -> tuple[FloatArray, FloatArray]:
+    """1-D ``(lon, lat)`` axes from 1-D axes or 2-D rectilinear ``(eta, xi)`` arrays."""
+    (lon_name, lon2), (lat_name, lat2) = lon, lat
+    if lon2.ndim == 2 and lat2.ndim == 2:
+        if lon2.shape != shape or lat2.shape != shape:
+            raise ValueError(
+                f"{p}: {lon_name} {lon2.shape} and {lat_name} {lat2.shape} must match "
+                f"{variable} {shape}"
+            )
+        if not (
+            np.allclose(lon2, lon2[:1, :], atol=atol) and np.allclose(lat2, lat2[:, :1], atol=atol)
+        ):
+            raise ValueError(
+                f"{p}: {lon_name}/{lat_name} describe a curvilinear grid; only rectilinear "
+                f"grids (lon constant along eta, lat constant along xi) are supported"
+            )
+        return lon2[0, :], lat2[:, 0]
+    if lon2.ndim == 1 and lat2.ndim == 1:
+        if (lat2.size, lon2.size) != shape:
+            raise ValueError(
+                f"{p}: {variable} shape {shape} must be ({lat_name}.size, {lon_name}.size) = "
+                f"{(lat2.size, lon2.size)}"
+            )
+        return lon2, lat2
+    raise ValueError(f"{p}: {lon_name} and {lat_name} must both be 1-D or both 2-D")
+
+
+#: Longest coordinate axis read from a field file.
+_MAX_AXIS = 10_000_000
+
+
+def _read_field_archive(archive: NpzArchive) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+    """The arrays and the ``meta`` object of a field archive, each header checked first.
+
+    ``lon``/``lat`` must be 1-D numbers; ``values`` and ``land`` must have the shape
+    ``(lat.size, lon.size)`` (checked on the header, before the data are read). Raises
+    ``ValueError`` (without the file name) for content problems, ``ArchiveError`` for
+    damage.
+    """
+    missing = [k for k in ("lon", "lat", "values") if k not in archive.names]
+    if missing:
+        raise ValueError(f"missing array(s) {missing}; found {sorted(archive.names)}")
+    arrays = {k: archive.read(k, ndim=1, kinds="fiu", max_size=_MAX_AXIS) for k in ("lon", "lat")}
+    shape = (arrays["lat"].size, arrays["lon"].size)
+    for key, kinds in (("values", "fiu"), ("land", "biuf")):
+        if key not in archive.names:
+            continue
+        head = archive.header(key)
+        if head.dtype.kind not in kinds:
+            raise ValueError(f"{key} must be numeric; got dtype {head.dtype}")
+        if head.shape != shape and key == "values":
+            raise ValueError(f"values must have shape (ny, nx) = {shape}; got {head.shape}")
+        if head.shape != shape:
+            raise ValueError(f"land has shape {head.shape} but values {shape}")
+        arrays[key] = archive.read(key, shape=shape, kinds=kinds)
+    meta: dict[str, Any] = {}
+    if "meta" in archive.names:
+        head = archive.header("meta")
+        if head.shape != () or head.dtype.kind != "U":
+            raise ValueError(f"meta must be a JSON string; got {head.dtype} {head.shape}")
+        try:
+            parsed = json.loads(archive.read_text("meta"))
+        except (json.JSONDecodeError, RecursionError) as exc:
+            raise ValueError(f"meta is not valid JSON: {exc}") from exc
+        if not isinstance(parsed, dict):
+            raise ValueError(f"meta must be a JSON object; got {type(parsed).__name__}")
+        meta = parsed
+    return arrays, meta

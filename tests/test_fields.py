@@ -238,7 +238,6 @@ def test_roms_netcdf_round_trip_zeroes_land_and_orders_latitude(tmp_path, flip):
 @pytest.mark.parametrize(
     ("kwargs", "match"),
     [
-        ({"drop": ["mask_rho"]}, "missing variable"),
         ({"curvilinear": True}, "curvilinear"),
         ({"values": np.full((5, 7), np.inf)}, "non-finite"),
     ],
@@ -248,6 +247,58 @@ def test_bad_roms_files_give_clear_errors(tmp_path, kwargs, match):
     _write_roms(path, **kwargs)
     with pytest.raises(ValueError, match=match):
         UncertaintyField.from_netcdf(path, variable="transport_err")
+
+
+def test_the_mask_is_optional_and_a_named_mask_is_required(tmp_path):
+    path = tmp_path / "nomask.nc"
+    lon, lat, vals, mask = _write_roms(path, values=np.full((5, 7), 2.5), drop=["mask_rho"])
+    # Default: no mask_rho in the file, so every node is sea; the NaN the writer put on the
+    # (former) land columns is then a non-finite value at a sea node.
+    with pytest.raises(ValueError, match="non-finite values at sea nodes") as info:
+        UncertaintyField.from_netcdf(path, variable="transport_err")
+    assert str(path) in str(info.value)
+    with pytest.raises(ValueError, match=r"missing variable\(s\) \['mask_rho'\]"):
+        UncertaintyField.from_netcdf(path, variable="transport_err", mask="mask_rho")
+    ds = xr.Dataset(
+        {
+            "lon_rho": (("eta_rho", "xi_rho"), np.meshgrid(lon, lat)[0]),
+            "lat_rho": (("eta_rho", "xi_rho"), np.meshgrid(lon, lat)[1]),
+            "transport_err": (("eta_rho", "xi_rho"), np.full((5, 7), 2.5)),
+        }
+    )
+    ds.to_netcdf(path, engine="scipy")
+    field = UncertaintyField.from_netcdf(path, variable="transport_err")
+    assert not field.land.any() and np.all(field.values == 2.5)
+    # mask=None ignores a mask the file does have.
+    with_mask = tmp_path / "mask.nc"
+    _write_roms(with_mask, values=np.full((5, 7), 2.5))
+    with pytest.raises(ValueError, match="non-finite"):  # the land NaN are then at sea
+        UncertaintyField.from_netcdf(with_mask, variable="transport_err", mask=None)
+    assert UncertaintyField.from_netcdf(with_mask, variable="transport_err").land.sum() == 10
+
+
+@pytest.mark.parametrize(
+    "damage",
+    [
+        lambda raw: raw[: len(raw) // 2],
+        lambda raw: raw[:40],
+        lambda raw: b"CDF\x02" + bytes(range(256)) * 4,
+        lambda raw: raw[:8] + b"\xff" * 32 + raw[40:],
+        lambda raw: b"",
+    ],
+    ids=["half", "header only", "garbage after magic", "garbled header", "empty"],
+)
+@pytest.mark.filterwarnings("ignore:Cannot close a netcdf_file:RuntimeWarning")
+def test_a_truncated_or_garbled_netcdf_is_a_value_error_naming_the_file(tmp_path, damage):
+    good = tmp_path / "roms.nc"
+    _write_roms(good)
+    bad = tmp_path / "bad.nc"
+    bad.write_bytes(damage(good.read_bytes()))
+    with pytest.raises(ValueError) as info:
+        UncertaintyField.from_netcdf(bad, variable="transport_err")
+    assert type(info.value) is ValueError and str(bad) in str(info.value)
+    with pytest.raises(FileNotFoundError):
+        UncertaintyField.from_netcdf(tmp_path / "missing.nc", variable="transport_err")
 
 
 def test_roms_file_with_mismatched_shapes_is_a_clear_error(tmp_path):

@@ -13,6 +13,7 @@ import pytest
 import auv_gym  # noqa: F401  (registers the env)
 from auv_gym.config import AUVConfig
 from auv_gym.hjb import HJBConfig, HJBSolution, solve_hjb
+from auv_gym.hjb.cache import cache_path
 from baselines.hjb_agent import HJBAgent
 
 ENV_ID = "AUVWaypoint-v0"
@@ -84,6 +85,29 @@ def test_constructors_from_configs_and_files(
     assert isinstance(again.solution, HJBSolution) and again.config == SMALL
     with pytest.raises(TypeError):
         HJBAgent.from_config({"sigma": 0.1})  # type: ignore[arg-type]
+
+
+def test_an_agent_over_a_damaged_cache_file_re_solves_and_never_outputs_nan(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    monkeypatch.setenv("AUV_GYM_CACHE", str(tmp_path))
+    reference = solve_hjb(SMALL)
+    path = cache_path(SMALL)
+    reference.save(path)
+    with np.load(path, allow_pickle=False) as npz:
+        data = {k: npz[k] for k in npz.files}
+    data["control"][5, 3] = np.nan  # a NaN table that passes the checksum
+    body = {k: v for k, v in data.items() if k != "checksum"}
+    data["checksum"] = np.array(HJBSolution._checksum(body))
+    np.savez(path, **data)
+    with pytest.raises(ValueError, match="control must lie in"):
+        HJBAgent.load(path)
+    agent = HJBAgent.from_config(SMALL, cache=True)
+    assert "re-solving" in capsys.readouterr().err
+    r, phi = np.meshgrid(np.linspace(0.0, 4.0, 41), np.linspace(-np.pi, np.pi, 33))
+    action, _ = agent.predict(np.stack([r.ravel(), phi.ravel()], axis=1))
+    assert np.all(np.isfinite(action))
+    np.testing.assert_array_equal(agent.solution.control, reference.control)
 
 
 def _vector_rollout(

@@ -16,6 +16,7 @@ from pathlib import Path
 
 from auv_gym.hjb.config import HJBConfig
 from auv_gym.hjb.solution import FORMAT_VERSION, HJBSolution
+from auv_gym.hjb.solvers import solve_hjb
 
 #: Part of the cache key: bump whenever the solver's output can change for the same config
 #: (e.g. how exact ties between controls are broken), so stale files are not reused.
@@ -46,16 +47,17 @@ def load_or_solve(
     """The cached solution of ``config`` if there is a valid one, else solve and store it.
 
     Every method reaches the same fixed point, so a cached solution is reused whichever
-    method made it.
+    method made it. A cache file that cannot be used (damaged in any way, another format
+    version) is reported in one line on stderr and replaced by a fresh solve.
     """
-    from auv_gym.hjb.solvers import solve_hjb
-
     path = cache_path(config, cache_dir)
     if path.is_file():
         try:
             return HJBSolution.load(path, config=config)
-        except ValueError as exc:
-            print(f"auv_gym.hjb: ignoring cached {path}: {exc}", file=sys.stderr)
+        except FileNotFoundError:  # removed meanwhile by another process: solve
+            pass
+        except ValueError as exc:  # damaged (any kind), another version or config
+            print(f"auv_gym.hjb: re-solving over the cached file: {exc}", file=sys.stderr)
     solution = solve_hjb(config, method=method, progress=progress)
     try:
         solution.save(path)

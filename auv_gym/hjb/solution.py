@@ -11,7 +11,6 @@ import hashlib
 import json
 import math
 import os
-import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -19,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from auv_gym.hjb.config import HJBConfig
-from auv_gym.io import write_atomic
+from auv_gym.io import ArchiveError, NpzArchive, write_atomic
 
 FORMAT_VERSION = 1
 _ARRAYS = ("r", "phi", "value", "control", "history")
@@ -74,6 +73,10 @@ class HJBSolution:
                 raise ValueError(
                     f"{name} must have shape {want} for this config; got {np.shape(arr)}"
                 )
+        if not np.all(np.isfinite(self.value)):
+            raise ValueError("value must be finite at every node")
+        if not np.all(np.abs(self.control) <= 1.0):  # also False for NaN
+            raise ValueError("control must lie in [-1, 1] (and be finite) at every node")
         for arr in (self.r, self.phi, self.value, self.control, self.history):
             if isinstance(arr, np.ndarray):
                 arr.setflags(write=False)
@@ -186,71 +189,61 @@ class HJBSolution:
     def load(cls, path: str | os.PathLike[str], config: HJBConfig | None = None) -> HJBSolution:
         """Read a solution written by :meth:`save`.
 
-        Raises ``FileNotFoundError`` if ``path`` does not exist and ``ValueError`` -- never
-        another exception -- if it is damaged (not a readable ``.npz``, a member missing,
-        ``meta_json``/``config_json`` not a JSON object, a metadata field missing or of the
-        wrong type, arrays of the wrong shape, checksum mismatch), of another format
-        version, or (when ``config`` is given) made for a different config (the differing
+        Raises ``FileNotFoundError`` if ``path`` does not exist and one ``ValueError``
+        naming the file -- never another exception -- whatever the damage: not a readable
+        ``.npz`` (bad zip structure, corrupt compressed data, truncated, a non-``.npy``
+        member), a member missing, ``meta_json``/``config_json`` not a JSON object, a
+        metadata field missing or of the wrong type, arrays of the wrong shape or dtype
+        (checked on each member's header before its data are read), a checksum mismatch,
+        non-finite tables or controls outside ``[-1, 1]``; also for another format version
+        or (when ``config`` is given) a file made for a different config (the differing
         fields are named).
         """
         path = Path(path)
         if not path.is_file():
             raise FileNotFoundError(f"no HJB solution file at {path}")
         try:
-            with np.load(path, allow_pickle=False) as npz:
-                data = {name: npz[name] for name in npz.files}
-        except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as exc:
+            with NpzArchive(path) as archive:
+                return cls._from_archive(path, archive, config)
+        except ArchiveError as exc:
             raise ValueError(
                 f"{path} is not a readable HJB solution file (damaged or not written by "
                 f"HJBSolution.save): {exc}"
             ) from exc
-        try:
-            return cls._from_data(path, data, config)
         except _DamagedError as exc:
             raise ValueError(f"{path} is damaged: {exc}") from None
 
     @classmethod
-    def _from_data(
-        cls, path: Path, data: dict[str, np.ndarray], config: HJBConfig | None
+    def _from_archive(
+        cls, path: Path, archive: NpzArchive, config: HJBConfig | None
     ) -> HJBSolution:
-        """Validate the members of a loaded archive and build the solution.
+        """Validate the members of an archive, header first, and build the solution.
 
-        ``_DamagedError`` for a structural problem (the caller names the file), plain
-        ``ValueError`` for a version or config mismatch.
+        ``_DamagedError`` / ``ArchiveError`` for a structural problem (the caller names the
+        file), plain ``ValueError`` (naming it) for a version or config mismatch.
         """
-        missing = [k for k in ("config_json", "meta_json", "checksum", *_ARRAYS) if k not in data]
+        names = ("config_json", "meta_json", "checksum", *_ARRAYS)
+        missing = [k for k in names if k not in archive.names]
         if missing:
-            raise _DamagedError(f"missing member(s) {missing}; found {sorted(data)}")
-        meta = _json_object(data, "meta_json")
-        stored = _json_object(data, "config_json")
-        checksum = _text(data, "checksum")
+            raise _DamagedError(f"missing member(s) {missing}; found {sorted(archive.names)}")
+        texts = {k: archive.read_text(k) for k in ("config_json", "meta_json")}
+        meta = _json_object(texts, "meta_json")
+        stored = _json_object(texts, "config_json")
+        checksum = archive.read_text("checksum", max_chars=64)
         if meta.get("format_version") != FORMAT_VERSION:
             raise ValueError(
                 f"{path} has format version {meta.get('format_version')!r}; "
                 f"this auv_gym reads version {FORMAT_VERSION}"
             )
-        for name in _ARRAYS:
-            if data[name].dtype.kind != "f":
-                raise _DamagedError(f"{name} is not a float array (dtype {data[name].dtype})")
-        body = {k: v for k, v in data.items() if k != "checksum"}
-        if checksum != cls._checksum(body):
-            raise _DamagedError("its checksum does not match its contents")
-        kinds: dict[str, type | tuple[type, ...]] = {
-            "method": str,
-            "iterations": int,
-            "residual": (int, float),
-            "error_bound": (int, float),
-            "wall_time": (int, float),
-        }
-        for key, kind in kinds.items():
-            if key not in meta:
-                raise _DamagedError(f"meta_json lacks the field {key!r}")
-            if isinstance(meta[key], bool) or not isinstance(meta[key], kind):
-                raise _DamagedError(f"meta_json field {key!r} has type {type(meta[key]).__name__}")
         try:
             file_config = HJBConfig.from_dict(stored)
-        except (ValueError, TypeError) as exc:
+        except Exception as exc:  # any bad value in a damaged file
             raise _DamagedError(f"config_json is not a valid HJBConfig: {exc}") from None
+        data = _read_arrays(archive, file_config)
+        data.update({k: np.array(v) for k, v in texts.items()})
+        if checksum != cls._checksum(data):
+            raise _DamagedError("its checksum does not match its contents")
+        _check_meta(meta)
         if config is not None and file_config != config:
             diff = {
                 k: (stored.get(k, "<missing>"), v)
@@ -274,7 +267,7 @@ class HJBSolution:
                 wall_time=float(meta["wall_time"]),
                 history=data["history"],
             )
-        except ValueError as exc:
+        except (ValueError, OverflowError) as exc:
             raise _DamagedError(str(exc)) from None
 
 
@@ -282,19 +275,55 @@ class _DamagedError(Exception):
     """A structural problem in a solution file (turned into ``ValueError`` by ``load``)."""
 
 
-def _text(data: dict[str, np.ndarray], name: str) -> str:
-    """The 0-d string member ``name`` of a loaded archive."""
-    arr = data[name]
-    if arr.ndim != 0 or arr.dtype.kind != "U":
-        raise _DamagedError(f"{name} is not a string (dtype {arr.dtype}, shape {arr.shape})")
-    return str(arr.item())
+#: Longest ``history`` read from a file (the default iteration limit of value iteration).
+_MAX_HISTORY = 10_000_000
 
 
-def _json_object(data: dict[str, np.ndarray], name: str) -> dict[str, Any]:
-    """The JSON object held in the string member ``name`` of a loaded archive."""
+def _read_arrays(archive: NpzArchive, config: HJBConfig) -> dict[str, np.ndarray]:
+    """The float members, each header checked against ``config``'s grid before reading."""
+    table = (config.n_r + 1, config.n_phi)
+    shapes: dict[str, tuple[int, ...] | None] = {
+        "r": table[:1],
+        "phi": table[1:],
+        "value": table,
+        "control": table,
+        "history": None,
+    }
+    out: dict[str, np.ndarray] = {}
+    for name, shape in shapes.items():
+        head = archive.header(name)
+        if head.dtype.kind != "f":
+            raise _DamagedError(f"{name} is not a float array (dtype {head.dtype})")
+        if shape is not None and head.shape != shape:
+            raise _DamagedError(f"{name} must have shape {shape} for this config; got {head.shape}")
+        if shape is None:
+            out[name] = archive.read(name, ndim=1, max_size=_MAX_HISTORY)
+        else:
+            out[name] = archive.read(name, shape=shape)
+    return out
+
+
+def _check_meta(meta: dict[str, Any]) -> None:
+    """Each metadata field present with its type (``bool`` is not a number here)."""
+    kinds: dict[str, type | tuple[type, ...]] = {
+        "method": str,
+        "iterations": int,
+        "residual": (int, float),
+        "error_bound": (int, float),
+        "wall_time": (int, float),
+    }
+    for key, kind in kinds.items():
+        if key not in meta:
+            raise _DamagedError(f"meta_json lacks the field {key!r}")
+        if isinstance(meta[key], bool) or not isinstance(meta[key], kind):
+            raise _DamagedError(f"meta_json field {key!r} has type {type(meta[key]).__name__}")
+
+
+def _json_object(texts: dict[str, str], name: str) -> dict[str, Any]:
+    """The JSON object held in the string member ``name`` of an archive."""
     try:
-        obj = json.loads(_text(data, name))
-    except json.JSONDecodeError as exc:
+        obj = json.loads(texts[name])
+    except (json.JSONDecodeError, RecursionError) as exc:
         raise _DamagedError(f"{name} is not valid JSON: {exc}") from None
     if not isinstance(obj, dict):
         raise _DamagedError(f"{name} is not a JSON object (got {type(obj).__name__})")
