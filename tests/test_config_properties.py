@@ -198,12 +198,18 @@ def test_hjb_memory_is_checked_up_front() -> None:
 
 
 def test_numpy_scalars_are_stored_as_python_numbers() -> None:
-    c = AUVConfig(dt=np.float32(0.02), n_substeps=np.int64(2), current_bank_size=np.uint8(3))
+    kw: dict[str, Any] = {
+        "dt": np.float32(0.02),
+        "n_substeps": np.int64(2),
+        "current_bank_size": np.uint8(3),
+    }
+    c = AUVConfig(**kw)
     assert c.dt == float(np.float32(0.02)) and type(c.dt) is float
     assert c.n_substeps == 2 and type(c.n_substeps) is int
     assert type(c.current_bank_size) is int
     assert AUVConfig(sigma=np.float64(0.05)) == AUVConfig()
-    h = HJBConfig(n_r=np.int32(60), sigma=np.float32(0.25))
+    hkw: dict[str, Any] = {"n_r": np.int32(60), "sigma": np.float32(0.25)}
+    h = HJBConfig(**hkw)
     assert type(h.n_r) is int and h.to_json() == HJBConfig(n_r=60, sigma=float(h.sigma)).to_json()
 
 

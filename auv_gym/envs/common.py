@@ -13,20 +13,14 @@ from typing import Any
 import numpy as np
 from gymnasium import spaces
 
-from auv_gym.config import AUVConfig, replace_config
+from auv_gym.config import MAX_COORDINATE, AUVConfig, replace_config
+from auv_gym.validation import describe
 
 #: ``info["reason"]`` values: why an episode ended ("" while it runs).
 REASON_RUNNING = ""
 REASON_REACHED = "reached"
 REASON_LOST = "lost"
 REASON_TIME = "time_limit"
-
-#: Options ``reset`` understands besides AUVConfig fields under ``"config"``.
-RESET_OPTIONS = ("mission", "heading", "config")
-
-#: Config fields that change the spaces or the shared current bank's shape and so may
-#: only be set at ``make`` time.
-MAKE_ONLY_FIELDS = ("obs_mode",)
 
 #: Names of the extended observation's components, in order.
 EXTENDED_OBS_NAMES = (
@@ -66,22 +60,34 @@ def action_space() -> spaces.Box:
 
 
 def coerce_mission(mission: Any, config: AUVConfig) -> np.ndarray:
-    """Waypoints as a float64 ``(n, 2)`` array; accepts an array-like or an object with
-    ``.waypoints`` (e.g. :class:`auv_gym.planning.Mission`).
+    """Waypoints as a float64 ``(n, 2)`` array; accepts an array-like of real numbers or an
+    object with ``.waypoints`` (e.g. :class:`auv_gym.planning.Mission`).
 
-    The first point is the start (``p_1``); at least one target must follow. Every leg must
-    be shorter than ``r_max - delta``, or the vehicle would start a leg already lost.
+    The first point is the start (``p_1``); at least one target must follow. Every
+    coordinate must be finite with ``|coordinate| <=`` :data:`auv_gym.config.MAX_COORDINATE`
+    (1e4 map units: there float64 still resolves a step of ``v dt`` to about 9 digits), and
+    every leg shorter than ``r_max - delta``, or the vehicle would start a leg already lost.
     """
     if hasattr(mission, "waypoints"):
         mission = mission.waypoints
     try:
-        wp = np.array(mission, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"mission must be an (n, 2) array of waypoints; got {mission!r}") from exc
+        wp = None if isinstance(mission, (str, bytes)) else np.asarray(mission)
+    except (TypeError, ValueError):
+        wp = None
+    if wp is None or wp.dtype.kind not in "iuf":
+        raise ValueError(
+            f"mission must be an (n, 2) array of real waypoint coordinates; got {describe(mission)}"
+        )
+    wp = wp.astype(np.float64)
     if wp.ndim != 2 or wp.shape[1] != 2 or wp.shape[0] < 2:
         raise ValueError(f"mission must have shape (n, 2) with n >= 2; got shape {wp.shape}")
     if not np.all(np.isfinite(wp)):
         raise ValueError("mission waypoints must all be finite")
+    if np.abs(wp).max() > MAX_COORDINATE:
+        raise ValueError(
+            f"mission waypoint coordinates must be in [-{MAX_COORDINATE:g}, "
+            f"{MAX_COORDINATE:g}] map units; got one of {np.abs(wp).max():.4g}"
+        )
     legs = np.hypot(*np.diff(wp, axis=0).T)
     limit = config.r_max - config.delta
     if np.any(legs >= limit):
@@ -113,8 +119,6 @@ def draw_random_mission(rng: np.random.Generator, config: AUVConfig) -> np.ndarr
 def draw_episode_start(
     rng: np.random.Generator,
     config: AUVConfig,
-    make_config: AUVConfig,
-    make_mission: np.ndarray | None,
     mission: np.ndarray | None,
     heading: float | None,
     bank: Any,
@@ -123,10 +127,10 @@ def draw_episode_start(
 
     Always draws, from ``rng``: a random mission, a heading, and a current placement (or
     as many uniforms as a placement takes when ``bank`` is ``None``), whether or not
-    ``mission`` / ``heading`` (already validated reset options) override them, so the noise
-    drawn afterwards depends only on the seed. Returns ``(waypoints, heading, placement)``:
-    the option's mission, else the make-time mission (re-validated when ``config`` is not
-    the make-time config), else the random one; ``placement`` is ``None`` without currents.
+    ``mission`` / ``heading`` (already validated under ``config``) override them, so the
+    noise drawn afterwards depends only on the seed. Returns ``(waypoints, heading,
+    placement)``: ``mission`` if given, else the random one; ``placement`` is ``None``
+    without currents.
     """
     from auv_gym.currents import PLACEMENT_DRAWS
 
@@ -137,53 +141,35 @@ def draw_episode_start(
     else:  # same draws as a placement: runs with and without currents share their noise
         rng.random(PLACEMENT_DRAWS)
         placement = None
-    if mission is not None:
-        waypoints = mission
-    elif make_mission is not None:
-        same = config is make_config
-        waypoints = make_mission if same else coerce_mission(make_mission, config)
-    else:
-        waypoints = random_mission
+    waypoints = random_mission if mission is None else mission
     return waypoints, drawn_heading if heading is None else heading, placement
 
 
-def episode_config(
-    base: AUVConfig, current: AUVConfig, options: Mapping[str, Any] | None
-) -> AUVConfig:
-    """The config a reset starts episodes with.
+def bank_for(config: AUVConfig) -> Any:
+    """The shared :class:`auv_gym.currents.CurrentBank` of ``config`` (``None`` without
+    currents); raises ``ValueError`` if its grid does not resolve the kernel."""
+    if config.current_model == "none" or config.current_rms_speed == 0.0:
+        return None
+    from auv_gym.currents import CurrentBank
 
-    ``options["config"]`` (AUVConfig overrides) is applied to the make-time ``base``; with
-    no ``"config"`` option the ``current`` config stays in force (so an override lasts until
-    the next reset that passes ``"config"``; ``"config": {}`` restores ``base``).
-    """
-    if options:
-        unknown = sorted(set(options) - set(RESET_OPTIONS))
-        if unknown:
-            raise ValueError(f"unknown reset option(s) {unknown}; allowed: {list(RESET_OPTIONS)}")
-    if not options or options.get("config") is None:
-        return current
-    overrides = options["config"]
-    if not isinstance(overrides, Mapping):
-        raise ValueError(
-            f"options['config'] must be a mapping of AUVConfig fields; got {overrides!r}"
-        )
-    fixed = sorted(
-        k for k in overrides if k in MAKE_ONLY_FIELDS and overrides[k] != getattr(base, k)
-    )
-    if fixed:
-        raise ValueError(f"{fixed} change the observation space and can only be set at make time")
-    return replace_config(base, dict(overrides)) if overrides else base
+    return CurrentBank.from_config(config)
 
 
-def check_heading(heading: Any) -> float:
-    """A finite start heading (radians) from ``options['heading']``."""
-    try:
-        h = float(heading)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"heading must be a finite angle in radians; got {heading!r}") from exc
-    if not math.isfinite(h):
-        raise ValueError(f"heading must be a finite angle in radians; got {heading!r}")
-    return h
+def max_steps(config: AUVConfig, n_waypoints: int) -> int:
+    """Steps before truncation: ``ceil(mission_time_limit / dt)`` (at least 1)."""
+    return max(1, math.ceil(config.mission_time_limit(n_waypoints) / config.dt - 1e-9))
+
+
+def __getattr__(name: str) -> Any:
+    """Names that moved to :mod:`auv_gym.envs.options` stay importable from here."""
+    if name in _MOVED_TO_OPTIONS:
+        from auv_gym.envs import options
+
+        return getattr(options, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+_MOVED_TO_OPTIONS = ("RESET_OPTIONS", "MAKE_ONLY_FIELDS", "episode_config", "check_heading")
 
 
 def config_from_kwargs(config: AUVConfig | None, kwargs: Mapping[str, Any]) -> AUVConfig:

@@ -13,8 +13,9 @@ from gymnasium.vector.utils import batch_space
 from auv_gym.config import AUVConfig
 from auv_gym.dynamics import NUMPY, euler_maruyama_step, relative_coordinates, wrap_angle
 from auv_gym.envs import common
+from auv_gym.envs import options as checks
 from auv_gym.envs.common import REASON_LOST, REASON_REACHED, REASON_RUNNING, REASON_TIME
-from auv_gym.envs.waypoint import _bank_for, _max_steps
+from auv_gym.validation import check_int
 
 _RUNNING, _REACHED, _LOST, _TIME = 0, 1, 2, 3
 _REASON_NAMES = np.array([REASON_RUNNING, REASON_REACHED, REASON_LOST, REASON_TIME], dtype=object)
@@ -53,14 +54,15 @@ class AUVWaypointVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         render_mode: str | None = None,
         **kwargs: Any,
     ) -> None:
-        if not isinstance(num_envs, int) or isinstance(num_envs, bool) or num_envs < 1:
-            raise ValueError(f"num_envs must be an integer >= 1; got {num_envs!r}")
+        num_envs = check_int("num_envs", num_envs, 1, 2**24)
         if render_mode is not None:
             raise ValueError("the vector env does not render; render a single env instead")
         self.num_envs = num_envs
         self.config = common.config_from_kwargs(config, kwargs)
+        checks.check_vector_noise(num_envs, self.config)
         self._cfg = self.config
         self._mission = None if mission is None else common.coerce_mission(mission, self.config)
+        self._plan = checks.ConfigPlan(self.config, common.bank_for(self.config), self._mission)
         self.single_observation_space = space = common.observation_space(self.config)
         self._obs_low, self._obs_high = space.low, space.high
         self.single_action_space = common.action_space()
@@ -87,7 +89,7 @@ class AUVWaypointVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         self._wp = np.zeros((n, 2, 2))
         self._reason = np.zeros(n, dtype=np.int64)
         self._autoreset = np.zeros(n, dtype=bool)
-        self._bank: Any = _bank_for(self.config)
+        self._bank: Any = self._plan.bank
         self._needs_reset = True
         self._p_index = np.zeros(n, dtype=np.int64)
         self._p_sx = np.zeros(n)
@@ -104,47 +106,21 @@ class AUVWaypointVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         options: dict[str, Any] | None = None,
     ) -> tuple[np.ndarray, dict[str, Any]]:
         n = self.num_envs
-        opts = dict(options or {})
-        mask = opts.pop("reset_mask", None)
-        if mask is None:
-            idx = self._ar
-        else:
-            if self._needs_reset:
-                raise ValueError("the first reset must be a full one (no reset_mask)")
-            mask = np.asarray(mask, dtype=bool)
-            if mask.shape != (n,):
-                raise ValueError(f"reset_mask must have shape ({n},); got {mask.shape}")
-            idx = np.flatnonzero(mask)
-        missions = opts.pop("missions", None)
-        headings = opts.pop("heading", None)
-        cfg = common.episode_config(self.config, self._cfg, opts)
-        if cfg != self._cfg:
-            if mask is not None:
-                raise ValueError(
-                    "options['config'] can only change the config in a full reset (without "
-                    "reset_mask): the running sub-environments share it"
-                )
-            self._set_config(cfg)
-        if seed is not None:
-            if isinstance(seed, (int, np.integer)):
-                seeds: list[Any] = [int(seed) + i for i in range(n)]
-            else:
-                seeds = list(seed)
-            if len(seeds) != n:
-                raise ValueError(
-                    f"seed must be an int or a sequence of {n} seeds; got {len(seeds)}"
-                )
+        plan = checks.plan_vector_reset(
+            self.config, self._mission, self._plan, n,
+            first=self._needs_reset, seed=seed, options=options,
+        )  # fmt: skip
+        # Everything is checked: from here on nothing raises, so a failed reset changed nothing.
+        if plan.config is not self._plan:
+            self._plan = plan.config
+            self._cfg = plan.config.config
+            self._bank = plan.config.bank
+            self._alloc_noise()
+        idx = plan.indices
+        if plan.seeds is not None:
             for i in idx:
-                self._rngs[i] = seeding.np_random(seeds[i])[0]
-        if missions is not None:
-            if len(missions) != n:
-                raise ValueError(f"missions must hold {n} missions; got {len(missions)}")
-            missions = [common.coerce_mission(m, cfg) for m in missions]
-        if "mission" in opts and opts["mission"] is not None:
-            missions = [common.coerce_mission(opts["mission"], cfg)] * n
-        if headings is not None:
-            h = np.broadcast_to(np.asarray(headings, dtype=np.float64), (n,))
-            headings = [common.check_heading(v) for v in h]
+                self._rngs[i] = seeding.np_random(plan.seeds[i])[0]
+        missions, headings = plan.missions, plan.headings
         for i in idx:
             self._reset_one(
                 int(i),
@@ -156,11 +132,6 @@ class AUVWaypointVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         self._needs_reset = False
         return self._obs(), self._info(np.zeros(n), np.zeros(n), np.zeros(n))
 
-    def _set_config(self, cfg: AUVConfig) -> None:
-        self._cfg = cfg
-        self._bank = _bank_for(cfg)
-        self._alloc_noise()
-
     def _alloc_noise(self) -> None:
         cfg = self._cfg
         self._noise = np.zeros((self.num_envs, cfg.noise_chunk, cfg.n_substeps, 2))
@@ -171,8 +142,9 @@ class AUVWaypointVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         cfg = self._cfg
         rng = self._rngs[i]
         mission, heading, placement = common.draw_episode_start(
-            rng, cfg, self.config, self._mission, mission, heading, self._bank
-        )
+            rng, cfg, self._plan.default_mission if mission is None else mission, heading,
+            self._bank,
+        )  # fmt: skip
         if placement is not None:
             self._p_index[i], self._p_sx[i], self._p_sy[i], self._p_sym[i] = placement
         m = len(mission)
@@ -187,7 +159,7 @@ class AUVWaypointVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         self._k[i] = 1
         self._tx[i], self._ty[i] = mission[1]
         self._steps[i] = 0
-        self._max_steps[i] = _max_steps(cfg, m)
+        self._max_steps[i] = common.max_steps(cfg, m)
         self._reason[i] = _RUNNING
         self._noise_pos[i] = cfg.noise_chunk  # exhausted: the first step draws a chunk
         if self._bank is not None:
@@ -207,13 +179,7 @@ class AUVWaypointVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
             raise RuntimeError("step() called before reset()")
         cfg = self._cfg
         n = self.num_envs
-        u = np.asarray(actions, dtype=np.float64).reshape(n, -1)
-        if u.shape[1] != 1:
-            raise ValueError(f"actions must have shape ({n}, 1); got {np.shape(actions)}")
-        u = u[:, 0]
-        if not np.all(np.isfinite(u)):
-            raise ValueError("actions must be finite")
-        u = np.clip(u, -1.0, 1.0)
+        u = checks.vector_actions(actions, n)
         resetting = self._autoreset
         any_reset = bool(resetting.any())
         active = ~resetting if any_reset else self._all_true

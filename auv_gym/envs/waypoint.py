@@ -11,6 +11,7 @@ import numpy as np
 from auv_gym.config import AUVConfig
 from auv_gym.dynamics import SCALAR, euler_maruyama_step, relative_coordinates, wrap_angle
 from auv_gym.envs import common
+from auv_gym.envs import options as checks
 from auv_gym.envs.common import REASON_LOST, REASON_REACHED, REASON_RUNNING, REASON_TIME
 
 
@@ -142,6 +143,7 @@ class AUVWaypointEnv(gym.Env[np.ndarray, np.ndarray]):
         self._obs_low, self._obs_high = space.low, space.high
         self.action_space = common.action_space()
         self._cfg = self.config
+        self._plan = checks.ConfigPlan(self.config, common.bank_for(self.config), self._mission)
         self._renderer: Any = None
         self._bank: Any = None
         self._placement: tuple[int, float, float, int] = (0, 0.0, 0.0, 0)
@@ -164,21 +166,19 @@ class AUVWaypointEnv(gym.Env[np.ndarray, np.ndarray]):
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
+        plan, seed, mission, heading = checks.plan_single_reset(
+            self.config, self._mission, self._plan, seed=seed, options=options
+        )
+        # Everything is checked: from here on nothing raises, so a failed reset changed nothing.
         super().reset(seed=seed)
-        cfg = common.episode_config(self.config, self._cfg, options)
-        self._cfg = cfg
-        rng = self.np_random
-        opts = options or {}
-        mission = opts.get("mission")
-        heading = opts.get("heading")
-        self._bank = _bank_for(cfg)
+        self._plan = plan
+        cfg = self._cfg = plan.config
+        self._bank = plan.bank
         wp, heading, placement = common.draw_episode_start(
-            rng,
+            self.np_random,
             cfg,
-            self.config,
-            self._mission,
-            None if mission is None else common.coerce_mission(mission, cfg),
-            None if heading is None else common.check_heading(heading),
+            plan.default_mission if mission is None else mission,
+            heading,
             self._bank,
         )
         if placement is not None:
@@ -194,7 +194,7 @@ class AUVWaypointEnv(gym.Env[np.ndarray, np.ndarray]):
         self._k = 1
         self._t = 0.0
         self._steps = 0
-        self._max_steps = _max_steps(cfg, len(wp))
+        self._max_steps = common.max_steps(cfg, len(wp))
         self._done = False
         self._reason = REASON_RUNNING
         self.trajectory = [(self._x, self._y)]
@@ -209,7 +209,7 @@ class AUVWaypointEnv(gym.Env[np.ndarray, np.ndarray]):
     def step(self, action: Any) -> tuple[np.ndarray, SupportsFloat, bool, bool, dict[str, Any]]:
         if self._done:
             raise RuntimeError("step() called on a finished episode; call reset() first")
-        u = _action_to_float(action)
+        u = checks.single_action(action)
         cfg = self._cfg
         h = cfg.substep_dt
         x, y, th = self._x, self._y, self._theta
@@ -351,25 +351,3 @@ class AUVWaypointEnv(gym.Env[np.ndarray, np.ndarray]):
         if self._renderer is not None:
             self._renderer.close()
             self._renderer = None
-
-
-def _bank_for(cfg: AUVConfig) -> Any:
-    if cfg.current_model == "none" or cfg.current_rms_speed == 0.0:
-        return None
-    from auv_gym.currents import CurrentBank
-
-    return CurrentBank.from_config(cfg)
-
-
-def _max_steps(cfg: AUVConfig, n_waypoints: int) -> int:
-    return max(1, math.ceil(cfg.mission_time_limit(n_waypoints) / cfg.dt - 1e-9))
-
-
-def _action_to_float(action: Any) -> float:
-    arr = action if type(action) is np.ndarray else np.asarray(action, dtype=np.float64)
-    if arr.size != 1:
-        raise ValueError(f"action must hold exactly one value u; got shape {np.shape(action)}")
-    u = float(arr.item())
-    if not math.isfinite(u):
-        raise ValueError(f"action must be finite; got {u!r}")
-    return -1.0 if u < -1.0 else (1.0 if u > 1.0 else u)

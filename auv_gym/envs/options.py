@@ -1,0 +1,349 @@
+"""Checks of reset options, seeds and actions for both environments.
+
+Every function here is pure: it checks and converts its input, or raises ``ValueError``
+naming the option (``"action"``, ``"seed"``, ``"heading"``, ``"mission"``, ``"missions"``,
+``"reset_mask"``, ``"config"`` or an :class:`~auv_gym.config.AUVConfig` field), and
+changes no environment state. Each ``reset`` builds its whole plan here first and only
+then commits it, so a reset that raises leaves the environment exactly as it was.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from auv_gym.config import AUVConfig, replace_config
+from auv_gym.envs import common
+from auv_gym.validation import as_real, check_int, check_memory, describe
+
+#: Options the single env's ``reset`` understands.
+RESET_OPTIONS = ("mission", "heading", "config")
+
+#: Options the vector env's ``reset`` understands.
+VECTOR_RESET_OPTIONS = ("mission", "missions", "heading", "config", "reset_mask")
+
+#: Config fields that change the spaces and so may only be set at ``make`` time.
+MAKE_ONLY_FIELDS = ("obs_mode",)
+
+#: Memory the vector env's noise buffer may take (``num_envs noise_chunk n_substeps``
+#: pairs of float64): 2 GiB; the default (1024 envs) takes 4 MiB.
+MAX_VECTOR_NOISE_BYTES = 2 * 2**30
+
+_REAL_KINDS = "fiu"
+
+
+class ConfigPlan(NamedTuple):
+    """The config a reset starts episodes with, and what depends on it."""
+
+    config: AUVConfig
+    bank: Any
+    """The shared current bank for ``config`` (``None`` without currents)."""
+    default_mission: np.ndarray | None
+    """The make-time mission, validated under ``config`` (``None``: draw random ones)."""
+
+
+# -- scalars ------------------------------------------------------------------------------
+def check_seed(seed: Any, name: str = "seed") -> int | None:
+    """``None`` or an integer ``>= 0`` (Python or NumPy; not a bool or a float)."""
+    return None if seed is None else check_int(name, seed, 0)
+
+
+def check_heading(heading: Any, name: str = "heading") -> float:
+    """A finite start heading in radians (a real number; strings and bools are refused)."""
+    try:
+        h = as_real(name, heading)
+    except ValueError:
+        h = math.nan
+    if not math.isfinite(h):
+        raise ValueError(f"{name} must be a finite angle in radians; got {describe(heading)}")
+    return h
+
+
+def check_options(options: Any, allowed: Sequence[str]) -> Mapping[str, Any]:
+    """``options`` as a mapping with only ``allowed`` keys (``None`` gives ``{}``)."""
+    if options is None:
+        return {}
+    if not isinstance(options, Mapping):
+        raise ValueError(
+            f"options must be a dict with keys from {list(allowed)} or None; "
+            f"got {describe(options)}"
+        )
+    unknown = sorted((k for k in options if k not in allowed), key=repr)
+    if unknown:
+        raise ValueError(f"unknown reset option(s) {unknown}; allowed: {list(allowed)}")
+    return options
+
+
+# -- config -------------------------------------------------------------------------------
+def episode_config(
+    base: AUVConfig, current: AUVConfig, options: Mapping[str, Any] | None
+) -> AUVConfig:
+    """The config a reset starts episodes with.
+
+    ``options["config"]`` (AUVConfig overrides) is applied to the make-time ``base``; with
+    no ``"config"`` option the ``current`` config stays in force (so an override lasts until
+    the next reset that passes ``"config"``; ``"config": {}`` restores ``base``).
+    """
+    if not options or options.get("config") is None:
+        return current
+    overrides = options["config"]
+    if not isinstance(overrides, Mapping):
+        raise ValueError(
+            f"options['config'] must be a mapping of AUVConfig fields; got {describe(overrides)}"
+        )
+    fixed = sorted(
+        k
+        for k in MAKE_ONLY_FIELDS
+        if k in overrides
+        and not (isinstance(overrides[k], str) and overrides[k] == getattr(base, k))
+    )
+    if fixed:
+        raise ValueError(f"{fixed} change the observation space and can only be set at make time")
+    return replace_config(base, dict(overrides)) if overrides else base
+
+
+def plan_config(
+    make_config: AUVConfig,
+    make_mission: np.ndarray | None,
+    current: ConfigPlan,
+    options: Mapping[str, Any],
+) -> ConfigPlan:
+    """The :class:`ConfigPlan` of a reset: ``current`` unless ``options`` has ``"config"``.
+
+    A new config gets its bank (built or taken from the cache; it raises if the grid does
+    not resolve the kernel) and the make-time mission re-validated under it.
+    """
+    cfg = episode_config(make_config, current.config, options)
+    if cfg is current.config:
+        return current
+    bank = common.bank_for(cfg)
+    if make_mission is None:
+        mission = None
+    elif cfg == make_config:
+        mission = make_mission
+    else:
+        mission = common.coerce_mission(make_mission, cfg)
+    return ConfigPlan(cfg, bank, mission)
+
+
+def check_vector_noise(num_envs: int, config: AUVConfig) -> None:
+    """Refuse a noise buffer over :data:`MAX_VECTOR_NOISE_BYTES` before allocating it."""
+    check_memory(
+        "num_envs, noise_chunk, n_substeps",
+        16 * num_envs * config.noise_chunk * config.n_substeps,
+        MAX_VECTOR_NOISE_BYTES,
+        f"{num_envs} envs x {config.noise_chunk} x {config.n_substeps} x 2 float64",
+    )
+
+
+# -- actions ------------------------------------------------------------------------------
+def _real_array(action: Any, expected: str) -> np.ndarray:
+    """``action`` as an array of real numbers, else ``ValueError`` naming ``action``."""
+    arr = action
+    if type(arr) is not np.ndarray:
+        if arr is None or isinstance(arr, (str, bytes, bool, np.bool_)):
+            arr = None
+        else:
+            try:
+                arr = np.asarray(action)
+            except (TypeError, ValueError):
+                arr = None
+    if arr is None or arr.dtype.kind not in _REAL_KINDS:
+        raise ValueError(
+            f"action must be an array of real numbers of shape {expected}; got {describe(action)}"
+        )
+    return arr
+
+
+def single_action(action: Any) -> float:
+    """The single env's control ``u``: one real, finite value, clipped to ``[-1, 1]``.
+
+    Any array-like holding exactly one real number is accepted (shape ``(1,)`` is the
+    action space's); strings, bools, ``None`` and complex numbers are refused.
+    """
+    arr = action
+    if type(arr) is not np.ndarray or arr.dtype.kind != "f":
+        arr = _real_array(action, "(1,)")
+    if arr.size != 1:
+        raise ValueError(f"action must hold exactly one value u; got shape {np.shape(action)}")
+    u = float(arr.item())
+    if not math.isfinite(u):
+        raise ValueError(f"action must be finite; got {u!r}")
+    return -1.0 if u < -1.0 else (1.0 if u > 1.0 else u)
+
+
+def vector_actions(actions: Any, num_envs: int) -> np.ndarray:
+    """The vector env's controls: shape ``(num_envs, 1)`` (the action space) or
+    ``(num_envs,)``, real and finite; returns a new ``(num_envs,)`` float64 array clipped
+    to ``[-1, 1]``."""
+    expected = f"({num_envs}, 1)"
+    arr = actions
+    if type(arr) is not np.ndarray or arr.dtype.kind != "f":
+        arr = _real_array(actions, expected)
+    if arr.shape == (num_envs, 1):
+        u = arr[:, 0].astype(np.float64)
+    elif arr.shape == (num_envs,):
+        u = arr.astype(np.float64)
+    else:
+        raise ValueError(
+            f"action must have shape {expected} (or ({num_envs},)); got shape {arr.shape}"
+        )
+    if not np.isfinite(u).all():
+        raise ValueError(f"action must be finite; got {describe(actions)}")
+    np.clip(u, -1.0, 1.0, out=u)
+    return u
+
+
+# -- the vector env's reset ---------------------------------------------------------------
+class VectorResetPlan(NamedTuple):
+    """Everything a vector ``reset`` commits, all checked."""
+
+    config: ConfigPlan
+    indices: np.ndarray
+    """Sub-environments to reset, ``(k,)`` int (all of them without ``reset_mask``)."""
+    seeds: list[int | None] | None
+    """One seed per sub-environment (``num_envs``), or ``None`` to keep the generators."""
+    missions: list[np.ndarray] | None
+    """One mission per sub-environment (``num_envs``), or ``None`` to draw as usual."""
+    headings: list[float] | None
+    """One start heading per sub-environment (``num_envs``), or ``None`` to draw."""
+
+
+def check_reset_mask(mask: Any, num_envs: int) -> np.ndarray | None:
+    """``None`` or a boolean array of shape ``(num_envs,)``; returns the chosen indices."""
+    if mask is None:
+        return None
+    arr = np.asarray(mask) if not isinstance(mask, (str, bytes)) else None
+    if arr is None or arr.dtype.kind != "b" or arr.shape != (num_envs,):
+        raise ValueError(
+            f"reset_mask must be a boolean array of shape ({num_envs},); got {describe(mask)}"
+        )
+    return np.flatnonzero(arr)
+
+
+def check_vector_seeds(seed: Any, num_envs: int) -> list[int | None] | None:
+    """``None``; an integer ``s >= 0`` (sub-environment ``i`` gets ``s + i``); or a
+    sequence of ``num_envs`` seeds (each an integer ``>= 0`` or ``None``)."""
+    if seed is None:
+        return None
+    if _is_sequence(seed):
+        seeds = list(seed)
+        if len(seeds) != num_envs:
+            raise ValueError(
+                f"seed must be an integer or a sequence of {num_envs} seeds; got {len(seeds)}"
+            )
+        return [check_seed(s, f"seed[{i}]") for i, s in enumerate(seeds)]
+    try:
+        first = check_int("seed", seed, 0)
+    except ValueError:
+        raise ValueError(
+            f"seed must be an integer >= 0 or a sequence of {num_envs} of them; "
+            f"got {describe(seed)}"
+        ) from None
+    return [first + i for i in range(num_envs)]
+
+
+def check_missions(
+    options: Mapping[str, Any], num_envs: int, config: AUVConfig
+) -> list[np.ndarray] | None:
+    """``options["mission"]`` (one for all) or ``options["missions"]`` (one each), checked
+    under ``config``; giving both is an error."""
+    one, many = options.get("mission"), options.get("missions")
+    if one is not None and many is not None:
+        raise ValueError("give either options['mission'] or options['missions'], not both")
+    if one is not None:
+        return [common.coerce_mission(one, config)] * num_envs
+    if many is None:
+        return None
+    if not _is_sequence(many):
+        raise ValueError(
+            f"missions must be a sequence of {num_envs} missions; got {describe(many)}"
+        )
+    if len(many) != num_envs:
+        raise ValueError(f"missions must hold {num_envs} missions; got {len(many)}")
+    out = []
+    for i, m in enumerate(many):
+        try:
+            out.append(common.coerce_mission(m, config))
+        except ValueError as exc:
+            raise ValueError(f"missions[{i}]: {exc}") from None
+    return out
+
+
+def _is_sequence(value: Any) -> bool:
+    """A list-like (a sequence or an array of at least one dimension), not a string."""
+    if isinstance(value, np.ndarray):
+        return value.ndim > 0
+    return isinstance(value, Sequence) and not isinstance(value, (str, bytes))
+
+
+def check_headings(heading: Any, num_envs: int) -> list[float] | None:
+    """``None``, one finite heading for all, or a sequence of ``num_envs`` of them."""
+    if heading is None:
+        return None
+    if not _is_sequence(heading):
+        return [check_heading(heading)] * num_envs
+    items = list(heading)
+    if len(items) != num_envs:
+        raise ValueError(
+            f"heading must be a number or a sequence of {num_envs} numbers; got {len(items)} values"
+        )
+    return [check_heading(h, f"heading[{i}]") for i, h in enumerate(items)]
+
+
+def plan_vector_reset(
+    make_config: AUVConfig,
+    make_mission: np.ndarray | None,
+    current: ConfigPlan,
+    num_envs: int,
+    *,
+    first: bool,
+    seed: Any,
+    options: Any,
+) -> VectorResetPlan:
+    """Check every argument of a vector ``reset`` (see the vector env's docstring)."""
+    opts = check_options(options, VECTOR_RESET_OPTIONS)
+    index = check_reset_mask(opts.get("reset_mask"), num_envs)
+    if index is not None and first:
+        raise ValueError("the first reset must be a full one (no reset_mask)")
+    plan = plan_config(make_config, make_mission, current, opts)
+    if plan is not current:
+        if index is not None:
+            raise ValueError(
+                "options['config'] can only change the config in a full reset (without "
+                "reset_mask): the running sub-environments share it"
+            )
+        check_vector_noise(num_envs, plan.config)
+    return VectorResetPlan(
+        config=plan,
+        indices=np.arange(num_envs) if index is None else index,
+        seeds=check_vector_seeds(seed, num_envs),
+        missions=check_missions(opts, num_envs, plan.config),
+        headings=check_headings(opts.get("heading"), num_envs),
+    )
+
+
+def plan_single_reset(
+    make_config: AUVConfig,
+    make_mission: np.ndarray | None,
+    current: ConfigPlan,
+    *,
+    seed: Any,
+    options: Any,
+) -> tuple[ConfigPlan, int | None, np.ndarray | None, float | None]:
+    """Check every argument of a single ``reset``: ``(config plan, seed, mission,
+    heading)``, the last two ``None`` unless given as options."""
+    opts = check_options(options, RESET_OPTIONS)
+    seed = check_seed(seed)
+    plan = plan_config(make_config, make_mission, current, opts)
+    mission = opts.get("mission")
+    heading = opts.get("heading")
+    return (
+        plan,
+        seed,
+        None if mission is None else common.coerce_mission(mission, plan.config),
+        None if heading is None else check_heading(heading),
+    )
