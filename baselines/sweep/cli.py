@@ -1,0 +1,102 @@
+"""``auv-gym sweep``: the command-line face of :func:`baselines.sweep.run_sweep`.
+
+auv-gym sweep runs/sweep --seeds 0 1 2 3 4 --settings paper extended   # PPO runs
+auv-gym sweep runs/rollouts --spec sweep.yml --backend process --workers 2
+auv-gym sweep runs/sweep --seeds 0 1 --address auto                   # an existing cluster
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+
+from baselines.sweep.backends import BACKENDS
+from baselines.sweep.engine import run_sweep
+from baselines.sweep.tasks import Task, load_spec, train_tasks
+
+
+def add_sweep_arguments(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
+    """The sweep's arguments, on ``p`` (a sub-command parser or a fresh one)."""
+    p.add_argument("out", help="output folder: one <key>.json per finished task, failures.json")
+    p.add_argument(
+        "--spec",
+        default=None,
+        help="JSON/YAML sweep file (tasks or fn + grid + key); "
+        "else a training grid from --seeds/--algos/--settings",
+    )
+    p.add_argument("--seeds", type=int, nargs="+", default=[0], help="training seeds")
+    p.add_argument("--algos", nargs="+", default=["ppo"], help="training algorithms")
+    p.add_argument(
+        "--settings",
+        nargs="+",
+        default=["paper"],
+        help="observation settings (entries of the hyperparameter file)",
+    )
+    p.add_argument(
+        "--total-timesteps",
+        type=int,
+        default=0,
+        help="env steps per training run (0 = the hyperparameter file's)",
+    )
+    p.add_argument("--runs-dir", default="runs", help="root folder of the training runs")
+    p.add_argument(
+        "--backend",
+        choices=BACKENDS,
+        default="auto",
+        help="auto = Ray when installed, else the process pool",
+    )
+    p.add_argument(
+        "--workers",
+        type=int,
+        default=None,
+        help="parallel tasks: pool processes / CPUs of a local Ray cluster "
+        "(default: the CPU count)",
+    )
+    p.add_argument(
+        "--address",
+        default=None,
+        help="an existing Ray cluster ('auto', 'ray://head:10001'); default: start a local one",
+    )
+    p.add_argument("--cpus-per-task", type=float, default=1.0, help="Ray CPUs reserved per task")
+    p.add_argument("--retries", type=int, default=2, help="retries of a failed task")
+    p.add_argument(
+        "--overwrite",
+        action="store_true",
+        help="replace results in out that another task wrote under the same key",
+    )
+    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    return p  # fmt: skip
+
+
+def sweep_tasks(args: argparse.Namespace) -> list[Task]:
+    """The tasks ``args`` describe: the spec file's, or the training grid."""
+    if args.spec:
+        return load_spec(args.spec)
+    return train_tasks(
+        args.seeds, args.algos, args.settings,
+        total_timesteps=args.total_timesteps, runs_dir=args.runs_dir,
+    )  # fmt: skip
+
+
+def cmd_sweep(args: argparse.Namespace) -> int:
+    """Run the sweep ``args`` describe; 0 when every task finished, 1 when some failed."""
+    report = run_sweep(
+        sweep_tasks(args), args.out, backend=args.backend, workers=args.workers,
+        address=args.address, cpus_per_task=args.cpus_per_task, retries=args.retries,
+        overwrite=args.overwrite, log=None if args.quiet else sys.stderr,
+    )  # fmt: skip
+    return 0 if report.ok else 1
+
+
+def sweep_main(argv: Sequence[str] | None = None) -> int:
+    """``auv-gym sweep`` / ``python -m baselines.sweep``; bad input: one line, status 2."""
+    parser = add_sweep_arguments(argparse.ArgumentParser(
+        prog="auv-gym sweep", description=__doc__.split("\n\n")[0],
+    ))  # fmt: skip
+    args = parser.parse_args(argv)
+    try:
+        return cmd_sweep(args)
+    except (ValueError, TypeError) as exc:
+        print(f"auv-gym sweep: error: {exc}", file=sys.stderr)
+        return 2

@@ -1,0 +1,157 @@
+"""rl-baselines3-zoo files for ``AUVWaypoint-v0``, derived from ``baselines/hyperparams/ppo.yml``.
+
+The zoo keys its hyperparameter files by env id, one entry per id, so each observation
+setting of the project's file gets its own zoo file ``baselines/hyperparams/zoo_ppo_<setting>.yml``
+with the single key ``AUVWaypoint-v0`` (:func:`zoo_entry` converts; ``python -m baselines.zoo
+--write`` regenerates them, ``--check`` tells whether they are current). Training and
+replaying (``pip install 'auv_gym[zoo]'``)::
+
+    python -m rl_zoo3.train --algo ppo --env AUVWaypoint-v0 --gym-packages auv_gym \\
+        -conf baselines/hyperparams/zoo_ppo_paper.yml -f logs/ \\
+        --eval-env-kwargs obs_mode:"'paper'" current_model:"'none'" sigma:0.05 \\
+            random_mission_waypoints:2
+    python -m rl_zoo3.enjoy --algo ppo --env AUVWaypoint-v0 --gym-packages auv_gym \\
+        -f logs/ --no-render -n 2000
+
+(:func:`train_command` / :func:`enjoy_command` give these argument lists for any setting.)
+``--eval-env-kwargs`` matters: the zoo passes a file's ``env_kwargs`` to the training envs
+only, and builds its evaluation env (``EvalCallback``, Optuna trials) with none, i.e. the
+default config, whose observation differs from the extended setting's. The keywords given
+are the training ones less the control step ``dt`` (:func:`baselines.train.eval_env_kwargs`):
+the project evaluates at the env's default ``dt``, as this trainer's ``EvalCallback`` does.
+
+Optuna tuning (``-optimize``): each trial trains with PPO keywords drawn by the zoo's PPO
+sampler (``rl_zoo3.hyperparams_opt.sample_ppo_params``: ``n_steps``, ``batch_size``,
+``gamma``, ``gae_lambda``, learning rate, entropy coefficient, clip range, epochs,
+gradient clip, net size and activation) over the entry's others, and scores it by the
+objective the zoo maximises: ``EvalCallback.last_mean_reward``, the mean return of
+``--eval-episodes`` deterministic episodes of the evaluation env at the trial's last
+evaluation. The env's return is minus the mission cost (``docs/MODEL.md``: the time plus
+``epsilon`` times the integrated squared control, plus 100 per lost episode), so the study
+minimises the mean mission cost. ``--storage sqlite:///tune.db --study-name auv`` (or a
+``.log`` journal file) keeps the study across runs and processes. Evaluation episodes are
+not seeded per trial, so trials are compared on different random missions: use enough
+``--eval-episodes`` for the differences to exceed the noise.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+#: The env id the zoo files are keyed by.
+ENV_ID = "AUVWaypoint-v0"
+#: Folder of the zoo files (beside the project's ``ppo.yml``).
+ZOO_DIR = Path(__file__).resolve().parent.parent / "hyperparams"
+
+_HEADER = """\
+# rl-baselines3-zoo hyperparameters for {env_id}, setting {setting!r}. GENERATED from
+# baselines/hyperparams/ppo.yml by `python -m baselines.zoo --write`: edit ppo.yml, not this.
+# Use (see baselines/zoo/__init__.py for why --eval-env-kwargs):
+#   python -m rl_zoo3.train --algo ppo --env {env_id} --gym-packages auv_gym \\
+#     -conf {conf} -f logs/ --eval-env-kwargs {eval_kwargs}
+"""
+
+
+def settings(path: str | os.PathLike[str] | None = None) -> list[str]:
+    """The settings (entries) of the project's hyperparameter file."""
+    from baselines.train import HYPERPARAMS_PATH
+
+    with open(path or HYPERPARAMS_PATH, encoding="utf-8") as fh:
+        return list(yaml.safe_load(fh))
+
+
+def zoo_path(setting: str, folder: str | os.PathLike[str] | None = None) -> Path:
+    """``<folder>/zoo_ppo_<setting>.yml`` (default folder :data:`ZOO_DIR`)."""
+    return Path(folder or ZOO_DIR) / f"zoo_ppo_{setting}.yml"
+
+
+def zoo_entry(setting: str, path: str | os.PathLike[str] | None = None) -> dict[str, Any]:
+    """The zoo entry of ``setting``: the same env keywords, envs, budget and PPO keywords.
+
+    Reward normalisation becomes the zoo's ``normalize: {norm_obs: false, norm_reward:
+    true}`` (the zoo passes ``gamma`` to ``VecNormalize`` itself, as this trainer does);
+    ``lin_<x>`` schedules keep their zoo spelling.
+    """
+    from baselines.train import load_hyperparams
+
+    hp = load_hyperparams(setting, path)
+    entry: dict[str, Any] = {
+        "env_kwargs": dict(hp.env_kwargs),
+        "n_envs": hp.n_envs,
+        "n_timesteps": float(hp.n_timesteps),
+    }
+    if hp.normalize_reward:
+        entry["normalize"] = {"norm_obs": False, "norm_reward": True}
+    entry.update(hp.ppo_kwargs)
+    return entry
+
+
+def eval_kwargs(setting: str, path: str | os.PathLike[str] | None = None) -> dict[str, Any]:
+    """The evaluation env's keywords: the training ones without ``dt``."""
+    from baselines.train import eval_env_kwargs
+
+    return eval_env_kwargs(zoo_entry(setting, path)["env_kwargs"])
+
+
+def kwargs_args(kwargs: dict[str, Any]) -> list[str]:
+    """``--env-kwargs``-style tokens ``name:<python literal>`` (the zoo ``eval``s values)."""
+    return [f"{k}:{v!r}" for k, v in kwargs.items()]
+
+
+def render_file(setting: str, path: str | os.PathLike[str] | None = None) -> str:
+    """The text of ``zoo_ppo_<setting>.yml``."""
+    conf = f"baselines/hyperparams/{zoo_path(setting).name}"
+    ev = " ".join(f'{k}:"{v!r}"' if isinstance(v, str) else f"{k}:{v!r}"
+                  for k, v in eval_kwargs(setting, path).items())  # fmt: skip
+    header = _HEADER.format(env_id=ENV_ID, setting=setting, conf=conf, eval_kwargs=ev)
+    body = yaml.safe_dump({ENV_ID: zoo_entry(setting, path)}, sort_keys=False)
+    return header + "\n" + body
+
+
+def write_files(folder: str | os.PathLike[str] | None = None) -> list[Path]:
+    """(Re)write every setting's zoo file atomically; returns their paths."""
+    from auv_gym.io import write_text_atomic
+
+    return [write_text_atomic(zoo_path(s, folder), render_file(s)) for s in settings()]
+
+
+def stale_files(folder: str | os.PathLike[str] | None = None) -> list[Path]:
+    """The zoo files that are missing or differ from :func:`render_file`."""
+    out = []
+    for s in settings():
+        p = zoo_path(s, folder)
+        if not p.is_file() or p.read_text(encoding="utf-8") != render_file(s):
+            out.append(p)
+    return out
+
+
+def train_command(
+    setting: str,
+    log_folder: str,
+    *,
+    n_timesteps: int | None = None,
+    seed: int | None = None,
+    extra: list[str] | None = None,
+) -> list[str]:
+    """``python -m rl_zoo3.train`` arguments (without the interpreter) for ``setting``."""
+    args = ["-m", "rl_zoo3.train", "--algo", "ppo", "--env", ENV_ID, "--gym-packages",
+            "auv_gym", "-conf", str(zoo_path(setting)), "-f", log_folder,
+            "--eval-env-kwargs", *kwargs_args(eval_kwargs(setting))]  # fmt: skip
+    if n_timesteps is not None:
+        args += ["-n", str(int(n_timesteps))]
+    if seed is not None:
+        args += ["--seed", str(int(seed))]
+    return args + list(extra or [])
+
+
+def enjoy_command(
+    log_folder: str, n_timesteps: int = 1000, extra: list[str] | None = None
+) -> list[str]:
+    """``python -m rl_zoo3.enjoy`` arguments replaying the latest run in ``log_folder``."""
+    return ["-m", "rl_zoo3.enjoy", "--algo", "ppo", "--env", ENV_ID, "--gym-packages",
+            "auv_gym", "-f", log_folder, "--no-render", "-n", str(int(n_timesteps)),
+            *(extra or [])]  # fmt: skip

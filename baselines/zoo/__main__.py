@@ -1,0 +1,41 @@
+"""``python -m baselines.zoo [--write | --check | --command SETTING]``."""
+
+from __future__ import annotations
+
+import argparse
+import shlex
+import sys
+
+from baselines import zoo
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(
+        prog="python -m baselines.zoo", description=zoo.__doc__.split("\n\n")[0]
+    )
+    g = p.add_mutually_exclusive_group(required=True)
+    g.add_argument("--write", action="store_true", help="regenerate the zoo files from ppo.yml")
+    g.add_argument("--check", action="store_true", help="exit 1 if a zoo file is stale")
+    g.add_argument("--command", metavar="SETTING", help="print the zoo train command of SETTING")
+    args = p.parse_args(argv)
+    if args.write:
+        for path in zoo.write_files():
+            print(path)
+        return 0
+    if args.check:
+        stale = zoo.stale_files()
+        for path in stale:
+            print(f"stale: {path} (run python -m baselines.zoo --write)", file=sys.stderr)
+        return 1 if stale else 0
+    if args.command not in zoo.settings():
+        print(
+            f"--command: setting must be one of {zoo.settings()}; got {args.command!r}",
+            file=sys.stderr,
+        )
+        return 2
+    print(shlex.join(["python", *zoo.train_command(args.command, "logs/")]))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
