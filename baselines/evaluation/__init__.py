@@ -5,7 +5,9 @@
 - :mod:`~baselines.evaluation.harness` -- :func:`evaluate` and :func:`run_batch`: rollouts on
   the native vector env, per-episode seeds from the mission names.
 - :mod:`~baselines.evaluation.stats` -- typed aggregates with Student t / Welch / Wilson
-  intervals and paired differences (:func:`summarize`).
+  intervals and paired differences.
+- :mod:`~baselines.evaluation.score` -- the normalised score (0 = blind HJB, 1 = oracle).
+- :mod:`~baselines.evaluation.summary` -- :func:`summarize`: everything a report states.
 - :mod:`~baselines.evaluation.report` -- ``table.md``, ``episodes.csv``, ``summary.json``,
   ``trajectories.npz`` (:func:`write_report`, :func:`load_evaluation`).
 - :mod:`~baselines.evaluation.figures` -- Fig. 6 and the cost distributions.
@@ -16,16 +18,21 @@ eq. 9 summed over the legs (``cost_time`` + ``cost_control``) plus ``cost_bounda
 """
 
 from baselines.evaluation.agents import (
+    BENCHMARK_SETTINGS,
     FIG6_SETTINGS,
+    ORACLE_AGENT,
     REFERENCE_AGENT,
+    STRONG_CURRENTS,
     Agent,
     Predictor,
     Setting,
 )
 from baselines.evaluation.figures import cost_figure, fig6
 from baselines.evaluation.harness import (
+    FIXED_PLACEMENT_OPTION,
     TRAJECTORY_STRIDE,
     BatchRun,
+    episode0_placements,
     episode_seeds,
     evaluate,
     mission_key,
@@ -37,7 +44,9 @@ from baselines.evaluation.missions import (
     RANDOM,
     SA_PLANNED,
     MissionSource,
+    leading_legs,
     mission_groups,
+    oracle_plan,
     random_missions,
     shipped_missions,
 )
@@ -47,8 +56,10 @@ from baselines.evaluation.report import (
     load_evaluation,
     markdown_table,
     save_trajectories,
+    scores_csv,
     write_report,
 )
+from baselines.evaluation.score import NormalisedScore, normalised_scores, ratio_ci
 from baselines.evaluation.stats import (
     CONFIDENCE,
     GroupStats,
@@ -56,21 +67,24 @@ from baselines.evaluation.stats import (
     PairedStats,
     Rate,
     RelativeInterval,
-    Summary,
     mean_ci,
     stratified_mean_ci,
-    summarize,
     wilson_ci,
 )
+from baselines.evaluation.summary import Summary, summarize
 
 __all__ = [
+    "BENCHMARK_SETTINGS",
     "CONFIDENCE",
     "FIG6_SETTINGS",
+    "FIXED_PLACEMENT_OPTION",
     "MANIFEST",
     "MISSIONS_DIR",
+    "ORACLE_AGENT",
     "RANDOM",
     "REFERENCE_AGENT",
     "SA_PLANNED",
+    "STRONG_CURRENTS",
     "TRAJECTORY_STRIDE",
     "Agent",
     "BatchMetrics",
@@ -80,6 +94,7 @@ __all__ = [
     "GroupStats",
     "Interval",
     "MissionSource",
+    "NormalisedScore",
     "PairedStats",
     "Predictor",
     "Rate",
@@ -87,18 +102,24 @@ __all__ = [
     "Setting",
     "Summary",
     "cost_figure",
+    "episode0_placements",
     "episode_seeds",
     "episodes_csv",
     "evaluate",
     "fig6",
+    "leading_legs",
     "load_evaluation",
     "markdown_table",
     "mean_ci",
     "mission_groups",
     "mission_key",
+    "normalised_scores",
+    "oracle_plan",
+    "ratio_ci",
     "random_missions",
     "run_batch",
     "save_trajectories",
+    "scores_csv",
     "shipped_missions",
     "stratified_mean_ci",
     "summarize",

@@ -18,8 +18,10 @@ import numpy as np
 
 from auv_gym.config import AUVConfig
 
-#: Name of the agent the paired differences are taken against by default.
+#: Name of the agent the paired differences are taken against by default (the blind HJB).
 REFERENCE_AGENT = "HJB"
+#: Name of the current-aware optimum (the oracle) in the normalised score, by default.
+ORACLE_AGENT = "oracle"
 
 
 class Predictor(Protocol):
@@ -61,6 +63,17 @@ FIG6_SETTINGS: tuple[Setting, ...] = (
         "c_gp_sigma025", "(c) GP currents, σ = 0.25", {"current_model": "gradient", "sigma": 0.25}
     ),
 )
+
+#: The strong-current tier: GP currents of RMS speed 0.8 v (twice the default 0.4 v).
+STRONG_CURRENTS = Setting(
+    "d_strong_currents",
+    "(d) strong GP currents (RMS 0.8 v), σ = 0.05",
+    {"current_model": "gradient", "sigma": 0.05, "current_strength": 0.8,
+     "current_strength_units": "vehicle_speed"},
+)  # fmt: skip
+
+#: The benchmark's settings: the three Fig. 6 cases and the strong-current tier.
+BENCHMARK_SETTINGS: tuple[Setting, ...] = (*FIG6_SETTINGS, STRONG_CURRENTS)
 
 
 @dataclass(frozen=True)

@@ -80,7 +80,7 @@ def cost_figure(ev: Evaluation, path: Path, reference: str = REFERENCE_AGENT) ->
     fig, axes = plt.subplots(rows, n, figsize=(4.6 * n, 3.8 * rows), squeeze=False)
     rng = np.random.default_rng(0)  # jitter of the dots only
     index = {(r.agent, r.setting, r.mission, r.episode): r.cost for r in ev.episodes}
-    keys = [(m, e) for m in ev.missions for e in range(ev.n_episodes)]
+    ref_missions = set(ev.missions_of(reference)) if has_ref else set()
     for k, s in enumerate(ev.settings):
         ax = axes[0][k]
         data = [[r.cost for r in ev.episodes if r.agent == a and r.setting == s.name]
@@ -96,6 +96,8 @@ def cost_figure(ev: Evaluation, path: Path, reference: str = REFERENCE_AGENT) ->
         ax2 = axes[1][k]
         for a in ev.agents:
             if a != reference:
+                keys = [(m, e) for m in ev.missions_of(a) if m in ref_missions
+                        for e in range(ev.n_episodes)]  # fmt: skip
                 d = [index[(a, s.name, m, e)] - index[(reference, s.name, m, e)] for m, e in keys]
                 ax2.hist(d, bins=30, alpha=0.5, label=a)
         ax2.axvline(0.0, color="k", lw=0.8)

@@ -116,6 +116,10 @@ def _pose(info: Mapping[str, Any], i: int) -> tuple[float, float, float]:
     return float(info["x"][i]), float(info["y"][i]), float(info["heading"][i])
 
 
+#: The vector env's reset option that fixes the sub-environments' current placements.
+FIXED_PLACEMENT_OPTION = "current_placements"
+
+
 def run_batch(
     predictor: Predictor,
     config: AUVConfig,
@@ -124,14 +128,18 @@ def run_batch(
     *,
     track: Sequence[int] = (),
     stride: int = TRAJECTORY_STRIDE,
+    placements: Sequence[PlacementTuple] | None = None,
 ) -> BatchRun:
     """Run one first episode per sub-environment: ``missions[i]`` with ``seeds[i]``.
 
     Returns a :class:`BatchRun` (a ``(metrics, tracks, placements)`` tuple): the
     per-episode :class:`BatchMetrics`, the trajectories of the sub-environments in
     ``track`` (``(T, 3)`` arrays of ``x, y, heading`` at the start, every ``stride``-th
-    step and the last step) and the sub-environments' current placements. A predictor
-    with ``bind`` is bound to the env (``predictor.bind(env)``) after the reset.
+    step and the last step) and the sub-environments' current placements. ``placements``
+    (one ``(field, shift_x, shift_y, symmetry)`` per sub-environment) fixes the current
+    placements through the env's ``"current_placements"`` reset option; the episodes'
+    other draws (heading, noise) still follow their seeds. A predictor with ``bind`` is
+    bound to the env (``predictor.bind(env)``) after the reset.
     """
     from auv_gym.envs.vector import AUVWaypointVectorEnv
 
@@ -139,9 +147,9 @@ def run_batch(
     if len(seeds) != n:
         raise ValueError(f"seeds must hold one seed per mission ({n}); got {len(seeds)}")
     venv = AUVWaypointVectorEnv(num_envs=n, config=config)
-    obs, info = venv.reset(seed=list(seeds), options={"missions": list(missions)})
+    obs, info = _reset(venv, seeds, missions, placements)
     current = venv.current_placements
-    placements = None if current is None else _copy_placements(current)
+    place = None if current is None else _copy_placements(current)
     bind = getattr(predictor, "bind", None)
     if callable(bind):
         bind(venv)
@@ -154,7 +162,57 @@ def run_batch(
         roll.update(info, terminated | truncated, stride)
     venv.close()
     tracks = {i: np.asarray(t) for i, t in roll.tracks.items()}
-    return BatchRun(roll.out, tracks, placements)
+    return BatchRun(roll.out, tracks, place)
+
+
+def _reset(
+    venv: Any,
+    seeds: Sequence[int],
+    missions: Sequence[np.ndarray],
+    placements: Sequence[PlacementTuple] | None,
+) -> tuple[np.ndarray, dict[str, Any]]:
+    options: dict[str, Any] = {"missions": list(missions)}
+    if placements is not None:
+        if len(placements) != len(missions):
+            raise ValueError(
+                f"placements must hold one placement per mission ({len(missions)}); "
+                f"got {len(placements)}"
+            )
+        options[FIXED_PLACEMENT_OPTION] = [tuple(p) for p in placements]
+    try:
+        obs, info = venv.reset(seed=list(seeds), options=options)
+    except ValueError as exc:
+        if placements is not None and FIXED_PLACEMENT_OPTION in str(exc) and "unknown" in str(exc):
+            raise ValueError(
+                f"fixed current placements need the vector env's reset option "
+                f"{FIXED_PLACEMENT_OPTION!r}, which this env does not accept ({exc})"
+            ) from exc
+        raise
+    if placements is not None:
+        got = venv.current_placements
+        if got is None or any(_placement_of(got, i) != tuple(p) for i, p in enumerate(placements)):
+            raise ValueError("the env did not apply the fixed current placements")
+    return obs, info
+
+
+def episode0_placements(
+    config: AUVConfig, missions: Mapping[str, np.ndarray], seed: int
+) -> dict[str, PlacementTuple | None]:
+    """Each mission's *fixed* current placement: the one its episode 0 draws.
+
+    That is the placement :func:`run_batch` meets in episode 0 of the mission (seed
+    ``episode_seeds(seed, name, 1)[0]``), read from one reset of the vector env; ``None``
+    for every mission when ``config`` has no current.
+    """
+    from auv_gym.envs.vector import AUVWaypointVectorEnv
+
+    names = list(missions)
+    venv = AUVWaypointVectorEnv(num_envs=len(names), config=config)
+    seeds = [episode_seeds(seed, m, 1)[0] for m in names]
+    venv.reset(seed=seeds, options={"missions": [missions[m] for m in names]})
+    place = venv.current_placements
+    venv.close()
+    return {m: _placement_of(place, i) for i, m in enumerate(names)}
 
 
 def _copy_placements(current: Sequence[np.ndarray]) -> Placements:
@@ -162,7 +220,7 @@ def _copy_placements(current: Sequence[np.ndarray]) -> Placements:
     return a, b, c, d
 
 
-def _placement_of(place: Placements | None, i: int) -> PlacementTuple | None:
+def _placement_of(place: Sequence[np.ndarray] | None, i: int) -> PlacementTuple | None:
     if place is None:
         return None
     return int(place[0][i]), float(place[1][i]), float(place[2][i]), int(place[3][i])
@@ -183,6 +241,7 @@ def _episode_records(
     for e, i in enumerate(rows):
         legs = np.diff(np.concatenate([[0.0], out.leg_end[i, :n_legs]]))
         ct, cc, cb = out.cost_time[i], out.cost_control[i], out.cost_boundary[i]
+        p = _placement_of(run.placements, i) or (None, None, None, None)
         records.append(
             EpisodeRecord(
                 agent=agent, setting=setting, mission=mission, episode=e, seed=seeds[i],
@@ -191,21 +250,83 @@ def _episode_records(
                 waypoints_reached=int(out.reached[i]),
                 reached_all=bool(out.reached[i] == n_legs),
                 lost=bool(out.lost[i]), truncated=bool(out.truncated[i]),
-                leg_times=[float(x) for x in legs],
+                leg_times=[float(x) for x in legs], placement_field=p[0],
+                placement_shift_x=p[1], placement_shift_y=p[2], placement_symmetry=p[3],
             )
         )  # fmt: skip
     return records
 
 
 def _check_evaluate_args(
-    agents: Mapping[str, Any], missions: Mapping[str, Any], episodes: int, seed: int
-) -> None:
+    agents: Mapping[str, Any],
+    missions: Mapping[str, Any],
+    episodes: int,
+    seed: int,
+    agent_missions: Mapping[str, Sequence[str]] | None,
+) -> dict[str, list[str]]:
+    """Checks :func:`evaluate`'s arguments; returns ``agent_missions`` as lists."""
     _check_int("episodes", episodes, 1, 100_000)
     _check_int("seed", seed, 0)
     if not agents:
         raise ValueError("agents must name at least one agent")
     if not missions:
         raise ValueError("missions must name at least one mission")
+    out: dict[str, list[str]] = {}
+    for name, chosen in (agent_missions or {}).items():
+        if name not in agents:
+            raise ValueError(f"agent_missions: {name!r} is not an agent; agents: {list(agents)}")
+        if isinstance(chosen, str) or not chosen:
+            raise ValueError(f"agent_missions[{name!r}] must be a non-empty list of mission names")
+        unknown = [m for m in chosen if m not in missions]
+        if unknown:
+            raise ValueError(
+                f"agent_missions[{name!r}]: unknown missions {unknown}; missions: {list(missions)}"
+            )
+        out[name] = [m for m in missions if m in set(chosen)]
+    return out
+
+
+class _Batch(NamedTuple):
+    """One (agent, setting) batch: its missions, and per row the mission, seed, placement."""
+
+    names: list[str]
+    missions: list[np.ndarray]
+    seeds: list[int]
+    placements: list[PlacementTuple] | None
+
+
+def _batch(
+    ev: Evaluation, names: Sequence[str], fixed: Mapping[str, PlacementTuple | None] | None
+) -> _Batch:
+    e = ev.n_episodes
+    missions = [ev.missions[m] for m in names for _ in range(e)]
+    seeds = [s for m in names for s in episode_seeds(ev.seed, m, e)]
+    place: list[PlacementTuple] | None = None
+    if fixed is not None:
+        found = [p for m in names if (p := fixed[m]) is not None]
+        if len(found) == len(names):  # a setting with currents
+            place = [p for p in found for _ in range(e)]
+    return _Batch(list(names), missions, seeds, place)
+
+
+def _run_job(ev: Evaluation, agent: Agent, setting: Setting, fixed: Any) -> None:
+    """Run ``agent`` in ``setting`` on its missions and add the results to ``ev``."""
+    cfg = setting.config(ev.base_config).replace(obs_mode=agent.obs_mode)
+    batch = _batch(ev, ev.missions_of(agent.name), fixed)
+    first = [j * ev.n_episodes for j in range(len(batch.names))]
+    t0 = time.perf_counter()
+    run = run_batch(agent.build(cfg), cfg, batch.missions, batch.seeds, track=first,
+                    placements=batch.placements)  # fmt: skip
+    ev.wall_time[f"{agent.name}/{setting.name}"] = time.perf_counter() - t0
+    for j, mname in enumerate(batch.names):
+        i0 = first[j]
+        ev.trajectories[(agent.name, setting.name, mname)] = run.tracks[i0]
+        ev.placements[(setting.name, mname)] = _placement_of(run.placements, i0)
+        rows = range(i0, i0 + ev.n_episodes)
+        n_legs = len(ev.missions[mname]) - 1
+        ev.episodes += _episode_records(
+            agent.name, setting.name, mname, n_legs, run, rows, batch.seeds
+        )
 
 
 def evaluate(
@@ -217,6 +338,8 @@ def evaluate(
     *,
     base_config: AUVConfig | None = None,
     progress: bool = True,
+    fixed_current: bool = False,
+    agent_missions: Mapping[str, Sequence[str]] | None = None,
 ) -> Evaluation:
     """Every agent on every (setting, mission), ``episodes`` episodes each, same seeds.
 
@@ -225,8 +348,14 @@ def evaluate(
     :class:`auv_gym.planning.Mission` or :class:`~baselines.evaluation.missions.MissionSource`
     (which carries the mission's kind). ``base_config`` (default :class:`AUVConfig`) is
     overridden by each setting; its ``dt`` is the control step every agent acts at.
+
+    ``fixed_current``: in settings with currents, every episode of a mission meets the
+    same current placement, the one its episode 0 draws (:func:`episode0_placements`), so
+    a privileged agent's solves are per (mission, leg); headings and noise still vary per
+    episode (common random numbers). ``agent_missions`` restricts an agent to some of the
+    missions (e.g. an expensive oracle to a subset); the others run every mission.
     """
-    _check_evaluate_args(agents, missions, episodes, seed)
+    chosen = _check_evaluate_args(agents, missions, episodes, seed, agent_missions)
     base = base_config or AUVConfig()
     resolved = {name: as_agent(name, a) for name, a in agents.items()}
     ev = Evaluation(
@@ -234,29 +363,17 @@ def evaluate(
         missions={name: coerce_mission(m, base) for name, m in missions.items()},
         n_episodes=episodes, seed=seed, base_config=base, trajectories={}, placements={},
         wall_time={}, mission_kinds={name: mission_kind(m) for name, m in missions.items()},
+        fixed_current=fixed_current, agent_missions=chosen,
     )  # fmt: skip
-    names = list(ev.missions)
-    batch_missions = [ev.missions[m] for m in names for _ in range(episodes)]
-    batch_seeds = [s for name in names for s in episode_seeds(seed, name, episodes)]
-    first = [j * episodes for j in range(len(names))]
     jobs = [(a, s) for s in settings for a in resolved.values()]
     bar = _progress_bar(len(jobs)) if progress else None
+    fixed: dict[str, Any] = {}
     for agent, setting in jobs:
-        cfg = setting.config(base).replace(obs_mode=agent.obs_mode)
         if bar is not None:
             bar.set_postfix_str(f"{agent.name} / {setting.name}")
-        t0 = time.perf_counter()
-        run = run_batch(agent.build(cfg), cfg, batch_missions, batch_seeds, track=first)
-        ev.wall_time[f"{agent.name}/{setting.name}"] = time.perf_counter() - t0
-        for j, mname in enumerate(names):
-            i0 = first[j]
-            ev.trajectories[(agent.name, setting.name, mname)] = run.tracks[i0]
-            ev.placements[(setting.name, mname)] = _placement_of(run.placements, i0)
-            rows = range(i0, i0 + episodes)
-            n_legs = len(ev.missions[mname]) - 1
-            ev.episodes += _episode_records(
-                agent.name, setting.name, mname, n_legs, run, rows, batch_seeds
-            )
+        if fixed_current and setting.name not in fixed:
+            fixed[setting.name] = episode0_placements(setting.config(base), ev.missions, seed)
+        _run_job(ev, agent, setting, fixed.get(setting.name))
         if bar is not None:
             bar.update(1)
     if bar is not None:

@@ -122,3 +122,47 @@ def _legacy_kind(name: str) -> str:
     if name.startswith("sa_"):
         return SA_PLANNED
     return RANDOM if name.startswith("random_") else UNSPECIFIED
+
+
+def leading_legs(missions: Mapping[str, Any], legs: int) -> dict[str, Any]:
+    """Each mission cut to its first ``legs`` legs, as a new mission ``<name>_first<legs>``.
+
+    A mission with at most ``legs`` legs is kept whole under its own name. A cut mission's
+    kind is ``"<kind>, first <legs> legs"`` (``"first <legs> legs"`` without a kind).
+    """
+    _check_int("legs", legs, 1)
+    out: dict[str, Any] = {}
+    for name, m in missions.items():
+        wp = np.asarray(getattr(m, "waypoints", m), dtype=np.float64)
+        if len(wp) - 1 <= legs:
+            out[name] = m
+            continue
+        kind = mission_kind(m)
+        cut = f"{kind}, first {legs} legs" if kind else f"first {legs} legs"
+        out[f"{name}_first{legs}"] = MissionSource(wp[: legs + 1], cut)
+    return out
+
+
+def oracle_plan(
+    missions: Mapping[str, Any],
+    oracle: str,
+    *,
+    full: bool = False,
+    legs: int = 2,
+    max_missions: int | None = None,
+) -> tuple[dict[str, Any], dict[str, list[str]]]:
+    """The missions of a benchmark run with an oracle, and the oracle's share of them.
+
+    Returns ``(missions, agent_missions)`` for :func:`baselines.evaluation.evaluate`. With
+    ``full`` the oracle runs every mission (``agent_missions`` is empty). Otherwise the
+    first ``max_missions`` missions (all by default) cut to their first ``legs`` legs
+    (:func:`leading_legs`) are added for every agent, and the oracle runs only those, so
+    that its solves stay few while its scores stay paired with every other agent's.
+    """
+    if full:
+        return dict(missions), {}
+    if max_missions is not None:
+        _check_int("max_missions", max_missions, 1)
+    chosen = dict(list(missions.items())[:max_missions])
+    cut = leading_legs(chosen, legs)
+    return {**missions, **cut}, {oracle: list(cut)}

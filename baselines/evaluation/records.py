@@ -46,7 +46,9 @@ class EpisodeRecord(Keyed):
 
     ``cost = cost_time + cost_control + cost_boundary`` (eq. 9 summed over the legs plus
     eq. 23's penalty when lost); ``leg_times[k]`` is the time of leg ``k`` (0 for a target
-    inside the start ball, NaN if not reached).
+    inside the start ball, NaN if not reached). ``placement_field``, ``placement_shift_x``,
+    ``placement_shift_y``, ``placement_symmetry``: the episode's current placement
+    (:class:`auv_gym.currents.Placement`; ``None`` without currents).
     """
 
     agent: str
@@ -65,6 +67,17 @@ class EpisodeRecord(Keyed):
     lost: bool
     truncated: bool
     leg_times: list[float]
+    placement_field: int | None = None
+    placement_shift_x: float | None = None
+    placement_shift_y: float | None = None
+    placement_symmetry: int | None = None
+
+    @property
+    def placement(self) -> PlacementTuple | None:
+        """``(field, shift_x, shift_y, symmetry)``, or ``None`` without currents."""
+        p = (self.placement_field, self.placement_shift_x, self.placement_shift_y,
+             self.placement_symmetry)  # fmt: skip
+        return None if any(v is None for v in p) else p  # type: ignore[return-value]
 
 
 @dataclass
@@ -108,8 +121,10 @@ class Evaluation:
     """What :func:`baselines.evaluation.evaluate` measured.
 
     ``trajectories[(agent, setting, mission)]`` is episode 0's ``(T, 3)`` track (for the
-    figures); ``placements[(setting, mission)]`` episode 0's current placement;
-    ``mission_kinds[mission]`` the mission's kind (:mod:`baselines.evaluation.missions`).
+    figures); ``placements[(setting, mission)]`` episode 0's current placement (with
+    ``fixed_current``, every episode's); ``mission_kinds[mission]`` the mission's kind
+    (:mod:`baselines.evaluation.missions`); ``agent_missions[agent]`` the missions an agent
+    ran when not all of them (absent: all).
     """
 
     episodes: list[EpisodeRecord]
@@ -123,3 +138,10 @@ class Evaluation:
     placements: dict[tuple[str, str], PlacementTuple | None]
     wall_time: dict[str, float]
     mission_kinds: dict[str, str] = field(default_factory=dict)
+    fixed_current: bool = False
+    agent_missions: dict[str, list[str]] = field(default_factory=dict)
+
+    def missions_of(self, agent: str) -> list[str]:
+        """The missions ``agent`` ran, in evaluation order."""
+        chosen = self.agent_missions.get(agent)
+        return list(self.missions) if chosen is None else [m for m in self.missions if m in chosen]

@@ -1,4 +1,5 @@
-"""Reports: ``table.md`` (Markdown), ``episodes.csv``, ``summary.json``, ``trajectories.npz``.
+"""Reports: ``table.md`` (Markdown), ``episodes.csv``, ``scores.csv``, ``summary.json``,
+``trajectories.npz``.
 
 :func:`write_report` writes them (and the figures of :mod:`baselines.evaluation.figures`)
 atomically; :func:`load_evaluation` reads a report folder back into an
@@ -20,10 +21,12 @@ import numpy as np
 
 from auv_gym.config import AUVConfig
 from auv_gym.io import write_atomic, write_json_atomic, write_text_atomic
-from baselines.evaluation.agents import REFERENCE_AGENT, Setting
+from baselines.evaluation.agents import ORACLE_AGENT, REFERENCE_AGENT, Setting
 from baselines.evaluation.missions import UNSPECIFIED
 from baselines.evaluation.records import EpisodeRecord, Evaluation, PlacementTuple
-from baselines.evaluation.stats import GroupStats, Interval, PairedStats, Rate, Summary, summarize
+from baselines.evaluation.score import ORACLE_SCOPE, NormalisedScore
+from baselines.evaluation.stats import GroupStats, Interval, PairedStats, Rate
+from baselines.evaluation.summary import Summary, summarize
 
 
 def _fmt_ci(stat: Interval, digits: int = 2) -> str:
@@ -45,6 +48,17 @@ def _preamble(summary: Summary) -> str:
         f"stratified mean of mission means (Welch–Satterthwaite t, the missions fixed); "
         f"'across missions': Student t over the per-mission mean differences (M − 1 "
         f"degrees of freedom, the missions a sample)."
+        + (
+            " Currents: one fixed placement per mission (its episode 0's, in "
+            "`summary.json` under `current_placements`); headings and noise vary per episode."
+            if summary.fixed_current
+            else ""
+        )
+        + "".join(
+            f" `{a}` ran only {len(ms)} of the {len(summary.missions)} missions: "
+            f"{', '.join(f'`{m}`' for m in ms)}."
+            for a, ms in summary.agent_missions.items()
+        )
     )
 
 
@@ -93,7 +107,70 @@ def markdown_table(summary: Summary, per_mission: bool = True) -> str:
                 label = labels.get(g.setting, g.setting)
                 lines.append(_row(g, paired.get((g.agent, g.setting, scope)), label))
         lines.append("")
+    if summary.oracle is not None:
+        lines += score_table(summary, per_mission)
     return "\n".join(lines)
+
+
+def _fmt_score(sc: NormalisedScore) -> str:
+    if not sc.available:
+        return "n/a"
+    h = sc.half_width
+    return f"{sc.score:.2f} ± {h:.2f}" if math.isfinite(h) else f"{sc.score:.2f}"
+
+
+def score_table(summary: Summary, per_mission: bool = True) -> list[str]:
+    """Markdown lines of the normalised scores, a table per score scope."""
+    labels = {s.name: s.label for s in summary.settings}
+    conf = int(round(100 * summary.confidence))
+    blind, oracle = summary.reference, summary.oracle
+    lines = [
+        f"## Normalised score (0 = `{blind}`, 1 = `{oracle}`)",
+        "",
+        f"score = (C_{blind} − C_agent) / (C_{blind} − C_{oracle}), paired per episode; "
+        f"{conf} % interval by the delta method of the ratio estimator (Welch–Satterthwaite "
+        f"t over missions); n/a where the interval of C_{blind} − C_{oracle} reaches 0.",
+        "",
+    ]
+    scopes = list(dict.fromkeys(sc.mission for sc in summary.scores))
+    if not per_mission:
+        scopes = [x for x in scopes if x == ORACLE_SCOPE or x == "all" or x.startswith("group:")]
+    head = (f"| setting | agent | cost ({conf} % CI) | C_{blind} − C_agent | "
+            f"C_{blind} − C_{oracle} | score ({conf} % CI) |")  # fmt: skip
+    for scope in scopes:
+        title = _scope_title(summary, scope) if scope != ORACLE_SCOPE else (
+            f"The oracle's missions ({len(summary.agent_missions.get(oracle or '', []))} of "
+            f"{len(summary.missions)})"
+        )  # fmt: skip
+        lines += [f"### {title}", "", head, "|" + "---|" * 6]
+        for sc in summary.scores:
+            if sc.mission == scope:
+                lines.append(
+                    f"| {labels.get(sc.setting, sc.setting)} | {sc.agent} | {_fmt_ci(sc.cost)} "
+                    f"| {_fmt_ci(sc.improvement)} | {_fmt_ci(sc.gap)} | {_fmt_score(sc)} |"
+                )
+        lines.append("")
+    return lines
+
+
+#: ``scores.csv``'s columns.
+SCORE_COLUMNS = ("setting", "mission", "agent", "blind", "oracle", "cost", "cost_half_width",
+                 "improvement", "improvement_half_width", "gap", "gap_ci_low", "gap_ci_high",
+                 "available", "score", "score_ci_low", "score_ci_high")  # fmt: skip
+
+
+def scores_csv(summary: Summary) -> str:
+    """The normalised scores, one row per (setting, scope, agent); blank where n/a."""
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(SCORE_COLUMNS)
+    for sc in summary.scores:
+        score = [sc.score, sc.ci_low, sc.ci_high] if sc.available else ["", "", ""]
+        row = [sc.setting, sc.mission, sc.agent, sc.blind, sc.oracle, sc.cost.mean,
+               sc.cost.half_width, sc.improvement.mean, sc.improvement.half_width, sc.gap.mean,
+               sc.gap.ci_low, sc.gap.ci_high, sc.available, *score]  # fmt: skip
+        w.writerow([repr(v) if isinstance(v, float) else v for v in row])
+    return buf.getvalue()
 
 
 #: ``episodes.csv``'s columns before the ``leg_time_<k>`` ones.
@@ -132,12 +209,14 @@ def write_report(
     out_dir: str | Path,
     *,
     reference: str = REFERENCE_AGENT,
+    oracle: str = ORACLE_AGENT,
     figures: bool = True,
     background: Any = None,
     echo: bool = True,
     extra: Mapping[str, Any] | None = None,
 ) -> dict[str, Path]:
-    """Write ``table.md``, ``episodes.csv``, ``summary.json`` and the figures to ``out_dir``.
+    """Write ``table.md``, ``episodes.csv``, ``summary.json`` and the figures to ``out_dir``,
+    and ``scores.csv`` when ``oracle`` (and ``reference``, the blind agent) was evaluated.
 
     Returns the paths by kind. ``extra`` is stored under ``"run"`` in the summary (e.g. the
     command line and the models' records).
@@ -146,7 +225,7 @@ def write_report(
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    summary = summarize(ev, reference)
+    summary = summarize(ev, reference, oracle)
     if extra:
         summary.run = dict(extra)
     table = markdown_table(summary)
@@ -155,6 +234,8 @@ def write_report(
         "episodes": write_text_atomic(out / "episodes.csv", episodes_csv(ev)),
         "summary": write_json_atomic(out / "summary.json", jsonable(summary.to_dict())),
     }
+    if summary.oracle is not None:
+        paths["scores"] = write_text_atomic(out / "scores.csv", scores_csv(summary))
     paths["trajectories"] = save_trajectories(ev, out / "trajectories.npz")
     if figures:
         for m in ev.missions:
@@ -198,7 +279,16 @@ def _record_from_row(row: Mapping[str, str]) -> EpisodeRecord:
         waypoints_reached=int(row["waypoints_reached"]),
         reached_all=row["reached_all"] == "True", lost=row["lost"] == "True",
         truncated=row["truncated"] == "True", leg_times=legs[:n_targets],
+        placement_field=_opt(int, row.get("placement_field")),
+        placement_shift_x=_opt(float, row.get("placement_shift_x")),
+        placement_shift_y=_opt(float, row.get("placement_shift_y")),
+        placement_symmetry=_opt(int, row.get("placement_symmetry")),
     )  # fmt: skip
+
+
+def _opt(kind: Any, text: str | None) -> Any:
+    """``kind(text)``, or ``None`` for a blank or missing cell."""
+    return None if not text else kind(text)
 
 
 def _load_tracks(
@@ -248,4 +338,6 @@ def load_evaluation(out_dir: str | Path) -> Evaluation:
         placements=placements,
         wall_time=dict(summary.get("wall_time_s", {})),
         mission_kinds=_kinds_of(summary),
+        fixed_current=bool(summary.get("fixed_current", False)),
+        agent_missions={k: list(v) for k, v in summary.get("agent_missions", {}).items()},
     )

@@ -3,8 +3,9 @@
 - :func:`mean_ci`: Student t interval of a mean.
 - :func:`stratified_mean_ci`: the mean of stratum (mission) means, Welch-Satterthwaite t.
 - :func:`wilson_ci`: a proportion with the Wilson score interval.
-- :func:`summarize`: per (agent, setting, scope) :class:`GroupStats`, and the paired
-  differences agent - reference per episode (:class:`PairedStats`), in a :class:`Summary`.
+- :func:`group_stats`: one (agent, setting, scope)'s :class:`GroupStats`;
+  :func:`paired_stats`: the paired differences agent - reference per episode
+  (:class:`PairedStats`); :func:`baselines.evaluation.summary.summarize` gathers them.
 
 Scopes are ``"all"`` (every mission), ``"group:<kind>"`` (each mission kind of
 :func:`baselines.evaluation.missions.mission_groups`) and each mission's name. Over
@@ -19,12 +20,11 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass
 from typing import Any
 
 import numpy as np
 
-from baselines.evaluation.agents import REFERENCE_AGENT, Setting
 from baselines.evaluation.missions import mission_groups
 from baselines.evaluation.records import EpisodeRecord, Evaluation, Keyed
 
@@ -221,52 +221,6 @@ class PairedStats(Keyed):
         return out
 
 
-@dataclass
-class Summary(Keyed):
-    """Everything :func:`summarize` computes; :meth:`to_dict` is ``summary.json``'s layout."""
-
-    confidence: float
-    reference: str | None
-    episodes_per_mission: int
-    seed: int
-    agents: list[str]
-    settings: list[Setting]
-    missions: dict[str, np.ndarray]
-    mission_kinds: dict[str, str]
-    mission_groups: dict[str, list[str]]
-    base_config: Any
-    groups: list[GroupStats]
-    paired: list[PairedStats]
-    wall_time_s: dict[str, float]
-    run: dict[str, Any] | None = None
-    extras: dict[str, Any] = field(default_factory=dict)
-
-    def scopes(self) -> list[str]:
-        """``"all"``, then ``"group:<kind>"`` per group, then each mission's name."""
-        return ["all", *(f"group:{k}" for k in self.mission_groups), *self.missions]
-
-    def to_dict(self) -> dict[str, Any]:
-        out: dict[str, Any] = {
-            "confidence": self.confidence,
-            "reference": self.reference,
-            "episodes_per_mission": self.episodes_per_mission,
-            "seed": self.seed,
-            "agents": list(self.agents),
-            "settings": [asdict(s) for s in self.settings],
-            "missions": {k: np.asarray(v).tolist() for k, v in self.missions.items()},
-            "mission_groups": {k: list(v) for k, v in self.mission_groups.items()},
-            "mission_kinds": dict(self.mission_kinds),
-            "base_config": asdict(self.base_config),
-            "groups": [g.to_dict() for g in self.groups],
-            "paired": [p.to_dict() for p in self.paired],
-            "wall_time_s": dict(self.wall_time_s),
-        }
-        out.update(self.extras)
-        if self.run is not None:
-            out["run"] = dict(self.run)
-        return out
-
-
 _Index = Mapping[tuple[str, str, str, int], EpisodeRecord]
 
 
@@ -324,31 +278,3 @@ def scope_missions(ev: Evaluation) -> dict[str, list[str]]:
 def episode_index(ev: Evaluation) -> dict[tuple[str, str, str, int], EpisodeRecord]:
     """The episodes by ``(agent, setting, mission, episode)``."""
     return {(r.agent, r.setting, r.mission, r.episode): r for r in ev.episodes}
-
-
-def summarize(ev: Evaluation, reference: str = REFERENCE_AGENT) -> Summary:
-    """Aggregates per (agent, setting) over every scope (:func:`scope_missions`), and the
-    paired differences ``agent - reference`` of the per-episode cost (and time) for each."""
-    scopes = scope_missions(ev)
-    index = episode_index(ev)
-    groups: list[GroupStats] = []
-    paired: list[PairedStats] = []
-    for s in ev.settings:
-        for a in ev.agents:
-            for scope, ms in scopes.items():
-                chosen = set(ms)
-                recs = [r for r in ev.episodes
-                        if r.agent == a and r.setting == s.name and r.mission in chosen]  # fmt: skip
-                groups.append(group_stats(a, s.name, scope, recs, ms))
-                if reference in ev.agents and a != reference:
-                    paired.append(
-                        paired_stats(index, a, reference, s.name, scope, ms, ev.n_episodes)
-                    )
-    kinds = {m: ev.mission_kinds.get(m, "") for m in ev.missions}
-    return Summary(
-        confidence=CONFIDENCE, reference=reference if reference in ev.agents else None,
-        episodes_per_mission=ev.n_episodes, seed=ev.seed, agents=list(ev.agents),
-        settings=list(ev.settings), missions=dict(ev.missions), mission_kinds=kinds,
-        mission_groups=mission_groups(kinds), base_config=ev.base_config, groups=groups,
-        paired=paired, wall_time_s={k: round(v, 3) for k, v in ev.wall_time.items()},
-    )  # fmt: skip

@@ -1,0 +1,141 @@
+"""The normalised score: how much of the gap between the blind HJB and the oracle an agent closes.
+
+For one setting and a set of missions (strata ``m = 1..M``, episodes ``e`` on common
+random numbers), with ``b``, ``o``, ``a`` the per-episode costs of the blind HJB agent
+(the reference, :data:`~baselines.evaluation.agents.REFERENCE_AGENT`), the oracle and
+the agent::
+
+    n_me = b_me - a_me          (the agent's improvement on the blind agent)
+    d_me = b_me - o_me          (the oracle's: the headroom)
+    N = (1/M) sum_m mean_e n_me,   D = (1/M) sum_m mean_e d_me
+    score = N / D               (0: the blind HJB, 1: the oracle; docs/MODEL.md)
+
+The interval is the ratio estimator's delta method (linearisation): with the residuals
+``z_me = n_me - score d_me``, ``Var(score) ~ Var(zbar) / D^2``, where ``zbar`` is the
+stratified mean of ``z`` (per stratum ``Var(n) - 2 score Cov(n, d) + score^2 Var(d)``,
+over ``n_m`` episodes), and the half-width is ``t_{(1+c)/2, df} se(zbar) / |D|`` with the
+Welch-Satterthwaite ``df`` of the strata (:func:`~baselines.evaluation.stats.stratified_mean_ci`
+applied to ``z``). The pairing on common noise enters through ``Cov(n, d)``. The score is
+reported only where the headroom is clearly positive (the paired interval of ``D`` lies
+above 0); elsewhere it is ``n/a`` (NaN), as the ratio is then unstable.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from baselines.evaluation.agents import ORACLE_AGENT, REFERENCE_AGENT
+from baselines.evaluation.records import Evaluation, Keyed
+from baselines.evaluation.stats import CONFIDENCE, Interval, scope_missions, stratified_mean_ci
+
+#: How the score's interval is computed (recorded in ``summary.json``).
+SCORE_METHOD = "delta method (ratio estimator, Welch-Satterthwaite t over missions)"
+#: Name of the scope holding exactly the missions a restricted oracle ran.
+ORACLE_SCOPE = "oracle_missions"
+
+
+@dataclass(frozen=True)
+class NormalisedScore(Keyed):
+    """One agent's normalised score in one setting over one scope's missions.
+
+    ``cost``: the agent's mean cost; ``improvement``: ``C_blind - C_agent`` and ``gap``:
+    ``C_blind - C_oracle``, both paired per episode; ``score`` with ``[ci_low, ci_high]``
+    (NaN unless ``available``: ``gap.ci_low > 0``).
+    """
+
+    agent: str
+    blind: str
+    oracle: str
+    setting: str
+    mission: str
+    cost: Interval
+    improvement: Interval
+    gap: Interval
+    score: float
+    ci_low: float
+    ci_high: float
+    half_width: float
+    available: bool
+
+    def to_dict(self) -> dict[str, object]:
+        return asdict(self)
+
+
+def ratio_ci(
+    numer: Sequence[Sequence[float] | np.ndarray],
+    denom: Sequence[Sequence[float] | np.ndarray],
+    confidence: float = CONFIDENCE,
+) -> tuple[float, float]:
+    """``(N / D, half-width)`` of the paired ratio of stratified means (module docstring).
+
+    ``numer[m]`` and ``denom[m]`` hold stratum ``m``'s per-episode values, paired.
+    """
+    n = [np.asarray(x, dtype=np.float64) for x in numer]
+    d = [np.asarray(x, dtype=np.float64) for x in denom]
+    if len(n) != len(d) or any(a.shape != b.shape for a, b in zip(n, d, strict=True)):
+        raise ValueError("numer and denom must hold paired arrays of the same shapes")
+    big_n = float(np.mean([a.mean() for a in n]))
+    big_d = float(np.mean([b.mean() for b in d]))
+    if big_d == 0.0:
+        return math.nan, math.nan
+    r = big_n / big_d
+    z = [a - r * b for a, b in zip(n, d, strict=True)]
+    return r, stratified_mean_ci(z, confidence).half_width / abs(big_d)
+
+
+def score_of(
+    blind: Sequence[np.ndarray],
+    oracle: Sequence[np.ndarray],
+    agent: Sequence[np.ndarray],
+    confidence: float = CONFIDENCE,
+) -> tuple[Interval, Interval, float, float, bool]:
+    """``(improvement, gap, score, half_width, available)`` from per-mission paired costs."""
+    imp = [np.asarray(b) - np.asarray(a) for b, a in zip(blind, agent, strict=True)]
+    gap = [np.asarray(b) - np.asarray(o) for b, o in zip(blind, oracle, strict=True)]
+    gap_ci = stratified_mean_ci(gap, confidence)
+    ok = bool(gap_ci.ci_low > 0.0)
+    score, half = ratio_ci(imp, gap, confidence) if ok else (math.nan, math.nan)
+    return stratified_mean_ci(imp, confidence), gap_ci, score, half, ok
+
+
+def score_scopes(ev: Evaluation, oracle: str = ORACLE_AGENT) -> dict[str, list[str]]:
+    """The scopes the score is reported for: those of :func:`scope_missions` whose missions
+    the oracle all ran, and, if it ran only some, :data:`ORACLE_SCOPE` (exactly those)."""
+    ran = ev.missions_of(oracle)
+    scopes = {k: v for k, v in scope_missions(ev).items() if set(v) <= set(ran)}
+    if ran != list(ev.missions):
+        scopes = {ORACLE_SCOPE: ran, **scopes}
+    return scopes
+
+
+def normalised_scores(
+    ev: Evaluation, blind: str = REFERENCE_AGENT, oracle: str = ORACLE_AGENT
+) -> list[NormalisedScore]:
+    """Every agent's :class:`NormalisedScore` per setting and score scope (empty unless
+    both ``blind`` and ``oracle`` were evaluated)."""
+    if blind not in ev.agents or oracle not in ev.agents:
+        return []
+    costs = {(r.agent, r.setting, r.mission, r.episode): r.cost for r in ev.episodes}
+
+    def per_mission(agent: str, setting: str, ms: Sequence[str]) -> list[np.ndarray]:
+        return [np.array([costs[(agent, setting, m, e)] for e in range(ev.n_episodes)])
+                for m in ms]  # fmt: skip
+
+    out = []
+    for s in ev.settings:
+        for scope, ms in score_scopes(ev, oracle).items():
+            b, o = per_mission(blind, s.name, ms), per_mission(oracle, s.name, ms)
+            for a in ev.agents:
+                if not set(ms) <= set(ev.missions_of(a)):
+                    continue
+                own = per_mission(a, s.name, ms)
+                imp, gap, score, half, ok = score_of(b, o, own)
+                out.append(NormalisedScore(
+                    a, blind, oracle, s.name, scope, stratified_mean_ci(own), imp, gap,
+                    score, score - half, score + half, half, ok,
+                ))  # fmt: skip
+    return out

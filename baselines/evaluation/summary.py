@@ -1,0 +1,141 @@
+"""Everything a report states, computed once: :func:`summarize` gives a :class:`Summary`.
+
+Per (agent, setting, scope): :class:`~baselines.evaluation.stats.GroupStats`; the paired
+differences agent - reference (:class:`~baselines.evaluation.stats.PairedStats`); and,
+when the oracle was evaluated, each agent's normalised score
+(:class:`~baselines.evaluation.score.NormalisedScore`). Scopes are ``"all"``,
+``"group:<kind>"`` per mission kind, and each mission (an agent restricted to some
+missions gets only the scopes it covers).
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+import numpy as np
+
+from baselines.evaluation.agents import ORACLE_AGENT, REFERENCE_AGENT, Setting
+from baselines.evaluation.missions import mission_groups
+from baselines.evaluation.records import Evaluation, Keyed, PlacementTuple
+from baselines.evaluation.score import SCORE_METHOD, NormalisedScore, normalised_scores
+from baselines.evaluation.stats import (
+    CONFIDENCE,
+    GroupStats,
+    PairedStats,
+    episode_index,
+    group_stats,
+    paired_stats,
+    scope_missions,
+)
+
+
+@dataclass
+class Summary(Keyed):
+    """Everything :func:`summarize` computes; :meth:`to_dict` is ``summary.json``'s layout.
+
+    ``current_placements[setting][mission]``: the mission's fixed current placement
+    (with ``fixed_current``; episode 0's otherwise). ``agent_missions``: the agents that
+    ran only some missions, with those missions.
+    """
+
+    confidence: float
+    reference: str | None
+    episodes_per_mission: int
+    seed: int
+    agents: list[str]
+    settings: list[Setting]
+    missions: dict[str, np.ndarray]
+    mission_kinds: dict[str, str]
+    mission_groups: dict[str, list[str]]
+    base_config: Any
+    groups: list[GroupStats]
+    paired: list[PairedStats]
+    wall_time_s: dict[str, float]
+    run: dict[str, Any] | None = None
+    oracle: str | None = None
+    scores: list[NormalisedScore] = field(default_factory=list)
+    fixed_current: bool = False
+    current_placements: dict[str, dict[str, PlacementTuple | None]] = field(default_factory=dict)
+    agent_missions: dict[str, list[str]] = field(default_factory=dict)
+
+    def scopes(self) -> list[str]:
+        """``"all"``, then ``"group:<kind>"`` per group, then each mission's name."""
+        return ["all", *(f"group:{k}" for k in self.mission_groups), *self.missions]
+
+    def to_dict(self) -> dict[str, Any]:
+        out: dict[str, Any] = {
+            "confidence": self.confidence,
+            "reference": self.reference,
+            "episodes_per_mission": self.episodes_per_mission,
+            "seed": self.seed,
+            "agents": list(self.agents),
+            "settings": [asdict(s) for s in self.settings],
+            "missions": {k: np.asarray(v).tolist() for k, v in self.missions.items()},
+            "mission_groups": {k: list(v) for k, v in self.mission_groups.items()},
+            "mission_kinds": dict(self.mission_kinds),
+            "base_config": asdict(self.base_config),
+            "groups": [g.to_dict() for g in self.groups],
+            "paired": [p.to_dict() for p in self.paired],
+            "wall_time_s": dict(self.wall_time_s),
+            "fixed_current": self.fixed_current,
+            "current_placements": {
+                s: {m: None if p is None else list(p) for m, p in by.items()}
+                for s, by in self.current_placements.items()
+            },
+            "agent_missions": {k: list(v) for k, v in self.agent_missions.items()},
+        }
+        if self.oracle is not None:
+            out["oracle"] = self.oracle
+            out["score_method"] = SCORE_METHOD
+            out["scores"] = [s.to_dict() for s in self.scores]
+        if self.run is not None:
+            out["run"] = dict(self.run)
+        return out
+
+
+def _groups_and_pairs(ev: Evaluation, reference: str) -> tuple[list[GroupStats], list[PairedStats]]:
+    scopes = scope_missions(ev)
+    index = episode_index(ev)
+    groups: list[GroupStats] = []
+    paired: list[PairedStats] = []
+    ran = {a: set(ev.missions_of(a)) for a in ev.agents}
+    for s in ev.settings:
+        for a in ev.agents:
+            for scope, ms in scopes.items():
+                chosen = set(ms)
+                if not chosen <= ran[a]:
+                    continue  # an agent restricted to some missions: only scopes it covers
+                recs = [r for r in ev.episodes
+                        if r.agent == a and r.setting == s.name and r.mission in chosen]  # fmt: skip
+                groups.append(group_stats(a, s.name, scope, recs, ms))
+                if reference in ev.agents and a != reference and chosen <= ran[reference]:
+                    paired.append(
+                        paired_stats(index, a, reference, s.name, scope, ms, ev.n_episodes)
+                    )
+    return groups, paired
+
+
+def summarize(
+    ev: Evaluation, reference: str = REFERENCE_AGENT, oracle: str = ORACLE_AGENT
+) -> Summary:
+    """Aggregates per (agent, setting) over every scope, the paired differences
+    ``agent - reference`` of the per-episode cost (and time) for each, and the normalised
+    scores (``reference`` the blind agent) when ``oracle`` was evaluated."""
+    groups, paired = _groups_and_pairs(ev, reference)
+    kinds = {m: ev.mission_kinds.get(m, "") for m in ev.missions}
+    placements: dict[str, dict[str, PlacementTuple | None]] = {}
+    for (setting, mission), p in ev.placements.items():
+        placements.setdefault(setting, {})[mission] = p
+    has_oracle = oracle in ev.agents and reference in ev.agents
+    return Summary(
+        confidence=CONFIDENCE, reference=reference if reference in ev.agents else None,
+        episodes_per_mission=ev.n_episodes, seed=ev.seed, agents=list(ev.agents),
+        settings=list(ev.settings), missions=dict(ev.missions), mission_kinds=kinds,
+        mission_groups=mission_groups(kinds), base_config=ev.base_config, groups=groups,
+        paired=paired, wall_time_s={k: round(v, 3) for k, v in ev.wall_time.items()},
+        oracle=oracle if has_oracle else None,
+        scores=normalised_scores(ev, reference, oracle) if has_oracle else [],
+        fixed_current=ev.fixed_current, current_placements=placements,
+        agent_missions={k: list(v) for k, v in ev.agent_missions.items()},
+    )  # fmt: skip
