@@ -31,6 +31,7 @@ import os
 import pickle
 import platform
 import shlex
+import shutil
 import subprocess
 import sys
 import time
@@ -79,15 +80,28 @@ def load_hyperparams(setting: str, path: str | os.PathLike[str] | None = None) -
     """
     path = Path(path) if path is not None else HYPERPARAMS_PATH
     with open(path, encoding="utf-8") as fh:
-        data = yaml.safe_load(fh)
+        try:
+            data = yaml.safe_load(fh)
+        except yaml.YAMLError as exc:
+            raise ValueError(f"{path} is not valid YAML: {exc}") from exc
     if not isinstance(data, dict) or setting not in data:
-        allowed = sorted(data) if isinstance(data, dict) else []
+        allowed = sorted(map(str, data)) if isinstance(data, dict) else []
         raise ValueError(f"setting must be one of {allowed} (entries of {path}); got {setting!r}")
-    entry = dict(data[setting])
+    entry = data[setting]
+    if not isinstance(entry, dict) or not isinstance(entry.get("env_kwargs") or {}, dict):
+        raise ValueError(f"{path}: entry {setting!r} must be a mapping with a mapping env_kwargs")
     env_kwargs = dict(entry.get("env_kwargs") or {})
-    AUVConfig().replace(**env_kwargs)  # validates names and ranges
+    try:
+        AUVConfig().replace(**env_kwargs)  # validates names and ranges
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{path}: {setting}.env_kwargs: {exc}") from exc
     n_envs = entry.get("n_envs", 8)
-    n_timesteps = int(float(entry.get("n_timesteps", 1e6)))
+    try:
+        n_timesteps = int(float(entry.get("n_timesteps", 1e6)))
+    except (TypeError, ValueError, OverflowError):
+        raise ValueError(
+            f"{path}: {setting}.n_timesteps must be a number; got {entry.get('n_timesteps')!r}"
+        ) from None
     _check_int("n_envs", n_envs, 1, 4096)
     _check_int("n_timesteps", n_timesteps, 1)
     ppo_kwargs = {k: v for k, v in entry.items() if k not in _NON_PPO_KEYS}
@@ -417,6 +431,7 @@ class TrainArgs:
     run_name: str = _help("folder under runs_dir; '' = ppo-<setting>-s<seed>", default="")
     runs_dir: str = _help("root folder of the runs", default="runs")
     resume: str = _help("checkpoint .zip to continue from ('' = fresh start)", default="")
+    force: bool = _help("clear an existing run folder of the same name first", default=False)
     checkpoint_freq: int = _help("env steps between checkpoints (0 = none)", default=100_000)
     eval_freq: int = _help("env steps between evaluations at the default dt (0 = none)",
                            default=100_000)  # fmt: skip
@@ -431,6 +446,7 @@ class TrainArgs:
                        default=False)  # fmt: skip
     ship_best: bool = _help("ship the best evaluated checkpoint instead of the final model",
                             default=False)  # fmt: skip
+    models_dir: str = _help("where --ship writes ('' = baselines/models)", default="")
 
     def __post_init__(self) -> None:
         _check_int("seed", self.seed, 0)
@@ -440,6 +456,16 @@ class TrainArgs:
         _check_int("n_eval_episodes", self.n_eval_episodes, 1)
         _check_int("eval_envs", self.eval_envs, 1, 4096)
         _check_int("torch_threads", self.torch_threads, 1, 256)
+        name = self.name
+        if name in (".", "..") or "/" in name or os.sep in name or not name.strip():
+            raise ValueError(f"run_name must be a plain folder name (no '/'); got {name!r}")
+        if self.ship_best and not self.ship:
+            raise ValueError("ship_best needs ship=True (--ship --ship-best)")
+        if self.ship_best and self.eval_freq == 0:
+            raise ValueError(
+                "ship_best needs evaluations of this run (eval_freq > 0); with eval_freq = 0 "
+                "ship the final model (--ship alone)"
+            )
 
     @property
     def name(self) -> str:
@@ -483,18 +509,25 @@ def train(args: TrainArgs, command: str | None = None) -> TrainResult:
     """
     import stable_baselines3
     import torch
-    from stable_baselines3 import PPO
-    from stable_baselines3.common.vec_env import VecNormalize
 
     torch.set_num_threads(args.torch_threads)
     hp = load_hyperparams(args.setting, args.hyperparams)
     total = args.total_timesteps or hp.n_timesteps
+    if args.ship_best and args.eval_freq > total:
+        raise ValueError(
+            f"ship_best needs evaluations of this run: eval_freq ({args.eval_freq}) must be "
+            f"<= total_timesteps ({total})"
+        )
+    if args.ship:
+        _check_ship_setting(args.setting, Path(args.models_dir or MODELS_DIR))
     run_dir = Path(args.runs_dir) / args.name
-    command = command or shlex.join([sys.executable, *sys.argv])
+    command = command or command_line()
     resume = Path(args.resume) if args.resume else None
     if resume is not None:
         if not resume.is_file():
             raise ValueError(f"resume must be an existing checkpoint .zip; got {args.resume!r}")
+    clear = check_run_dir(run_dir, resume=resume, force=args.force)
+    if resume is not None:
         stats = vecnormalize_path(resume)
         if hp.normalize_reward and stats is None:
             raise ValueError(
@@ -512,8 +545,8 @@ def train(args: TrainArgs, command: str | None = None) -> TrainResult:
     previous_wall: float | None = 0.0
     if resume is not None:
         if hp.normalize_reward:
-            env = VecNormalize.load(str(vecnormalize_path(resume)), env.venv)
-        model = PPO.load(str(resume), env=env, device="cpu", tensorboard_log=tb)
+            env = load_vecnormalize(vecnormalize_path(resume), env.venv)
+        model = load_checkpoint(resume, env, tensorboard_log=tb)
         remaining = total - int(model.num_timesteps)
         if remaining <= 0:
             env.close()
@@ -528,6 +561,8 @@ def train(args: TrainArgs, command: str | None = None) -> TrainResult:
     else:
         model = make_model(hp, env, args.seed, tensorboard_log=tb)
         remaining = total
+    if clear:
+        clear_run_dir(run_dir)
     run_dir.mkdir(parents=True, exist_ok=True)
     write_json_atomic(
         run_dir / "args.json",
@@ -576,15 +611,108 @@ def train(args: TrainArgs, command: str | None = None) -> TrainResult:
     eval_env.close()
     if args.ship:
         best = run_dir / "eval" / "best_model.zip"
-        if args.ship_best and best.is_file():
+        if args.ship_best:
+            _check_best_is_this_runs(best, record)
             best_wall = checkpoint_wall_time(best)
             shipped = {**record, "shipped": "eval/best_model.zip",
                        "total_timesteps": record["best_eval_timesteps"],
                        "wall_time_s": None if best_wall is None else round(best_wall, 1)}  # fmt: skip
-            ship_model(best, args.setting, shipped)
+            ship_model(best, args.setting, shipped, args.models_dir or None)
         else:
-            ship_model(model_path, args.setting, {**record, "shipped": "model.zip"})
+            ship_model(model_path, args.setting, {**record, "shipped": "model.zip"},
+                       args.models_dir or None)  # fmt: skip
     return TrainResult(run_dir, model_path, int(model.num_timesteps), wall, record)
+
+
+def command_line(argv: list[str] | None = None) -> str:
+    """The command that started this process, in a portable form (no interpreter path):
+    ``auv-gym ...``, ``python -m baselines.<module> ...`` or ``python <script> ...`` (the
+    script relative to the working directory when it lies below it)."""
+    argv = list(sys.argv if argv is None else argv)
+    prog = Path(argv[0]) if argv and argv[0] else Path("python")
+    if prog.suffix != ".py":
+        head = [prog.name]
+    elif prog.resolve().parent == Path(__file__).resolve().parent:
+        head = ["python", "-m", f"baselines.{prog.stem}"]
+    else:
+        try:
+            head = ["python", str(prog.resolve().relative_to(Path.cwd().resolve()))]
+        except ValueError:
+            head = ["python", prog.name]
+    return shlex.join([*head, *argv[1:]])
+
+
+def check_run_dir(run_dir: Path, *, resume: Path | None, force: bool) -> bool:
+    """Make sure a run never mixes with another run's files in ``run_dir``; ``True`` if
+    the folder must be cleared (:func:`clear_run_dir`) before training.
+
+    A missing or empty folder is fine. A folder holding files is accepted only to resume
+    one of its own checkpoints (``resume`` inside it), or with ``force``: its contents are
+    then deleted (only in a folder that looks like a run: it has ``args.json``).
+    """
+    if not run_dir.exists() or (run_dir.is_dir() and not any(run_dir.iterdir())):
+        return False
+    if not run_dir.is_dir():
+        raise ValueError(f"run folder {run_dir} exists and is not a folder")
+    inside = resume is not None and resume.resolve().is_relative_to(run_dir.resolve())
+    if inside and force:
+        raise ValueError(f"force would delete {resume}, the checkpoint to resume")
+    if inside:
+        return False
+    if not force:
+        what = "another run's files" if resume is not None else "a run"
+        raise FileExistsError(
+            f"run folder {run_dir} already holds {what}; resume one of its checkpoints "
+            f"(--resume), pick another --run-name, or pass --force to delete it first"
+        )
+    if not (run_dir / "args.json").is_file():
+        raise ValueError(
+            f"force: {run_dir} does not look like a training run (no args.json); not deleted"
+        )
+    return True
+
+
+def clear_run_dir(run_dir: Path) -> None:
+    """Delete the contents of ``run_dir`` (checkpoints, evaluations, models, logs)."""
+    for child in run_dir.iterdir():
+        if child.is_dir() and not child.is_symlink():
+            shutil.rmtree(child)
+        else:
+            child.unlink()
+
+
+def load_vecnormalize(path: str | os.PathLike[str] | None, venv: Any) -> Any:
+    """``VecNormalize.load(path, venv)``; a damaged file is a ``ValueError`` naming it."""
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    try:
+        return VecNormalize.load(str(path), venv)
+    except Exception as exc:  # unpickling a damaged file can raise almost anything
+        raise ValueError(f"{path} is not readable VecNormalize statistics: {exc!r}") from exc
+
+
+def load_checkpoint(path: str | os.PathLike[str], env: Any, **kwargs: Any) -> Any:
+    """``PPO.load(path, env)`` on the CPU; a damaged or mismatching file is a ``ValueError``."""
+    from stable_baselines3 import PPO
+
+    try:
+        return PPO.load(str(path), env=env, device="cpu", **kwargs)
+    except Exception as exc:  # a damaged zip or pickle can raise almost anything
+        raise ValueError(f"{path} is not a loadable PPO checkpoint: {exc!r}") from exc
+
+
+def _check_best_is_this_runs(best: Path, record: Mapping[str, Any]) -> None:
+    """Refuse to ship a ``best_model.zip`` that is not the best of this run's evaluations."""
+    meta = best.with_suffix(".json")
+    steps = record.get("best_eval_timesteps")
+    found = json.loads(meta.read_text(encoding="utf-8")).get("num_timesteps") if (
+        best.is_file() and meta.is_file()) else None  # fmt: skip
+    if steps is None or found != steps:
+        raise ValueError(
+            f"ship_best: {best} is not the best evaluation of this run (evaluations best at "
+            f"{steps} steps, the file is from {found}); nothing shipped, the final model is "
+            f"{best.parent.parent / 'model.zip'}"
+        )
 
 
 def _vecnormalize_candidates(checkpoint: Path) -> list[Path]:
@@ -645,16 +773,24 @@ def ship_model(
 ) -> Path:
     """Copy ``model_path`` to ``<models_dir>/ppo_<setting>.zip`` with its JSON record.
 
-    Both files are written atomically (unique temporary names, removed on failure), the
+    ``setting`` must be one of :data:`SETTINGS` in the shipped folder (the default
+    :data:`MODELS_DIR`); any plain name elsewhere. Both files are written atomically (unique temporary names, removed on failure), the
     JSON first: a reader never finds a new zip beside an old record or no record.
     """
-    _check_choice("setting", setting, SETTINGS)
     folder = Path(models_dir) if models_dir is not None else MODELS_DIR
+    _check_ship_setting(setting, folder)
     dest = folder / f"ppo_{setting}.zip"
     data = Path(model_path).read_bytes()
     write_json_atomic(dest.with_suffix(".json"), dict(record))
     write_atomic(dest, lambda fh: fh.write(data))
     return dest
+
+
+def _check_ship_setting(setting: str, folder: Path) -> None:
+    if folder.resolve() == MODELS_DIR.resolve():
+        _check_choice("setting", setting, SETTINGS)
+    elif not setting or "/" in setting or os.sep in setting:
+        raise ValueError(f"setting must be a plain name to ship; got {setting!r}")
 
 
 def shipped_model_path(setting: str, models_dir: str | os.PathLike[str] | None = None) -> Path:
@@ -673,21 +809,14 @@ def load_shipped_model(setting: str, models_dir: str | os.PathLike[str] | None =
     return PPO.load(str(path), device="cpu")
 
 
-def args_parser(cls: type, description: str) -> Any:
-    """An ``argparse`` parser from a dataclass whose fields carry ``metadata['help']``."""
-    import argparse
+def args_parser(cls: type | None = None, description: str = "train PPO on AUVWaypoint-v0") -> Any:
+    """The training argument parser (the same as ``auv-gym train``'s), for ``TrainArgs``."""
+    from baselines.cli import ArgumentParser, add_train_arguments
 
-    parser = argparse.ArgumentParser(description=description)
-    for f in dataclasses.fields(cls):
-        flag = "--" + f.name.replace("_", "-")
-        default = f.default
-        help_text = f"{f.metadata.get('help', '')} (default: {default!r})"
-        if f.type in ("bool", bool):
-            parser.add_argument(flag, action=argparse.BooleanOptionalAction, default=default,
-                                help=help_text)  # fmt: skip
-        else:
-            kind = {"int": int, "float": float, "str": str}.get(str(f.type), str)
-            parser.add_argument(flag, type=kind, default=default, help=help_text)
+    if cls is not None and cls is not TrainArgs:
+        raise TypeError(f"args_parser builds the parser of TrainArgs; got {cls!r}")
+    parser = ArgumentParser(description=description)
+    add_train_arguments(parser)
     return parser
 
 
@@ -700,7 +829,12 @@ __all__ = [
     "TrainResult",
     "WallClock",
     "AtomicCheckpointCallback",
+    "check_run_dir",
     "checkpoint_wall_time",
+    "clear_run_dir",
+    "command_line",
+    "load_checkpoint",
+    "load_vecnormalize",
     "save_checkpoint",
     "save_model_atomic",
     "save_vecnormalize_atomic",

@@ -1,0 +1,272 @@
+"""``auv-gym``: every user error is one line on stderr with exit status 2, no traceback;
+nothing shipped or saved is overwritten without an explicit flag."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import subprocess
+import sys
+from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+import baselines
+from baselines import cli
+
+REPO = Path(__file__).resolve().parents[1]
+SHIPPED_MISSIONS = Path(baselines.__file__).with_name("missions")
+
+
+def _run(
+    args: list[str], cwd: Path, env: dict[str, str] | None = None
+) -> subprocess.CompletedProcess[str]:
+    full = {**os.environ, "PYTHONPATH": str(REPO), **(env or {})}
+    full.pop("AUV_GYM_DEBUG", None)
+    return subprocess.run(
+        [sys.executable, "-m", "baselines.cli", *args], cwd=cwd, env=full, capture_output=True,
+        text=True, timeout=120,
+    )  # fmt: skip
+
+
+def _tree_digest(folder: Path) -> dict[str, str]:
+    return {p.name: hashlib.sha256(p.read_bytes()).hexdigest() for p in sorted(folder.iterdir())}
+
+
+@pytest.fixture(scope="module")
+def files(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
+    """Bad inputs on disk: a plain file, an empty folder, a broken YAML, a damaged model..."""
+    root = tmp_path_factory.mktemp("cli")
+    out: dict[str, Path] = {"root": root}
+    out["file"] = root / "a_file.txt"
+    out["file"].write_text("not a folder")
+    out["empty"] = root / "empty"
+    out["empty"].mkdir()
+    out["yaml"] = root / "bad.yml"
+    out["yaml"].write_text("paper: {env_kwargs: [unclosed\n")
+    out["zip"] = root / "broken.zip"
+    out["zip"].write_bytes(b"PK\x03\x04 this is not a zip archive")
+    ckpt = root / "ckpt"
+    ckpt.mkdir()
+    (ckpt / "model.zip").write_bytes(b"unused: the statistics are read first")
+    (ckpt / "vecnormalize.pkl").write_bytes(b"\x80\x04\x95garbage")
+    out["ckpt"] = ckpt / "model.zip"
+    run = root / "runs" / "taken"
+    run.mkdir(parents=True)
+    (run / "args.json").write_text("{}")
+    (run / "model.zip").write_bytes(b"old model")
+    out["runs"] = root / "runs"
+    mission = root / "missions" / "sa_greedy_s0.json"
+    mission.parent.mkdir()
+    mission.write_text('{"keep": "me"}')
+    out["missions"] = mission.parent
+    return out
+
+
+# (arguments, a fragment the one-line message must contain). "{name}" is a path in `files`.
+BAD: list[tuple[str, str]] = [
+    ("", "required"),
+    ("evaluate --episodes 0", "--episodes"),
+    ("evaluate --seed -1", "--seed"),
+    ("evaluate --dt 0", "--dt"),
+    ("evaluate --dt 100", "dt"),
+    ("evaluate --max-sa -1", "--max-sa"),
+    ("evaluate --random -1", "--random"),
+    ("evaluate --torch-threads 0", "--torch-threads"),
+    ("evaluate --settings ''", "--settings"),
+    ("evaluate --settings a,z", "'z'"),
+    ("evaluate --agents ''", "--agents"),
+    ("evaluate --agents /nonexistent.zip", "no model file at /nonexistent.zip"),
+    ("evaluate --agents {zip} --max-sa 0 --random 1", "cannot load"),
+    ("evaluate --agents PPO-paper --models-dir {empty}", "no model file"),
+    ("evaluate --missions-dir /nonexistent", "--missions-dir"),
+    ("evaluate --missions-dir {empty}", "no mission"),
+    ("evaluate --max-sa 0 --random 0", "no missions"),
+    ("evaluate --out {file}", "not a folder"),
+    ("evaluate --bogus 1", "unrecognized"),
+    ("plan --count -2", "--count"),
+    ("plan --method bogus", "invalid choice"),
+    ("plan --d-r -0.3", "--d-r"),
+    ("plan --out {file}", "not a folder"),
+    ("plan --out " + str(SHIPPED_MISSIONS), "--force"),
+    ("plan --method greedy --out {missions}", "sa_greedy_s0.json"),
+    ("plan --n 1 --method greedy --out {empty}", "n"),
+    ("solve --method foo", "invalid choice"),
+    ("solve --sigma 0", "--sigma"),
+    ("solve --sigma 1e9", "sigma"),
+    ("solve --n-phi 7", "n_phi"),
+    ("figures /nonexistent/report", "no report"),
+    ("demo --out {file}", ".png"),
+    ("demo --out {file}/x.png", "not a folder"),
+    ("demo --mission nope --agents HJB", "nope"),
+    ("demo --episodes 3", "unrecognized"),
+    ("train --seed -1", "--seed"),
+    ("train --eval-envs 0", "--eval-envs"),
+    ("train --runs-dir {file}", "--runs-dir"),
+    ("train --run-name a/b", "run_name"),
+    ("train --ship --ship-best --eval-freq 0", "eval_freq"),
+    ("train --ship-best", "ship"),
+    ("train --hyperparams {yaml}", "bad.yml"),
+    ("train --resume {ckpt} --run-name fresh --runs-dir {runs}", "vecnormalize.pkl"),
+    ("train --runs-dir {runs} --run-name taken", "--force"),
+]
+
+
+def test_every_user_error_is_one_line_and_exit_2(files: dict[str, Path]) -> None:
+    """Each bad command line in a subprocess: exit 2, one stderr line naming the problem."""
+    import shlex
+
+    fmt = {k: str(v) for k, v in files.items()}
+    cases = [(shlex.split(a.format(**fmt)), frag) for a, frag in BAD]
+    cwd = files["root"] / "cwd"
+    cwd.mkdir(exist_ok=True)
+    cases.sort(key=lambda c: c[0][:1] != ["train"])  # the slow ones (torch) first
+    with ThreadPoolExecutor(max_workers=4) as pool:
+        results = list(pool.map(lambda c: _run(c[0], cwd), cases))
+    failures = []
+    for (args, frag), res in zip(cases, results, strict=True):
+        lines = [ln for ln in res.stderr.splitlines() if ln.strip()]
+        ok = (res.returncode == 2 and len(lines) == 1 and "Traceback" not in res.stderr
+              and lines[0].startswith("auv-gym") and frag in lines[0])  # fmt: skip
+        if not ok:
+            failures.append(f"{args}: rc={res.returncode} stderr={res.stderr[-600:]!r}")
+    assert not failures, "\n".join(failures)
+    # Nothing was written by the refused commands.
+    assert json.loads((files["missions"] / "sa_greedy_s0.json").read_text()) == {"keep": "me"}
+    assert (files["runs"] / "taken" / "model.zip").read_bytes() == b"old model"
+    assert sorted(p.name for p in (files["runs"]).iterdir()) == ["taken"]
+    assert not any(files["empty"].iterdir())
+    assert not (cwd / "runs").exists() and not (cwd / "reports").exists()
+
+
+def test_plan_with_default_output_leaves_the_shipped_missions_alone(tmp_path: Path) -> None:
+    before = _tree_digest(SHIPPED_MISSIONS)
+    res = _run(["plan", "--count", "1"], tmp_path)
+    assert res.returncode == 0, res.stderr
+    assert _tree_digest(SHIPPED_MISSIONS) == before
+    made = tmp_path / cli.DEFAULT_PLAN_DIR
+    assert sorted(p.name for p in made.iterdir()) == ["manifest.json", "sa_paper_s0.json"]
+    # The same mission as the shipped one of seed 0 (same planner, same seed).
+    new = json.loads((made / "sa_paper_s0.json").read_text())
+    old = json.loads((SHIPPED_MISSIONS / "sa_paper_s0.json").read_text())
+    assert new["waypoints"] == old["waypoints"]
+
+
+def test_plan_refuses_to_replace_a_mission_without_force_and_merges_the_manifest(
+    tmp_path: Path,
+) -> None:
+    def plan(*extra: str) -> int:
+        args = ["plan", "--method", "greedy", "--count", "1", "--out", str(tmp_path), *extra]
+        with pytest.raises(SystemExit) as exc:
+            cli.main(args)
+            raise SystemExit(0)
+        return int(exc.value.code or 0)
+
+    def waypoints() -> Any:
+        return json.loads((tmp_path / "sa_greedy_s0.json").read_text())["waypoints"]
+
+    assert plan("--seed", "0") == 0
+    first, raw = waypoints(), (tmp_path / "sa_greedy_s0.json").read_bytes()
+    assert plan("--seed", "0", "--count", "2") == 2  # s0 exists: nothing planned at all
+    assert not (tmp_path / "sa_greedy_s1.json").exists()
+    assert (tmp_path / "sa_greedy_s0.json").read_bytes() == raw
+    assert plan("--seed", "1", "--v-r", "2.5") == 0  # a new name: fine, manifest merged
+    manifest = json.loads((tmp_path / "manifest.json").read_text())
+    entries = {m["name"]: m for m in manifest["missions"]}
+    assert sorted(entries) == ["sa_greedy_s0", "sa_greedy_s1"]
+    assert entries["sa_greedy_s0"]["v_r"] == 2.0 and manifest["v_r"] == 2.5
+    assert waypoints() == first
+    (tmp_path / "sa_greedy_s0.json").write_text("{}")
+    assert plan("--seed", "0", "--force") == 0
+    assert waypoints() == first
+    names = [m["name"] for m in json.loads((tmp_path / "manifest.json").read_text())["missions"]]
+    assert sorted(names) == ["sa_greedy_s0", "sa_greedy_s1"]
+
+
+def test_solve_says_cached_only_when_the_file_was_written(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    grid = ["--n-r", "10", "--n-phi", "8", "--n-controls", "5"]
+    blocker = tmp_path / "blocker"
+    blocker.write_text("a file where the cache folder should be")
+    monkeypatch.setenv("AUV_GYM_CACHE", str(blocker))
+    cli.main(["solve", *grid])
+    out = capsys.readouterr()
+    assert "NOT cached" in out.out and "cached at" not in out.out
+    assert "could not cache" in out.err
+    monkeypatch.setenv("AUV_GYM_CACHE", str(tmp_path / "cache"))
+    cli.main(["solve", *grid])
+    out = capsys.readouterr()
+    assert "cached at" in out.out
+    files = list((tmp_path / "cache" / "hjb").glob("*.npz"))
+    assert len(files) == 1 and str(files[0]) in out.out
+
+
+def _raiser(exc: BaseException) -> Callable[[Any], None]:
+    def run(_args: Any) -> None:
+        raise exc
+
+    return run
+
+
+@pytest.mark.parametrize(
+    "exc", [ValueError("bad\nvalue"), FileNotFoundError("gone"), cli.UsageError("usage")]
+)
+def test_user_errors_become_one_line_exit_2(
+    exc: Exception, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    monkeypatch.delenv("AUV_GYM_DEBUG", raising=False)
+    monkeypatch.setattr(cli, "cmd_solve", _raiser(exc))
+    with pytest.raises(SystemExit) as info:
+        cli.main(["solve"])
+    assert info.value.code == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("auv-gym solve: error: ")
+    assert " ".join(str(exc).split()) in err
+    # With AUV_GYM_DEBUG the exception itself propagates (its traceback is shown).
+    monkeypatch.setenv("AUV_GYM_DEBUG", "1")
+    with pytest.raises(type(exc)):
+        cli.main(["solve"])
+
+
+@pytest.mark.parametrize("exc", [RuntimeError("bug"), KeyError("bug"), TypeError("bug")])
+def test_bugs_keep_their_traceback(exc: Exception, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.delenv("AUV_GYM_DEBUG", raising=False)
+    monkeypatch.setattr(cli, "cmd_solve", _raiser(exc))
+    with pytest.raises(type(exc)):
+        cli.main(["solve"])
+
+
+@pytest.mark.parametrize(
+    ("kind", "good", "bad"),
+    [
+        (cli.positive_int, {"1": 1, "12": 12}, ["0", "-1", "1.5", "x", ""]),
+        (cli.nonneg_int, {"0": 0, "7": 7}, ["-1", "2.0", "nan"]),
+        (cli.positive_float, {"0.5": 0.5, "1e-3": 1e-3}, ["0", "-1", "nan", "inf", "x"]),
+        (cli.nonneg_float, {"0": 0.0, "2": 2.0}, ["-1e-9", "nan", "-inf"]),
+    ],
+)
+def test_argument_types(kind: Any, good: dict[str, float], bad: list[str]) -> None:
+    import argparse
+
+    for text, value in good.items():
+        assert kind(text) == value and type(kind(text)) is type(value)
+    for text in bad:
+        with pytest.raises(argparse.ArgumentTypeError, match="must be"):
+            kind(text)
+
+
+def test_train_parser_defaults_are_the_train_args_defaults() -> None:
+    import dataclasses
+
+    from baselines.train import TrainArgs
+
+    args = cli.build_parser().parse_args(["train"])
+    names = {f.name for f in dataclasses.fields(TrainArgs)}
+    parsed = {k: v for k, v in vars(args).items() if k in names}
+    assert set(parsed) == names
+    assert TrainArgs(**parsed) == TrainArgs()
