@@ -356,14 +356,38 @@ def test_extended_observation_components() -> None:
     np.testing.assert_allclose(obs[9:], 0.0)
 
 
-def test_rgb_render() -> None:
-    env = gym.make(ENV_ID, render_mode="rgb_array", current_model="gradient", current_grid_size=64)
-    env.reset(seed=0)
-    for _ in range(20):
+def test_rgb_render_draws_the_mission_where_it_is() -> None:
+    """Known features at known pixels: the target's dashed delta-circle in tab:red, the
+    trajectory in the first line colour (tab:blue) from the start, the vehicle as a black
+    dot at its position, white paper elsewhere (map -> pixel by the axes' transform)."""
+    env = gym.make(ENV_ID, render_mode="rgb_array", sigma=0.0)
+    env.reset(seed=0, options={"mission": [[0, 0], [1, 0]], "heading": 0.0})
+    for _ in range(10):
         env.step(np.zeros(1, dtype=np.float32))
     frame = env.render()
+    assert isinstance(frame, np.ndarray)
     assert frame.ndim == 3 and frame.shape[2] == 3 and frame.dtype == np.uint8
-    assert frame.std() > 0
+    ax = env.unwrapped._renderer.ax
+
+    def window(x: float, y: float, half: int = 2) -> np.ndarray:
+        px, py = ax.transData.transform((x, y))
+        i, j = int(round(frame.shape[0] - py)), int(round(px))
+        return frame[i - half : i + half + 1, j - half : j + half + 1].reshape(-1, 3).astype(int)
+
+    def has_red(w: np.ndarray) -> bool:
+        return bool(np.any((w[:, 0] > 200) & (w[:, 0] - w[:, 1] > 90) & (w[:, 0] - w[:, 2] > 90)))
+
+    delta = env.unwrapped.config.delta
+    angles = np.linspace(0, 2 * np.pi, 24, endpoint=False)
+    on_circle = [has_red(window(1 + delta * np.cos(a), delta * np.sin(a))) for a in angles]
+    assert sum(on_circle) >= 16  # dashed: most, not all, of the circle is inked
+    # inside and outside the circle, off the dotted mission line: blank paper
+    for x, y in ((1.0, 0.5 * delta), (1.0, 2 * delta), (0.5, 0.3)):
+        assert (window(x, y, 1) == 255).all()
+    x_end = env.unwrapped.world_state().x
+    blue = window(0.5 * float(x_end), 0.0, 1)
+    assert np.any(blue[:, 2] - blue[:, 0] > 60)  # the trajectory, tab:blue
+    assert (window(float(x_end), 0.0, 0) < 40).all()  # the vehicle marker, black
     env.close()
 
 
@@ -437,3 +461,62 @@ def test_misuse_raises() -> None:
     np.testing.assert_array_equal(obs_a, obs_b)
     with pytest.raises(ValueError, match="random_mission_min_step"):
         AUVConfig(r_max=0.35)
+
+
+# -- privileged access (world state and the true current) ------------------------------
+@pytest.mark.parametrize("model", ["gradient", "stream"])
+def test_current_function_is_the_current_the_dynamics_apply(model: str) -> None:
+    """Without noise one step moves by (v cos th + c_x, v sin th + c_y) dt, c at the start."""
+    env = gym.make(ENV_ID, sigma=0.0, current_model=model, current_grid_size=64,
+                   current_strength=0.8)  # fmt: skip
+    u = env.unwrapped
+    env.reset(seed=3, options={"mission": [[0, 0], [1.5, 0.5]]})
+    f = u.current_function()
+    assert f is not None
+    v, dt = u.config.v, u.config.dt
+    for k in range(25):
+        s0 = u.world_state()
+        x0, y0, th0 = float(s0.x), float(s0.y), float(s0.heading)
+        cx, cy = f(np.array([x0]), np.array([y0]))
+        env.step(np.array([0.5 * math.sin(k)], dtype=np.float32))
+        s1 = u.world_state()
+        assert abs(cx[0]) + abs(cy[0]) > 1e-3  # a real current
+        np.testing.assert_allclose(float(s1.x) - x0, (v * math.cos(th0) + cx[0]) * dt, atol=1e-14)
+        np.testing.assert_allclose(float(s1.y) - y0, (v * math.sin(th0) + cy[0]) * dt, atol=1e-14)
+    # arrays of any shape, the same values point by point
+    xs, ys = np.meshgrid(np.linspace(-1, 1, 4), np.linspace(0, 2, 3))
+    gx, gy = f(xs, ys)
+    assert gx.shape == gy.shape == (3, 4)
+    px, py = f(xs.ravel(), ys.ravel())
+    np.testing.assert_array_equal(gx.ravel(), px)
+    np.testing.assert_array_equal(gy.ravel(), py)
+    assert gym.make(ENV_ID).unwrapped.current_function() is None
+
+
+def test_vector_world_state_equals_the_single_envs() -> None:
+    kw = {"current_model": "gradient", "current_grid_size": 64, "random_mission_waypoints": 3}
+    venv = make_vec(3, **kw).unwrapped
+    venv.reset(seed=20)
+    singles = [gym.make(ENV_ID, **kw) for _ in range(3)]
+    for i, e in enumerate(singles):
+        e.reset(seed=20 + i)
+    rng = np.random.default_rng(1)
+    for _ in range(40):
+        a = rng.uniform(-1, 1, (3, 1)).astype(np.float32)
+        venv.step(a)
+        for e, ai in zip(singles, a, strict=True):
+            e.step(ai)
+        ws = venv.world_state()
+        assert ws.x.shape == ws.heading.shape == ws.target.shape == (3,)
+        for i, e in enumerate(singles):
+            s = e.unwrapped.world_state()
+            np.testing.assert_allclose([ws.x[i], ws.y[i]], [float(s.x), float(s.y)], atol=1e-12)
+            np.testing.assert_allclose(ws.heading[i], float(s.heading), atol=1e-12)
+            assert ws.target[i] == s.target == e.unwrapped.target_index
+            np.testing.assert_array_equal(venv.mission_waypoints(i), e.unwrapped.waypoints)
+            fv, fs = venv.current_function(i), e.unwrapped.current_function()
+            pts = np.array([0.3, -0.7]), np.array([1.1, 0.2])
+            np.testing.assert_array_equal(np.stack(fv(*pts)), np.stack(fs(*pts)))
+    with pytest.raises(ValueError, match="i must be an integer"):
+        venv.mission_waypoints(3)
+    assert make_vec(2).unwrapped.current_function(0) is None

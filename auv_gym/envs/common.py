@@ -1,19 +1,24 @@
-"""What the single and the vector environment share: spaces, missions, option handling.
+"""What the single and the vector environment share: spaces, missions, episode starts,
+and the per-step bookkeeping (extended observation, targets reached, reward, info).
 
-The physics lives in :mod:`auv_gym.dynamics` and :mod:`auv_gym.currents`; this module only
-holds the bookkeeping both environments need in the same form.
+The physics lives in :mod:`auv_gym.dynamics` and :mod:`auv_gym.currents`; reset options and
+actions are checked in :mod:`auv_gym.envs.options`. The per-step helpers are written once
+for both environments: they use only arithmetic and a backend namespace ``xp``
+(:data:`auv_gym.dynamics.SCALAR` on Python floats in the single env, ``NUMPY`` on
+``(num_envs,)`` arrays in the vector env), so both compute the same numbers the same way.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
-from typing import Any
+from collections.abc import Callable, Mapping
+from typing import Any, NamedTuple
 
 import numpy as np
 from gymnasium import spaces
 
 from auv_gym.config import MAX_COORDINATE, AUVConfig, replace_config
+from auv_gym.dynamics import world_to_vehicle_frame
 from auv_gym.validation import describe
 
 #: ``info["reason"]`` values: why an episode ended ("" while it runs).
@@ -155,9 +160,115 @@ def bank_for(config: AUVConfig) -> Any:
     return CurrentBank.from_config(config)
 
 
+def placement_function(
+    bank: Any, placement: tuple[int, float, float, int]
+) -> Callable[[Any, Any], tuple[np.ndarray, np.ndarray]]:
+    """``f(x, y) = bank.placement_velocity(placement, x, y)`` for one fixed placement: the
+    episode current on arrays (or scalars) of one shape, map units per time."""
+    from auv_gym.currents import Placement
+
+    fixed = Placement(*placement)
+
+    def current(x: Any, y: Any) -> tuple[np.ndarray, np.ndarray]:
+        cx, cy = bank.placement_velocity(fixed, x, y)
+        return cx, cy
+
+    return current
+
+
 def max_steps(config: AUVConfig, n_waypoints: int) -> int:
     """Steps before truncation: ``ceil(mission_time_limit / dt)`` (at least 1)."""
     return max(1, math.ceil(config.mission_time_limit(n_waypoints) / config.dt - 1e-9))
+
+
+# -- per-step bookkeeping (both environments) ---------------------------------------------
+class WorldState(NamedTuple):
+    """The vehicle's world-frame state, for privileged agents (not part of the observation).
+
+    ``x``, ``y`` (map units) and ``heading`` (rad, wrapped to ``[-pi, pi)``) are float
+    arrays, ``target`` the index of the current target waypoint into the mission
+    (``1 .. n - 1``; ``0`` is the start). The vector env gives arrays of shape
+    ``(num_envs,)``; the single env 0-d arrays (``float(state.x)`` works).
+    """
+
+    x: np.ndarray
+    y: np.ndarray
+    heading: np.ndarray
+    target: Any
+
+
+def targets_reached(reached: Any, k: Any, n_waypoints: Any) -> Any:
+    """Targets reached so far: ``k - 1`` while the target is waypoint ``k``, all
+    ``n - 1`` once the last is reached (``reached`` true). Scalars or arrays."""
+    return k - 1 + reached * (n_waypoints - k)
+
+
+def extended_features(
+    theta: Any,
+    current: tuple[Any, Any],
+    to_next: tuple[Any, Any],
+    has_next: Any,
+    progress: tuple[Any, Any],
+    time: tuple[Any, Any],
+    *,
+    v: float,
+    v_r: float,
+    xp: Any,
+) -> tuple[Any, ...]:
+    """Components 4-10 of the extended observation (see the env docstring).
+
+    ``current = (c_x, c_y)`` world frame; ``to_next = (dx, dy)`` from the vehicle to the
+    waypoint after the target (any finite value when there is none); ``has_next`` 1.0 or
+    0.0; ``progress = (targets reached, targets)``; ``time = (steps, max steps)``. Returns
+    ``(current forward, current left, next forward, next left, has_next, progress,
+    time fraction)``: the current in units of ``v`` and the next waypoint in units of
+    ``v_r``, both in the vehicle frame (:func:`auv_gym.dynamics.world_to_vehicle_frame`),
+    the next waypoint zeroed without one. The caller clips to the observation space.
+    """
+    cf, cl = world_to_vehicle_frame(current[0], current[1], theta, xp=xp)
+    nf, nl = world_to_vehicle_frame(to_next[0], to_next[1], theta, xp=xp)
+    scale = has_next / v_r
+    return (
+        cf / v,
+        cl / v,
+        nf * scale,
+        nl * scale,
+        has_next,
+        progress[0] / progress[1],
+        time[0] / time[1],
+    )
+
+
+def step_reward(u: Any, lost: Any, config: AUVConfig) -> tuple[Any, Any, Any]:
+    """``(reward_time, reward_control, reward_boundary)`` of one step: ``-dt``,
+    ``-epsilon u^2 dt`` (eq. 9) and ``-boundary_penalty`` if the step was lost (eq. 23)."""
+    dt = config.dt
+    return -dt, -config.epsilon * dt * u * u, 0.0 - config.boundary_penalty * lost
+
+
+def step_info(
+    k: Any,
+    reached: Any,
+    position: dict[str, Any],
+    heading: Any,
+    time: Any,
+    rewards: tuple[Any, Any, Any],
+    reason: Any,
+) -> dict[str, Any]:
+    """The ``info`` of a reset or step: target index, targets reached, ``position`` (the
+    single env's ``{"position": (x, y)}``, the vector env's ``{"x": ..., "y": ...}``),
+    heading, time, the three reward terms and the end reason."""
+    return {
+        "waypoint_index": k,
+        "waypoints_reached": reached,
+        **position,
+        "heading": heading,
+        "time": time,
+        "reward_time": rewards[0],
+        "reward_control": rewards[1],
+        "reward_boundary": rewards[2],
+        "reason": reason,
+    }
 
 
 def __getattr__(name: str) -> Any:

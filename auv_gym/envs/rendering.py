@@ -80,7 +80,7 @@ class MissionRenderer:
         )
         x, y = env.trajectory[-1]
         self.ax.plot([x], [y], "ko", ms=4)
-        self.ax.set_title(f"t = {env._t:.2f}   target {env._k + 1}")
+        self.ax.set_title(f"t = {env.elapsed_time:.2f}   target {env.target_index + 1}")
         self.fig.canvas.draw()
         if self.human:
             self._plt.pause(0.001)

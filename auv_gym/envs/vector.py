@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
@@ -40,8 +40,17 @@ class AUVWaypointVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
     as usual --, ``"config"`` (AUVConfig overrides of the make-time config, in force for
     every later episode until a reset passes ``"config"`` again, as in the single env; only
     in a full reset) and ``"reset_mask"`` (reset only those sub-environments; the others
-    keep running untouched). ``info`` holds arrays (with ``_key`` masks) of the single env's keys, with
-    ``position`` split into ``x`` and ``y``.
+    keep running untouched; a boolean array of shape ``(num_envs,)``). ``"mission"`` and
+    ``"missions"`` together are an error. Everything is checked before anything changes:
+    a reset that raises ``ValueError`` leaves every sub-environment as it was. ``info``
+    holds arrays (with ``_key`` masks) of the single env's keys, with ``position`` split
+    into ``x`` and ``y``.
+
+    Actions have shape ``(num_envs, 1)`` (the action space) or ``(num_envs,)``, real and
+    finite; anything else raises ``ValueError`` naming ``action`` and the expected shape.
+
+    Privileged access (oracle agents): :meth:`world_state` (arrays ``(num_envs,)``),
+    :meth:`current_function` and :meth:`mission_waypoints` for sub-environment ``i``.
     """
 
     metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
@@ -184,16 +193,7 @@ class AUVWaypointVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         any_reset = bool(resetting.any())
         active = ~resetting if any_reset else self._all_true
 
-        exhausted = (self._noise_pos >= cfg.noise_chunk) & active
-        if exhausted.any():
-            size = cfg.noise_chunk * cfg.n_substeps * 2
-            shape = (cfg.noise_chunk, cfg.n_substeps, 2)
-            for i in np.flatnonzero(exhausted):
-                self._noise[i] = self._rngs[i].standard_normal(size).reshape(shape)
-            self._noise_pos[exhausted] = 0
-        noise = self._noise[self._ar, np.minimum(self._noise_pos, cfg.noise_chunk - 1)]
-        self._noise_pos += 1
-
+        noise = self._next_noise(active)
         h = cfg.substep_dt
         x, y, th = self._x, self._y, self._theta
         for s in range(cfg.n_substeps):
@@ -208,16 +208,15 @@ class AUVWaypointVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         self._x, self._y, self._theta = x, y, wrap_angle(th)
         self._steps += 1
 
-        r_time = np.full(n, -cfg.dt)
-        r_control = -cfg.epsilon * cfg.dt * u * u
         self._update_targets(None)
         reached = self._reason == _REACHED
         lost = ~reached & (self._r >= cfg.r_max)
         self._reason[lost] = _LOST
-        r_boundary = np.where(lost, -cfg.boundary_penalty, 0.0)
         terminated = reached | lost
         truncated = ~terminated & (self._steps >= self._max_steps)
         self._reason[truncated] = _TIME
+        dt_term, r_control, r_boundary = common.step_reward(u, lost, cfg)
+        r_time = np.full(n, dt_term)
         rewards = r_time + r_control + r_boundary
 
         if any_reset:
@@ -239,6 +238,21 @@ class AUVWaypointVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         )
 
     # -- helpers --------------------------------------------------------------------------
+    def _next_noise(self, active: np.ndarray) -> np.ndarray:
+        """This step's ``(num_envs, n_substeps, 2)`` normals; ``active`` sub-environments
+        whose chunk is used up draw a new one from their own generator (as the single env)."""
+        cfg = self._cfg
+        exhausted = (self._noise_pos >= cfg.noise_chunk) & active
+        if exhausted.any():
+            size = cfg.noise_chunk * cfg.n_substeps * 2
+            shape = (cfg.noise_chunk, cfg.n_substeps, 2)
+            for i in np.flatnonzero(exhausted):
+                self._noise[i] = self._rngs[i].standard_normal(size).reshape(shape)
+            self._noise_pos[exhausted] = 0
+        noise = self._noise[self._ar, np.minimum(self._noise_pos, cfg.noise_chunk - 1)]
+        self._noise_pos += 1
+        return noise
+
     def _update_targets(self, idx: np.ndarray | None, at_reset: bool = False) -> None:
         """Recompute (r, phi) for ``idx`` (all if None) and hand over inside the ball;
         at a reset the last target is never marked reached (the first step does that)."""
@@ -277,41 +291,32 @@ class AUVWaypointVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         r = np.minimum(self._r, 2.0 * cfg.r_max)
         if cfg.obs_mode == "paper":
             return np.stack((r, self._phi), axis=1).astype(np.float32)
-        c, s = np.cos(self._theta), np.sin(self._theta)
-        cf = (c * self._cx + s * self._cy) / cfg.v
-        cl = (-s * self._cx + c * self._cy) / cfg.v
         has = self._k + 1 < self._n_wp
         k_next = np.minimum(self._k + 1, self._n_wp - 1)
-        dx = self._wp[self._ar, k_next, 0] - self._x
-        dy = self._wp[self._ar, k_next, 1] - self._y
-        nf = np.where(has, (c * dx + s * dy) / cfg.v_r, 0.0)
-        nl = np.where(has, (-s * dx + c * dy) / cfg.v_r, 0.0)
-        reached = np.where(self._reason == _REACHED, self._n_wp - 1, self._k - 1)
-        progress = reached / (self._n_wp - 1)
-        tfrac = np.minimum(self._steps / self._max_steps, 1.0)
+        to_next = (
+            self._wp[self._ar, k_next, 0] - self._x,
+            self._wp[self._ar, k_next, 1] - self._y,
+        )
+        reached = common.targets_reached(self._reason == _REACHED, self._k, self._n_wp)
+        features = common.extended_features(
+            self._theta, (self._cx, self._cy), to_next, has.astype(np.float64),
+            (reached, self._n_wp - 1), (self._steps, self._max_steps),
+            v=cfg.v, v_r=cfg.v_r, xp=NUMPY,
+        )  # fmt: skip
         obs = np.stack(
-            (r, self._phi, np.cos(self._phi), np.sin(self._phi), cf, cl, nf, nl,
-             has.astype(np.float64), progress, tfrac),
-            axis=1,
-        ).astype(np.float32)  # fmt: skip
+            (r, self._phi, np.cos(self._phi), np.sin(self._phi), *features), axis=1
+        ).astype(np.float32)
         return np.clip(obs, self._obs_low, self._obs_high)
 
     def _info(
         self, r_time: np.ndarray, r_control: np.ndarray, r_boundary: np.ndarray
     ) -> dict[str, Any]:
-        reached = np.where(self._reason == _REACHED, self._n_wp - 1, self._k - 1)
-        info: dict[str, Any] = {
-            "waypoint_index": self._k.copy(),
-            "waypoints_reached": reached,
-            "x": self._x.copy(),
-            "y": self._y.copy(),
-            "heading": self._theta.copy(),
-            "time": self._steps * self._cfg.dt,
-            "reward_time": r_time,
-            "reward_control": r_control,
-            "reward_boundary": r_boundary,
-            "reason": _REASON_NAMES[self._reason],
-        }
+        reached = common.targets_reached(self._reason == _REACHED, self._k, self._n_wp)
+        info = common.step_info(
+            self._k.copy(), reached, {"x": self._x.copy(), "y": self._y.copy()},
+            self._theta.copy(), self._steps * self._cfg.dt, (r_time, r_control, r_boundary),
+            _REASON_NAMES[self._reason],
+        )  # fmt: skip
         for key in list(info):
             info["_" + key] = self._all_true
         return info
@@ -331,3 +336,33 @@ class AUVWaypointVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
     @property
     def current_bank(self) -> Any:
         return self._bank
+
+    # -- privileged access (oracle agents; not part of the observation) -------------------
+    def world_state(self) -> common.WorldState:
+        """Every sub-environment's world-frame state: ``x``, ``y``, ``heading`` and
+        ``target`` (int, the current target waypoint's index), each ``(num_envs,)``."""
+        return common.WorldState(self._x.copy(), self._y.copy(), self._theta.copy(), self._k.copy())
+
+    def _check_sub_env(self, i: Any) -> int:
+        return check_int("i", i, 0, self.num_envs - 1)
+
+    def current_function(
+        self, i: int
+    ) -> Callable[[Any, Any], tuple[np.ndarray, np.ndarray]] | None:
+        """Sub-environment ``i``'s current ``f(x, y) -> (c_x, c_y)`` (``None`` without one),
+        as :meth:`AUVWaypointEnv.current_function <auv_gym.envs.waypoint.AUVWaypointEnv.current_function>`."""
+        i = self._check_sub_env(i)
+        if self._bank is None:
+            return None
+        placement = (
+            int(self._p_index[i]),
+            float(self._p_sx[i]),
+            float(self._p_sy[i]),
+            int(self._p_sym[i]),
+        )
+        return common.placement_function(self._bank, placement)
+
+    def mission_waypoints(self, i: int) -> np.ndarray:
+        """Sub-environment ``i``'s current mission, ``(n, 2)`` (a copy)."""
+        i = self._check_sub_env(i)
+        return self._wp[i, : self._n_wp[i]].copy()

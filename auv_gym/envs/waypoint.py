@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Any, SupportsFloat
 
 import gymnasium as gym
@@ -22,7 +23,7 @@ class AUVWaypointEnv(gym.Env[np.ndarray, np.ndarray]):
     A Dubins-like autonomous underwater vehicle moves at constant speed ``v`` and turns at
     a rate ``u / rho_min``, ``|u| <= 1``, while white noise of intensity ``sigma`` and,
     optionally, a spatially correlated Gaussian-process current push it around
-    (Anderson et al., ASME DSCC 2012, eq. 3–5 and Results; ``shared/MODEL.md`` §2–3). It
+    (Anderson et al., ASME DSCC 2012, eq. 3–5 and Results; ``docs/MODEL.md`` §2–3). It
     must hit the waypoints ``p_2, ..., p_N`` of a mission in order: reaching the ball of
     radius ``delta`` around the current target hands over to the next one (eq. 10–11 are
     then measured to the new target). The paper's feedback is a function of the distance
@@ -35,8 +36,10 @@ class AUVWaypointEnv(gym.Env[np.ndarray, np.ndarray]):
 
     ## Action Space
 
-    ``Box(-1, 1, (1,), float32)``: the turning control ``u``. Values outside ``[-1, 1]`` are
-    clipped; a non-finite action raises ``ValueError``.
+    ``Box(-1, 1, (1,), float32)``: the turning control ``u``. Any array-like holding
+    exactly one real number is accepted (NumPy scalars too); values outside ``[-1, 1]``
+    are clipped. A non-finite value, a string, a bool, ``None`` or a complex number raises
+    ``ValueError`` naming ``action``.
 
     ## Observation Space
 
@@ -100,7 +103,17 @@ class AUVWaypointEnv(gym.Env[np.ndarray, np.ndarray]):
     ``"mission"`` and ``"heading"`` (for that episode only) and ``"config"`` (a dict of
     AUVConfig overrides of the make-time config; it stays in force for later resets that
     pass no ``"config"``, and ``"config": {}`` restores the make-time config; ``obs_mode``
-    is make-only).
+    is make-only). Every option, the seed (an integer >= 0) and the config are checked
+    before anything changes: a reset that raises ``ValueError`` leaves the env as it was.
+    Mission coordinates must lie in ``[-1e4, 1e4]`` (:data:`auv_gym.config.MAX_COORDINATE`).
+
+    ## Privileged access
+
+    For oracle agents that know the world (not part of the observation):
+    :meth:`world_state` (``x``, ``y``, ``heading``, target index, as
+    :class:`~auv_gym.envs.common.WorldState`), :meth:`current_function` (the episode's true
+    current as ``f(x, y) -> (c_x, c_y)``), :attr:`waypoints`, :attr:`target_index`,
+    :attr:`elapsed_time`.
 
     ## Randomness
 
@@ -203,7 +216,7 @@ class AUVWaypointEnv(gym.Env[np.ndarray, np.ndarray]):
         self._update_target(at_reset=True)
         if self.render_mode == "human":
             self.render()
-        return self._obs(), self._info(0.0, 0.0, 0.0)
+        return self._obs(), self._info((0.0, 0.0, 0.0))
 
     # -- step -----------------------------------------------------------------------------
     def step(self, action: Any) -> tuple[np.ndarray, SupportsFloat, bool, bool, dict[str, Any]]:
@@ -229,23 +242,21 @@ class AUVWaypointEnv(gym.Env[np.ndarray, np.ndarray]):
         self._t = self._steps * cfg.dt
         self.trajectory.append((x, y))
 
-        r_time = -cfg.dt
-        r_control = -cfg.epsilon * u * u * cfg.dt
-        r_boundary = 0.0
         self._update_target()
         terminated = self._reason == REASON_REACHED
-        if not terminated and self._r >= cfg.r_max:
+        lost = not terminated and self._r >= cfg.r_max
+        if lost:
             terminated = True
             self._reason = REASON_LOST
-            r_boundary = -cfg.boundary_penalty
         truncated = not terminated and self._steps >= self._max_steps
         if truncated:
             self._reason = REASON_TIME
         self._done = terminated or truncated
         if self.render_mode == "human":
             self.render()
-        reward = r_time + r_control + r_boundary
-        return self._obs(), reward, terminated, truncated, self._info(r_time, r_control, r_boundary)
+        rewards = common.step_reward(u, lost, cfg)
+        reward = rewards[0] + rewards[1] + rewards[2]
+        return self._obs(), reward, terminated, truncated, self._info(rewards)
 
     # -- helpers --------------------------------------------------------------------------
     def _current(self, x: float, y: float) -> tuple[float, float]:
@@ -281,40 +292,30 @@ class AUVWaypointEnv(gym.Env[np.ndarray, np.ndarray]):
         r = min(self._r, 2.0 * cfg.r_max)
         if cfg.obs_mode == "paper":
             return np.array((r, self._phi), dtype=np.float32)
-        c, s = math.cos(self._theta), math.sin(self._theta)
-        cf = (c * self._cx + s * self._cy) / cfg.v
-        cl = (-s * self._cx + c * self._cy) / cfg.v
         n = len(self._wp_list)
         if self._k + 1 < n:
             nxw, nyw = self._wp_list[self._k + 1]
-            dx, dy = nxw - self._x, nyw - self._y
-            nf, nl, has = (c * dx + s * dy) / cfg.v_r, (-s * dx + c * dy) / cfg.v_r, 1.0
+            to_next, has = (nxw - self._x, nyw - self._y), 1.0
         else:
-            nf = nl = has = 0.0
-        reached = (n - 1) if self._reason == REASON_REACHED else (self._k - 1)
-        progress = reached / (n - 1)
-        tfrac = min(self._steps / self._max_steps, 1.0)
-        obs = np.array(
-            (r, self._phi, math.cos(self._phi), math.sin(self._phi), cf, cl, nf, nl, has,
-             progress, tfrac),
-            dtype=np.float32,
+            to_next, has = (0.0, 0.0), 0.0
+        reached = common.targets_reached(self._reason == REASON_REACHED, self._k, n)
+        features = common.extended_features(
+            self._theta, (self._cx, self._cy), to_next, has, (reached, n - 1),
+            (self._steps, self._max_steps), v=cfg.v, v_r=cfg.v_r, xp=SCALAR,
         )  # fmt: skip
+        obs = np.array(
+            (r, self._phi, math.cos(self._phi), math.sin(self._phi), *features), dtype=np.float32
+        )
         return np.clip(obs, self._obs_low, self._obs_high)
 
-    def _info(self, r_time: float, r_control: float, r_boundary: float) -> dict[str, Any]:
-        n = len(self._wp_list)
-        reached = (n - 1) if self._reason == REASON_REACHED else (self._k - 1)
-        return {
-            "waypoint_index": self._k,
-            "waypoints_reached": reached,
-            "position": (self._x, self._y),
-            "heading": self._theta,
-            "time": self._t,
-            "reward_time": r_time,
-            "reward_control": r_control,
-            "reward_boundary": r_boundary,
-            "reason": self._reason,
-        }
+    def _info(self, rewards: tuple[float, float, float]) -> dict[str, Any]:
+        reached = common.targets_reached(
+            self._reason == REASON_REACHED, self._k, len(self._wp_list)
+        )
+        return common.step_info(
+            self._k, reached, {"position": (self._x, self._y)}, self._theta, self._t,
+            rewards, self._reason,
+        )  # fmt: skip
 
     @property
     def waypoints(self) -> np.ndarray:
@@ -335,6 +336,37 @@ class AUVWaypointEnv(gym.Env[np.ndarray, np.ndarray]):
     def current_bank(self) -> Any:
         """The shared :class:`auv_gym.currents.CurrentBank` (``None`` without currents)."""
         return self._bank
+
+    @property
+    def elapsed_time(self) -> float:
+        """Time since the episode started, ``steps * dt``."""
+        return self._t
+
+    @property
+    def target_index(self) -> int:
+        """Index of the current target waypoint into :attr:`waypoints` (``1 .. n - 1``)."""
+        return self._k
+
+    # -- privileged access (oracle agents; not part of the observation) -------------------
+    def world_state(self) -> common.WorldState:
+        """The vehicle's world-frame state: ``x``, ``y``, ``heading`` as 0-d float arrays
+        and ``target`` (int), the index of the current target waypoint."""
+        return common.WorldState(
+            np.array(self._x), np.array(self._y), np.array(self._theta), self._k
+        )
+
+    def current_function(self) -> Callable[[Any, Any], tuple[np.ndarray, np.ndarray]] | None:
+        """The running episode's current as ``f(x, y) -> (c_x, c_y)``, or ``None`` without one.
+
+        ``x``, ``y`` are arrays (or scalars) of one shape; the result has that shape, in map
+        units per time: exactly the field the dynamics add to the drift
+        (:meth:`auv_gym.currents.CurrentBank.placement_velocity` with this episode's
+        placement). The function keeps the placement of the episode running when it was
+        made; call again after a reset.
+        """
+        if self._bank is None:
+            return None
+        return common.placement_function(self._bank, self._placement)
 
     # -- rendering ------------------------------------------------------------------------
     def render(self) -> np.ndarray | None:
