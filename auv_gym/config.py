@@ -172,11 +172,6 @@ class AUVConfig:
 
     # -- derived values -------------------------------------------------------------------
     @property
-    def max_turn_rate(self) -> float:
-        """Maximum turning rate ``1/rho_min`` in rad per time unit."""
-        return 1.0 / self.rho_min
-
-    @property
     def substep_dt(self) -> float:
         """Euler–Maruyama step ``dt / n_substeps``."""
         return self.dt / self.n_substeps

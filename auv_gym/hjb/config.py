@@ -159,8 +159,3 @@ class HJBConfig:
     def h_phi(self) -> float:
         """Grid step in ``phi``: ``2 pi / n_phi``."""
         return 2.0 * math.pi / self.n_phi
-
-    @property
-    def max_turn_rate(self) -> float:
-        """Maximum turning rate ``1 / rho_min`` in rad per time unit."""
-        return 1.0 / self.rho_min
