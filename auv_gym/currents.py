@@ -71,8 +71,8 @@ from __future__ import annotations
 
 import functools
 import math
-from collections.abc import Sequence
-from typing import TYPE_CHECKING, Literal, NamedTuple
+from collections.abc import Callable, Iterator, Sequence
+from typing import TYPE_CHECKING, Any, Literal, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -300,6 +300,45 @@ def sample_periodic_gp_with_gradient(
     return phi, gx, gy
 
 
+def _pair_ffts(
+    root: NDArray[np.float64],
+    kappa: NDArray[np.float64],
+    rng: np.random.Generator,
+    *,
+    potential: bool,
+    gradient: bool,
+) -> list[NDArray[np.complex128]]:
+    """One pair's weights ``W`` drawn from ``rng``, then ``FFT2(W)`` (if ``potential``) and
+    ``FFT2(-i kappa_x W)``, ``FFT2(-i kappa_y W)`` (if ``gradient``): their real and
+    imaginary parts are the pair's two fields and their exact spectral derivatives."""
+    w = _pair_weights(root, rng)
+    out = [np.fft.fft2(w)] if potential else []
+    if gradient:
+        # d/dx of exp(-i kappa x) is -i kappa exp(-i kappa x); kappa_x varies along axis 1.
+        out.append(np.fft.fft2(w * (-1j * kappa[None, :])))
+        out.append(np.fft.fft2(w * (-1j * kappa[:, None])))
+    return out
+
+
+def _iter_fields(
+    root: NDArray[np.float64],
+    kappa: NDArray[np.float64],
+    rng_for_pair: Callable[[int], np.random.Generator],
+    n_fields: int,
+    *,
+    potential: bool,
+    gradient: bool,
+) -> Iterator[tuple[int, list[NDArray[np.float64]]]]:
+    """The one sampling loop: ``(i, [Phi_i, dPhi_i/dx, dPhi_i/dy])`` (the parts asked for)
+    for fields ``i = 0 .. n_fields - 1``; pair ``p`` (fields ``2p``, ``2p + 1``) draws its
+    weights from ``rng_for_pair(p)``."""
+    for p in range((n_fields + 1) // 2):
+        ys = _pair_ffts(root, kappa, rng_for_pair(p), potential=potential, gradient=gradient)
+        for j, part in ((0, np.real), (1, np.imag)):
+            if 2 * p + j < n_fields:
+                yield 2 * p + j, [part(y) for y in ys]
+
+
 def _sample(
     n: int,
     spacing: float,
@@ -311,24 +350,29 @@ def _sample(
     gradient: bool,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64] | None, NDArray[np.float64] | None]:
     _check_rng(rng)
-    check_int("n_fields", n_fields, 1)
+    n_fields = check_int("n_fields", n_fields, 1)
     root = _sqrt_scaled_spectrum(n, spacing, amplitude, length_scale)
     kappa = _wavenumbers(n, spacing)
-    phi = np.empty((n_fields, n, n))
-    gx = np.empty((n_fields, n, n)) if gradient else None
-    gy = np.empty((n_fields, n, n)) if gradient else None
-    for p in range(0, n_fields, 2):
-        w = _pair_weights(root, rng)
-        parts = [(phi, np.fft.fft2(w))]
-        if gx is not None and gy is not None:
-            # d/dx of exp(-i kappa x) is -i kappa exp(-i kappa x); kappa_x varies along axis 1.
-            parts.append((gx, np.fft.fft2(w * (-1j * kappa[None, :]))))
-            parts.append((gy, np.fft.fft2(w * (-1j * kappa[:, None]))))
-        for dest, y in parts:
-            dest[p] = y.real
-            if p + 1 < n_fields:
-                dest[p + 1] = y.imag
-    return phi, gx, gy
+    n = root.shape[0]
+    out = [np.empty((n_fields, n, n)) for _ in range(3 if gradient else 1)]
+    for i, parts in _iter_fields(
+        root, kappa, lambda p: rng, n_fields, potential=True, gradient=gradient
+    ):
+        for dest, part in zip(out, parts, strict=True):
+            dest[i] = part
+    return out[0], (out[1] if gradient else None), (out[2] if gradient else None)
+
+
+def _bilinear(c00: Any, c01: Any, c10: Any, c11: Any, fx: Any, fy: Any) -> Any:
+    """Bilinear interpolation in a cell with corners ``c[iy][ix]`` at fractions
+    ``fx``, ``fy`` in ``[0, 1]``: along ``x`` on both rows, then along ``y``.
+
+    The one interpolation of the module: the batched, scalar and potential paths all call
+    it (on arrays, Python complex numbers or floats), so they round the same way.
+    """
+    m0 = (c01 - c00) * fx + c00
+    m1 = (c11 - c10) * fx + c10
+    return (m1 - m0) * fy + m0
 
 
 # -- the bank ---------------------------------------------------------------------------------
@@ -343,8 +387,8 @@ class CurrentBank:
 
     Shapes: node arrays are ``(n, n)`` indexed ``[iy, ix]`` at ``(ix h, iy h)``; evaluation
     methods take arrays of one common shape (typically ``(N,)``, one entry per environment).
-    The bank is read-only and may be shared freely (not thread-safe only in the sense that
-    :meth:`potential` keeps a small cache).
+    The bank is read-only and may be shared freely (:meth:`potential` keeps the two most
+    recently used pairs in a :func:`functools.lru_cache`).
     """
 
     def __init__(
@@ -378,26 +422,18 @@ class CurrentBank:
         self._pair_seeds = np.random.SeedSequence(seed).spawn((size + 1) // 2)
         self._root = _sqrt_scaled_spectrum(n, spacing, amplitude, length_scale)
         self._kappa = _wavenumbers(n, spacing)
-        self._potential_cache: dict[int, NDArray[np.float64]] = {}
+        self._pair_potential = functools.lru_cache(maxsize=2)(self._compute_pair_potential)
 
         data = np.empty((size, n + 1, n + 1), dtype=np.complex64)
-        dx = -1j * self._kappa[None, :]
-        dy = -1j * self._kappa[:, None]
-        for p in range(len(self._pair_seeds)):
-            w = self._pair_weights(p)
-            gx = np.fft.fft2(w * dx)
-            gy = np.fft.fft2(w * dy)
-            for j, part in ((0, np.real), (1, np.imag)):
-                i = 2 * p + j
-                if i >= size:
-                    break
-                fx, fy = part(gx), part(gy)
-                if model == "gradient":
-                    cx, cy = fx, fy
-                else:  # c = (dPsi/dy, -dPsi/dx)
-                    cx, cy = fy, -fx
-                data[i, :n, :n].real = cx
-                data[i, :n, :n].imag = cy
+        for i, (fx, fy) in _iter_fields(
+            self._root, self._kappa, self._pair_rng, size, potential=False, gradient=True
+        ):
+            if model == "gradient":
+                cx, cy = fx, fy
+            else:  # c = (dPsi/dy, -dPsi/dx)
+                cx, cy = fy, -fx
+            data[i, :n, :n].real = cx
+            data[i, :n, :n].imag = cy
         data[:, n, :n] = data[:, 0, :n]
         data[:, :, n] = data[:, :, 0]
         data.flags.writeable = False
@@ -472,8 +508,18 @@ class CurrentBank:
             config.current_bank_seed,
         )
 
-    def _pair_weights(self, pair: int) -> NDArray[np.complex128]:
-        return _pair_weights(self._root, np.random.default_rng(self._pair_seeds[pair]))
+    def _pair_rng(self, pair: int) -> np.random.Generator:
+        """The generator of pair ``pair`` (fields ``2 pair``, ``2 pair + 1``), fresh."""
+        return np.random.default_rng(self._pair_seeds[pair])
+
+    def _compute_pair_potential(self, pair: int) -> NDArray[np.float64]:
+        """``(2, n, n)``: the potentials of the pair's two fields (one FFT)."""
+        (yc,) = _pair_ffts(
+            self._root, self._kappa, self._pair_rng(pair), potential=True, gradient=False
+        )
+        out = np.stack([yc.real, yc.imag])
+        out.flags.writeable = False
+        return out
 
     # -- derived values -------------------------------------------------------------------
     @property
@@ -505,16 +551,7 @@ class CurrentBank:
         ``(dPsi/dy, -dPsi/dx)`` (stream model).
         """
         self._check_index(index)
-        pair = index // 2
-        y = self._potential_cache.get(pair)
-        if y is None:
-            w = self._pair_weights(pair)
-            yc = np.fft.fft2(w)
-            y = np.stack([yc.real, yc.imag])
-            if len(self._potential_cache) >= 2:
-                self._potential_cache.pop(next(iter(self._potential_cache)))
-            self._potential_cache[pair] = y
-        out: NDArray[np.float64] = y[index % 2].copy()
+        out: NDArray[np.float64] = self._pair_potential(index // 2)[index % 2].copy()
         return out
 
     # -- placements -----------------------------------------------------------------------
@@ -573,15 +610,9 @@ class CurrentBank:
         k += i[0]
         c = self._flat.take(k + self._corners)  # (4, N) complex64
         # Split re/im into planes once: real arithmetic on long contiguous rows is ~2x
-        # faster than complex arithmetic here. comp[r, corner, j], r = 0 (c_x) / 1 (c_y).
-        comp = c.view(np.float32).reshape(4, -1, 2).transpose(2, 0, 1).astype(np.float64, order="C")
-        lo = comp[:, 0::2]  # corners (iy, ix), (iy+1, ix)
-        m = comp[:, 1::2] - lo
-        m *= q[0]
-        m += lo  # interpolated along x on rows iy, iy+1: (2, 2, N)
-        e = m[:, 1] - m[:, 0]
-        e *= q[1]
-        e += m[:, 0]  # (2, N): (c_x, c_y) at g p + s
+        # faster than complex arithmetic here. comp[corner, r, j], r = 0 (c_x) / 1 (c_y).
+        comp = c.view(np.float32).reshape(4, -1, 2).transpose(0, 2, 1).astype(np.float64, order="C")
+        e = _bilinear(comp[0], comp[1], comp[2], comp[3], q[0], q[1])  # (2, N) at g p + s
         out = tab[4:6] * e[0]  # g^T c
         out += tab[6:8] * e[1]
         return out[0], out[1]
@@ -686,9 +717,7 @@ class CurrentBank:
         c01 = item(k + 1)
         c10 = item(k + self._stride)
         c11 = item(k + self._stride + 1)
-        m0 = (c01 - c00) * fx + c00
-        m1 = (c11 - c10) * fx + c10
-        e = (m1 - m0) * fy + m0
+        e = _bilinear(c00, c01, c10, c11, fx, fy)
         ex = e.real
         ey = e.imag
         return g00 * ex + g10 * ey, g01 * ex + g11 * ey
@@ -763,9 +792,9 @@ class CurrentBank:
         fy = qy - fly
         ix = flx.astype(np.intp) % n
         iy = fly.astype(np.intp) % n
-        m0 = pot[iy, ix] + fx * (pot[iy, ix + 1] - pot[iy, ix])
-        m1 = pot[iy + 1, ix] + fx * (pot[iy + 1, ix + 1] - pot[iy + 1, ix])
-        out: NDArray[np.float64] = m0 + fy * (m1 - m0)
+        out: NDArray[np.float64] = _bilinear(
+            pot[iy, ix], pot[iy, ix + 1], pot[iy + 1, ix], pot[iy + 1, ix + 1], fx, fy
+        )
         if self.model == "stream":
             out *= g00 * g11 - g01 * g10
         return out
