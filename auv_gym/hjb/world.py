@@ -1,0 +1,275 @@
+"""The current-aware optimum: the world-frame HJB chain for one leg (docs/MODEL.md §5).
+
+State ``s = (x, y, theta)``, dynamics eq. 3–5 with the current in the drift,
+
+    dx = (v cos theta + c_x(x, y)) dt + sigma dw_x,   dy = (v sin theta + c_y(x, y)) dt + sigma dw_y,
+    dtheta = (u / rho_min) dt,   |u| <= 1,
+
+running cost ``1 + eps u^2`` until ``|(x, y) - target| <= delta``. The domain is the
+axis-aligned box around start and target widened by ``margin``; its edge is absorbing
+with ``V = boundary_penalty`` (the world-frame ``r_max``), the grid nodes within ``delta``
+of the target have ``V = 0``.
+
+Discretisation (Kushner–Dupuis upwind chain in 3-D; :func:`world_transitions`): grid step
+``h`` in ``x`` and ``y`` (the grid is placed so that the target is a node, which makes the
+ball's node set symmetric), ``n_theta`` periodic headings, diffusion ``sigma^2`` in ``x``
+and ``y``, none in ``theta``:
+
+    Q(s, u)    = 2 sigma^2 / h^2 + (|b_x| + |b_y|) / h + |u| / (rho_min h_theta)
+    p(x +- h)  = (sigma^2 / (2 h^2) + b_x^{+-} / h) / Q          (likewise y)
+    p(theta +- h_theta) = (u^{+-} / rho_min) / (h_theta Q),       dt = 1 / Q
+
+Minimisation over continuous ``u`` in ``[-1, 1]`` (constant-Q form). Give the chain the
+time step ``1 / Qbar``, ``Qbar = Q(s, |u| = 1)``, and the self-loop ``1 - Q(s, u) / Qbar``:
+this chain has the same fixed point for every ``u`` (``Tbar_u V - V = (Q / Qbar)(T_u V - V)``,
+a positive multiple), hence the same value and minimiser, and its bracket is quadratic in
+``u`` on each sign branch, minimised by ``u = clip(-(V(theta + h_theta) - V) / (2 eps
+rho_min h_theta), 0, 1)`` or ``clip((V(theta - h_theta) - V) / (2 eps rho_min h_theta),
+-1, 0)``; the better branch is kept. A Gauss–Seidel update solves the node's own equation
+``V = min_u T_u V`` of the chain (self-loop eliminated) exactly: on each sign branch
+``T_u V`` is a ratio of a quadratic and a linear function of ``u``, whose minimiser is a
+root of a quadratic (closed form, :func:`auv_gym.hjb.world_kernels.local_min`). At the
+fixed point this minimiser is the constant-Q one above (the control table satisfies the
+constant-Q formula, a test checks it); solving exactly rather than relaxing with the
+constant-Q weights ``Q(s, u) / Qbar`` makes each update a monotone function of the
+neighbours, so the sweeps converge from any start.
+
+Solver: Gauss–Seidel sweeps in the order of the characteristics (per heading, against the
+vehicle's velocity; headings alternately forward and backward), coarse to fine (the leg is
+first solved with ``2 h`` and ``n_theta / 2``, recursively down to ``h >= COARSE_H``, and
+each solution interpolated as the next grid's start). The finest grid stops when a
+sweep's sup-norm change is below ``tol``; its error is about ``change * lam / (1 - lam)``
+with ``lam`` the contraction factor per sweep, reported as ``error_bound``.
+
+Defaults, chosen:
+
+- ``h = 0.025``: a quarter of the current's length scale ``l = 0.1``, so the field is
+  resolved (the bank's own node spacing); the chain's value converges at first order in
+  ``h`` (the delta-ball is resolved by nodes).
+- ``n_theta = 64``: ``h_theta = 0.098``; a turn by ``h_theta`` takes ``rho_min h_theta /
+  v ~ 0.1`` time units, the time to cross ``h / v ~ 0.17``: the heading is resolved as
+  finely as the position.
+- ``margin = 0.5``: 3.3 turning radii (``rho_min = 0.15``) beyond the leg's box, room for
+  the turn from any start heading (a full turn takes a circle of diameter ``2 rho_min``)
+  and for the noise (``sigma sqrt(T) ~ 0.19`` over a 2-unit leg); the edge is then rarely
+  reached, as ``r_max`` is in the relative problem.
+- ``tol = 1e-6``: with a measured contraction factor around 0.97–0.99 per sweep the
+  iteration error is below ``1e-4`` (``1e-5`` of ``V``), far below the discretisation
+  error (1–3 %).
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from auv_gym.hjb import world_kernels
+from auv_gym.hjb.config import HJBConfig
+from auv_gym.hjb.world_chain import (
+    CurrentFn,
+    LegGrid,
+    WorldTransitions,
+    _check_resolution,
+    _point,
+    initial_value,
+    kernel_args,
+    leg_grid,
+    world_transitions,
+)
+from auv_gym.hjb.world_solution import LegSolution, trilinear
+
+kern: Any = world_kernels  # numba dispatchers: untyped for mypy
+
+DEFAULT_H = 0.025
+DEFAULT_N_THETA = 64
+DEFAULT_MARGIN = 0.5
+DEFAULT_TOL = 1e-6
+#: Coarse-to-fine: coarser grids are used while their step stays at most this.
+COARSE_H = 0.1
+#: Tolerance of the coarse grids (their solutions only start the next grid).
+COARSE_TOL = 1e-3
+#: Part of the cache key: bump when the solver's output can change for the same inputs.
+WORLD_SOLVER_REVISION = 1
+
+
+def contraction_bound(history: list[float]) -> float:
+    """``change * lam / (1 - lam)`` with ``lam`` from the last ten changes (inf if >= 1)."""
+    if not history:
+        return math.nan
+    if len(history) < 12 or history[-1] == 0.0:
+        return history[-1]
+    lam = (history[-1] / history[-11]) ** 0.1
+    return history[-1] * lam / (1.0 - lam) if lam < 1.0 else math.inf
+
+
+def _iterate(
+    value: np.ndarray,
+    args: tuple[Any, ...],
+    tol: float,
+    max_sweeps: int,
+    report: Callable[[str], None] | None,
+    label: str,
+) -> list[float]:
+    history: list[float] = []
+    t0 = time.perf_counter()
+    for n in range(1, max_sweeps + 1):
+        change = kern.sweep(value, *args, n % 2 == 1)
+        history.append(change)
+        if report is not None and (change < tol or n % 50 == 0):
+            report(f"{label}: sweep {n}, change {change:.3e}, {time.perf_counter() - t0:.1f} s")
+        if change < tol:
+            return history
+    raise RuntimeError(
+        f"{label} did not reach tol={tol:g} in {max_sweeps} sweeps (last change {history[-1]:.3e})"
+    )
+
+
+def _levels(h: float, n_theta: int, coarse: bool) -> list[tuple[float, int]]:
+    """``(h, n_theta)`` of the grids to solve, coarse to fine."""
+    out = [(h, n_theta)]
+    while (
+        coarse and out[-1][0] * 2.0 <= COARSE_H + 1e-12 and out[-1][1] % 2 == 0 and out[-1][1] >= 32
+    ):
+        out.append((out[-1][0] * 2.0, out[-1][1] // 2))
+    return out[::-1]
+
+
+def solve_leg(
+    config: HJBConfig,
+    start: Any,
+    target: Any,
+    current: CurrentFn | None = None,
+    *,
+    margin: float = DEFAULT_MARGIN,
+    h: float = DEFAULT_H,
+    n_theta: int = DEFAULT_N_THETA,
+    tol: float = DEFAULT_TOL,
+    coarse_to_fine: bool = True,
+    max_sweeps: int = 100_000,
+    current_key: str | None = None,
+    progress: bool | Callable[[str], None] = False,
+) -> LegSolution:
+    """Solve the world-frame chain for the leg ``start -> target`` (module docstring).
+
+    ``current`` is ``None`` or a callable ``current(x, y) -> (cx, cy)`` on arrays of one
+    shape, map units per time; it is evaluated once on the grid's nodes. ``current_key``
+    is stored in the solution (``"none"`` without current, ``"unkeyed"`` by default with
+    one). Returns a :class:`~auv_gym.hjb.world_solution.LegSolution` with tables of shape
+    ``(n_theta, nx, ny)``.
+    """
+    if not isinstance(config, HJBConfig):
+        raise TypeError(f"config must be an HJBConfig; got {type(config).__name__}")
+    _check_resolution(config, margin, h, n_theta)
+    if not (isinstance(tol, (int, float)) and math.isfinite(tol) and tol > 0.0):
+        raise ValueError(f"tol must be a finite number > 0; got {tol!r}")
+    report = (
+        (progress if callable(progress) else (lambda m: print(m, file=sys.stderr, flush=True)))
+        if progress
+        else None
+    )
+    t0 = time.perf_counter()
+    s, t = _point("start", start), _point("target", target)
+    previous: LegSolution | None = None
+    total = 0
+    history: list[float] = []
+    levels = _levels(float(h), n_theta, coarse_to_fine)
+    for n_level, (h_l, nt_l) in enumerate(levels, start=1):
+        fine = n_level == len(levels)
+        grid = leg_grid(config, s, t, current, margin, h_l, nt_l)
+        guess = None
+        if previous is not None:
+            gt, gx, gy = np.meshgrid(grid.thetas, grid.xs, grid.ys, indexing="ij")
+            guess = previous.value_at(gx, gy, gt)
+        value = initial_value(config, grid, guess)
+        args = kernel_args(config, grid, h_l)
+        level_tol = tol if fine else max(tol, COARSE_TOL)
+        history = _iterate(
+            value, args, level_tol, max_sweeps, report, f"solve_leg h={h_l:g} n_theta={nt_l}"
+        )
+        total += len(history)
+        control = np.empty_like(value)
+        residual = kern.residual_and_control(value, *args, control)
+        previous = LegSolution(
+            config=config,
+            start=s,
+            target=t,
+            current_key=("none" if current is None else "unkeyed")
+            if current_key is None
+            else str(current_key),
+            margin=float(margin),
+            h=float(h_l),
+            n_theta=nt_l,
+            xs=grid.xs,
+            ys=grid.ys,
+            thetas=grid.thetas,
+            value=value,
+            control=control,
+            tol=float(level_tol),
+            sweeps=len(history),
+            total_sweeps=total,
+            levels=n_level,
+            change=history[-1],
+            residual=float(residual),
+            error_bound=contraction_bound(history),
+            wall_time=time.perf_counter() - t0,
+            history=np.asarray(history, dtype=np.float64),
+        )
+    assert previous is not None
+    return previous
+
+
+def reference_solve(
+    config: HJBConfig,
+    start: Any,
+    target: Any,
+    current: CurrentFn | None = None,
+    *,
+    margin: float = DEFAULT_MARGIN,
+    h: float = DEFAULT_H,
+    n_theta: int = DEFAULT_N_THETA,
+    tol: float = DEFAULT_TOL,
+    n_controls: int = 21,
+    max_sweeps: int = 1_000_000,
+) -> tuple[np.ndarray, int, float]:
+    """Plain Gauss–Seidel value iteration over ``n_controls`` controls (a reference).
+
+    Same grid and chain as :func:`solve_leg`, natural node order, ``V = 0`` start, no
+    coarse grids. Returns ``(value, sweeps, wall seconds)``; the value table is
+    ``(n_theta, nx, ny)``.
+    """
+    _check_resolution(config, margin, h, n_theta)
+    grid = leg_grid(config, start, target, current, margin, h, n_theta)
+    value = initial_value(config, grid)
+    args = kernel_args(config, grid, h)
+    controls = np.linspace(-1.0, 1.0, n_controls)
+    t0 = time.perf_counter()
+    for n in range(1, max_sweeps + 1):
+        if kern.reference_sweep(value, *args, controls) < tol:
+            return value, n, time.perf_counter() - t0
+    raise RuntimeError(f"reference_solve did not reach tol={tol:g} in {max_sweeps} sweeps")
+
+
+def __getattr__(name: str) -> Any:
+    """``leg_cache_path`` and ``load_or_solve_leg`` live in :mod:`auv_gym.hjb.world_cache`."""
+    if name in ("leg_cache_path", "load_or_solve_leg"):
+        from auv_gym.hjb import world_cache
+
+        return getattr(world_cache, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+__all__ = [
+    "LegGrid",
+    "LegSolution",
+    "WorldTransitions",
+    "leg_grid",
+    "reference_solve",
+    "solve_leg",
+    "trilinear",
+    "world_transitions",
+]

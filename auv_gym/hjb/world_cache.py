@@ -1,0 +1,112 @@
+"""World-frame legs cached on disk by (config, leg, current identity, resolution).
+
+The folder is :func:`auv_gym.hjb.cache.default_cache_dir` (``$AUV_GYM_CACHE/hjb`` or
+``~/.cache/auv_gym/hjb``), files ``leg-<hash>.npz`` written atomically; a damaged file is
+reported on stderr and replaced by a fresh solve.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import sys
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from auv_gym.hjb.config import HJBConfig
+from auv_gym.hjb.world import (
+    DEFAULT_H,
+    DEFAULT_MARGIN,
+    DEFAULT_N_THETA,
+    DEFAULT_TOL,
+    WORLD_SOLVER_REVISION,
+    solve_leg,
+)
+from auv_gym.hjb.world_chain import CurrentFn, _point
+from auv_gym.hjb.world_solution import LEG_FORMAT_VERSION, LegSolution
+
+
+def leg_cache_path(
+    config: HJBConfig,
+    start: Any,
+    target: Any,
+    current_key: str,
+    *,
+    margin: float = DEFAULT_MARGIN,
+    h: float = DEFAULT_H,
+    n_theta: int = DEFAULT_N_THETA,
+    tol: float = DEFAULT_TOL,
+    cache_dir: str | os.PathLike[str] | None = None,
+) -> Path:
+    """The cache file of a leg: a hash of config, leg, current key, resolution and tol."""
+    from auv_gym.hjb.cache import default_cache_dir
+
+    key = json.dumps(
+        {
+            "config": config.to_dict(),
+            "start": [float(c) for c in _point("start", start)],
+            "target": [float(c) for c in _point("target", target)],
+            "current": str(current_key),
+            "margin": float(margin),
+            "h": float(h),
+            "n_theta": int(n_theta),
+            "tol": float(tol),
+            "format": LEG_FORMAT_VERSION,
+            "revision": WORLD_SOLVER_REVISION,
+        },
+        sort_keys=True,
+    )
+    digest = hashlib.sha256(key.encode()).hexdigest()[:24]
+    folder = Path(cache_dir) if cache_dir is not None else default_cache_dir()
+    return folder / f"leg-{digest}.npz"
+
+
+def load_or_solve_leg(
+    config: HJBConfig,
+    start: Any,
+    target: Any,
+    current: CurrentFn | None = None,
+    *,
+    current_key: str | None = None,
+    cache_dir: str | os.PathLike[str] | None = None,
+    margin: float = DEFAULT_MARGIN,
+    h: float = DEFAULT_H,
+    n_theta: int = DEFAULT_N_THETA,
+    tol: float = DEFAULT_TOL,
+    progress: bool | Callable[[str], None] = False,
+) -> LegSolution:
+    """The cached leg if a valid file exists for the same inputs, else solve and store it.
+
+    A callable cannot be hashed, so with a ``current`` the caller must pass
+    ``current_key``, a string that identifies the field (e.g.
+    ``"bank:<hash>:placement:<i,sx,sy,sym>"``); without one the key is ``"none"``. The
+    folder is :func:`auv_gym.hjb.default_cache_dir` (``$AUV_GYM_CACHE/hjb``); files are
+    written atomically; a damaged file is reported on stderr and replaced.
+    """
+    if current is None:
+        if current_key not in (None, "none"):
+            raise ValueError(
+                f"current_key must be None or 'none' without a current; got {current_key!r}"
+            )
+        current_key = "none"
+    elif not isinstance(current_key, str) or not current_key or current_key == "none":
+        raise ValueError(
+            "current_key must be a non-empty string identifying the current field (not 'none')"
+        )
+    res: dict[str, Any] = {"margin": margin, "h": h, "n_theta": n_theta, "tol": tol}
+    path = leg_cache_path(config, start, target, current_key, cache_dir=cache_dir, **res)
+    if path.is_file():
+        try:
+            return LegSolution.load(path)
+        except ValueError as exc:
+            print(f"auv_gym.hjb: ignoring cached {path}: {exc}", file=sys.stderr)
+    solution = solve_leg(
+        config, start, target, current, current_key=current_key, progress=progress, **res
+    )
+    try:
+        solution.save(path)
+    except OSError as exc:
+        print(f"auv_gym.hjb: could not cache the leg at {path}: {exc}", file=sys.stderr)
+    return solution

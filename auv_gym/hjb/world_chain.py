@@ -1,0 +1,198 @@
+"""Grid and Kushner–Dupuis chain of the world-frame leg problem (docs/MODEL.md §5).
+
+See :mod:`auv_gym.hjb.world` for the model and the choices; this module builds a leg's
+grid (target on a node, fixed-node mask, node currents), the chain's transition
+probabilities and the arguments of the kernels in :mod:`auv_gym.hjb.world_kernels`.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from auv_gym.hjb import world_kernels as kern
+from auv_gym.hjb.config import HJBConfig
+
+CurrentFn = Callable[[np.ndarray, np.ndarray], tuple[Any, Any]]
+
+#: Largest grid accepted (nodes), a guard against a mistyped ``h``.
+MAX_NODES = 50_000_000
+
+
+class WorldTransitions(NamedTuple):
+    """Probabilities of the chain's moves and its time step; arrays of one shape.
+
+    ``x_plus`` ... ``theta_minus`` move to ``x +- h``, ``y +- h``, ``theta +- h_theta``;
+    ``stay`` is the self-loop (0 for the chain's own form); ``dt`` the time step.
+    """
+
+    x_plus: np.ndarray
+    x_minus: np.ndarray
+    y_plus: np.ndarray
+    y_minus: np.ndarray
+    theta_plus: np.ndarray
+    theta_minus: np.ndarray
+    stay: np.ndarray
+    dt: np.ndarray
+
+
+def world_transitions(
+    config: HJBConfig,
+    h: float,
+    n_theta: int,
+    theta: Any,
+    u: Any,
+    current_x: Any = 0.0,
+    current_y: Any = 0.0,
+    *,
+    constant_q: bool = False,
+) -> WorldTransitions:
+    """The chain's transition probabilities at heading ``theta`` under control ``u``.
+
+    ``current_x``, ``current_y`` is the current at the node; all arguments broadcast.
+    ``constant_q=False`` gives the Kushner–Dupuis chain (``dt = 1 / Q(s, u)``, no
+    self-loop), ``True`` its constant-Q form (``dt = 1 / Q(s, 1)``, self-loop
+    ``1 - Q(s, u) / Q(s, 1)``); the solver uses both (see the module docstring).
+    """
+    th, uu, cx, cy = np.broadcast_arrays(
+        *(np.asarray(a, dtype=np.float64) for a in (theta, u, current_x, current_y))
+    )
+    bx = config.v * np.cos(th) + cx
+    by = config.v * np.sin(th) + cy
+    bt = uu / config.rho_min
+    h_t = 2.0 * math.pi / n_theta
+    d = 0.5 * config.sigma**2 / h**2
+    q0 = 4.0 * d + (np.abs(bx) + np.abs(by)) / h
+    q = q0 + np.abs(bt) / h_t
+    qbar = q0 + 1.0 / (config.rho_min * h_t) if constant_q else q
+    inv = 1.0 / qbar
+    return WorldTransitions(
+        x_plus=(d + np.maximum(bx, 0.0) / h) * inv,
+        x_minus=(d + np.maximum(-bx, 0.0) / h) * inv,
+        y_plus=(d + np.maximum(by, 0.0) / h) * inv,
+        y_minus=(d + np.maximum(-by, 0.0) / h) * inv,
+        theta_plus=np.maximum(bt, 0.0) / h_t * inv,
+        theta_minus=np.maximum(-bt, 0.0) / h_t * inv,
+        stay=1.0 - q * inv,
+        dt=inv,
+    )
+
+
+class LegGrid(NamedTuple):
+    """Nodes and node data of one leg's grid (shapes ``(nx,)``, ``(ny,)``, ``(nx, ny)``)."""
+
+    xs: np.ndarray
+    ys: np.ndarray
+    thetas: np.ndarray
+    fixed: np.ndarray
+    cx: np.ndarray
+    cy: np.ndarray
+
+
+def _point(name: str, p: Any) -> np.ndarray:
+    arr = np.asarray(p, dtype=np.float64)
+    if arr.shape != (2,) or not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be a finite (x, y) point; got {p!r}")
+    return arr
+
+
+def _check_resolution(config: HJBConfig, margin: float, h: float, n_theta: int) -> None:
+    if not (isinstance(h, (int, float)) and math.isfinite(h) and 0.0 < h <= config.delta):
+        raise ValueError(f"h must be a finite number in (0, delta = {config.delta}]; got {h!r}")
+    if not (isinstance(margin, (int, float)) and math.isfinite(margin)):
+        raise ValueError(f"margin must be a finite number; got {margin!r}")
+    if margin < config.delta + 2.0 * h:
+        raise ValueError(
+            f"margin must be >= delta + 2 h = {config.delta + 2.0 * h:g} (the target ball "
+            f"inside the box); got {margin!r}"
+        )
+    if not (isinstance(n_theta, int) and not isinstance(n_theta, bool)):
+        raise ValueError(f"n_theta must be an even integer >= 8; got {n_theta!r}")
+    if n_theta < 8 or n_theta % 2:
+        raise ValueError(f"n_theta must be an even integer >= 8; got {n_theta!r}")
+
+
+def leg_grid(
+    config: HJBConfig,
+    start: Any,
+    target: Any,
+    current: CurrentFn | None,
+    margin: float,
+    h: float,
+    n_theta: int,
+) -> LegGrid:
+    """The box grid of a leg (target on a node), its fixed-node mask and node currents."""
+    s, t = _point("start", start), _point("target", target)
+    lo = np.minimum(s, t) - margin
+    hi = np.maximum(s, t) + margin
+    axes = []
+    for ax in range(2):
+        i_lo = math.floor((lo[ax] - t[ax]) / h + 1e-9)
+        i_hi = math.ceil((hi[ax] - t[ax]) / h - 1e-9)
+        axes.append(t[ax] + h * np.arange(i_lo, i_hi + 1, dtype=np.float64))
+    xs, ys = axes
+    nodes = xs.size * ys.size * n_theta
+    if nodes > MAX_NODES:
+        raise ValueError(f"the grid would have {nodes} nodes (> {MAX_NODES}); increase h")
+    gx, gy = np.meshgrid(xs, ys, indexing="ij")
+    fixed = np.zeros(gx.shape, dtype=np.int8)
+    fixed[np.hypot(gx - t[0], gy - t[1]) <= config.delta * (1.0 + 1e-12)] = kern.TARGET
+    fixed[[0, -1], :] = kern.EDGE
+    fixed[:, [0, -1]] = kern.EDGE
+    if current is None:
+        cx = np.zeros(gx.shape)
+        cy = np.zeros(gx.shape)
+    else:
+        cx, cy = _evaluate_current(current, gx, gy)
+    thetas = -math.pi + (2.0 * math.pi / n_theta) * np.arange(n_theta, dtype=np.float64)
+    return LegGrid(xs, ys, thetas, fixed, cx, cy)
+
+
+def _evaluate_current(
+    current: CurrentFn, gx: np.ndarray, gy: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    if not callable(current):
+        raise TypeError(
+            f"current must be None or a callable f(x, y) -> (cx, cy); got {type(current).__name__}"
+        )
+    out = current(gx, gy)
+    try:
+        cx, cy = (
+            np.ascontiguousarray(np.broadcast_to(np.asarray(c, dtype=np.float64), gx.shape))
+            for c in out
+        )
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"current(x, y) must return two arrays of the shape of x; {exc}") from None
+    if not (np.all(np.isfinite(cx)) and np.all(np.isfinite(cy))):
+        raise ValueError("current(x, y) returned non-finite values on the leg's box")
+    return cx, cy
+
+
+def kernel_args(config: HJBConfig, grid: LegGrid, h: float) -> tuple[Any, ...]:
+    """Positional arguments after ``value`` shared by the kernels of :mod:`world_kernels`."""
+    n_theta = grid.thetas.size
+    h_t = 2.0 * math.pi / n_theta
+    return (
+        grid.fixed,
+        grid.cx,
+        grid.cy,
+        np.cos(grid.thetas),
+        np.sin(grid.thetas),
+        float(config.v),
+        0.5 * config.sigma**2 / h**2,
+        1.0 / h,
+        1.0 / (config.rho_min * h_t),
+        float(config.epsilon),
+    )
+
+
+def initial_value(config: HJBConfig, grid: LegGrid, guess: np.ndarray | None = None) -> np.ndarray:
+    """``(n_theta, nx, ny)`` start: ``guess`` (or 0) at free nodes, 0 / penalty at fixed ones."""
+    shape = (grid.thetas.size, grid.xs.size, grid.ys.size)
+    value = np.zeros(shape) if guess is None else np.array(guess, dtype=np.float64)
+    value[:, grid.fixed == kern.TARGET] = 0.0
+    value[:, grid.fixed == kern.EDGE] = config.boundary_penalty
+    return value

@@ -1,0 +1,246 @@
+"""The solved world-frame leg: tables, interpolating queries, save and load (docs/MODEL.md §5).
+
+A leg file is a ``.npz`` archive readable with ``allow_pickle=False``: the grid, the tables,
+the convergence history, a JSON header (config, leg, resolution, current identity,
+convergence data, format version) and a SHA-256 checksum over all of it, so that a damaged
+file is refused with one ``ValueError`` naming it.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+import zipfile
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from auv_gym.hjb.config import HJBConfig
+from auv_gym.io import write_atomic
+
+LEG_FORMAT_VERSION = 1
+_ARRAYS = ("xs", "ys", "thetas", "value", "control", "history")
+_META_FLOATS = ("margin", "h", "tol", "residual", "change", "error_bound", "wall_time")
+_META_INTS = ("n_theta", "sweeps", "total_sweeps", "levels")
+
+
+def trilinear(
+    table: np.ndarray,
+    x0: float,
+    y0: float,
+    h: float,
+    x: np.ndarray,
+    y: np.ndarray,
+    theta: np.ndarray,
+) -> np.ndarray:
+    """Interpolate an ``(n_theta, nx, ny)`` table at points of one broadcast shape.
+
+    Nodes are ``x0 + i h``, ``y0 + j h`` and ``-pi + k 2 pi / n_theta`` (periodic); ``x``
+    and ``y`` are clamped into the box.
+    """
+    nt, nx, ny = table.shape
+    fx = np.clip((x - x0) / h, 0.0, nx - 1.0)
+    fy = np.clip((y - y0) / h, 0.0, ny - 1.0)
+    i0 = np.minimum(fx.astype(np.int64), nx - 2)
+    j0 = np.minimum(fy.astype(np.int64), ny - 2)
+    tx = fx - i0
+    ty = fy - j0
+    ft = np.mod(theta + math.pi, 2.0 * math.pi) * (nt / (2.0 * math.pi))
+    k0f = np.floor(ft)
+    tk = ft - k0f
+    k0 = k0f.astype(np.int64) % nt
+    k1 = (k0 + 1) % nt
+    out = np.zeros(np.shape(tx))
+    for k, wk in ((k0, 1.0 - tk), (k1, tk)):
+        for di, wi in ((0, 1.0 - tx), (1, tx)):
+            for dj, wj in ((0, 1.0 - ty), (1, ty)):
+                out += table[k, i0 + di, j0 + dj] * (wk * wi * wj)
+    return out
+
+
+@dataclass(frozen=True, eq=False)
+class LegSolution:
+    """Value and feedback of the world-frame chain for one leg (docs/MODEL.md §5).
+
+    - ``config`` -- the physics (``v, sigma, epsilon, rho_min, delta, boundary_penalty``);
+      its relative-grid fields are unused.
+    - ``start``, ``target`` -- ``(2,)`` leg end points; ``current_key`` -- the caller's
+      identity of the current field (``"none"`` without current).
+    - ``margin``, ``h``, ``n_theta`` -- box margin, grid step in ``x`` and ``y``, headings.
+    - ``xs`` ``(nx,)``, ``ys`` ``(ny,)`` -- nodes ``x0 + i h``, ``y0 + j h`` (the target is a
+      node); ``thetas`` ``(n_theta,)`` -- ``-pi + k 2 pi / n_theta``.
+    - ``value``, ``control`` -- ``(n_theta, nx, ny)``, indexed ``[k, i, j]``: cost-to-go
+      ``V`` (0 in the target ball, ``boundary_penalty`` on the box edge) and the minimising
+      control in ``[-1, 1]``.
+    - Convergence: ``sweeps`` (Gauss–Seidel sweeps on the finest grid), ``total_sweeps``
+      (all levels), ``levels`` (grids solved, coarse to fine), ``tol`` (stopping change),
+      ``change`` (last sweep's sup-norm change), ``residual`` (``max |min_u T_u V - V|``),
+      ``error_bound`` (``change * lam / (1 - lam)``, ``lam`` the measured contraction
+      factor of a sweep), ``wall_time`` (s), ``history`` (finest-grid changes per sweep).
+    """
+
+    config: HJBConfig
+    start: np.ndarray
+    target: np.ndarray
+    current_key: str
+    margin: float
+    h: float
+    n_theta: int
+    xs: np.ndarray
+    ys: np.ndarray
+    thetas: np.ndarray
+    value: np.ndarray
+    control: np.ndarray
+    tol: float = math.nan
+    sweeps: int = 0
+    total_sweeps: int = 0
+    levels: int = 1
+    change: float = math.nan
+    residual: float = math.nan
+    error_bound: float = math.nan
+    wall_time: float = math.nan
+    history: np.ndarray = field(default_factory=lambda: np.zeros(0))
+
+    def __post_init__(self) -> None:
+        shape = (self.n_theta, np.size(self.xs), np.size(self.ys))
+        for name, arr in (("value", self.value), ("control", self.control)):
+            if np.shape(arr) != shape:
+                raise ValueError(f"{name} must have shape {shape}; got {np.shape(arr)}")
+        if np.shape(self.thetas) != (self.n_theta,):
+            raise ValueError(
+                f"thetas must have shape ({self.n_theta},); got {np.shape(self.thetas)}"
+            )
+        for name in ("start", "target"):
+            if np.shape(getattr(self, name)) != (2,):
+                raise ValueError(
+                    f"{name} must have shape (2,); got {np.shape(getattr(self, name))}"
+                )
+        for name in (*_ARRAYS, "start", "target"):
+            arr = getattr(self, name)
+            if isinstance(arr, np.ndarray):
+                arr.setflags(write=False)
+
+    # -- queries ----------------------------------------------------------------------------
+    def _query(self, table: np.ndarray, x: Any, y: Any, theta: Any) -> np.ndarray:
+        xa, ya, ta = np.broadcast_arrays(
+            np.asarray(x, dtype=np.float64),
+            np.asarray(y, dtype=np.float64),
+            np.asarray(theta, dtype=np.float64),
+        )
+        if not (np.all(np.isfinite(xa)) and np.all(np.isfinite(ya)) and np.all(np.isfinite(ta))):
+            raise ValueError("x, y and theta must be finite")
+        return trilinear(table, float(self.xs[0]), float(self.ys[0]), self.h, xa, ya, ta)
+
+    def value_at(self, x: Any, y: Any, theta: Any) -> np.ndarray:
+        """``V(x, y, theta)``, trilinear, periodic in ``theta``; ``x, y`` clamped to the box.
+
+        Broadcasting; returns an array of the broadcast shape.
+        """
+        return self._query(self.value, x, y, theta)
+
+    def control_at(self, x: Any, y: Any, theta: Any) -> np.ndarray:
+        """Feedback ``u(x, y, theta)`` in ``[-1, 1]``: trilinear in the control table.
+
+        The table (not the minimiser of an interpolated ``V``) is interpolated: the
+        minimiser depends on differences of ``V`` across one heading step, of the order
+        ``2 eps rho_min h_theta`` (3e-3 at the defaults), which interpolation would make
+        noisy; the table is the chain's own feedback, as for :class:`HJBSolution`.
+        """
+        return np.clip(self._query(self.control, x, y, theta), -1.0, 1.0)
+
+    @property
+    def shape(self) -> tuple[int, int, int]:
+        """``(n_theta, nx, ny)``."""
+        return (self.n_theta, int(np.size(self.xs)), int(np.size(self.ys)))
+
+    # -- persistence ------------------------------------------------------------------------
+    def _payload(self) -> dict[str, np.ndarray]:
+        meta: dict[str, Any] = {
+            "format_version": LEG_FORMAT_VERSION,
+            "start": [float(c) for c in self.start],
+            "target": [float(c) for c in self.target],
+            "current_key": self.current_key,
+        }
+        meta.update({k: float(getattr(self, k)) for k in _META_FLOATS})
+        meta.update({k: int(getattr(self, k)) for k in _META_INTS})
+        data = {
+            "config_json": np.array(self.config.to_json()),
+            "meta_json": np.array(json.dumps(meta, sort_keys=True)),
+        }
+        for name in _ARRAYS:
+            data[name] = np.ascontiguousarray(getattr(self, name), dtype=np.float64)
+        return data
+
+    @staticmethod
+    def _checksum(data: dict[str, np.ndarray]) -> str:
+        digest = hashlib.sha256()
+        for name in ("config_json", "meta_json", *_ARRAYS):
+            arr = data[name]
+            digest.update(name.encode())
+            digest.update(str(arr.shape).encode())
+            text = arr.dtype.kind == "U" and arr.ndim == 0
+            digest.update(str(arr.item()).encode() if text else arr.tobytes())
+        return digest.hexdigest()
+
+    def save(self, path: str | os.PathLike[str]) -> Path:
+        """Write the leg to ``path`` (``.npz``) atomically; returns the path."""
+        path = Path(path)
+        data = self._payload()
+        data["checksum"] = np.array(self._checksum(data))
+        write_atomic(path, lambda fh: np.savez_compressed(fh, **data))  # type: ignore[arg-type]
+        return path
+
+    @classmethod
+    def load(cls, path: str | os.PathLike[str]) -> LegSolution:
+        """Read a leg written by :meth:`save`.
+
+        ``FileNotFoundError`` if there is no file; otherwise one ``ValueError`` naming the
+        file for anything wrong with it (not a readable ``.npz``, members missing or of the
+        wrong kind, checksum mismatch, another format version, inconsistent shapes).
+        """
+        path = Path(path)
+        if not path.is_file():
+            raise FileNotFoundError(f"no world-frame leg file at {path}")
+        try:
+            with np.load(path, allow_pickle=False) as npz:
+                data = {name: npz[name] for name in npz.files}
+            return cls._from_data(data)
+        except (OSError, ValueError, KeyError, TypeError, EOFError, zipfile.BadZipFile) as exc:
+            raise ValueError(f"{path} is not a valid world-frame leg file: {exc}") from None
+
+    @classmethod
+    def _from_data(cls, data: dict[str, np.ndarray]) -> LegSolution:
+        missing = [k for k in ("config_json", "meta_json", "checksum", *_ARRAYS) if k not in data]
+        if missing:
+            raise ValueError(f"missing member(s) {missing}")
+        for name in ("config_json", "meta_json", "checksum"):
+            if data[name].ndim != 0 or data[name].dtype.kind != "U":
+                raise ValueError(f"{name} is not a string")
+        for name in _ARRAYS:
+            if data[name].dtype.kind != "f":
+                raise ValueError(f"{name} is not a float array")
+        body = {k: v for k, v in data.items() if k != "checksum"}
+        if str(data["checksum"].item()) != cls._checksum(body):
+            raise ValueError("its checksum does not match its contents")
+        meta = json.loads(str(data["meta_json"].item()))
+        if not isinstance(meta, dict):
+            raise ValueError("meta_json is not a JSON object")
+        if meta.get("format_version") != LEG_FORMAT_VERSION:
+            raise ValueError(
+                f"format version {meta.get('format_version')!r}; this auv_gym reads "
+                f"version {LEG_FORMAT_VERSION}"
+            )
+        fields: dict[str, Any] = {
+            "config": HJBConfig.from_dict(json.loads(str(data["config_json"].item()))),
+            "start": np.array(meta["start"], dtype=np.float64),
+            "target": np.array(meta["target"], dtype=np.float64),
+            "current_key": str(meta["current_key"]),
+        }
+        fields.update({k: float(meta[k]) for k in _META_FLOATS})
+        fields.update({k: int(meta[k]) for k in _META_INTS})
+        fields.update({k: data[k] for k in _ARRAYS})
+        return cls(**fields)
