@@ -129,13 +129,19 @@ def test_failing_tasks_are_retried_and_reported_without_losing_the_others(tmp_pa
     assert (Path(state) / "once.calls").read_text() == "xx"
 
 
-def test_a_dead_worker_is_a_failed_attempt(tmp_path: Path) -> None:
-    tasks = [Task("dies", "os:_exit", {"status": 3}), *rollouts([1], n_steps=50)]
-    report = run_sweep(tasks, tmp_path, backend="process", workers=1, retries=1, log=None)
-    assert report.failed == ["dies"] and report.computed == ["roll-s1"]
-    assert load_result(tmp_path, "roll-s1") == rollout(1, n_steps=50)
+def test_a_dead_worker_is_charged_to_its_task_only(tmp_path: Path) -> None:
+    # The dying task breaks the pool and the attempts beside it; with no retries allowed,
+    # those must still finish (rerun alone), and only the culprit be reported.
+    tasks = [Task("dies", "os:_exit", {"status": 3}), *rollouts([1, 2], n_steps=4000)]
+    report = run_sweep(tasks, tmp_path, backend="process", workers=2, retries=0, log=None)
+    assert report.failed == ["dies"] and sorted(report.computed) == ["roll-s1", "roll-s2"]
+    assert load_result(tmp_path, "roll-s1") == rollout(1, n_steps=4000)
     failures = json.loads((tmp_path / FAILURES).read_text())
-    assert failures[0]["attempts"] == 2 and "worker failed" in failures[0]["error"]
+    assert failures[0]["attempts"] == 1 and "worker process died" in failures[0]["error"]
+    retried = run_sweep(
+        tasks[:1], tmp_path / "again", backend="process", workers=1, retries=1, log=None
+    )
+    assert retried.failed == ["dies"] and retried.retried == ["dies"]
 
 
 def test_a_killed_sweep_resumes_without_recomputing(tmp_path: Path) -> None:

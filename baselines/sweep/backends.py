@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+from collections import deque
 from collections.abc import Hashable, Mapping, Sequence
 from concurrent import futures
 from concurrent.futures.process import BrokenProcessPool
@@ -30,11 +31,29 @@ def ray_available() -> bool:
     return True
 
 
+def _error(fut: futures.Future[Any]) -> BaseException | None:
+    """The future's exception; a future cancelled by a broken pool's shutdown counts as broken."""
+    if fut.cancelled():
+        return BrokenProcessPool("cancelled when its pool broke")
+    return fut.exception()
+
+
+class _Job:
+    """One submitted attempt (the process backend's handle)."""
+
+    __slots__ = ("fn", "kwargs")
+
+    def __init__(self, fn: str, kwargs: Mapping[str, Any]) -> None:
+        self.fn, self.kwargs = fn, dict(kwargs)
+
+
 class ProcessBackend:
     """``concurrent.futures.ProcessPoolExecutor`` with ``workers`` spawned processes.
 
-    A worker that dies breaks the pool; the attempts it held come back as failures and a
-    fresh pool takes the next submissions.
+    At most ``workers`` attempts are in the pool at once, so each has a process. A worker
+    that dies breaks the pool and every attempt in it: when only one was running, it is
+    the culprit and comes back as a failure; otherwise they are rerun one at a time, alone
+    in a fresh pool, so that only the one that kills its worker is charged the failure.
     """
 
     name = "process pool"
@@ -43,28 +62,54 @@ class ProcessBackend:
         self.workers = workers
         self._ctx = multiprocessing.get_context("spawn")
         self._pool = self._new_pool()
+        self._queue: deque[_Job] = deque()  # waiting for a free worker
+        self._alone: deque[_Job] = deque()  # from a broken pool: to run one at a time
+        self._running: dict[futures.Future[Any], _Job] = {}
 
     def _new_pool(self) -> futures.ProcessPoolExecutor:
         return futures.ProcessPoolExecutor(max_workers=self.workers, mp_context=self._ctx)
 
     def submit(self, fn: str, kwargs: Mapping[str, Any]) -> Hashable:
-        try:
-            return self._pool.submit(execute, fn, dict(kwargs))
-        except BrokenProcessPool:
-            self._pool.shutdown(wait=False, cancel_futures=True)
-            self._pool = self._new_pool()
-            return self._pool.submit(execute, fn, dict(kwargs))
+        job = _Job(fn, kwargs)
+        self._queue.append(job)
+        return job
+
+    def _pump(self) -> None:
+        if self._alone:  # isolation: one job, nothing beside it
+            if not self._running:
+                job = self._alone.popleft()
+                self._running[self._pool.submit(execute, job.fn, job.kwargs)] = job
+            return
+        while self._queue and len(self._running) < self.workers:
+            job = self._queue.popleft()
+            self._running[self._pool.submit(execute, job.fn, job.kwargs)] = job
 
     def wait(self, handles: Sequence[Hashable]) -> list[tuple[Hashable, dict[str, Any]]]:
-        """Block until at least one of ``handles`` is done; their ``(handle, outcome)``."""
-        done, _ = futures.wait(handles, return_when=futures.FIRST_COMPLETED)  # type: ignore[arg-type]
+        """Block until at least one submitted attempt is done; their ``(handle, outcome)``."""
         out: list[tuple[Hashable, dict[str, Any]]] = []
-        for fut in done:
-            try:
-                outcome = fut.result()
-            except Exception as exc:  # noqa: BLE001  (a dead worker is a failed attempt)
-                outcome = {"ok": False, "error": f"worker failed: {exc!r}", "wall_s": None}
-            out.append((fut, outcome))
+        while not out and (self._queue or self._alone or self._running):
+            self._pump()
+            done, _ = futures.wait(list(self._running), return_when=futures.FIRST_COMPLETED)
+            if any(isinstance(_error(f), BrokenProcessPool) for f in done):
+                self._pool.shutdown(wait=True, cancel_futures=True)  # settles all its futures
+                self._pool = self._new_pool()
+                done = set(self._running)
+            broken: list[tuple[_Job, BaseException]] = []
+            for fut in done:
+                job = self._running.pop(fut)
+                err = _error(fut)
+                if err is None:
+                    out.append((job, fut.result()))
+                elif isinstance(err, BrokenProcessPool):
+                    broken.append((job, err))
+                else:  # cannot happen (execute catches); keep it a failed attempt
+                    out.append((job, {"ok": False, "error": repr(err), "wall_s": None}))
+            if len(broken) == 1:  # it ran alone in its pool: the culprit
+                job, err = broken[0]
+                error = f"worker process died: {err!r}"
+                out.append((job, {"ok": False, "error": error, "wall_s": None}))
+            else:
+                self._alone.extend(job for job, _ in broken)
         return out
 
     def close(self) -> None:
@@ -93,9 +138,9 @@ class RayBackend:
         self._owns = not ray.is_initialized()
         if self._owns:
             init: dict[str, Any] = {"include_dashboard": False, "logging_level": "WARNING"}
-            if address is None:
+            if address is None:  # a new cluster, even if `ray start` left one running here
                 init["num_cpus"] = workers
-            ray.init(address=address, **init)
+            ray.init(address=address or "local", **init)
         self._remote = ray.remote(num_cpus=cpus_per_task, max_retries=0)(execute)
         self.name = f"ray ({address or 'local'})"
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 import shlex
 import sys
 
@@ -33,7 +34,9 @@ def main(argv: list[str] | None = None) -> int:
             file=sys.stderr,
         )
         return 2
-    print(shlex.join(["python", *zoo.train_command(args.command, "logs/")]))
+    cmd = zoo.train_command(args.command, "logs/")
+    cmd[cmd.index("-conf") + 1] = os.path.relpath(cmd[cmd.index("-conf") + 1])
+    print(shlex.join(["python", *cmd]))
     return 0
 
 
