@@ -67,6 +67,8 @@ def test_task_and_spec_validation() -> None:
     assert tasks[2].kwargs == {"n_steps": 5, "seed": 0, "gain": 2.0}
     with pytest.raises(ValueError, match="unique"):
         run_sweep([Task("a", ROLLOUT), Task("a", ROLLOUT)], "unused", log=None)
+    with pytest.raises(ValueError, match="reserved"):
+        run_sweep([Task("failures", ROLLOUT)], "unused", log=None)
     with pytest.raises(ValueError, match="retries"):
         run_sweep([Task("a", ROLLOUT)], "unused", retries=-1, log=None)
 

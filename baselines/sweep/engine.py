@@ -101,6 +101,8 @@ def _check_tasks(tasks: Sequence[Task], retries: int) -> None:
     for t in tasks:
         if not isinstance(t, Task):
             raise TypeError(f"tasks must be Task objects; got {type(t).__name__}")
+        if f"{t.key}.json" == FAILURES:
+            raise ValueError(f"task key {t.key!r} is reserved (it would name {FAILURES})")
         if t.key in seen:
             raise ValueError(f"task keys must be unique; {t.key!r} appears twice")
         seen.add(t.key)
