@@ -155,8 +155,7 @@ class ChainState:
 
 def _scalar_attempt(state: ChainState, moves: Proposer, cool: Cooling) -> None:
     """One attempt: a feasible move, accepted when ``exp(Delta R_tot / tau) > U[0, 1)``."""
-    i, px, py = moves.move(state.xs, state.ys, cool.std)
-    u = moves.uniform()
+    i, px, py, u = moves.move(state.xs, state.ys, cool.std)
     d, rn, ci = state.delta(i, px, py)
     accepted = d >= 0.0 or math.exp(d / cool.tau) > u
     if accepted:
@@ -207,13 +206,13 @@ def anneal(
     state = ChainState(field, initial, d_r, within_bounds)
     moves = Proposer(seed, initial.shape[0], Constraints(field, v_r, within_bounds, allow_land))
     cool = Cooling(schedule, v_r, adaptive, progress, desc)
-    batched = 0
-    while cool.begin_attempt(-state.value):
-        size = min(
-            cool.attempts_left(), BATCH_MAX, int(math.ceil(BATCH_FACTOR / max(cool.rate, 1e-6)))
-        )
-        if size >= BATCH_MIN:
-            batched += _batched_attempts(state, moves, cool, size)
+    batched, rate, cap = 0, -1.0, 0
+    while limit := cool.begin_attempt(-state.value):
+        if cool.rate != rate:  # a new level: the batch size its acceptance rate calls for
+            rate = cool.rate
+            cap = min(BATCH_MAX, int(math.ceil(BATCH_FACTOR / max(rate, 1e-6))))
+        if cap >= BATCH_MIN and limit >= BATCH_MIN:
+            batched += _batched_attempts(state, moves, cool, min(limit, cap))
         else:
             _scalar_attempt(state, moves, cool)
     history = cool.close(-state.value)

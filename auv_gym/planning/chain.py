@@ -154,8 +154,9 @@ class Proposer:
         self.proposals = 0
         self.feasible_rate = 1.0  # of the last batch: sizes the next one
 
-    def move(self, xs: list[float], ys: list[float], std: float) -> tuple[int, float, float]:
-        """The next feasible move ``(i, px, py)`` of point ``i`` of ``xs``, ``ys``."""
+    def move(self, xs: list[float], ys: list[float], std: float) -> tuple[int, float, float, float]:
+        """The next feasible move ``(i, px, py)`` of point ``i`` of ``xs``, ``ys``, and the
+        next uniform ``u`` of its acceptance test."""
         props, ok = self.props, self.constraints.ok
         for _ in range(MAX_REDRAWS + 1):
             if props.pos >= props.size:
@@ -168,17 +169,13 @@ class Proposer:
             px = xs[i] + std * nx[k]
             py = ys[i] + std * ny[k]
             if ok(xs, ys, i, px, py):
-                return i, px, py
+                unif = self.unif
+                if unif.pos >= unif.size:
+                    unif.ensure(1)
+                u: float = unif.lists[0][unif.pos]
+                unif.pos += 1
+                return i, px, py, u
         raise _too_tight(MAX_REDRAWS + 1)
-
-    def uniform(self) -> float:
-        """The next ``U[0, 1)`` number."""
-        unif = self.unif
-        if unif.pos >= unif.size:
-            unif.ensure(1)
-        u: float = unif.lists[0][unif.pos]
-        unif.pos += 1
-        return u
 
     def peek(self, X: FloatArray, Y: FloatArray, std: float, size: int) -> Batch:
         """Up to ``size`` upcoming feasible moves against points ``X``, ``Y`` ``(N,)``, and
@@ -241,6 +238,9 @@ class Cooling:
         from tqdm.auto import tqdm
 
         self.schedule = schedule
+        self.t_min = schedule.t_min
+        self.max_attempts = schedule.max_attempts
+        self.max_successes = schedule.max_successes
         self.adaptive = adaptive
         self.tau = schedule.t0
         self.std = schedule.step_std
@@ -257,24 +257,19 @@ class Cooling:
             total=schedule.n_levels, desc=desc, disable=not progress, mininterval=0.5, leave=False
         )
 
-    def begin_attempt(self, energy: float) -> bool:
+    def begin_attempt(self, energy: float) -> int:
         """Count the next attempt, first ending the level if it is full; ``energy`` is the
-        chain's ``-R_tot`` now. False when the chain is over (no attempt is then made)."""
-        if self.frozen or self.tau < self.schedule.t_min:
-            return False
+        chain's ``-R_tot`` now. Returns how many attempts, this one included, may run
+        before the level can end (1 below ``t_min``); 0 when the chain is over (no attempt
+        is then made)."""
+        if self.frozen or self.tau < self.t_min:
+            return 0
         self.n_attempts += 1
-        if (
-            self.n_attempts >= self.schedule.max_attempts
-            or self.n_success >= self.schedule.max_successes
-        ):
+        if self.n_attempts >= self.max_attempts or self.n_success >= self.max_successes:
             self._next_level(energy)
-        return not self.frozen
-
-    def attempts_left(self) -> int:
-        """Attempts, this one included, that may run before a level can end."""
-        return (
-            self.schedule.max_attempts - self.n_attempts if self.tau >= self.schedule.t_min else 1
-        )
+            if self.frozen:
+                return 0
+        return self.max_attempts - self.n_attempts if self.tau >= self.t_min else 1
 
     def count(self, attempts: int, accepted: bool) -> None:
         """Record ``attempts >= 1`` attempts from this one on, all rejected but the last

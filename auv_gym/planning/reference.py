@@ -46,8 +46,7 @@ def anneal_reference(
     value = float(total_reduction(field, pts, d_r))
     best_value, best = value, pts.copy()
     while cool.begin_attempt(-value):
-        i, px, py = moves.move(xs, ys, cool.std)
-        u = moves.uniform()
+        i, px, py, u = moves.move(xs, ys, cool.std)
         trial = pts.copy()
         trial[i] = (px, py)
         new = float(total_reduction(field, trial, d_r))
