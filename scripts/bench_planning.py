@@ -1,4 +1,4 @@
-"""Benchmark of the waypoint planner (issue 4): speed, and what the strong option gains.
+"""Benchmark of the waypoint planner: speed, and what the strong option gains.
 
     python scripts/bench_planning.py [--out-dir reports/planning] [--seeds 10]
         [--multi-fields 3] [--multi-seeds 8] [--full-reference] [--skip-study]
@@ -76,11 +76,12 @@ def _same_chain(
     return out
 
 
-def timing(args: argparse.Namespace) -> dict[str, Any]:
-    field = UncertaintyField.default()
-    s, e = default_endpoints(field)
+def _paper_schedule_runs(
+    field: UncertaintyField, s: np.ndarray, e: np.ndarray, seeds: int
+) -> list[dict[str, Any]]:
+    """The paper's full schedule on ``seeds`` seeds: CPU and wall seconds, attempts."""
     runs = []
-    for seed in range(args.timing_seeds):
+    for seed in range(seeds):
         m = plan_waypoints(field, s, e, seed=seed)
         runs.append(
             {
@@ -98,37 +99,44 @@ def timing(args: argparse.Namespace) -> dict[str, Any]:
             f"R_tot {m.total_reduction:.4f}",
             flush=True,
         )
+    return runs
+
+
+def _reference_comparisons(
+    field: UncertaintyField, s: np.ndarray, e: np.ndarray, full: bool
+) -> list[dict[str, Any]]:
+    """Incremental vs full re-evaluation: the full schedule, or a hot-to-cold run at a
+    tenth of the levels (mostly scalar steps) and the cold tail (mostly batched)."""
+    if full:
+        return [_same_chain(field, s, e, AnnealingSchedule.paper(), None, "full paper schedule")]
+    greedy = plan_waypoints(field, s, e, method="greedy").waypoints
+    return [
+        _same_chain(
+            field,
+            s,
+            e,
+            AnnealingSchedule(cooling=0.9),
+            None,
+            "paper schedule at cooling 0.9 (hot to cold)",
+        ),
+        _same_chain(
+            field,
+            s,
+            e,
+            AnnealingSchedule(t0=1e-5, cooling=0.8),
+            greedy,
+            "cold tail 1e-5 -> 1e-8 at cooling 0.8, from the greedy path",
+        ),
+    ]
+
+
+def timing(args: argparse.Namespace) -> dict[str, Any]:
+    field = UncertaintyField.default()
+    s, e = default_endpoints(field)
+    runs = _paper_schedule_runs(field, s, e, args.timing_seeds)
     med = statistics.median(r["cpu_seconds"] for r in runs)
     med_attempts = statistics.median(r["attempts"] for r in runs)
-    comparisons = []
-    if args.full_reference:
-        comparisons.append(
-            _same_chain(field, s, e, AnnealingSchedule.paper(), None, "full paper schedule")
-        )
-    else:
-        # hot to cold at a tenth of the levels (mostly scalar O(N) steps) ...
-        comparisons.append(
-            _same_chain(
-                field,
-                s,
-                e,
-                AnnealingSchedule(cooling=0.9),
-                None,
-                "paper schedule at cooling 0.9 (hot to cold)",
-            )
-        )
-        # ... and the cold end, where the paper's chain spends most attempts (batched)
-        greedy = plan_waypoints(field, s, e, method="greedy").waypoints
-        comparisons.append(
-            _same_chain(
-                field,
-                s,
-                e,
-                AnnealingSchedule(t0=1e-5, cooling=0.8),
-                greedy,
-                "cold tail 1e-5 -> 1e-8 at cooling 0.8, from the greedy path",
-            )
-        )
+    comparisons = _reference_comparisons(field, s, e, args.full_reference)
     per_attempt = max(c["full_reevaluation_cpu_seconds_per_attempt"] for c in comparisons)
     out = {
         "machine": {
@@ -181,8 +189,13 @@ def study(args: argparse.Namespace) -> tuple[list[dict[str, Any]], dict[str, Any
                     f"R_tot {m.total_reduction:.4f} ({m.info['seconds']:.1f} s)",
                     flush=True,
                 )
+    return rows, _summarize(rows, [p[0] for p in problems])
+
+
+def _summarize(rows: list[dict[str, Any]], names: list[str]) -> dict[str, Any]:
+    """Per field: the best value found, and per method its mean, range and CPU time."""
     summary: dict[str, Any] = {}
-    for name, *_ in problems:
+    for name in names:
         sel = [r for r in rows if r["field"] == name]
         best = max(r["total_reduction"] for r in sel)
         per: dict[str, Any] = {"best_found": best}
@@ -201,7 +214,7 @@ def study(args: argparse.Namespace) -> tuple[list[dict[str, Any]], dict[str, Any
             }
         per["adaptive_over_paper_mean"] = per["adaptive"]["mean"] / per["paper"]["mean"]
         summary[name] = per
-    return rows, summary
+    return summary
 
 
 def main() -> None:

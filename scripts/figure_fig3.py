@@ -11,6 +11,7 @@ points joined in order, p_1 and p_N on the coast. Plans with ``plan_waypoints`` 
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 import matplotlib
@@ -39,7 +40,11 @@ def main() -> None:
         UncertaintyField.default() if args.field is None else UncertaintyField.from_npz(args.field)
     )
     if args.mission is not None:
-        mission = Mission.from_json(args.mission)
+        try:
+            mission = Mission.from_json(args.mission)
+        except (OSError, ValueError) as exc:  # a missing or damaged file: a usage error
+            print(f"{ap.prog}: error: --mission: {exc}", file=sys.stderr)
+            raise SystemExit(2) from None
     else:
         start, end = default_endpoints(field)
         mission = plan_waypoints(
