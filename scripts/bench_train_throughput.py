@@ -12,7 +12,8 @@ this one process, torch on one thread:
 
 After one warm-up rollout each, the two models alternately ``learn`` ``--steps`` more env
 steps, ``--repeats`` times; the medians of steps / wall second and their ratio are printed
-(> 1: the project's path is faster). The env alone is timed the same way (seeded random
+(> 1: the project's path is faster), per wall second and per CPU second of this process
+(the latter less sensitive to other load on a shared machine). The env alone is timed the same way (seeded random
 actions through each path's vector env, no learning), which shows where a difference comes
 from. Needs ``pip install 'auv_gym[zoo]'``.
 
@@ -69,25 +70,27 @@ def zoo_model(setting: str, seed: int, n_envs: int | None, log_folder: str) -> A
     return out[0]
 
 
-def learn_rate(model: Any, steps: int) -> float:
-    """Env steps per wall second of ``model.learn(steps)`` (whole rollouts + updates)."""
+def learn_rate(model: Any, steps: int) -> tuple[float, float]:
+    """Env steps per wall second and per CPU second (this process) of ``model.learn(steps)``
+    (whole rollouts and their updates)."""
     before = model.num_timesteps
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     model.learn(total_timesteps=steps, reset_num_timesteps=False)
-    return (model.num_timesteps - before) / (time.perf_counter() - t0)
+    n = model.num_timesteps - before
+    return n / (time.perf_counter() - t0), n / (time.process_time() - c0)
 
 
-def env_rate(venv: Any, steps: int, seed: int) -> float:
-    """Env steps per wall second of ``venv.step`` with seeded uniform random actions."""
+def env_rate(venv: Any, steps: int, seed: int) -> tuple[float, float]:
+    """Env steps per wall and per CPU second of ``venv.step`` with seeded random actions."""
     rng = np.random.default_rng(seed)
     n = venv.num_envs
     iters = max(steps // n, 1)
     actions = rng.uniform(-1.0, 1.0, size=(iters, n, 1)).astype(np.float32)
     venv.reset()
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     for a in actions:
         venv.step(a)
-    return iters * n / (time.perf_counter() - t0)
+    return iters * n / (time.perf_counter() - t0), iters * n / (time.process_time() - c0)
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -116,8 +119,8 @@ def main(argv: list[str] | None = None) -> None:
         rollout = {k: m.n_steps * m.n_envs for k, m in models.items()}
         assert len(set(rollout.values())) == 1, rollout
         steps = args.steps or 2 * next(iter(rollout.values()))
-        rates: dict[str, list[float]] = {k: [] for k in models}
-        envs: dict[str, list[float]] = {k: [] for k in models}
+        rates: dict[str, list[tuple[float, float]]] = {k: [] for k in models}
+        envs: dict[str, list[tuple[float, float]]] = {k: [] for k in models}
         for m in models.values():  # warm-up: one rollout and update each
             m.learn(total_timesteps=1, reset_num_timesteps=False)
         for _ in range(args.repeats):
@@ -126,16 +129,21 @@ def main(argv: list[str] | None = None) -> None:
                 envs[k].append(env_rate(m.get_env(), steps, args.seed))
     n_envs = next(iter(models.values())).n_envs
     print(f"setting {args.setting}, {n_envs} envs, {steps} steps x {args.repeats} per path, "
-          f"torch 1 thread")  # fmt: skip
-    med = {k: statistics.median(v) for k, v in rates.items()}
-    env_med = {k: statistics.median(v) for k, v in envs.items()}
+          f"torch 1 thread; medians, steps per wall second and per CPU second of this process")  # fmt: skip
+    med = {k: _medians(v) for k, v in rates.items()}
+    env_med = {k: _medians(v) for k, v in envs.items()}
     for k in models:
-        runs = ", ".join(f"{r:,.0f}" for r in rates[k])
-        print(f"  {k:24s} train {med[k]:8,.0f} steps/s (runs: {runs}); "
-              f"env alone {env_med[k]:9,.0f} steps/s")  # fmt: skip
+        runs = ", ".join(f"{w:,.0f}" for w, _ in rates[k])
+        print(f"  {k:24s} train {med[k][0]:8,.0f} wall, {med[k][1]:8,.0f} CPU (wall runs: {runs}); "
+              f"env alone {env_med[k][0]:9,.0f} wall, {env_med[k][1]:9,.0f} CPU")  # fmt: skip
     a, b = models
-    print(f"  ratio project / zoo: train {med[a] / med[b]:.2f}x, env alone "
-          f"{env_med[a] / env_med[b]:.2f}x")  # fmt: skip
+    print(f"  ratio project / zoo: train {med[a][0] / med[b][0]:.2f}x wall, "
+          f"{med[a][1] / med[b][1]:.2f}x CPU; env alone {env_med[a][0] / env_med[b][0]:.2f}x wall, "
+          f"{env_med[a][1] / env_med[b][1]:.2f}x CPU")  # fmt: skip
+
+
+def _medians(runs: list[tuple[float, float]]) -> tuple[float, float]:
+    return statistics.median(w for w, _ in runs), statistics.median(c for _, c in runs)
 
 
 if __name__ == "__main__":
