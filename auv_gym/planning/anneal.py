@@ -208,7 +208,7 @@ def anneal(
     cool = Cooling(schedule, v_r, adaptive, progress, desc)
     batched, rate, cap = 0, -1.0, 0
     while limit := cool.begin_attempt(-state.value):
-        if cool.rate != rate:  # a new level: the batch size its acceptance rate calls for
+        if cool.rate != rate:  # batch size for the previous level's acceptance rate
             rate = cool.rate
             cap = min(BATCH_MAX, int(math.ceil(BATCH_FACTOR / max(rate, 1e-6))))
         if cap >= BATCH_MIN and limit >= BATCH_MIN:
