@@ -137,8 +137,9 @@ def run_sweep(
     with _locked(out):
         for tmp in out.glob(".*.json.*.tmp"):  # left by a killed run's interrupted write
             tmp.unlink()
-        pending = [t for t in tasks if not _finished(out, t, overwrite)]
-        report = SweepReport(out, backend, skipped=[t.key for t in tasks if t not in pending])
+        done = {t.key for t in tasks if _finished(out, t, overwrite)}
+        pending = [t for t in tasks if t.key not in done]
+        report = SweepReport(out, backend, skipped=[t.key for t in tasks if t.key in done])
         if not pending:
             _say(log, f"sweep: all {len(tasks)} tasks already done in {out}")
             write_json_atomic(out / FAILURES, [])
