@@ -249,24 +249,24 @@ def step_reward(u: Any, lost: Any, config: AUVConfig) -> tuple[Any, Any, Any]:
 def step_info(
     k: Any,
     reached: Any,
-    position: dict[str, Any],
     heading: Any,
     time: Any,
-    rewards: tuple[Any, Any, Any],
+    r_time: Any,
+    r_control: Any,
+    r_boundary: Any,
     reason: Any,
 ) -> dict[str, Any]:
-    """The ``info`` of a reset or step: target index, targets reached, ``position`` (the
-    single env's ``{"position": (x, y)}``, the vector env's ``{"x": ..., "y": ...}``),
-    heading, time, the three reward terms and the end reason."""
+    """The ``info`` of a reset or step, less the position (the single env adds
+    ``"position": (x, y)``, the vector env ``"x"`` and ``"y"``): target index, targets
+    reached, heading, time, the three reward terms and the end reason."""
     return {
         "waypoint_index": k,
         "waypoints_reached": reached,
-        **position,
         "heading": heading,
         "time": time,
-        "reward_time": rewards[0],
-        "reward_control": rewards[1],
-        "reward_boundary": rewards[2],
+        "reward_time": r_time,
+        "reward_control": r_control,
+        "reward_boundary": r_boundary,
         "reason": reason,
     }
 

@@ -101,7 +101,10 @@ def episode_config(
         and not (isinstance(overrides[k], str) and overrides[k] == getattr(base, k))
     )
     if fixed:
-        raise ValueError(f"{fixed} change the observation space and can only be set at make time")
+        raise ValueError(
+            f"options['config'] sets {fixed}, which change the observation space and can only "
+            "be set at make time"
+        )
     return replace_config(base, dict(overrides)) if overrides else base
 
 
@@ -164,12 +167,14 @@ def single_action(action: Any) -> float:
     Any array-like holding exactly one real number is accepted (shape ``(1,)`` is the
     action space's); strings, bools, ``None`` and complex numbers are refused.
     """
-    arr = action
-    if type(arr) is not np.ndarray or arr.dtype.kind != "f":
+    u: Any = None
+    if type(action) is np.ndarray and action.size == 1:
+        u = action.item()  # a Python float exactly when the dtype is a float one
+    if type(u) is not float:  # anything else takes the slow, checking path
         arr = _real_array(action, "(1,)")
-    if arr.size != 1:
-        raise ValueError(f"action must hold exactly one value u; got shape {np.shape(action)}")
-    u = float(arr.item())
+        if arr.size != 1:
+            raise ValueError(f"action must hold exactly one value u; got shape {np.shape(action)}")
+        u = float(arr.item())
     if not math.isfinite(u):
         raise ValueError(f"action must be finite; got {u!r}")
     return -1.0 if u < -1.0 else (1.0 if u > 1.0 else u)

@@ -313,10 +313,11 @@ class AUVWaypointVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
     ) -> dict[str, Any]:
         reached = common.targets_reached(self._reason == _REACHED, self._k, self._n_wp)
         info = common.step_info(
-            self._k.copy(), reached, {"x": self._x.copy(), "y": self._y.copy()},
-            self._theta.copy(), self._steps * self._cfg.dt, (r_time, r_control, r_boundary),
-            _REASON_NAMES[self._reason],
+            self._k.copy(), reached, self._theta.copy(), self._steps * self._cfg.dt,
+            r_time, r_control, r_boundary, _REASON_NAMES[self._reason],
         )  # fmt: skip
+        info["x"] = self._x.copy()
+        info["y"] = self._y.copy()
         for key in list(info):
             info["_" + key] = self._all_true
         return info

@@ -13,7 +13,15 @@ from auv_gym.config import AUVConfig
 from auv_gym.dynamics import SCALAR, euler_maruyama_step, relative_coordinates, wrap_angle
 from auv_gym.envs import common
 from auv_gym.envs import options as checks
-from auv_gym.envs.common import REASON_LOST, REASON_REACHED, REASON_RUNNING, REASON_TIME
+from auv_gym.envs.common import (
+    REASON_LOST,
+    REASON_REACHED,
+    REASON_RUNNING,
+    REASON_TIME,
+    step_info,
+    step_reward,
+    targets_reached,
+)
 
 
 class AUVWaypointEnv(gym.Env[np.ndarray, np.ndarray]):
@@ -156,6 +164,7 @@ class AUVWaypointEnv(gym.Env[np.ndarray, np.ndarray]):
         self._obs_low, self._obs_high = space.low, space.high
         self.action_space = common.action_space()
         self._cfg = self.config
+        self._h = self.config.substep_dt
         self._plan = checks.ConfigPlan(self.config, common.bank_for(self.config), self._mission)
         self._renderer: Any = None
         self._bank: Any = None
@@ -186,6 +195,7 @@ class AUVWaypointEnv(gym.Env[np.ndarray, np.ndarray]):
         super().reset(seed=seed)
         self._plan = plan
         cfg = self._cfg = plan.config
+        self._h = cfg.substep_dt
         self._bank = plan.bank
         wp, heading, placement = common.draw_episode_start(
             self.np_random,
@@ -216,7 +226,7 @@ class AUVWaypointEnv(gym.Env[np.ndarray, np.ndarray]):
         self._update_target(at_reset=True)
         if self.render_mode == "human":
             self.render()
-        return self._obs(), self._info((0.0, 0.0, 0.0))
+        return self._obs(), self._info(0.0, 0.0, 0.0)
 
     # -- step -----------------------------------------------------------------------------
     def step(self, action: Any) -> tuple[np.ndarray, SupportsFloat, bool, bool, dict[str, Any]]:
@@ -224,7 +234,7 @@ class AUVWaypointEnv(gym.Env[np.ndarray, np.ndarray]):
             raise RuntimeError("step() called on a finished episode; call reset() first")
         u = checks.single_action(action)
         cfg = self._cfg
-        h = cfg.substep_dt
+        h = self._h
         x, y, th = self._x, self._y, self._theta
         for _ in range(cfg.n_substeps):
             if self._noise_pos >= len(self._noise):
@@ -236,7 +246,8 @@ class AUVWaypointEnv(gym.Env[np.ndarray, np.ndarray]):
                 x, y, th, u, self._cx, self._cy, nx, ny,
                 v=cfg.v, sigma=cfg.sigma, rho_min=cfg.rho_min, dt=h, xp=SCALAR,
             )  # fmt: skip
-            self._cx, self._cy = self._current(x, y)
+            if self._bank is not None:  # without currents c stays (0, 0)
+                self._cx, self._cy = self._current(x, y)
         self._x, self._y, self._theta = x, y, wrap_angle(th)
         self._steps += 1
         self._t = self._steps * cfg.dt
@@ -254,17 +265,16 @@ class AUVWaypointEnv(gym.Env[np.ndarray, np.ndarray]):
         self._done = terminated or truncated
         if self.render_mode == "human":
             self.render()
-        rewards = common.step_reward(u, lost, cfg)
-        reward = rewards[0] + rewards[1] + rewards[2]
-        return self._obs(), reward, terminated, truncated, self._info(rewards)
+        r_time, r_control, r_boundary = step_reward(u, lost, cfg)
+        reward = r_time + r_control + r_boundary
+        return self._obs(), reward, terminated, truncated, self._info(r_time, r_control, r_boundary)
 
     # -- helpers --------------------------------------------------------------------------
     def _current(self, x: float, y: float) -> tuple[float, float]:
         if self._bank is None:
             return 0.0, 0.0
         i, sx, sy, sym = self._placement
-        cx, cy = self._bank.velocity_scalar(i, sx, sy, sym, x, y)
-        return float(cx), float(cy)
+        return self._bank.velocity_scalar(i, sx, sy, sym, x, y)
 
     def _refill_noise(self) -> None:
         cfg = self._cfg
@@ -308,14 +318,13 @@ class AUVWaypointEnv(gym.Env[np.ndarray, np.ndarray]):
         )
         return np.clip(obs, self._obs_low, self._obs_high)
 
-    def _info(self, rewards: tuple[float, float, float]) -> dict[str, Any]:
-        reached = common.targets_reached(
-            self._reason == REASON_REACHED, self._k, len(self._wp_list)
+    def _info(self, r_time: float, r_control: float, r_boundary: float) -> dict[str, Any]:
+        reached = targets_reached(self._reason == REASON_REACHED, self._k, len(self._wp_list))
+        info = step_info(
+            self._k, reached, self._theta, self._t, r_time, r_control, r_boundary, self._reason
         )
-        return common.step_info(
-            self._k, reached, {"position": (self._x, self._y)}, self._theta, self._t,
-            rewards, self._reason,
-        )  # fmt: skip
+        info["position"] = (self._x, self._y)
+        return info
 
     @property
     def waypoints(self) -> np.ndarray:
