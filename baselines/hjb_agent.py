@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from auv_gym.config import AUVConfig
-from auv_gym.hjb import HJBConfig, HJBSolution, solve_hjb
+from auv_gym.hjb import HJBConfig, HJBSolution, load_or_solve, solve_hjb
 
 
 class HJBAgent:
@@ -64,7 +64,8 @@ class HJBAgent:
             raise TypeError(
                 f"config must be an HJBConfig or AUVConfig; got {type(config).__name__}"
             )
-        return cls(solve_hjb(config, method=method, progress=progress, cache=cache))
+        solve = load_or_solve if cache else solve_hjb
+        return cls(solve(config, method=method, progress=progress))
 
     @classmethod
     def load(cls, path: str | os.PathLike[str], config: HJBConfig | None = None) -> HJBAgent:

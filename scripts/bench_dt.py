@@ -16,7 +16,7 @@ import time
 
 import numpy as np
 
-from auv_gym.hjb import HJBConfig, solve_hjb
+from auv_gym.hjb import HJBConfig, load_or_solve
 from auv_gym.hjb.simulate import simulate_feedback
 from auv_gym.io import write_text_atomic
 
@@ -37,8 +37,8 @@ def main() -> None:
     args = parser.parse_args()
 
     config = HJBConfig()
-    solution = solve_hjb(config, cache=True)
-    fine = solve_hjb(config.replace(n_r=2 * config.n_r, n_phi=2 * config.n_phi), cache=True)
+    solution = load_or_solve(config)
+    fine = load_or_solve(config.replace(n_r=2 * config.n_r, n_phi=2 * config.n_phi))
     seeds = np.random.SeedSequence(args.seed).spawn(len(args.dt) * len(args.phi0))
     header = (
         "| dt | phi0 | mean cost ± SE | V (120x128) | gap vs V | V (240x256) | gap vs fine "

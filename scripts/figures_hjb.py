@@ -19,7 +19,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from auv_gym.hjb import HJBConfig, solve_hjb  # noqa: E402
+from auv_gym.hjb import HJBConfig, load_or_solve, solve_hjb  # noqa: E402
 from auv_gym.io import write_atomic  # noqa: E402
 
 
@@ -39,7 +39,8 @@ def main() -> None:
     args = parser.parse_args()
 
     config = HJBConfig() if args.sigma is None else HJBConfig(sigma=args.sigma)
-    sol = solve_hjb(config, cache=not args.no_cache, progress=True)
+    solve = solve_hjb if args.no_cache else load_or_solve
+    sol = solve(config, progress=True)
     suffix = "" if args.sigma is None else f"_sigma{args.sigma:g}"
     folder = Path(args.folder)
     # Close the periodic seam for drawing: append phi = pi (== -pi).

@@ -49,6 +49,58 @@ def test_points_outside_the_grid_get_the_fill_value_and_shapes_broadcast():
         field(np.zeros((3, 3)))
 
 
+def _brute_force(field: UncertaintyField, x: float, y: float) -> tuple[float, bool]:
+    """R and land at one point by the documented rule, written out with plain loops."""
+    lon, lat = field.lon.tolist(), field.lat.tolist()
+    if not (lon[0] <= x <= lon[-1] and lat[0] <= y <= lat[-1]):
+        return field.fill_value, False
+    i = max(k for k in range(len(lon) - 1) if lon[k] <= x) if x < lon[-1] else len(lon) - 2
+    j = max(k for k in range(len(lat) - 1) if lat[k] <= y) if y < lat[-1] else len(lat) - 2
+    tx = (x - lon[i]) / (lon[i + 1] - lon[i])
+    ty = (y - lat[j]) / (lat[j + 1] - lat[j])
+    v = field.values
+    r = (1 - tx) * (1 - ty) * v[j, i] + tx * (1 - ty) * v[j, i + 1]
+    r += (1 - tx) * ty * v[j + 1, i] + tx * ty * v[j + 1, i + 1]
+    return float(r), bool(field.land[j + (ty >= 0.5), i + (tx >= 0.5)])
+
+
+@pytest.mark.parametrize(
+    "lon", [np.linspace(0.0, 3.0, 7), np.array([0.0, 0.2, 1.0, 1.1, 2.5, 3.0])], ids=["u", "nu"]
+)
+def test_every_query_follows_the_one_location_rule(lon):
+    rng = np.random.default_rng(7)
+    lat = np.array([-1.0, 0.0, 0.5, 2.0])
+    field = UncertaintyField(
+        lon, lat, rng.random((4, lon.size)), rng.random((4, lon.size)) < 0.4, fill_value=-2.0
+    )
+    nodes = np.stack(np.meshgrid(lon, lat), axis=-1).reshape(-1, 2)
+    mids = np.stack(np.meshgrid(0.5 * (lon[1:] + lon[:-1]), lat), axis=-1).reshape(-1, 2)
+    pts = np.concatenate(
+        [
+            rng.uniform([-0.5, -1.5], [3.5, 2.5], size=(300, 2)),
+            nodes,
+            mids,  # exactly halfway in lon: the nearest node rounds up
+            [[np.inf, 0.0], [-np.inf, 0.0], [1.0, np.inf], [3.0 + 1e-12, 0.0]],
+        ]
+    )
+    expected = [_brute_force(field, x, y) for x, y in pts]
+    r_ref = np.array([e[0] for e in expected])
+    land_ref = np.array([e[1] for e in expected])
+    np.testing.assert_allclose(field(pts), r_ref, rtol=1e-12, atol=1e-12)
+    np.testing.assert_array_equal(field.land_at(pts), land_ref)
+    vector = field.vector_function()
+    np.testing.assert_allclose(vector(pts[:, 0], pts[:, 1]), r_ref, rtol=1e-12, atol=1e-12)
+    scalar, land = field.scalar_function(), field.scalar_land_function()
+    np.testing.assert_allclose([scalar(x, y) for x, y in pts], r_ref, rtol=1e-12, atol=1e-12)
+    assert [land(x, y) for x, y in pts] == land_ref.tolist()
+    inside = field.contains(pts)
+    assert inside.sum() == 300 - np.sum(r_ref[:300] == -2.0) + len(nodes) + len(mids)
+    fast = field.vector_function(assume_inside=True)
+    np.testing.assert_allclose(
+        fast(pts[inside, 0], pts[inside, 1]), r_ref[inside], rtol=1e-12, atol=1e-12
+    )
+
+
 def test_land_at_uses_the_nearest_node_and_is_false_outside():
     lon, lat = np.arange(4.0), np.arange(3.0)
     land = np.zeros((3, 4), dtype=bool)

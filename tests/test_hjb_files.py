@@ -194,7 +194,7 @@ def test_cache_reuses_a_stored_solution_and_replaces_a_damaged_one(
 ) -> None:
     monkeypatch.setenv("AUV_GYM_CACHE", str(tmp_path))
     cfg = HJBConfig(n_r=10, n_phi=8)
-    first = solve_hjb(cfg, cache=True)
+    first = load_or_solve(cfg)
     path = cache_path(cfg)
     assert path.is_file() and path.parent == tmp_path / "hjb"
     assert cache_path(cfg.replace(sigma=0.06)) != path

@@ -1,4 +1,4 @@
-"""Grid and Kushner–Dupuis Markov chain approximation (eq. 20–22; MODEL.md §2).
+"""Grid and Kushner–Dupuis Markov chain approximation (eq. 20–22; docs/MODEL.md §2).
 
 The grid has nodes ``r_i = delta + i h_r`` (``i = 0..n_r``) and periodic nodes
 ``phi_j = -pi + j h_phi`` (``j = 0..n_phi-1``). Rows ``i = 0`` (``r = delta``, ``V = 0``)

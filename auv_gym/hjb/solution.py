@@ -3,6 +3,9 @@
 A solution file is a ``.npz`` archive readable with ``allow_pickle=False``: the arrays, the
 config as canonical JSON, a format version and a SHA-256 checksum over all of it, so that a
 damaged file or one made for another config is refused with a clear ``ValueError``.
+Queries that need a linear solve (:meth:`HJBSolution.hitting_time`,
+:meth:`HJBSolution.feedback_cost`) are thin calls into :mod:`auv_gym.hjb.policy`; this
+module never imports the solvers.
 """
 
 from __future__ import annotations
@@ -17,7 +20,9 @@ from typing import Any
 
 import numpy as np
 
+from auv_gym.hjb.chain import phi_grid, r_grid
 from auv_gym.hjb.config import HJBConfig
+from auv_gym.hjb.policy import evaluate_policy, expected_exit_time
 from auv_gym.io import ArchiveError, NpzArchive, write_atomic
 
 FORMAT_VERSION = 1
@@ -86,8 +91,6 @@ class HJBSolution:
         cls, config: HJBConfig, value: np.ndarray, control: np.ndarray, method: str = "given"
     ) -> HJBSolution:
         """A solution from ``(n_r + 1, n_phi)`` tables on ``config``'s grid (copied)."""
-        from auv_gym.hjb.chain import phi_grid, r_grid
-
         return cls(
             config,
             r_grid(config),
@@ -134,8 +137,6 @@ class HJBSolution:
         Backward Kolmogorov equation ``L^u T + 1 = 0`` on the chain, ``T = 0`` at
         ``r = delta`` and at ``r = r_max``; one sparse direct solve.
         """
-        from auv_gym.hjb.solvers import expected_exit_time
-
         return expected_exit_time(self.config, self.control)
 
     def feedback_cost(self, control: np.ndarray | None = None) -> np.ndarray:
@@ -144,8 +145,6 @@ class HJBSolution:
         ``control`` defaults to this solution's; for it the result equals ``value`` up to
         round-off (policy evaluation of the optimal policy).
         """
-        from auv_gym.hjb.solvers import evaluate_policy
-
         return evaluate_policy(self.config, self.control if control is None else control)
 
     # -- persistence ------------------------------------------------------------------------
