@@ -31,39 +31,33 @@ FREE, TARGET, EDGE = 0, 1, 2
 
 
 @numba.njit(cache=True, inline="always")
-def _branch(t0: float, vt: float, q0: float, a: float, eps: float) -> float:
-    """``argmin`` over ``w`` in ``[0, 1]`` of ``(q0 t0 + eps w^2 + a w vt) / (q0 + a w)``.
-
-    The derivative's numerator is ``g(w) = eps a w^2 + 2 eps q0 w - a q0 (t0 - vt)``:
-    ``w = 0`` if ``vt >= t0``, else the positive root (rationalised), clipped to 1.
-    """
-    gap = t0 - vt
-    if gap <= 0.0:
-        return 0.0
-    if eps <= 0.0:
-        return 1.0
-    w = a * q0 * gap / (eps * q0 + math.sqrt(eps * q0 * (eps * q0 + a * a * gap)))
-    return min(w, 1.0)
-
-
-@numba.njit(cache=True, inline="always")
 def local_min(
     s: float, q0: float, vp: float, vm: float, a: float, eps: float
 ) -> tuple[float, float]:
     """``(min_u T_u V, u)`` over continuous ``u`` in ``[-1, 1]``, exactly.
 
-    ``T_0 V = (S + 1) / Q0``; on the branch ``u >= 0`` (neighbour ``vp``) and ``u <= 0``
-    (``vm``) the minimiser of the ratio is closed form (:func:`_branch`); the better
-    branch is kept (ties: ``u >= 0``).
+    For a fixed ``|u|``, ``T_u V`` increases with the heading neighbour's value, so the
+    branch towards the smaller of ``vp`` (``u >= 0``, taken on ties) and ``vm`` is the
+    better one. On it, with ``w = |u|`` and ``vt`` that neighbour, ``T_u V = (S + 1 +
+    eps w^2 + a w vt) / (Q0 + a w)``, whose derivative has the numerator
+    ``eps a w^2 + 2 eps Q0 w - a G``, ``G = S + 1 - Q0 vt``: ``w = 0`` if ``G <= 0``,
+    ``w = 1`` if ``G >= eps (2 Q0 / a + 1)`` (the root is then beyond 1), else the
+    positive root ``a G / (eps Q0 + sqrt(eps^2 Q0^2 + eps a^2 G))``.
     """
-    t0 = (s + 1.0) / q0
-    up = _branch(t0, vp, q0, a, eps)
-    um = _branch(t0, vm, q0, a, eps)
-    val_p = (s + 1.0 + eps * up * up + a * up * vp) / (q0 + a * up)
-    val_m = (s + 1.0 + eps * um * um + a * um * vm) / (q0 + a * um)
-    if val_p <= val_m:
-        return val_p, up
-    return val_m, -um
+    if vp <= vm:
+        vt = vp
+        sign = 1.0
+    else:
+        vt = vm
+        sign = -1.0
+    g = s + 1.0 - q0 * vt
+    if g <= 0.0:
+        w = 0.0
+    elif g >= eps * (2.0 * q0 / a + 1.0):
+        w = 1.0
+    else:
+        w = a * g / (eps * q0 + math.sqrt(eps * eps * q0 * q0 + eps * a * a * g))
+    return (s + 1.0 + eps * w * w + a * w * vt) / (q0 + a * w), sign * w
 
 
 @numba.njit(cache=True, inline="always")
