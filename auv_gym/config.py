@@ -79,13 +79,12 @@ class AUVConfig:
     - ``dt`` -- control step: the action is held for ``dt``. Default 0.02 (heading change
       per step ``dt/rho_min`` = 0.13 rad). The max turning rate is 6.7 rad/time and the
       tabulated HJB feedback switches from -1 to +1 across about one grid cell in phi, so a
-      coarse step chatters. Measured (``scripts/bench_dt.py --episodes 16000``, README;
-      SE 0.08 %): the HJB feedback's mean cost exceeds the continuous-time value V by
-      0.5-1.0 % at dt = 0.05 (chattering from phi0 = pi), 0.35-0.5 % at 0.02, 0.3 % at 0.01,
-      0.2 % at 0.005 and 0.1 % at 0.0025 -- roughly linear in dt below 0.02, where the
-      hold and the step-resolved hit time, not chatter, make the gap. 0.02 is the coarsest
-      step without chatter, and keeps a 2-unit leg at ~670 steps, a horizon a learning
-      agent can handle; use ``dt=0.005`` for a 0.2 % match at 4x the steps.
+      coarse step chatters. The gap between the HJB feedback's mean cost and the
+      continuous-time value V shrinks roughly linearly in ``dt`` below 0.02, where the hold
+      and the step-resolved hit time, not chatter, make it (the README gives the measured
+      figures, ``scripts/bench_dt.py``). 0.02 is the coarsest step without chatter, and
+      keeps a 2-unit leg at ~670 steps, a horizon a learning agent can handle; a smaller
+      ``dt`` matches V more closely at proportionally more steps.
     - ``n_substeps`` -- Euler–Maruyama substeps per control step (``dt / n_substeps`` each).
 
     Currents (MODEL.md §3):
