@@ -364,3 +364,14 @@ def test_vector_reset_works_as_documented_or_changes_nothing(seed: Any, options:
     env, twin = vector(), vector()
     step_both(env, twin, 3)
     _check_reset_outcome(env, twin, seed, options)
+
+
+def test_moved_names_stay_importable() -> None:
+    from auv_gym.envs import WorldState, common, options
+
+    assert common.episode_config is options.episode_config
+    assert common.check_heading is options.check_heading
+    assert common.RESET_OPTIONS == options.RESET_OPTIONS == ("mission", "heading", "config")
+    assert WorldState is common.WorldState
+    with pytest.raises(AttributeError):
+        _ = common.no_such_name
