@@ -3,10 +3,8 @@
 
 from __future__ import annotations
 
-import io
 import json
 import math
-import struct
 import time
 import tracemalloc
 import zipfile
@@ -16,6 +14,13 @@ from typing import Any
 
 import numpy as np
 import pytest
+from test_loaders_damage import (
+    _BYTE_DAMAGE,
+    _corrupt_deflate,
+    _extra_member,
+    _huge_header,
+    _truncate,
+)
 
 import auv_gym.hjb.cache as cache
 from auv_gym.hjb import HJBConfig, HJBSolution, load_or_solve, solve_hjb
@@ -212,124 +217,6 @@ def test_cache_reuses_a_stored_solution_and_replaces_a_damaged_one(
     np.testing.assert_allclose(fresh.value, first.value, atol=1e-12)
     assert HJBSolution.load(path, config=cfg).config == cfg
     assert math.isfinite(fresh.wall_time)
-
-
-# -- byte-level damage of the archive ---------------------------------------------------------
-def _members(path: Path) -> dict[str, bytes]:
-    """The raw ``.npy`` bytes of each member of an archive."""
-    with zipfile.ZipFile(path) as zf:
-        return {info.filename: zf.read(info) for info in zf.infolist()}
-
-
-def _rezip(path: Path, members: dict[str, bytes]) -> Path:
-    with zipfile.ZipFile(path, "w", compression=zipfile.ZIP_DEFLATED) as zf:
-        for name, raw in members.items():
-            zf.writestr(name, raw)
-    return path
-
-
-def _npy(header_shape: tuple[int, ...], dtype: str, data: bytes) -> bytes:
-    """An ``.npy`` file whose header claims ``header_shape`` but holds ``data``."""
-    buf = io.BytesIO()
-    np.lib.format.write_array_header_1_0(
-        buf, {"descr": dtype, "fortran_order": False, "shape": header_shape}
-    )
-    return buf.getvalue() + data
-
-
-def _central_entry(raw: bytes, name: str) -> int:
-    """Offset of ``name``'s entry in the zip central directory of ``raw``."""
-    pos = raw.index(b"PK\x01\x02")
-    while raw[pos : pos + 4] == b"PK\x01\x02":
-        n, m, k = struct.unpack("<HHH", raw[pos + 28 : pos + 34])
-        if raw[pos + 46 : pos + 46 + n].decode() == name:
-            return pos
-        pos += 46 + n + m + k
-    raise AssertionError(f"{name} not in the central directory")
-
-
-def _patch(raw: bytes, offset: int, fmt: str, *values: int) -> bytes:
-    return raw[:offset] + struct.pack(fmt, *values) + raw[offset + struct.calcsize(fmt) :]
-
-
-def _npy_data(raw: bytes) -> bytes:
-    """The data part of an ``.npy`` file (after its header)."""
-    buf = io.BytesIO(raw)
-    assert np.lib.format.read_magic(buf) == (1, 0)
-    np.lib.format.read_array_header_1_0(buf)
-    return raw[buf.tell() :]
-
-
-def _corrupt_deflate(path: Path, out: Path, member: str = "value.npy") -> Path:
-    raw = bytearray(path.read_bytes())
-    with zipfile.ZipFile(path) as zf:
-        info = zf.getinfo(member)
-    start = info.header_offset + 30 + len(info.filename) + len(info.extra)
-    for k in range(8):  # scramble a run in the middle of the compressed stream
-        raw[start + info.compress_size // 2 + k] ^= 0xA5
-    out.write_bytes(bytes(raw))
-    return out
-
-
-def _set_in_both_headers(
-    path: Path, out: Path, field: int, fmt: str, value: int, member: str = "value.npy"
-) -> Path:
-    """Set a field of ``member``'s local header (offset ``field``) and the matching
-    central-directory field (local offset + 2) to ``value``."""
-    raw = path.read_bytes()
-    with zipfile.ZipFile(path) as zf:
-        local = zf.getinfo(member).header_offset
-    raw = _patch(raw, local + field, fmt, value)
-    raw = _patch(raw, _central_entry(raw, member) + field + 2, fmt, value)
-    out.write_bytes(raw)
-    return out
-
-
-def _extra_member(path: Path, out: Path) -> Path:
-    return _rezip(out, {**_members(path), "notes.txt": b"not an array"})
-
-
-def _huge_header(path: Path, out: Path, member: str = "value.npy") -> Path:
-    members = _members(path)
-    members[member] = _npy((10**12, 16), "<f8", _npy_data(members[member]))
-    return _rezip(out, members)
-
-
-def _huge_header_matching_directory(path: Path, out: Path, member: str = "value.npy") -> Path:
-    """A header claiming 3.2 GB and a zip directory that agrees (``file_size`` patched):
-    only the compression-ratio bound shows that a small file cannot hold it."""
-    members = _members(path)
-    n = 400_000_000
-    members[member] = _npy((n,), "<f8", _npy_data(members[member]))
-    raw = _rezip(out, members).read_bytes()
-    header_len = len(_npy((n,), "<f8", b""))
-    raw = _patch(raw, _central_entry(raw, member) + 24, "<I", header_len + 8 * n)
-    out.write_bytes(raw)
-    return out
-
-
-def _truncate(keep: Callable[[int], int]) -> Callable[[Path, Path], Path]:
-    def cut(path: Path, out: Path) -> Path:
-        raw = path.read_bytes()
-        out.write_bytes(raw[: keep(len(raw))])
-        return out
-
-    return cut
-
-
-_BYTE_DAMAGE: dict[str, Callable[[Path, Path], Path]] = {
-    "corrupt compressed data": _corrupt_deflate,
-    "unknown compression method": lambda p, o: _set_in_both_headers(p, o, 8, "<H", 99),
-    "encrypted flag set": lambda p, o: _set_in_both_headers(p, o, 6, "<H", 0x0001),
-    "a non-.npy member": _extra_member,
-    "a huge shape header": _huge_header,
-    "a huge shape header the zip directory agrees with": _huge_header_matching_directory,
-    "truncated to half": _truncate(lambda n: n // 2),
-    "truncated by one byte": _truncate(lambda n: n - 1),
-    "end record cut off": _truncate(lambda n: n - 22),
-    "only the first 100 bytes": _truncate(lambda n: 100),
-    "empty file": _truncate(lambda n: 0),
-}
 
 
 @pytest.mark.parametrize("kind", list(_BYTE_DAMAGE))
