@@ -35,7 +35,6 @@ class NativeVecEnv(VecEnv):
         self.venv = venv
         super().__init__(venv.num_envs, venv.single_observation_space, venv.single_action_space)
         self._actions: np.ndarray | None = None
-        self._empty: list[dict[str, Any]] = [{} for _ in range(self.num_envs)]
 
     @classmethod
     def make(cls, num_envs: int, env_id: str = "AUVWaypoint-v0", **kwargs: Any) -> NativeVecEnv:
@@ -60,7 +59,7 @@ class NativeVecEnv(VecEnv):
         obs, rewards, terminated, truncated, info = self.venv.step(self._actions)
         dones = terminated | truncated
         if not dones.any():
-            return obs, rewards.astype(np.float32), dones, [{} for _ in self._empty]
+            return obs, rewards.astype(np.float32), dones, [{} for _ in range(self.num_envs)]
         infos: list[dict[str, Any]] = [{} for _ in range(self.num_envs)]
         idx = np.flatnonzero(dones)
         for i in idx:

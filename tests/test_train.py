@@ -248,6 +248,7 @@ def test_resume_continues_evaluations_best_model_statistics_and_wall_time(tmp_pa
               command="pytest")  # fmt: skip
     assert (run / "model.zip").read_bytes() == before
     assert not [p for p in run.rglob("*") if ".tmp" in p.name or "partial" in p.name]
+    assert not (run / "eval" / ".staging").exists()  # SB3's in-place npz, moved into place
 
 
 def test_eval_callback_resume_keeps_the_earlier_curve_and_best(tmp_path: Path) -> None:
@@ -356,6 +357,16 @@ def test_command_line_is_recorded_without_the_interpreter_path() -> None:
     cli_py = str(here / "baselines" / "cli.py")
     assert command_line([cli_py, "train"]) == "python -m baselines.cli train"
     assert command_line(["/elsewhere/train.py", "--a b"]) == "python train.py '--a b'"
+    main_py = str(here / "baselines" / "cli" / "__main__.py")
+    assert command_line([main_py, "plan"]) == "python -m baselines.cli plan"
+
+
+def test_the_old_import_path_re_exports_the_training_package() -> None:
+    import baselines.train as old
+    import baselines.training as new
+
+    assert set(new.__all__) <= set(dir(old))
+    assert old.train is new.train and old.TrainArgs is new.TrainArgs
 
 
 def test_a_run_name_is_never_reused_silently(tmp_path: Path) -> None:
@@ -404,7 +415,7 @@ def test_a_run_name_is_never_reused_silently(tmp_path: Path) -> None:
 
 
 def test_ship_best_refuses_a_best_model_of_another_run(tmp_path: Path) -> None:
-    from baselines.train import _check_best_is_this_runs
+    from baselines.training import check_best_is_this_runs as _check_best_is_this_runs
 
     best = tmp_path / "eval" / "best_model.zip"
     best.parent.mkdir()

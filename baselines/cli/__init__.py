@@ -1,0 +1,228 @@
+"""``auv-gym``: the benchmark's console script (thin; the work is in the library).
+
+auv-gym evaluate                 # shipped PPO models vs HJB, Fig. 6 settings -> reports/evaluation/
+auv-gym plan --count 3           # SA-planned missions -> runs/missions/
+auv-gym solve --sigma 0.25       # solve (and cache) the HJB feedback
+auv-gym train --setting paper    # train PPO (see scripts/train.py)
+auv-gym figures reports/evaluation   # re-draw Fig. 6 and the cost distributions
+auv-gym demo                     # one episode of each agent on one mission, as a PNG
+
+Errors. A mistake in the command line, or in a file it names, is reported argparse style:
+one line ``auv-gym <command>: error: <message>`` on stderr and exit status 2. The
+exceptions that count as such user errors are :data:`USER_ERRORS`: :class:`UsageError`
+(raised here), ``ValueError`` (the library's convention for bad input: a field out of
+range, a damaged file, an unknown name), and the ``OSError`` kinds that name a path
+(``FileNotFoundError``, ``FileExistsError``, ``IsADirectoryError``, ``NotADirectoryError``,
+``PermissionError``). Every other exception is a bug and keeps its traceback; so does a
+user error when the environment variable ``AUV_GYM_DEBUG`` is set.
+
+Nothing shipped in the package (``baselines/missions``, ``baselines/models``) is written
+without an explicit flag (``plan --force``, ``train --ship``), and an existing output file
+of ``plan`` or an existing training run is not overwritten without ``--force``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from collections.abc import Sequence
+
+from baselines.cli.args import (
+    HYPERPARAMS_FILE,
+    PACKAGE_DIR,
+    USER_ERRORS,
+    ArgumentParser,
+    LazyChoices,
+    UsageError,
+    check_out_dir,
+    check_out_file,
+    in_package,
+    nonneg_float,
+    nonneg_int,
+    one_line,
+    positive_float,
+    positive_int,
+)
+from baselines.cli.commands import (
+    cmd_demo,
+    cmd_evaluate,
+    cmd_figures,
+    cmd_plan,
+    cmd_solve,
+    cmd_train,
+)
+
+#: Defaults of ``auv-gym evaluate`` (the README's main command).
+DEFAULT_EPISODES = 16
+DEFAULT_RANDOM_MISSIONS = 2
+DEFAULT_REPORT_DIR = "reports/evaluation"
+DEFAULT_AGENTS = "HJB,PPO-paper,PPO-extended"
+#: Where ``auv-gym plan`` writes by default (a user folder, not the shipped missions).
+DEFAULT_PLAN_DIR = "runs/missions"
+
+
+# fmt: off
+def _add_mission_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--missions-dir", default=None,
+                   help="folder of SA-planned mission JSON files (default: baselines/missions)")
+    p.add_argument("--max-sa", type=nonneg_int, default=None,
+                   help="use at most this many SA missions of --missions-dir (default: all)")
+    p.add_argument("--random", type=nonneg_int, default=DEFAULT_RANDOM_MISSIONS,
+                   help="random feasible missions between the default endpoints to add")
+    p.add_argument("--mission-seed", type=nonneg_int, default=0,
+                   help="seed of the random missions")
+    p.add_argument("--agents", default=DEFAULT_AGENTS,
+                   help="comma-separated: HJB, PPO-paper, PPO-extended or model .zip paths")
+    p.add_argument("--models-dir", default=None, help="shipped models (default baselines/models)")
+    p.add_argument("--settings", default="a,b,c",
+                   help="Fig. 6 settings: a (no currents), b (GP currents), c (sigma 0.25)")
+    p.add_argument("--seed", type=nonneg_int, default=0, help="seed of the episodes (CRN)")
+    p.add_argument("--dt", type=positive_float, default=None,
+                   help="control step (default: the env's)")
+    p.add_argument("--torch-threads", type=positive_int, default=1, help="torch threads for PPO")
+
+
+def add_train_arguments(p: argparse.ArgumentParser) -> None:
+    """The arguments of ``auv-gym train`` / ``scripts/train.py`` (the fields of
+    :class:`baselines.training.TrainArgs`, with the same defaults)."""
+    flag = argparse.BooleanOptionalAction
+    p.add_argument("--setting", default="paper",
+                   help="observation setting: an entry of the YAML file (default: paper)")
+    p.add_argument("--hyperparams", default=str(HYPERPARAMS_FILE),
+                   help="hyperparameter YAML file (default: the shipped ppo.yml)")
+    p.add_argument("--seed", type=nonneg_int, default=0,
+                   help="seed of PPO and of sub-environment i (seed + i)")
+    p.add_argument("--total-timesteps", type=nonneg_int, default=0,
+                   help="env steps to train; 0 = the YAML's n_timesteps")
+    p.add_argument("--run-name", default="",
+                   help="folder under runs-dir; '' = ppo-<setting>-s<seed>")
+    p.add_argument("--runs-dir", default="runs", help="root folder of the runs (default: runs)")
+    p.add_argument("--resume", default="", help="checkpoint .zip to continue from")
+    p.add_argument("--force", action="store_true",
+                   help="clear an existing run folder of the same name first")
+    p.add_argument("--checkpoint-freq", type=nonneg_int, default=100_000,
+                   help="env steps between checkpoints (0 = none)")
+    p.add_argument("--eval-freq", type=nonneg_int, default=100_000,
+                   help="env steps between evaluations at the default dt (0 = none)")
+    p.add_argument("--n-eval-episodes", type=positive_int, default=64,
+                   help="episodes per evaluation (= eval-envs: one each, CRN)")
+    p.add_argument("--eval-envs", type=positive_int, default=64,
+                   help="sub-environments of the evaluation env")
+    p.add_argument("--progress-bar", action=flag, default=True, help="SB3's progress bar")
+    p.add_argument("--tensorboard", action=flag, default=True,
+                   help="write TensorBoard logs to <run>/tb")
+    p.add_argument("--torch-threads", type=positive_int, default=1,
+                   help="torch intra-op threads (1 is fastest for small MLPs)")
+    p.add_argument("--ship", action=flag, default=False,
+                   help="copy the model to baselines/models/ppo_<setting>.zip")
+    p.add_argument("--ship-best", action=flag, default=False,
+                   help="ship this run's best evaluated model instead of the final one")
+    p.add_argument("--models-dir", default="",
+                   help="where --ship writes (default: the shipped baselines/models)")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The ``auv-gym`` parser with its six subcommands (it imports no library module)."""
+    parser = ArgumentParser(
+        prog="auv-gym", description="AUVWaypoint-v0 benchmark: PPO vs the paper's HJB feedback"
+    )
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    p = sub.add_parser("evaluate", help="benchmark the agents (the README's main command)")
+    _add_mission_args(p)
+    p.add_argument("--episodes", type=positive_int, default=DEFAULT_EPISODES,
+                   help="episodes per mission")
+    p.add_argument("--out", default=DEFAULT_REPORT_DIR, help="report folder")
+    p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    p.set_defaults(func=cmd_evaluate)
+
+    p = sub.add_parser("plan", help="plan SA missions on the default field")
+    p.add_argument("--count", type=positive_int, default=3,
+                   help="missions (seeds seed .. seed+count-1)")
+    p.add_argument("--seed", type=nonneg_int, default=0)
+    p.add_argument("--method", default="paper", metavar="METHOD",
+                   choices=LazyChoices("auv_gym.planning", "METHODS"),
+                   help="the planner: %(choices)s (default: paper)")
+    p.add_argument("--n", type=positive_int, default=15, help="waypoints N (paper: 15)")
+    p.add_argument("--d-r", type=positive_float, default=0.3, help="D_R (paper: 0.3)")
+    p.add_argument("--v-r", type=positive_float, default=2.0, help="V_R (paper: 2)")
+    p.add_argument("--out", default=DEFAULT_PLAN_DIR,
+                   help=f"mission folder (default: {DEFAULT_PLAN_DIR}; the shipped "
+                   "baselines/missions needs --force)")
+    p.add_argument("--force", action="store_true",
+                   help="replace existing missions of the same name / write shipped data")
+    p.add_argument("--keep-history", action="store_true", help="store the annealing record")
+    p.set_defaults(func=cmd_plan)
+
+    p = sub.add_parser("solve", help="solve and cache the HJB feedback")
+    p.add_argument("--sigma", type=positive_float, default=0.05,
+                   help="noise intensity (paper: 0.05, 0.25)")
+    p.add_argument("--method", default="policy_iteration", metavar="METHOD",
+                   choices=LazyChoices("auv_gym.hjb", "METHODS"),
+                   help="the solver: %(choices)s (default: policy_iteration)")
+    p.add_argument("--n-r", type=nonneg_int, default=0, help="r intervals (0: default)")
+    p.add_argument("--n-phi", type=nonneg_int, default=0, help="phi nodes (0: default)")
+    p.add_argument("--n-controls", type=nonneg_int, default=0, help="controls (0: default)")
+    p.set_defaults(func=cmd_solve)
+
+    p = sub.add_parser("train", help="train PPO (see scripts/train.py)")
+    add_train_arguments(p)
+    p.set_defaults(func=cmd_train)
+
+    p = sub.add_parser("figures", help="re-draw Fig. 6 and the cost plot of a report folder")
+    p.add_argument("report", nargs="?", default=DEFAULT_REPORT_DIR)
+    p.set_defaults(func=cmd_figures)
+
+    p = sub.add_parser("demo", help="one episode per agent on one mission, drawn as Fig. 6")
+    _add_mission_args(p)
+    p.add_argument("--mission", default="", help="mission name (default: the first)")
+    p.add_argument("--out", default="reports/demo.png", help="the PNG file")
+    p.set_defaults(func=cmd_demo)
+    return parser
+# fmt: on
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    """Run one subcommand; a user error (:data:`USER_ERRORS`) exits 2 with one line."""
+    parser = build_parser()
+    argv = list(sys.argv[1:] if argv is None else argv)
+    args = parser.parse_args(argv)
+    args.argv = argv
+    try:
+        args.func(args)
+    except USER_ERRORS as exc:
+        if os.environ.get("AUV_GYM_DEBUG"):
+            raise
+        parser.exit(2, f"auv-gym {args.command}: error: {one_line(exc)}\n")
+
+
+__all__ = [
+    "DEFAULT_AGENTS",
+    "DEFAULT_EPISODES",
+    "DEFAULT_PLAN_DIR",
+    "DEFAULT_RANDOM_MISSIONS",
+    "DEFAULT_REPORT_DIR",
+    "HYPERPARAMS_FILE",
+    "PACKAGE_DIR",
+    "USER_ERRORS",
+    "ArgumentParser",
+    "LazyChoices",
+    "UsageError",
+    "add_train_arguments",
+    "build_parser",
+    "check_out_dir",
+    "check_out_file",
+    "cmd_demo",
+    "cmd_evaluate",
+    "cmd_figures",
+    "cmd_plan",
+    "cmd_solve",
+    "cmd_train",
+    "in_package",
+    "main",
+    "nonneg_float",
+    "nonneg_int",
+    "positive_float",
+    "positive_int",
+]

@@ -1,0 +1,5 @@
+"""``python -m baselines.cli`` = ``auv-gym``."""
+
+from baselines.cli import main
+
+main()

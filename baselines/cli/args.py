@@ -1,0 +1,144 @@
+"""Argument types, output-path checks and the one-line error of ``auv-gym``.
+
+A user error is any of :data:`USER_ERRORS`; ``main`` prints it as one line
+``auv-gym <command>: error: <message>`` and exits with status 2 (argparse's own errors
+look the same, see :class:`ArgumentParser`).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+#: The installed package folder: shipped data lives under it.
+PACKAGE_DIR = Path(__file__).resolve().parent.parent
+#: The shipped hyperparameter file (the default of ``auv-gym train --hyperparams``).
+HYPERPARAMS_FILE = PACKAGE_DIR / "hyperparams" / "ppo.yml"
+
+
+class UsageError(Exception):
+    """A mistake in the command line or in a file it names (one line, exit status 2)."""
+
+
+#: Exceptions that mean "the user's input is wrong", reported in one line with exit 2.
+USER_ERRORS: tuple[type[BaseException], ...] = (
+    UsageError,
+    ValueError,
+    FileNotFoundError,
+    FileExistsError,
+    IsADirectoryError,
+    NotADirectoryError,
+    PermissionError,
+)
+
+
+# ------------------------------------------------------------------ argument types
+def _int_at_least(lo: int, kind: str) -> Any:
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"must be an integer >= {lo}; got {text!r}") from None
+        if value < lo:
+            raise argparse.ArgumentTypeError(f"must be an integer >= {lo}; got {text!r}")
+        return value
+
+    parse.__name__ = kind
+    return parse
+
+
+def _float_above(lo: float, strict: bool, kind: str) -> Any:
+    bound = f"> {lo:g}" if strict else f">= {lo:g}"
+
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"must be a number {bound}; got {text!r}") from None
+        if not math.isfinite(value) or value < lo or (strict and value == lo):
+            raise argparse.ArgumentTypeError(f"must be a finite number {bound}; got {text!r}")
+        return value
+
+    parse.__name__ = kind
+    return parse
+
+
+#: ``type=`` functions for argparse: an integer >= 1, >= 0; a finite float > 0, >= 0.
+positive_int = _int_at_least(1, "positive_int")
+nonneg_int = _int_at_least(0, "nonneg_int")
+positive_float = _float_above(0.0, True, "positive_float")
+nonneg_float = _float_above(0.0, False, "nonneg_float")
+
+
+class LazyChoices(Sequence[str]):
+    """``module.name`` (a tuple of names) as argparse ``choices``, imported on first use,
+    so that building the parser imports no library module."""
+
+    def __init__(self, module: str, name: str) -> None:
+        self._where = (module, name)
+        self._items: tuple[str, ...] | None = None
+
+    def _load(self) -> tuple[str, ...]:
+        if self._items is None:
+            import importlib
+
+            self._items = tuple(getattr(importlib.import_module(self._where[0]), self._where[1]))
+        return self._items
+
+    def __getitem__(self, index: Any) -> Any:
+        return self._load()[index]
+
+    def __len__(self) -> int:
+        return len(self._load())
+
+
+def _first_existing(path: Path) -> Path:
+    p = path.absolute()
+    while not p.exists() and p != p.parent:
+        p = p.parent
+    return p
+
+
+def check_out_dir(path: str | os.PathLike[str], flag: str = "--out") -> Path:
+    """``path`` as an output folder: an existing folder, or one that can be created."""
+    p = Path(path)
+    if str(path) == "":
+        raise UsageError(f"{flag} must name a folder; got ''")
+    base = _first_existing(p)
+    if not base.is_dir():
+        raise UsageError(f"{flag} {str(path)!r}: {base} exists and is not a folder")
+    if not os.access(base, os.W_OK):
+        raise UsageError(f"{flag} {str(path)!r}: {base} is not writable")
+    return p
+
+
+def check_out_file(path: str | os.PathLike[str], suffix: str, flag: str = "--out") -> Path:
+    """``path`` as an output file with ``suffix``: not a folder, its folder creatable."""
+    p = Path(path)
+    if p.suffix.lower() != suffix:
+        raise UsageError(f"{flag} must be a {suffix} file; got {str(path)!r}")
+    if p.is_dir():
+        raise UsageError(f"{flag} {str(path)!r} is a folder; give a {suffix} file name")
+    check_out_dir(p.parent, flag)
+    return p
+
+
+def in_package(path: str | os.PathLike[str]) -> bool:
+    """Whether ``path`` lies in the installed package folder (shipped data)."""
+    return Path(path).resolve().is_relative_to(PACKAGE_DIR)
+
+
+class ArgumentParser(argparse.ArgumentParser):
+    """argparse with a one-line error (``<prog>: error: <message>``, exit status 2)."""
+
+    def error(self, message: str) -> Any:
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+def one_line(exc: BaseException) -> str:
+    text = " ".join(str(exc).split())
+    return text or type(exc).__name__

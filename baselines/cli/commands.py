@@ -1,0 +1,279 @@
+"""The ``auv-gym`` subcommands: each checks its arguments, then calls the library."""
+
+from __future__ import annotations
+
+import argparse
+import shlex
+import time
+from pathlib import Path
+from typing import Any
+
+from baselines.cli.args import PACKAGE_DIR, UsageError, check_out_dir, check_out_file, in_package
+
+
+# ------------------------------------------------------------------ shared pieces
+def _settings(names: str) -> list[Any]:
+    from baselines.evaluate import FIG6_SETTINGS
+
+    by_name = {s.name: s for s in FIG6_SETTINGS}
+    by_name.update({s.name.split("_")[0]: s for s in FIG6_SETTINGS})  # "a", "b", "c"
+    wanted = [x.strip() for x in names.split(",") if x.strip()]
+    if not wanted:
+        raise UsageError(f"--settings must name at least one of {sorted(by_name)}; got {names!r}")
+    out = []
+    for n in wanted:
+        if n not in by_name:
+            raise UsageError(f"--settings: unknown setting {n!r}; allowed: {sorted(by_name)}")
+        if by_name[n] in out:
+            raise UsageError(f"--settings: {by_name[n].name} given twice in {names!r}")
+        out.append(by_name[n])
+    return out
+
+
+def _agent_paths(names: str, models_dir: str | None) -> dict[str, Path | None]:
+    """Agent name -> model file (``None`` for HJB), every file checked to exist."""
+    models = Path(models_dir) if models_dir is not None else PACKAGE_DIR / "models"
+    wanted = [x.strip() for x in names.split(",") if x.strip()]
+    if not wanted:
+        raise UsageError(f"--agents must name at least one agent; got {names!r}")
+    out: dict[str, Path | None] = {}
+    for n in wanted:
+        if n.upper() == "HJB":
+            name, path = "HJB", None
+        elif n.endswith(".zip"):
+            name, path = Path(n).stem, Path(n)
+        else:
+            from baselines.training.hyperparams import SETTINGS
+
+            setting = n.removeprefix("PPO-").removeprefix("ppo-")
+            if setting not in SETTINGS:
+                raise UsageError(
+                    f"--agents: {n!r} is not HJB, PPO-<setting> ({', '.join(SETTINGS)}) or a .zip"
+                )
+            name, path = f"PPO-{setting}", models / f"ppo_{setting}.zip"
+        if path is not None and not path.is_file():
+            raise UsageError(f"--agents: {n}: no model file at {path}")
+        if name in out:
+            raise UsageError(f"--agents: {name} given twice in {names!r}")
+        out[name] = path
+    return out
+
+
+def _agents(paths: dict[str, Path | None]) -> dict[str, Any]:
+    from baselines.evaluate import Agent
+
+    agents = {}
+    for name, path in paths.items():
+        if path is None:
+            agents[name] = Agent.hjb()
+            continue
+        try:
+            agents[name] = Agent.ppo(name, path)
+        except (ValueError, OSError, EOFError, KeyError) as exc:  # a damaged zip
+            raise UsageError(f"--agents: cannot load {path}: {exc}") from exc
+    return agents
+
+
+def _missions(args: argparse.Namespace) -> dict[str, Any]:
+    from baselines.evaluate import MANIFEST, MISSIONS_DIR, random_missions, shipped_missions
+
+    folder = Path(args.missions_dir) if args.missions_dir is not None else MISSIONS_DIR
+    if not folder.is_dir():
+        raise UsageError(f"--missions-dir {str(folder)!r} is not a folder")
+    if not [p for p in folder.glob("*.json") if p.name != MANIFEST]:
+        raise UsageError(f"--missions-dir {str(folder)!r} holds no mission (*.json) files")
+    missions: dict[str, Any] = {}
+    if args.max_sa != 0:
+        missions = dict(shipped_missions(folder))
+        if args.max_sa is not None:
+            missions = dict(list(missions.items())[: args.max_sa])
+    missions.update(random_missions(args.random, args.mission_seed))
+    if not missions:
+        raise UsageError("no missions: use SA missions (--max-sa > 0) or pass --random N")
+    return missions
+
+
+def _torch_threads(n: int) -> None:
+    """Small MLP forward passes are fastest on one thread (and the machine is shared)."""
+    import torch
+
+    torch.set_num_threads(max(1, n))
+
+
+def _base_config(dt: float | None) -> Any:
+    from auv_gym.config import AUVConfig
+
+    return AUVConfig() if dt is None else AUVConfig(dt=dt)
+
+
+# ------------------------------------------------------------------ commands
+def cmd_evaluate(args: argparse.Namespace) -> None:
+    from auv_gym.fields import UncertaintyField
+    from baselines.evaluate import evaluate, write_report
+
+    t0 = time.perf_counter()
+    settings = _settings(args.settings)
+    base = _base_config(args.dt)
+    out = check_out_dir(args.out)
+    missions = _missions(args)
+    paths = _agent_paths(args.agents, args.models_dir)
+    _torch_threads(args.torch_threads)
+    agents = _agents(paths)
+    print(
+        f"evaluating {list(agents)} on {len(missions)} missions x {len(settings)} settings x "
+        f"{args.episodes} episodes (dt = {base.dt}, seed {args.seed})"
+    )
+    ev = evaluate(agents, missions, settings, args.episodes, args.seed, base_config=base)
+    extra = {"command": shlex.join(["auv-gym", *args.argv]), "models": _model_records(paths)}
+    write_report(
+        ev, out, figures=not args.no_figures, background=UncertaintyField.default(), extra=extra
+    )
+    print(f"total {time.perf_counter() - t0:.0f} s")
+
+
+def _model_records(paths: dict[str, Path | None]) -> dict[str, Any]:
+    import json
+
+    out = {}
+    for name, path in paths.items():
+        sidecar = None if path is None else path.with_suffix(".json")
+        if sidecar is not None and sidecar.is_file():
+            out[name] = json.loads(sidecar.read_text(encoding="utf-8"))
+    return out
+
+
+def _plan_manifest(out: Path, entry: dict[str, Any], made: list[dict[str, Any]]) -> dict[str, Any]:
+    """The folder's manifest with ``made`` added: earlier entries of other missions are kept
+    (each with the parameters it was made with), entries of replaced missions dropped."""
+    import json
+
+    from baselines.evaluate import MANIFEST
+
+    path = out / MANIFEST
+    if not path.is_file():
+        return {**entry, "missions": made}
+    try:
+        old = json.loads(path.read_text(encoding="utf-8"))
+        old_missions = list(old["missions"])
+    except (ValueError, KeyError, TypeError) as exc:
+        raise UsageError(f"{path} is not a manifest written by auv-gym plan: {exc}") from exc
+    params = {k: v for k, v in old.items() if k != "missions"}
+    new = {m["name"] for m in made}
+    kept = [{**params, **m} for m in old_missions
+            if isinstance(m, dict) and m.get("name") not in new]  # fmt: skip
+    return {**entry, "missions": kept + made}
+
+
+def cmd_plan(args: argparse.Namespace) -> None:
+    import dataclasses
+
+    from auv_gym.fields import UncertaintyField
+    from auv_gym.io import write_json_atomic
+    from auv_gym.planning import plan_waypoints
+    from baselines.evaluate import MANIFEST
+
+    out = check_out_dir(args.out)
+    if in_package(out) and not args.force:
+        raise UsageError(f"--out {out} is shipped package data; pass --force to write into it")
+    names = [f"sa_{args.method}_s{args.seed + k}" for k in range(args.count)]
+    clash = [f"{n}.json" for n in names if (out / f"{n}.json").exists()]
+    if clash and not args.force:
+        raise UsageError(f"{out} already holds {', '.join(clash)}; pass --force to replace")
+    field = UncertaintyField.default()
+    entry = {"command": shlex.join(["auv-gym", *args.argv]), "method": args.method,
+             "n": args.n, "d_r": args.d_r, "v_r": args.v_r}  # fmt: skip
+    made = []
+    for k, name in enumerate(names):
+        seed = args.seed + k
+        t0 = time.perf_counter()
+        m = plan_waypoints(
+            field, n=args.n, d_r=args.d_r, v_r=args.v_r, seed=seed, method=args.method,
+            progress=True,
+        )  # fmt: skip
+        if not args.keep_history:  # the annealing record is ~150 kB per mission
+            levels = 0 if m.history is None else len(m.history)
+            m = dataclasses.replace(m, history=None, info={**m.info, "history_levels": levels})
+        m.to_json(out / f"{name}.json")
+        dt = time.perf_counter() - t0
+        made.append({"name": name, "seed": seed, "seconds": round(dt, 1),
+                     "total_reduction": m.total_reduction})  # fmt: skip
+        print(f"{name}: R_tot = {m.total_reduction:.4g} in {dt:.0f} s -> {out / name}.json")
+    write_json_atomic(out / MANIFEST, _plan_manifest(out, entry, made))
+
+
+def cmd_solve(args: argparse.Namespace) -> None:
+    from auv_gym.config import AUVConfig
+    from auv_gym.hjb import HJBConfig, HJBSolution
+    from auv_gym.hjb.cache import cache_path, load_or_solve
+
+    grid = {k: getattr(args, k) for k in ("n_r", "n_phi", "n_controls") if getattr(args, k)}
+    cfg = HJBConfig.from_env_config(AUVConfig(sigma=args.sigma), **grid)
+    path = cache_path(cfg)
+    t0 = time.perf_counter()
+    sol = load_or_solve(cfg, method=args.method, progress=True)
+    try:
+        HJBSolution.load(path, config=cfg)
+        where = f"cached at {path}"
+    except (FileNotFoundError, ValueError):
+        where = f"NOT cached (could not write {path})"
+    print(
+        f"HJB sigma = {cfg.sigma}: {sol.method}, {sol.iterations} iterations, residual "
+        f"{sol.residual:.2e}, solved in {sol.wall_time:.1f} s (this call "
+        f"{time.perf_counter() - t0:.1f} s); {where}"
+    )
+
+
+def cmd_train(args: argparse.Namespace) -> None:
+    import dataclasses
+
+    check_out_dir(args.runs_dir, "--runs-dir")
+    from baselines.training import TrainArgs, train
+
+    names = {f.name for f in dataclasses.fields(TrainArgs)}
+    targs = TrainArgs(**{k: v for k, v in vars(args).items() if k in names})
+    print(f"run {targs.name}: {dataclasses.asdict(targs)}")
+    result = train(targs, command=shlex.join(["auv-gym", *args.argv]))
+    print(
+        f"done: {result.total_timesteps} steps in {result.wall_time:.0f} s -> {result.model_path}"
+        f" (last eval mean return {result.record['last_eval_mean_return']})"
+    )
+
+
+def cmd_figures(args: argparse.Namespace) -> None:
+    from auv_gym.fields import UncertaintyField
+    from baselines.evaluate import cost_figure, fig6, load_evaluation
+
+    out = Path(args.report)
+    for name in ("summary.json", "episodes.csv", "trajectories.npz"):
+        if not (out / name).is_file():
+            raise UsageError(
+                f"no report in {str(out)!r} ({name} missing); write one with "
+                f"auv-gym evaluate --out {shlex.quote(str(out))}"
+            )
+    ev = load_evaluation(out)
+    for m in ev.missions:
+        fig6(ev, m, out / f"fig6_{m}.png", background=UncertaintyField.default())
+    cost_figure(ev, out / "costs.png")
+    print(f"figures written to {out}/")
+
+
+def cmd_demo(args: argparse.Namespace) -> None:
+    from auv_gym.fields import UncertaintyField
+    from baselines.evaluate import evaluate, fig6
+
+    settings = _settings(args.settings)
+    base = _base_config(args.dt)
+    out = check_out_file(args.out, ".png")
+    missions = _missions(args)
+    name = args.mission or next(iter(missions))
+    if name not in missions:
+        raise UsageError(f"--mission: unknown mission {name!r}; allowed: {sorted(missions)}")
+    paths = _agent_paths(args.agents, args.models_dir)
+    _torch_threads(args.torch_threads)
+    agents = _agents(paths)
+    ev = evaluate(agents, {name: missions[name]}, settings, 1, args.seed, base_config=base)
+    fig6(ev, name, out, background=UncertaintyField.default())
+    for r in ev.episodes:
+        print(f"{r.setting:>14} {r.agent:>13}: cost {r.cost:7.3f}, time {r.mission_time:7.2f}, "
+              f"reached {r.waypoints_reached}/{r.n_targets}")  # fmt: skip
+    print(f"figure written to {out}")

@@ -1,0 +1,102 @@
+"""PPO (stable-baselines3) on ``AUVWaypoint-v0``: the pieces of a training run.
+
+- :mod:`~baselines.training.hyperparams` -- the versioned YAML file (one entry per
+  observation setting), PPO schedules, :func:`make_model`;
+- :mod:`~baselines.training.envs` -- the training and evaluation environments;
+- :mod:`~baselines.training.callbacks` -- atomic checkpoints, seeded evaluation;
+- :mod:`~baselines.training.artifacts` -- model files, JSON sidecars, statistics, shipping;
+- :mod:`~baselines.training.args` -- :class:`TrainArgs`, :class:`TrainResult`;
+- :mod:`~baselines.training.run` -- :func:`train`, one run top to bottom.
+
+``scripts/train.py`` and ``auv-gym train`` call :func:`train`.
+"""
+
+from __future__ import annotations
+
+from baselines.training.args import TrainArgs, TrainResult, args_parser
+from baselines.training.artifacts import (
+    MODELS_DIR,
+    WallClock,
+    check_best_is_this_runs,
+    check_ship_setting,
+    checkpoint_meta,
+    checkpoint_wall_time,
+    eval_record,
+    load_checkpoint,
+    load_shipped_model,
+    load_vecnormalize,
+    save_checkpoint,
+    save_model_atomic,
+    save_vecnormalize_atomic,
+    ship_model,
+    ship_run,
+    shipped_model_path,
+    vecnormalize_candidates,
+    vecnormalize_path,
+)
+from baselines.training.callbacks import (
+    AtomicCheckpointCallback,
+    SeededEvalCallback,
+    make_callbacks,
+)
+from baselines.training.envs import eval_env_kwargs, make_eval_env, make_train_env
+from baselines.training.hyperparams import (
+    HYPERPARAMS_PATH,
+    SETTINGS,
+    Hyperparams,
+    load_hyperparams,
+    make_model,
+    schedule,
+)
+from baselines.training.run import (
+    EVAL_SEED_OFFSET,
+    check_run_dir,
+    clear_run_dir,
+    command_line,
+    git_commit,
+    run_record,
+    train,
+)
+
+__all__ = [
+    "EVAL_SEED_OFFSET",
+    "HYPERPARAMS_PATH",
+    "MODELS_DIR",
+    "SETTINGS",
+    "AtomicCheckpointCallback",
+    "Hyperparams",
+    "SeededEvalCallback",
+    "TrainArgs",
+    "TrainResult",
+    "WallClock",
+    "args_parser",
+    "check_best_is_this_runs",
+    "check_run_dir",
+    "check_ship_setting",
+    "checkpoint_meta",
+    "checkpoint_wall_time",
+    "clear_run_dir",
+    "command_line",
+    "eval_env_kwargs",
+    "eval_record",
+    "git_commit",
+    "load_checkpoint",
+    "load_hyperparams",
+    "load_shipped_model",
+    "load_vecnormalize",
+    "make_callbacks",
+    "make_eval_env",
+    "make_model",
+    "make_train_env",
+    "run_record",
+    "save_checkpoint",
+    "save_model_atomic",
+    "save_vecnormalize_atomic",
+    "schedule",
+    "ship_model",
+    "ship_run",
+    "shipped_model_path",
+    "train",
+    "vecnormalize_candidates",
+    "vecnormalize_path",
+]

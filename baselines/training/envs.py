@@ -1,0 +1,61 @@
+"""The training and evaluation environments: the native batched env behind SB3's API.
+
+Both are :class:`baselines.sb3_vec.NativeVecEnv` inside SB3's ``VecMonitor``. Rewards may
+be normalised during training (``VecNormalize(norm_obs=False)``); observations never are,
+so a saved model acts on raw environment observations with ``PPO.load`` alone. The
+evaluation env runs at the environment's *default* control step ``dt`` -- the step the
+benchmark is evaluated at -- whatever ``dt`` the agent trains with.
+
+Why a coarse training step: a 2-unit leg takes ~14 time units, ~700 control steps at the
+default ``dt`` = 0.02 (~2800 at 0.005), a long credit-assignment horizon for PPO; at
+``dt`` = 0.05 it is ~280. The learned policy is a smooth MLP feedback ``u(obs)``, so it
+does not chatter when applied at a finer step (unlike a tabulated bang-bang law).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
+
+from baselines.sb3_vec import NativeVecEnv
+
+
+def make_train_env(
+    env_kwargs: Mapping[str, Any],
+    n_envs: int,
+    seed: int,
+    *,
+    normalize_reward: bool = False,
+    gamma: float = 0.99,
+) -> Any:
+    """``VecMonitor(NativeVecEnv)``, optionally inside ``VecNormalize(norm_obs=False)``.
+
+    Sub-environment ``i`` is seeded with ``seed + i`` (its own generator, see
+    :class:`auv_gym.envs.vector.AUVWaypointVectorEnv`).
+    """
+    venv: Any = VecMonitor(NativeVecEnv.make(n_envs, **dict(env_kwargs)))
+    venv.seed(seed)
+    if normalize_reward:
+        venv = VecNormalize(venv, norm_obs=False, norm_reward=True, gamma=gamma)
+    return venv
+
+
+def eval_env_kwargs(env_kwargs: Mapping[str, Any]) -> dict[str, Any]:
+    """The training keywords with the control step ``dt`` back at the env's default."""
+    out = dict(env_kwargs)
+    out.pop("dt", None)
+    out.pop("n_substeps", None)
+    return out
+
+
+def make_eval_env(env_kwargs: Mapping[str, Any], n_envs: int, seed: int) -> VecNormalize:
+    """The evaluation env: raw rewards, default ``dt``, wrapped like the training env.
+
+    It is wrapped in a pass-through ``VecNormalize`` (no statistics used) so that SB3's
+    ``EvalCallback`` finds the same wrapper types as in a reward-normalised training env.
+    """
+    venv: Any = VecMonitor(NativeVecEnv.make(n_envs, **eval_env_kwargs(env_kwargs)))
+    venv.seed(seed)
+    return VecNormalize(venv, training=False, norm_obs=False, norm_reward=False)

@@ -1,0 +1,269 @@
+"""One training run, top to bottom (CleanRL style): :func:`train`.
+
+Everything goes to ``<runs_dir>/<run-name>/``: ``args.json`` (the arguments and the
+resolved hyperparameters), ``tb/`` (TensorBoard), ``checkpoints/ppo_<steps>_steps.zip``
+(+ statistics and sidecar), ``eval/`` (``evaluations.npz``, ``best_model.zip``),
+``model.zip`` and ``model.json`` (the record: command, seed, steps, wall time, versions).
+A run folder never mixes two runs (:func:`check_run_dir`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+import platform
+import shlex
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import stable_baselines3
+import torch
+
+import auv_gym  # noqa: F401  (registers AUVWaypoint-v0)
+from auv_gym.config import AUVConfig
+from auv_gym.io import write_json_atomic
+from baselines.training.args import TrainArgs, TrainResult
+from baselines.training.artifacts import (
+    MODELS_DIR,
+    WallClock,
+    check_ship_setting,
+    checkpoint_meta,
+    checkpoint_wall_time,
+    eval_record,
+    load_checkpoint,
+    load_vecnormalize,
+    save_checkpoint,
+    ship_run,
+    vecnormalize_candidates,
+    vecnormalize_path,
+)
+from baselines.training.callbacks import make_callbacks
+from baselines.training.envs import eval_env_kwargs, make_eval_env, make_train_env
+from baselines.training.hyperparams import Hyperparams, load_hyperparams, make_model
+
+#: The evaluation env's seed is the run's seed plus this (disjoint from the training envs').
+EVAL_SEED_OFFSET = 1_000_000
+
+
+def train(args: TrainArgs, command: str | None = None) -> TrainResult:
+    """Train PPO as ``args`` says; everything goes to ``<runs_dir>/<run-name>/``.
+
+    Resuming from a checkpoint loads its weights, optimiser state, step count and
+    normalisation statistics (an error if the run normalises rewards and none are found),
+    continues ``evaluations.npz`` and the best evaluation so far, and trains up to the same
+    total (an error if the checkpoint is already there). The recorded wall time is the
+    checkpoint's own cumulative time (its JSON sidecar) plus this run's.
+    """
+    # 1. Every check before any work: hyperparameters, the run folder, what to resume.
+    torch.set_num_threads(args.torch_threads)
+    hp = load_hyperparams(args.setting, args.hyperparams)
+    total = args.total_timesteps or hp.n_timesteps
+    run_dir = Path(args.runs_dir) / args.name
+    resume = _check_inputs(args, hp, total)
+    clear = check_run_dir(run_dir, resume=resume, force=args.force)
+    command = command or command_line()
+
+    # 2. Environments: training at the entry's dt, evaluation at the env's default dt.
+    env = make_train_env(hp.env_kwargs, hp.n_envs, args.seed,
+                         normalize_reward=hp.normalize_reward, gamma=hp.gamma)  # fmt: skip
+    eval_seed = args.seed + EVAL_SEED_OFFSET
+    eval_env = make_eval_env(hp.env_kwargs, args.eval_envs, eval_seed)
+    try:
+        # 3. The model: fresh, or the checkpoint's (and its statistics and wall time).
+        tb = str(run_dir / "tb") if args.tensorboard else None
+        previous_wall: float | None
+        if resume is None:
+            model, previous_wall = make_model(hp, env, args.seed, tensorboard_log=tb), 0.0
+        else:
+            model, previous_wall = _resume(resume, hp, env, tb, total, run_dir)
+        remaining = total - (0 if resume is None else int(model.num_timesteps))
+
+        # 4. The run folder, then training with checkpoints and seeded evaluations.
+        if clear:
+            clear_run_dir(run_dir)
+        run_dir.mkdir(parents=True, exist_ok=True)
+        write_json_atomic(run_dir / "args.json", {"args": dataclasses.asdict(args),
+                          "hyperparams": hp.to_dict(), "command": command})  # fmt: skip
+        clock = WallClock(previous_wall or 0.0)
+        callbacks = make_callbacks(
+            run_dir, eval_env, n_envs=hp.n_envs, checkpoint_freq=args.checkpoint_freq,
+            eval_freq=args.eval_freq, n_eval_episodes=args.n_eval_episodes, eval_seed=eval_seed,
+            clock=clock, resume_timesteps=None if resume is None else int(model.num_timesteps),
+        )  # fmt: skip
+        t0 = time.perf_counter()
+        model.learn(total_timesteps=remaining, callback=callbacks, progress_bar=args.progress_bar,
+                    reset_num_timesteps=resume is None, tb_log_name="ppo")  # fmt: skip
+        wall = time.perf_counter() - t0
+
+        # 5. The final model with its record (record and statistics first), then shipping.
+        meta = checkpoint_meta(model, clock)
+        record = run_record(args, hp, model, command, run_dir,
+                            wall_time=meta["wall_time_s"] if previous_wall is not None else None,
+                            wall_time_this_run=wall)  # fmt: skip
+        model_path = run_dir / "model.zip"
+        save_checkpoint(model, model_path, run_dir / "vecnormalize.pkl", {**meta, **record})
+    finally:
+        env.close()
+        eval_env.close()
+    if args.ship:
+        ship_run(run_dir, args.setting, record, best=args.ship_best, models_dir=args.models_dir)
+    return TrainResult(run_dir, model_path, int(model.num_timesteps), wall, record)
+
+
+def _check_inputs(args: TrainArgs, hp: Hyperparams, total: int) -> Path | None:
+    """The checks that need the hyperparameters; the checkpoint to resume (or ``None``)."""
+    if args.ship_best and args.eval_freq > total:
+        raise ValueError(
+            f"ship_best needs evaluations of this run: eval_freq ({args.eval_freq}) must be "
+            f"<= total_timesteps ({total})"
+        )
+    if args.ship:
+        check_ship_setting(args.setting, Path(args.models_dir or MODELS_DIR))
+    if not args.resume:
+        return None
+    resume = Path(args.resume)
+    if not resume.is_file():
+        raise ValueError(f"resume must be an existing checkpoint .zip; got {args.resume!r}")
+    if hp.normalize_reward and vecnormalize_path(resume) is None:
+        raise ValueError(
+            f"resume: {resume} has no reward-normalisation statistics beside it "
+            f"({vecnormalize_candidates(resume)[0].name} or vecnormalize.pkl), and "
+            f"setting {args.setting!r} normalises rewards"
+        )
+    return resume
+
+
+def _resume(
+    resume: Path, hp: Hyperparams, env: Any, tb: str | None, total: int, run_dir: Path
+) -> tuple[Any, float | None]:
+    """The checkpoint's model on ``env`` (with its statistics) and its wall time."""
+    if hp.normalize_reward:
+        env = load_vecnormalize(vecnormalize_path(resume), env.venv)
+    model = load_checkpoint(resume, env, tensorboard_log=tb)
+    remaining = total - int(model.num_timesteps)
+    if remaining <= 0:
+        raise ValueError(
+            f"total_timesteps ({total}) must exceed the checkpoint's steps "
+            f"({model.num_timesteps}) to resume {resume}: nothing left to train (and "
+            f"{run_dir / 'model.zip'} is not overwritten)"
+        )
+    print(f"resuming {resume} at {model.num_timesteps} steps; {remaining} to go")
+    return model, checkpoint_wall_time(resume)
+
+
+def check_run_dir(run_dir: Path, *, resume: Path | None, force: bool) -> bool:
+    """Make sure a run never mixes with another run's files in ``run_dir``; ``True`` if
+    the folder must be cleared (:func:`clear_run_dir`) before training.
+
+    A missing or empty folder is fine. A folder holding files is accepted only to resume
+    one of its own checkpoints (``resume`` inside it), or with ``force``: its contents are
+    then deleted (only in a folder that looks like a run: it has ``args.json``).
+    """
+    if not run_dir.exists() or (run_dir.is_dir() and not any(run_dir.iterdir())):
+        return False
+    if not run_dir.is_dir():
+        raise ValueError(f"run folder {run_dir} exists and is not a folder")
+    inside = resume is not None and resume.resolve().is_relative_to(run_dir.resolve())
+    if inside and force:
+        raise ValueError(f"force would delete {resume}, the checkpoint to resume")
+    if inside:
+        return False
+    if not force:
+        what = "another run's files" if resume is not None else "a run"
+        raise FileExistsError(
+            f"run folder {run_dir} already holds {what}; resume one of its checkpoints "
+            f"(--resume), pick another --run-name, or pass --force to delete it first"
+        )
+    if not (run_dir / "args.json").is_file():
+        raise ValueError(
+            f"force: {run_dir} does not look like a training run (no args.json); not deleted"
+        )
+    return True
+
+
+def clear_run_dir(run_dir: Path) -> None:
+    """Delete the contents of ``run_dir`` (checkpoints, evaluations, models, logs)."""
+    for child in run_dir.iterdir():
+        if child.is_dir() and not child.is_symlink():
+            shutil.rmtree(child)
+        else:
+            child.unlink()
+
+
+def run_record(
+    args: TrainArgs,
+    hp: Hyperparams,
+    model: Any,
+    command: str,
+    run_dir: Path,
+    *,
+    wall_time: float | None,
+    wall_time_this_run: float,
+) -> dict[str, Any]:
+    """``model.json``: how the model was made (command, seed, steps, wall time, versions,
+    machine, commit) and its evaluations (:func:`~baselines.training.artifacts.eval_record`)."""
+    return {
+        "setting": args.setting,
+        "command": command,
+        "seed": args.seed,
+        "total_timesteps": int(model.num_timesteps),
+        "wall_time_s": None if wall_time is None else round(wall_time, 1),
+        "wall_time_this_run_s": round(wall_time_this_run, 1),
+        "resumed_from": args.resume or None,
+        "train_dt": hp.env_kwargs.get("dt", AUVConfig().dt),
+        "env_kwargs": hp.env_kwargs,
+        "eval_env_kwargs": eval_env_kwargs(hp.env_kwargs),
+        "hyperparams": hp.to_dict(),
+        "torch_threads": args.torch_threads,
+        "machine": f"{platform.machine()} {platform.system()}, {os.cpu_count()} CPUs",
+        "versions": {
+            "python": platform.python_version(),
+            "stable_baselines3": stable_baselines3.__version__,
+            "torch": torch.__version__,
+            "numpy": np.__version__,
+        },
+        "git_commit": git_commit(),
+        **eval_record(run_dir),
+    }
+
+
+def git_commit() -> str:
+    """The commit of the source tree (``""`` outside a git checkout)."""
+    try:
+        out = subprocess.run(
+            ["git", "rev-parse", "HEAD"], capture_output=True, text=True, timeout=5,
+            cwd=Path(__file__).parent,
+        )  # fmt: skip
+        return out.stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        return ""
+
+
+def command_line(argv: list[str] | None = None) -> str:
+    """The command that started this process, in a portable form (no interpreter path):
+    ``auv-gym ...``, ``python -m baselines.<module> ...`` or ``python <script> ...`` (the
+    script relative to the working directory when it lies below it)."""
+    argv = list(sys.argv if argv is None else argv)
+    prog = Path(argv[0]) if argv and argv[0] else Path("python")
+    package = Path(__file__).resolve().parent.parent
+    if prog.suffix != ".py":
+        head = [prog.name]
+    elif prog.resolve().parent == package:
+        head = ["python", "-m", f"baselines.{prog.stem}"]
+    elif prog.name == "__main__.py" and prog.resolve().parent.parent == package:
+        head = ["python", "-m", f"baselines.{prog.resolve().parent.name}"]
+    else:
+        try:
+            head = ["python", str(prog.resolve().relative_to(Path.cwd().resolve()))]
+        except ValueError:
+            head = ["python", prog.name]
+    return shlex.join([*head, *argv[1:]])
+
+
+__all__ = ["EVAL_SEED_OFFSET", "check_run_dir", "clear_run_dir", "command_line", "git_commit",
+           "run_record", "train"]  # fmt: skip
