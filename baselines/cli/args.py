@@ -103,11 +103,16 @@ def _first_existing(path: Path) -> Path:
     return p
 
 
-def check_out_dir(path: str | os.PathLike[str], flag: str = "--out") -> Path:
-    """``path`` as an output folder: an existing folder, or one that can be created."""
+def check_out_dir(
+    path: str | os.PathLike[str], flag: str = "--out", *, shipped_ok: bool = False
+) -> Path:
+    """``path`` as an output folder: an existing folder, or one that can be created, and
+    not in the installed package (shipped data) unless ``shipped_ok``."""
     p = Path(path)
     if str(path) == "":
         raise UsageError(f"{flag} must name a folder; got ''")
+    if not shipped_ok and in_package(p):
+        raise UsageError(f"{flag} {str(path)!r} is inside the installed package; write elsewhere")
     base = _first_existing(p)
     if not base.is_dir():
         raise UsageError(f"{flag} {str(path)!r}: {base} exists and is not a folder")

@@ -172,7 +172,7 @@ def cmd_plan(args: argparse.Namespace) -> None:
     from auv_gym.planning import plan_waypoints
     from baselines.evaluate import MANIFEST
 
-    out = check_out_dir(args.out)
+    out = check_out_dir(args.out, shipped_ok=True)
     if in_package(out) and not args.force:
         raise UsageError(f"--out {out} is shipped package data; pass --force to write into it")
     names = [f"sa_{args.method}_s{args.seed + k}" for k in range(args.count)]
