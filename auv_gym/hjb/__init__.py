@@ -32,3 +32,22 @@ __all__ = [
     "load_or_solve",
     "solve_hjb",
 ]
+
+#: The world-frame (current-aware) leg solver, docs/MODEL.md §5: imported on first use,
+#: so that ``import auv_gym.hjb`` does not load numba.
+_WORLD_EXPORTS = {
+    "LegSolution": "auv_gym.hjb.world_solution",
+    "solve_leg": "auv_gym.hjb.world",
+    "world_transitions": "auv_gym.hjb.world_chain",
+    "load_or_solve_leg": "auv_gym.hjb.world_cache",
+    "leg_cache_path": "auv_gym.hjb.world_cache",
+}
+__all__ += sorted(_WORLD_EXPORTS)
+
+
+def __getattr__(name: str) -> object:
+    if name in _WORLD_EXPORTS:
+        import importlib
+
+        return getattr(importlib.import_module(_WORLD_EXPORTS[name]), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
