@@ -64,6 +64,12 @@ def files(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
     mission.parent.mkdir()
     mission.write_text('{"keep": "me"}')
     out["missions"] = mission.parent
+    report = root / "report"
+    report.mkdir()
+    (report / "summary.json").write_text('{"agents": 3}')
+    (report / "episodes.csv").write_text("agent,setting\nHJB\n")
+    (report / "trajectories.npz").write_bytes(b"PK\x03\x04 damaged")
+    out["report"] = report
     return out
 
 
@@ -103,6 +109,7 @@ BAD: list[tuple[str, str]] = [
     ("solve --sigma 1e9", "sigma"),
     ("solve --n-phi 7", "n_phi"),
     ("figures /nonexistent/report", "no report"),
+    ("figures {report}", "not a readable report"),
     ("demo --out {file}", ".png"),
     ("demo --out {file}/x.png", "not a folder"),
     ("demo --mission nope --agents HJB", "nope"),

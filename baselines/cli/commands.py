@@ -250,7 +250,10 @@ def cmd_figures(args: argparse.Namespace) -> None:
                 f"no report in {str(out)!r} ({name} missing); write one with "
                 f"auv-gym evaluate --out {shlex.quote(str(out))}"
             )
-    ev = load_evaluation(out)
+    try:
+        ev = load_evaluation(out)
+    except (ValueError, KeyError, IndexError, TypeError, OSError, EOFError) as exc:
+        raise UsageError(f"{out} is not a readable report of auv-gym evaluate: {exc!r}") from exc
     for m in ev.missions:
         fig6(ev, m, out / f"fig6_{m}.png", background=UncertaintyField.default())
     cost_figure(ev, out / "costs.png")
