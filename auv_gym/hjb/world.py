@@ -53,9 +53,9 @@ Defaults, chosen:
   the turn from any start heading (a full turn takes a circle of diameter ``2 rho_min``)
   and for the noise (``sigma sqrt(T) ~ 0.19`` over a 2-unit leg); the edge is then rarely
   reached, as ``r_max`` is in the relative problem.
-- ``tol = 1e-6``: with a measured contraction factor around 0.97–0.99 per sweep the
-  iteration error is below ``1e-4`` (``1e-5`` of ``V``), far below the discretisation
-  error (1–3 %).
+- ``tol = 1e-6``: the measured contraction factor of a sweep near convergence is about
+  0.85-0.9, so the iteration error (``error_bound``) is about 1e-5 (1e-6 of ``V``), far
+  below the discretisation error (1-3 %, mostly the delta-ball resolved by nodes).
 """
 
 from __future__ import annotations

@@ -14,10 +14,9 @@ and 2 on the box edge (``V = boundary_penalty``). At a free node, with
 
 ``T_u V`` is the chain's Bellman operator (probabilities ``(d + b^{+-}/h)/D``,
 ``a |u| / D``, time step ``1 / D``). :func:`local_min` minimises it over continuous
-``|u| <= 1``: with ``lam`` a guess of the node's value, ``argmin_u N(u) - lam D(u)`` is
-the constant-Q minimiser of docs/MODEL.md §5 (self-loop ``1 - D(u)/D(1)``, a quadratic in
-``u`` on each sign branch, the better branch kept), and ``lam <- N(u)/D(u)`` is a
-Dinkelbach step; two steps reach the local minimum to round-off in practice.
+``|u| <= 1`` exactly, in closed form (the branch towards the smaller heading neighbour,
+then the root of a quadratic); at the fixed point ``V = min_u T_u V`` this minimiser is
+the constant-Q one of docs/MODEL.md §5, ``argmin_u N(u) - V D(u)``.
 """
 
 from __future__ import annotations
