@@ -278,3 +278,14 @@ def test_train_parser_defaults_are_the_train_args_defaults() -> None:
     parsed = {k: v for k, v in vars(args).items() if k in names}
     assert set(parsed) == names
     assert TrainArgs(**parsed) == TrainArgs()
+
+
+def test_demo_draws_one_episode_per_agent(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "demo" / "d.png"
+    cli.main(["demo", "--agents", "HJB", "--settings", "a", "--max-sa", "0", "--random", "1",
+              "--out", str(out)])  # fmt: skip
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    lines = [ln for ln in capsys.readouterr().out.splitlines() if "HJB:" in ln]
+    assert len(lines) == 1 and "a_no_current" in lines[0] and "reached 14/14" in lines[0]
