@@ -49,6 +49,12 @@ class RandomStream:
         self._lists: list[list[Any]] | None = None
         self.pos = 0
         self.size = 0
+        self._drawn = 0
+
+    @property
+    def consumed(self) -> int:
+        """Numbers consumed so far (drawn in blocks minus those still ahead of the cursor)."""
+        return self._drawn - (self.size - self.pos)
 
     @property
     def lists(self) -> list[list[Any]]:
@@ -63,6 +69,7 @@ class RandomStream:
             return
         blocks = -(-(k - (self.size - self.pos)) // self._block)
         new = [self._draw(self._block) for _ in range(blocks)]
+        self._drawn += blocks * self._block
         self.arrays = [
             np.concatenate([a[self.pos :], *(b[j] for b in new)]) for j, a in enumerate(self.arrays)
         ]
@@ -89,25 +96,31 @@ class Constraints:
         self.within_bounds = within_bounds
         self.allow_land = allow_land
         self._land = field.scalar_land_function()
+        self.ok = self._scalar_test()
 
-    def ok(self, xs: list[float], ys: list[float], i: int, px: float, py: float) -> bool:
-        """Scalar test of one move against the points ``xs``, ``ys``."""
-        dx, dy = px - xs[i - 1], py - ys[i - 1]
-        if dx * dx + dy * dy >= self.vr2:
-            return False
-        dx, dy = xs[i + 1] - px, ys[i + 1] - py
-        if dx * dx + dy * dy >= self.vr2:
-            return False
-        if self.within_bounds:
-            x0, x1, y0, y1 = self.bounds
-            if not (x0 <= px <= x1 and y0 <= py <= y1):
+    def _scalar_test(self) -> Callable[[list[float], list[float], int, float, float], bool]:
+        """``ok(xs, ys, i, px, py)``: the test of one move against the points ``xs``, ``ys``
+        (a function of constants only, for the scalar loop's speed)."""
+        vr2, within, allow_land, land = self.vr2, self.within_bounds, self.allow_land, self._land
+        x0, x1, y0, y1 = self.bounds
+
+        def ok(xs: list[float], ys: list[float], i: int, px: float, py: float) -> bool:
+            dx, dy = px - xs[i - 1], py - ys[i - 1]
+            if dx * dx + dy * dy >= vr2:
                 return False
-        return self.allow_land or not self._land(px, py)
+            dx, dy = xs[i + 1] - px, ys[i + 1] - py
+            if dx * dx + dy * dy >= vr2:
+                return False
+            if within and not (x0 <= px <= x1 and y0 <= py <= y1):
+                return False
+            return allow_land or not land(px, py)
+
+        return ok
 
     def ok_batch(
         self, X: FloatArray, Y: FloatArray, ia: NDArray[np.intp], px: FloatArray, py: FloatArray
     ) -> NDArray[np.bool_]:
-        """``(B,)``: :meth:`ok` for ``(B,)`` moves ``(ia, px, py)`` against points ``(N,)``."""
+        """``(B,)``: ``ok`` for ``(B,)`` moves ``(ia, px, py)`` against points ``(N,)``."""
         vr2 = self.vr2
         ok = ((px - X[ia - 1]) ** 2 + (py - Y[ia - 1]) ** 2 < vr2) & (
             (X[ia + 1] - px) ** 2 + (Y[ia + 1] - py) ** 2 < vr2
@@ -151,8 +164,12 @@ class Proposer:
         )
         self.unif = RandomStream(lambda k: [rng_u.random(k)])
         self.constraints = constraints
-        self.proposals = 0
         self.feasible_rate = 1.0  # of the last batch: sizes the next one
+
+    @property
+    def proposals(self) -> int:
+        """Moves proposed so far, feasible or not."""
+        return self.props.consumed
 
     def move(self, xs: list[float], ys: list[float], std: float) -> tuple[int, float, float, float]:
         """The next feasible move ``(i, px, py)`` of point ``i`` of ``xs``, ``ys``, and the
@@ -163,7 +180,6 @@ class Proposer:
                 props.ensure(1)
             k = props.pos
             props.pos += 1
-            self.proposals += 1
             idx, nx, ny = props.lists
             i = idx[k]
             px = xs[i] + std * nx[k]
@@ -201,16 +217,13 @@ class Proposer:
             if infeasible > MAX_REDRAWS:
                 raise _too_tight(infeasible)
             props.pos += chunk
-            self.proposals += chunk
         self.unif.ensure(fpos.size)
         u = self.unif.arrays[0][self.unif.pos : self.unif.pos + fpos.size]
         return Batch(ia[fpos], px[fpos], py[fpos], fpos, u)
 
     def consume(self, batch: Batch, m: int) -> None:
         """Consume the proposals up to the ``m``-th move of ``batch`` and ``m`` uniforms."""
-        used = int(batch.offset[m - 1]) + 1
-        self.props.pos += used
-        self.proposals += used
+        self.props.pos += int(batch.offset[m - 1]) + 1
         self.unif.pos += m
 
 
