@@ -19,13 +19,22 @@ from gymnasium import spaces
 
 from auv_gym.config import MAX_COORDINATE, AUVConfig, replace_config
 from auv_gym.dynamics import world_to_vehicle_frame
-from auv_gym.validation import describe
+from auv_gym.validation import as_real, describe
 
 #: ``info["reason"]`` values: why an episode ended ("" while it runs).
 REASON_RUNNING = ""
 REASON_REACHED = "reached"
 REASON_LOST = "lost"
 REASON_TIME = "time_limit"
+
+#: Options the single env's ``reset`` understands.
+RESET_OPTIONS = ("mission", "heading", "config")
+
+#: Options the vector env's ``reset`` understands.
+VECTOR_RESET_OPTIONS = ("mission", "missions", "heading", "config", "reset_mask")
+
+#: Config fields that change the spaces and so may only be set at ``make`` time.
+MAKE_ONLY_FIELDS = ("obs_mode",)
 
 #: Names of the extended observation's components, in order.
 EXTENDED_OBS_NAMES = (
@@ -271,16 +280,46 @@ def step_info(
     }
 
 
-def __getattr__(name: str) -> Any:
-    """Names that moved to :mod:`auv_gym.envs.options` stay importable from here."""
-    if name in _MOVED_TO_OPTIONS:
-        from auv_gym.envs import options
+# -- reset options (checked with the rest in :mod:`auv_gym.envs.options`) -----------------
+def check_heading(heading: Any, name: str = "heading") -> float:
+    """A finite start heading in radians (a real number; strings and bools are refused)."""
+    try:
+        h = as_real(name, heading)
+    except ValueError:
+        h = math.nan
+    if not math.isfinite(h):
+        raise ValueError(f"{name} must be a finite angle in radians; got {describe(heading)}")
+    return h
 
-        return getattr(options, name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
+def episode_config(
+    base: AUVConfig, current: AUVConfig, options: Mapping[str, Any] | None
+) -> AUVConfig:
+    """The config a reset starts episodes with.
 
-_MOVED_TO_OPTIONS = ("RESET_OPTIONS", "MAKE_ONLY_FIELDS", "episode_config", "check_heading")
+    ``options["config"]`` (AUVConfig overrides) is applied to the make-time ``base``; with
+    no ``"config"`` option the ``current`` config stays in force (so an override lasts until
+    the next reset that passes ``"config"``; ``"config": {}`` restores ``base``).
+    """
+    if not options or options.get("config") is None:
+        return current
+    overrides = options["config"]
+    if not isinstance(overrides, Mapping):
+        raise ValueError(
+            f"options['config'] must be a mapping of AUVConfig fields; got {describe(overrides)}"
+        )
+    fixed = sorted(
+        k
+        for k in MAKE_ONLY_FIELDS
+        if k in overrides
+        and not (isinstance(overrides[k], str) and overrides[k] == getattr(base, k))
+    )
+    if fixed:
+        raise ValueError(
+            f"options['config'] sets {fixed}, which change the observation space and can only "
+            "be set at make time"
+        )
+    return replace_config(base, dict(overrides)) if overrides else base
 
 
 def config_from_kwargs(config: AUVConfig | None, kwargs: Mapping[str, Any]) -> AUVConfig:

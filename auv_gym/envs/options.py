@@ -5,6 +5,9 @@ naming the option (``"action"``, ``"seed"``, ``"heading"``, ``"mission"``, ``"mi
 ``"reset_mask"``, ``"config"`` or an :class:`~auv_gym.config.AUVConfig` field), and
 changes no environment state. Each ``reset`` builds its whole plan here first and only
 then commits it, so a reset that raises leaves the environment exactly as it was.
+
+The option names, the start-heading check and :func:`episode_config` live in
+:mod:`auv_gym.envs.common` (their old home) and are re-exported here.
 """
 
 from __future__ import annotations
@@ -15,18 +18,39 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from auv_gym.config import AUVConfig, replace_config
+from auv_gym.config import AUVConfig
 from auv_gym.envs import common
-from auv_gym.validation import as_real, check_int, check_memory, describe
+from auv_gym.envs.common import (
+    MAKE_ONLY_FIELDS,
+    RESET_OPTIONS,
+    VECTOR_RESET_OPTIONS,
+    check_heading,
+    episode_config,
+)
+from auv_gym.validation import check_int, check_memory, describe
 
-#: Options the single env's ``reset`` understands.
-RESET_OPTIONS = ("mission", "heading", "config")
-
-#: Options the vector env's ``reset`` understands.
-VECTOR_RESET_OPTIONS = ("mission", "missions", "heading", "config", "reset_mask")
-
-#: Config fields that change the spaces and so may only be set at ``make`` time.
-MAKE_ONLY_FIELDS = ("obs_mode",)
+__all__ = [
+    "MAKE_ONLY_FIELDS",
+    "MAX_VECTOR_NOISE_BYTES",
+    "RESET_OPTIONS",
+    "VECTOR_RESET_OPTIONS",
+    "ConfigPlan",
+    "VectorResetPlan",
+    "check_heading",
+    "check_headings",
+    "check_missions",
+    "check_options",
+    "check_reset_mask",
+    "check_seed",
+    "check_vector_noise",
+    "check_vector_seeds",
+    "episode_config",
+    "plan_config",
+    "plan_single_reset",
+    "plan_vector_reset",
+    "single_action",
+    "vector_actions",
+]
 
 #: Memory the vector env's noise buffer may take (``num_envs noise_chunk n_substeps``
 #: pairs of float64): 2 GiB; the default (1024 envs) takes 4 MiB.
@@ -51,17 +75,6 @@ def check_seed(seed: Any, name: str = "seed") -> int | None:
     return None if seed is None else check_int(name, seed, 0)
 
 
-def check_heading(heading: Any, name: str = "heading") -> float:
-    """A finite start heading in radians (a real number; strings and bools are refused)."""
-    try:
-        h = as_real(name, heading)
-    except ValueError:
-        h = math.nan
-    if not math.isfinite(h):
-        raise ValueError(f"{name} must be a finite angle in radians; got {describe(heading)}")
-    return h
-
-
 def check_options(options: Any, allowed: Sequence[str]) -> Mapping[str, Any]:
     """``options`` as a mapping with only ``allowed`` keys (``None`` gives ``{}``)."""
     if options is None:
@@ -78,36 +91,6 @@ def check_options(options: Any, allowed: Sequence[str]) -> Mapping[str, Any]:
 
 
 # -- config -------------------------------------------------------------------------------
-def episode_config(
-    base: AUVConfig, current: AUVConfig, options: Mapping[str, Any] | None
-) -> AUVConfig:
-    """The config a reset starts episodes with.
-
-    ``options["config"]`` (AUVConfig overrides) is applied to the make-time ``base``; with
-    no ``"config"`` option the ``current`` config stays in force (so an override lasts until
-    the next reset that passes ``"config"``; ``"config": {}`` restores ``base``).
-    """
-    if not options or options.get("config") is None:
-        return current
-    overrides = options["config"]
-    if not isinstance(overrides, Mapping):
-        raise ValueError(
-            f"options['config'] must be a mapping of AUVConfig fields; got {describe(overrides)}"
-        )
-    fixed = sorted(
-        k
-        for k in MAKE_ONLY_FIELDS
-        if k in overrides
-        and not (isinstance(overrides[k], str) and overrides[k] == getattr(base, k))
-    )
-    if fixed:
-        raise ValueError(
-            f"options['config'] sets {fixed}, which change the observation space and can only "
-            "be set at make time"
-        )
-    return replace_config(base, dict(overrides)) if overrides else base
-
-
 def plan_config(
     make_config: AUVConfig,
     make_mission: np.ndarray | None,
