@@ -406,3 +406,33 @@ def test_bank_rejects_bad_input() -> None:
         CurrentBank.sample("curl", n=16, spacing=0.025, amplitude=1.0)  # type: ignore[arg-type]
     with pytest.raises(ValueError, match="rng"):
         bank.draw_placement(np.random.RandomState(0))  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize("model", ["gradient", "stream"])
+def test_bank_fields_are_the_samplers_gradients_for_each_pairs_seed(model: str) -> None:
+    """Field i is pair i // 2 of ``default_rng(SeedSequence(seed).spawn(pairs)[i // 2])``:
+    its node currents are the sampler's gradient (rotated for the stream model) for that
+    generator, and its potential the sampler's Phi."""
+    seed, size, amp = 3, 5, 0.5 * (0.06 * 0.1) ** 2
+    bank = small_bank(model, n=32, size=size, seed=seed, amplitude=amp)
+    children = np.random.SeedSequence(seed).spawn((size + 1) // 2)
+    for i in range(size):
+        rng = np.random.default_rng(children[i // 2])
+        phi, gx, gy = sample_periodic_gp_with_gradient(32, 0.025, amp, 0.1, rng, n_fields=2)
+        cx, cy = (gx[i % 2], gy[i % 2]) if model == "gradient" else (gy[i % 2], -gx[i % 2])
+        nodes = bank.node_currents(i)
+        np.testing.assert_array_equal(nodes[0], cx.astype(np.float32))
+        np.testing.assert_array_equal(nodes[1], cy.astype(np.float32))
+        np.testing.assert_array_equal(bank.potential(i), phi[i % 2])
+    # the regenerated potential is cached, read-only inside, a fresh copy outside
+    p = bank.potential(0)
+    p[:] = 0.0
+    assert bank.potential(0).any()
+
+
+def test_torus_narrower_than_a_length_scale_is_refused() -> None:
+    with pytest.raises(ValueError, match="torus side"):
+        CurrentBank.sample("gradient", n=4, spacing=0.02, amplitude=1.0, length_scale=0.1)
+    cfg = AUVConfig(current_model="gradient", current_grid_size=8, current_grid_spacing=0.01)
+    with pytest.raises(ValueError, match="current_grid_size \\* current_grid_spacing"):
+        CurrentBank.from_config(cfg)
