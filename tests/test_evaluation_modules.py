@@ -38,8 +38,9 @@ class Pursuit:
         return np.clip(3.0 * obs[:, 1:2], -1, 1).astype(np.float32), state
 
 
-class Privileged(Pursuit):
-    """Refuses to act before ``bind``; records what the bound env held at bind time."""
+class Privileged:
+    """Pursuit in the world frame: ``u = clip(3 phi)`` with ``phi`` computed from the bound
+    env's world state and missions, ignoring the observation. Refuses to act unbound."""
 
     def __init__(self) -> None:
         self.bound: list[list[np.ndarray]] = []
@@ -47,14 +48,18 @@ class Privileged(Pursuit):
 
     def bind(self, env: Any) -> None:
         self.env = env
-        self.bound.append([np.array(w, copy=True) for w in env.waypoints])
+        self.bound.append([env.mission_waypoints(i) for i in range(env.num_envs)])
 
     def predict(self, obs: np.ndarray, state: Any = None, episode_start: Any = None,
                 deterministic: bool = True) -> tuple[np.ndarray, Any]:  # fmt: skip
         if self.env is None:
             raise RuntimeError("predict before bind")
-        assert len(obs) == self.env.num_envs
-        return super().predict(obs, state, episode_start, deterministic)
+        w = self.env.world_state()
+        wps = self.bound[-1]
+        tx = np.array([wp[min(k, len(wp) - 1), 0] for wp, k in zip(wps, w.target, strict=True)])
+        ty = np.array([wp[min(k, len(wp) - 1), 1] for wp, k in zip(wps, w.target, strict=True)])
+        phi = np.angle(np.exp(1j * (np.arctan2(ty - w.y, tx - w.x) - w.heading)))
+        return np.clip(3.0 * phi, -1, 1).astype(np.float32)[:, None], state
 
 
 HOP = np.array([[1.0, 1.0], [1.4, 1.3]])
@@ -140,17 +145,20 @@ def test_results_are_typed_and_still_readable_by_key() -> None:
 
 
 def test_privileged_agents_are_bound_to_the_batch_env_after_its_reset() -> None:
-    agent = Privileged()
-    missions = [HOP, SQUARE, HOP]
     from auv_gym.config import AUVConfig
 
-    run = run_batch(agent, AUVConfig(), missions, [1, 2, 3])
+    agent = Privileged()
+    missions = [HOP, SQUARE, HOP]
+    cfg = AUVConfig(sigma=0.05)
+    run = run_batch(agent, cfg, missions, [1, 2, 3])
     assert len(agent.bound) == 1  # once per rollout, with the missions already in place
     for got, want in zip(agent.bound[0], missions, strict=True):
         np.testing.assert_array_equal(got, want)
-    plain = run_batch(Pursuit(), AUVConfig(), missions, [1, 2, 3])
-    np.testing.assert_array_equal(run.metrics.cost, plain.metrics.cost)
-    assert np.all(np.isfinite(run.metrics.cost)) and run.metrics.reached.sum() > 0
+    # Acting on the live world state is acting on (r, phi): the same episodes as the
+    # observation's pursuit, up to the float32 rounding of the observed phi.
+    plain = run_batch(Pursuit(), cfg, missions, [1, 2, 3])
+    assert run.metrics.reached.tolist() == plain.metrics.reached.tolist() == [1, 2, 1]
+    np.testing.assert_allclose(run.metrics.cost, plain.metrics.cost, rtol=0, atol=1e-6)
     # Through evaluate: one bind per (agent, setting) batch.
     evaluate({"priv": Agent.fixed("priv", agent, "paper")}, {"hop": HOP}, FIG6_SETTINGS[:2], 2, 0,
              progress=False)  # fmt: skip
