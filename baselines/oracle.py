@@ -20,6 +20,7 @@ from typing import Any
 
 import numpy as np
 
+from auv_gym.config import AUVConfig
 from auv_gym.hjb import HJBConfig
 from auv_gym.hjb.world import DEFAULT_H, DEFAULT_MARGIN, DEFAULT_N_THETA, DEFAULT_TOL, solve_leg
 from auv_gym.hjb.world_cache import load_or_solve_leg
@@ -58,11 +59,14 @@ class HJBOracleAgent:
         self.progress = progress
         self._view: WorldView | None = None
         self._legs: dict[LegKey, LegSolution] = {}
+        self._configs: dict[AUVConfig, HJBConfig] = {}
+        self._env_legs: dict[int, tuple[Any, LegSolution]] = {}
         self.solves = 0
 
     def bind(self, env: Any) -> HJBOracleAgent:
         """Read the world state, mission and current from ``env`` from now on; returns ``self``."""
         self._view = WorldView(env)
+        self._env_legs = {}
         return self
 
     def leg(self, i: int = 0) -> LegSolution:
@@ -78,7 +82,10 @@ class HJBOracleAgent:
     def _leg_for(self, view: WorldView, i: int, k: int) -> LegSolution:
         mission = view.mission(i)
         start, target = mission[k - 1], mission[k]
-        config = HJBConfig.from_env_config(view.config())
+        env_config = view.config()
+        config = self._configs.get(env_config)
+        if config is None:
+            config = self._configs[env_config] = HJBConfig.from_env_config(env_config)
         points = (float(start[0]), float(start[1]), float(target[0]), float(target[1]))
         key: LegKey = (config, points, view.current_key(i))
         leg = self._legs.get(key)
@@ -122,16 +129,64 @@ class HJBOracleAgent:
         if obs.shape[0] != view.n:
             raise ValueError(f"observation batch {obs.shape[0]} != the bound env's {view.n}")
         x, y, th, k = view.state()
-        groups: dict[int, tuple[LegSolution, list[int]]] = {}
+        legs = self._legs_now(view, k)
+        return _action(_control_batch(legs, x, y, th), single), state
+
+    def _legs_now(self, view: WorldView, k: np.ndarray) -> list[LegSolution]:
+        """The running leg of every sub-environment, re-resolved only where the target,
+        the placement, the mission or the config changed since the last step."""
+        out = []
         for i in range(view.n):
-            leg = self._leg_for(view, i, int(k[i]))
-            groups.setdefault(id(leg), (leg, []))[1].append(i)
-        u = np.empty(view.n)
-        for leg, members in groups.values():
-            idx = np.asarray(members)
-            u[idx] = leg.control_at(x[idx], y[idx], th[idx])
-        return _action(u, single), state
+            sig = (int(k[i]), view.placement(i), view.mission(i).tobytes(), view.config())
+            cached = self._env_legs.get(i)
+            if cached is None or cached[0] != sig:
+                cached = (sig, self._leg_for(view, i, int(k[i])))
+                self._env_legs[i] = cached
+            out.append(cached[1])
+        return out
 
     def __repr__(self) -> str:
         r = self.resolution
         return f"HJBOracleAgent(h={r['h']}, n_theta={r['n_theta']}, margin={r['margin']})"
+
+
+def _control_batch(
+    legs: list[LegSolution], x: np.ndarray, y: np.ndarray, th: np.ndarray
+) -> np.ndarray:
+    """``legs[i].control_at(x[i], y[i], th[i])`` for every ``i``, vectorised over ``i``.
+
+    The corner indices and trilinear weights are computed for the whole batch at once
+    (each point with its own leg's grid, as :func:`auv_gym.hjb.world_solution.trilinear`:
+    ``x, y`` clamped to the box, ``theta`` periodic); only the table gathers are per
+    distinct leg.
+    """
+    params = np.array(
+        [(lg.xs[0], lg.ys[0], lg.h, lg.xs.size, lg.ys.size, lg.n_theta) for lg in legs]
+    )
+    x0, y0, h, nx, ny, nt = params.T
+    fx = np.clip((x - x0) / h, 0.0, nx - 1.0)
+    fy = np.clip((y - y0) / h, 0.0, ny - 1.0)
+    i0 = np.minimum(fx.astype(np.int64), nx.astype(np.int64) - 2)
+    j0 = np.minimum(fy.astype(np.int64), ny.astype(np.int64) - 2)
+    tx, ty = fx - i0, fy - j0
+    ft = np.mod(th + np.pi, 2.0 * np.pi) * (nt / (2.0 * np.pi))
+    k0f = np.floor(ft)
+    tk = ft - k0f
+    nti, nxi, nyi = nt.astype(np.int64), nx.astype(np.int64), ny.astype(np.int64)
+    k0 = k0f.astype(np.int64) % nti
+    idx, wts = [], []
+    for k, wk in ((k0, 1.0 - tk), ((k0 + 1) % nti, tk)):
+        for di, wi in ((0, 1.0 - tx), (1, tx)):
+            for dj, wj in ((0, 1.0 - ty), (1, ty)):
+                idx.append((k * nxi + i0 + di) * nyi + j0 + dj)
+                wts.append(wk * wi * wj)
+    flat = np.stack(idx)
+    weight = np.stack(wts)
+    out = np.zeros(len(legs))
+    groups: dict[int, tuple[LegSolution, list[int]]] = {}
+    for i, lg in enumerate(legs):
+        groups.setdefault(id(lg), (lg, []))[1].append(i)
+    for lg, members in groups.values():
+        m = np.asarray(members)
+        out[m] = (lg.control.reshape(-1)[flat[:, m]] * weight[:, m]).sum(axis=0)
+    return np.clip(out, -1.0, 1.0)
