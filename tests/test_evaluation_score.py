@@ -272,9 +272,9 @@ def test_a_missions_fixed_placement_is_the_one_its_episode_0_meets() -> None:
 
 
 def _env_fixes_placements() -> bool:
-    from auv_gym.envs import options
+    from auv_gym.envs import common
 
-    return "current_placements" in getattr(options, "VECTOR_RESET_OPTIONS", ())
+    return "current_placements" in getattr(common, "VECTOR_RESET_OPTIONS", ())
 
 
 @pytest.mark.xfail(

@@ -30,8 +30,9 @@ from typing import Any, NamedTuple
 import numpy as np
 
 import auv_gym  # noqa: F401  (registers AUVWaypoint-v0)
-from auv_gym.config import AUVConfig, _check_int
+from auv_gym.config import AUVConfig
 from auv_gym.envs.common import coerce_mission
+from auv_gym.validation import check_int
 from baselines.evaluation.agents import FIG6_SETTINGS, Agent, Predictor, Setting, as_agent
 from baselines.evaluation.missions import mission_kind
 from baselines.evaluation.records import (
@@ -263,10 +264,10 @@ def _check_evaluate_args(
     episodes: int,
     seed: int,
     agent_missions: Mapping[str, Sequence[str]] | None,
-) -> dict[str, list[str]]:
-    """Checks :func:`evaluate`'s arguments; returns ``agent_missions`` as lists."""
-    _check_int("episodes", episodes, 1, 100_000)
-    _check_int("seed", seed, 0)
+) -> tuple[int, int, dict[str, list[str]]]:
+    """Checks :func:`evaluate`'s arguments: ``(episodes, seed, agent_missions as lists)``."""
+    episodes = check_int("episodes", episodes, 1, 100_000)
+    seed = check_int("seed", seed, 0)
     if not agents:
         raise ValueError("agents must name at least one agent")
     if not missions:
@@ -283,7 +284,7 @@ def _check_evaluate_args(
                 f"agent_missions[{name!r}]: unknown missions {unknown}; missions: {list(missions)}"
             )
         out[name] = [m for m in missions if m in set(chosen)]
-    return out
+    return episodes, seed, out
 
 
 class _Batch(NamedTuple):
@@ -355,7 +356,7 @@ def evaluate(
     episode (common random numbers). ``agent_missions`` restricts an agent to some of the
     missions (e.g. an expensive oracle to a subset); the others run every mission.
     """
-    chosen = _check_evaluate_args(agents, missions, episodes, seed, agent_missions)
+    episodes, seed, chosen = _check_evaluate_args(agents, missions, episodes, seed, agent_missions)
     base = base_config or AUVConfig()
     resolved = {name: as_agent(name, a) for name, a in agents.items()}
     ev = Evaluation(

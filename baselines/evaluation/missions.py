@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from auv_gym.config import _check_int
+from auv_gym.validation import check_int
 
 #: Where the shipped SA-planned missions live (``*.json``, :class:`auv_gym.planning.Mission`).
 MISSIONS_DIR = Path(__file__).resolve().parent.parent / "missions"
@@ -89,7 +89,7 @@ def random_missions(
     from auv_gym.fields import UncertaintyField
     from auv_gym.planning import default_endpoints, random_feasible_mission
 
-    _check_int("count", count, 0)
+    count = check_int("count", count, 0)
     field_ = UncertaintyField.default()
     start, end = default_endpoints(field_)
     rng = np.random.default_rng(seed)
@@ -130,7 +130,7 @@ def leading_legs(missions: Mapping[str, Any], legs: int) -> dict[str, Any]:
     A mission with at most ``legs`` legs is kept whole under its own name. A cut mission's
     kind is ``"<kind>, first <legs> legs"`` (``"first <legs> legs"`` without a kind).
     """
-    _check_int("legs", legs, 1)
+    legs = check_int("legs", legs, 1)
     out: dict[str, Any] = {}
     for name, m in missions.items():
         wp = np.asarray(getattr(m, "waypoints", m), dtype=np.float64)
@@ -162,7 +162,7 @@ def oracle_plan(
     if full:
         return dict(missions), {}
     if max_missions is not None:
-        _check_int("max_missions", max_missions, 1)
+        max_missions = check_int("max_missions", max_missions, 1)
     chosen = dict(list(missions.items())[:max_missions])
     cut = leading_legs(chosen, legs)
     return {**missions, **cut}, {oracle: list(cut)}
