@@ -3,6 +3,8 @@ vector vs single, and paired Monte Carlo against each other."""
 
 from __future__ import annotations
 
+from typing import Any
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -18,8 +20,8 @@ MISSION = np.array([[0.0, 0.0], [0.8, 0.3], [1.4, -0.2]])
 V = 0.15
 
 
-def _episode(agent, seed: int, **kw):  # type: ignore[no-untyped-def]
-    env = gym.make(ENV_ID, mission=MISSION, **kw)
+def _episode(agent, seed: int, **kw):
+    env: Any = gym.make(ENV_ID, mission=MISSION, **kw)
     agent.bind(env)
     obs, _ = env.reset(seed=seed)
     actions, cost = [], 0.0
@@ -32,8 +34,8 @@ def _episode(agent, seed: int, **kw):  # type: ignore[no-untyped-def]
             return np.array(actions), cost
 
 
-def _vector_first_episodes(agent, seeds: list[int], **kw):  # type: ignore[no-untyped-def]
-    venv = gym.make_vec(
+def _vector_first_episodes(agent, seeds: list[int], **kw):
+    venv: Any = gym.make_vec(
         ENV_ID, num_envs=len(seeds), vectorization_mode="vector_entry_point", mission=MISSION, **kw
     )
     agent.bind(venv)
@@ -52,7 +54,7 @@ def _vector_first_episodes(agent, seeds: list[int], **kw):  # type: ignore[no-un
 # -- the laws -------------------------------------------------------------------------------
 @pytest.mark.parametrize("obs_mode", ["paper", "extended"])
 def test_heading_law_is_clip_k_phi_on_the_observation(obs_mode: str) -> None:
-    env = gym.make(ENV_ID, obs_mode=obs_mode)
+    env: Any = gym.make(ENV_ID, obs_mode=obs_mode)
     obs, _ = env.reset(seed=0)
     rng = np.random.default_rng(0)
     batch = np.repeat(obs[None], 50, axis=0)
@@ -131,7 +133,7 @@ def test_compensating_agent_needs_bind_and_a_matching_batch() -> None:
     agent = CurrentCompensatingAgent()
     with pytest.raises(RuntimeError, match="bind"):
         agent.predict(np.zeros(2, dtype=np.float32))
-    venv = gym.make_vec(ENV_ID, num_envs=3, vectorization_mode="vector_entry_point")
+    venv: Any = gym.make_vec(ENV_ID, num_envs=3, vectorization_mode="vector_entry_point")
     obs, _ = venv.reset(seed=0)
     agent.bind(venv)
     with pytest.raises(ValueError, match="batch"):
@@ -141,7 +143,7 @@ def test_compensating_agent_needs_bind_and_a_matching_batch() -> None:
 
 
 def test_compensating_agent_without_current_is_the_line_of_sight_law() -> None:
-    env = gym.make(ENV_ID, mission=MISSION)
+    env: Any = gym.make(ENV_ID, mission=MISSION)
     agent = CurrentCompensatingAgent(k=3.0).bind(env)
     obs, _ = env.reset(seed=4)
     for _ in range(30):
@@ -152,7 +154,11 @@ def test_compensating_agent_without_current_is_the_line_of_sight_law() -> None:
 
 @pytest.mark.parametrize("current_model", ["gradient", "stream"])
 def test_agents_are_deterministic_and_vector_equals_single(current_model: str) -> None:
-    kw = {"current_model": current_model, "current_strength": 0.8, "current_grid_size": 128}
+    kw: dict[str, Any] = {
+        "current_model": current_model,
+        "current_strength": 0.8,
+        "current_grid_size": 128,
+    }
     seeds = [3, 11, 12]
     for agent in (HeadingLawAgent(), CurrentCompensatingAgent()):
         runs = [_episode(agent, s, **kw) for s in seeds]
@@ -164,7 +170,7 @@ def test_agents_are_deterministic_and_vector_equals_single(current_model: str) -
 
 def test_compensating_agent_uses_the_episode_current() -> None:
     """Its action is the law evaluated with the env's own current at the vehicle."""
-    env = gym.make(
+    env: Any = gym.make(
         ENV_ID,
         mission=MISSION,
         current_model="gradient",

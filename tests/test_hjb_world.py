@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 import zipfile
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -25,7 +26,7 @@ from auv_gym.hjb.world_solution import LegSolution
 
 CFG = HJBConfig()
 START, TARGET = (0.0, 0.0), (1.0, 0.0)
-SMALL = {"margin": 0.3, "h": 0.05, "n_theta": 32}
+SMALL: dict[str, Any] = {"margin": 0.3, "h": 0.05, "n_theta": 32}
 
 
 @pytest.fixture(scope="module")
@@ -44,7 +45,7 @@ def bank() -> CurrentBank:
     return CurrentBank.sample("gradient", n=256, amplitude=amp, size=4, seed=0)
 
 
-def _current(bank: CurrentBank, placement: Placement, sign: float = 1.0):  # type: ignore[no-untyped-def]
+def _current(bank: CurrentBank, placement: Placement, sign: float = 1.0):
     def f(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         cx, cy = bank.placement_velocity(placement, x, y)
         return sign * cx, sign * cy
@@ -78,7 +79,7 @@ def test_transition_probabilities_are_nonnegative_and_sum_to_one(constant_q: boo
         np.testing.assert_array_equal(a, b)
 
 
-def _chain_operator(grid, value: np.ndarray, control: np.ndarray, h: float, constant_q: bool):  # type: ignore[no-untyped-def]
+def _chain_operator(grid, value: np.ndarray, control: np.ndarray, h: float, constant_q: bool):
     """T_u V at interior nodes from world_transitions (numpy, independent of the kernels)."""
     n_theta = grid.thetas.size
     th = grid.thetas[:, None, None]
@@ -188,7 +189,7 @@ STARTS = [((0.0, 0.0), (1.0, 0.0)), ((0.2, 0.3), (0.9, -0.4))]
 HEADINGS = [0.0, 2.0, -2.8]
 
 
-def _zero_current_gaps(relative: HJBSolution, policy_for, n: int = 600):  # type: ignore[no-untyped-def]
+def _zero_current_gaps(relative: HJBSolution, policy_for, n: int = 600):
     rng = np.random.default_rng(42)
     gaps = []
     for start, target in STARTS:
@@ -203,7 +204,7 @@ def _zero_current_gaps(relative: HJBSolution, policy_for, n: int = 600):  # type
 
 
 def test_zero_current_oracle_matches_the_relative_feedback_paired(relative: HJBSolution) -> None:
-    def oracle(start, target):  # type: ignore[no-untyped-def]
+    def oracle(start, target):
         return solve_leg(CFG, start, target).control_at
 
     for gap in _zero_current_gaps(relative, oracle):
@@ -213,7 +214,7 @@ def test_zero_current_oracle_matches_the_relative_feedback_paired(relative: HJBS
 def test_the_paired_check_rejects_a_weaker_controller(relative: HJBSolution) -> None:
     """Power: a heading law aimed 0.3 rad off the target fails the 0.5 % check."""
 
-    def biased(start, target):  # type: ignore[no-untyped-def]
+    def biased(start, target):
         def u(x: np.ndarray, y: np.ndarray, th: np.ndarray) -> np.ndarray:
             phi = np.arctan2(target[1] - y, target[0] - x) - th
             phi = (phi + np.pi) % (2 * np.pi) - np.pi
@@ -222,7 +223,8 @@ def test_the_paired_check_rejects_a_weaker_controller(relative: HJBSolution) -> 
         return u
 
     gaps = _zero_current_gaps(relative, biased, n=200)
-    assert sum(g.relative > 0.005 + 3 * g.standard_error / 6.0 for g in gaps) >= 4
+    lower = [g.relative * (1.0 - 3.0 * g.standard_error / g.mean) for g in gaps]  # 3-SE bound
+    assert sum(lo > 0.005 for lo in lower) >= 4, gaps
 
 
 def test_value_converges_to_the_relative_value_under_refinement(relative: HJBSolution) -> None:
@@ -343,7 +345,7 @@ def test_cache_is_keyed_by_leg_current_and_resolution(tmp_path: Path, bank: Curr
         ({"tol": -1.0}, "tol must be"),
     ],
 )
-def test_bad_arguments_are_named(kwargs: dict, match: str) -> None:  # type: ignore[type-arg]
+def test_bad_arguments_are_named(kwargs: dict[str, Any], match: str) -> None:
     with pytest.raises(ValueError, match=match):
         solve_leg(CFG, START, TARGET, **kwargs)
 

@@ -5,6 +5,7 @@ agrees between single and vector envs, and beats the other agents paired on comm
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -19,13 +20,17 @@ from baselines.hjb_agent import HJBAgent
 from baselines.oracle import HJBOracleAgent
 
 ENV_ID = "AUVWaypoint-v0"
-COARSE = {"h": 0.05, "n_theta": 32, "cache": False}
+COARSE: dict[str, Any] = {"h": 0.05, "n_theta": 32, "cache": False}
 TWO_LEGS = np.array([[0.0, 0.0], [0.6, 0.2], [0.9, -0.3]])
-STRONG = {"current_model": "gradient", "current_strength": 0.8, "current_grid_size": 256}
+STRONG: dict[str, Any] = {
+    "current_model": "gradient",
+    "current_strength": 0.8,
+    "current_grid_size": 256,
+}
 
 
-def _episode(agent, seed: int, mission: np.ndarray, **kw):  # type: ignore[no-untyped-def]
-    env = gym.make(ENV_ID, mission=mission, **kw)
+def _episode(agent, seed: int, mission: np.ndarray, **kw):
+    env: Any = gym.make(ENV_ID, mission=mission, **kw)
     getattr(agent, "bind", lambda e: None)(env)
     obs, _ = env.reset(seed=seed)
     actions, cost = [], 0.0
@@ -38,8 +43,8 @@ def _episode(agent, seed: int, mission: np.ndarray, **kw):  # type: ignore[no-un
             return np.array(actions), cost, info
 
 
-def _vector_costs(agent, seeds: list[int], mission: np.ndarray, **kw):  # type: ignore[no-untyped-def]
-    venv = gym.make_vec(
+def _vector_costs(agent, seeds: list[int], mission: np.ndarray, **kw):
+    venv: Any = gym.make_vec(
         ENV_ID, num_envs=len(seeds), vectorization_mode="vector_entry_point", mission=mission, **kw
     )
     getattr(agent, "bind", lambda e: None)(venv)
@@ -58,7 +63,7 @@ def test_oracle_needs_bind_and_a_matching_batch() -> None:
     agent = HJBOracleAgent(**COARSE)
     with pytest.raises(RuntimeError, match="bind"):
         agent.predict(np.zeros(2, dtype=np.float32))
-    venv = gym.make_vec(
+    venv: Any = gym.make_vec(
         ENV_ID, num_envs=2, vectorization_mode="vector_entry_point", mission=TWO_LEGS
     )
     obs, _ = venv.reset(seed=0)
@@ -70,7 +75,7 @@ def test_oracle_needs_bind_and_a_matching_batch() -> None:
 def test_oracle_acts_with_the_running_legs_solution_and_hands_over() -> None:
     """Its action is solve_leg's feedback for (previous waypoint -> target) in the
     episode's own current (solved here independently), leg by leg."""
-    env = gym.make(ENV_ID, mission=TWO_LEGS, **STRONG)
+    env: Any = gym.make(ENV_ID, mission=TWO_LEGS, **STRONG)
     agent = HJBOracleAgent(**COARSE).bind(env)
     obs, _ = env.reset(seed=5)
     base = env.unwrapped
