@@ -215,7 +215,7 @@ def test_leading_legs_and_the_oracle_plan() -> None:
     cut = leading_legs({"long": long, "short": short}, 2)
     assert list(cut) == ["long_first2", "short"]
     np.testing.assert_array_equal(cut["long_first2"].waypoints, long.waypoints[:3])
-    assert cut["long_first2"].kind == "random, first 2 legs"
+    assert cut["long_first2"].kind == "random (first 2 legs)"
     missions, only = oracle_plan({"long": long, "short": short}, "oracle", legs=2, max_missions=1)
     assert list(missions) == ["long", "short", "long_first2"] and only == {
         "oracle": ["long_first2"]

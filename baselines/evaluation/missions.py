@@ -128,7 +128,7 @@ def leading_legs(missions: Mapping[str, Any], legs: int) -> dict[str, Any]:
     """Each mission cut to its first ``legs`` legs, as a new mission ``<name>_first<legs>``.
 
     A mission with at most ``legs`` legs is kept whole under its own name. A cut mission's
-    kind is ``"<kind>, first <legs> legs"`` (``"first <legs> legs"`` without a kind).
+    kind is ``"<kind> (first <legs> legs)"`` (``"first <legs> legs"`` without a kind).
     """
     legs = check_int("legs", legs, 1)
     out: dict[str, Any] = {}
@@ -138,7 +138,7 @@ def leading_legs(missions: Mapping[str, Any], legs: int) -> dict[str, Any]:
             out[name] = m
             continue
         kind = mission_kind(m)
-        cut = f"{kind}, first {legs} legs" if kind else f"first {legs} legs"
+        cut = f"{kind} (first {legs} legs)" if kind else f"first {legs} legs"
         out[f"{name}_first{legs}"] = MissionSource(wp[: legs + 1], cut)
     return out
 
