@@ -172,55 +172,67 @@ def solve_leg(
         if progress
         else None
     )
+    key = ("none" if current is None else "unkeyed") if current_key is None else str(current_key)
     t0 = time.perf_counter()
     s, t = _point("start", start), _point("target", target)
     previous: LegSolution | None = None
-    total = 0
-    history: list[float] = []
     levels = _levels(float(h), n_theta, coarse_to_fine)
     for n_level, (h_l, nt_l) in enumerate(levels, start=1):
-        fine = n_level == len(levels)
         grid = leg_grid(config, s, t, current, margin, h_l, nt_l)
-        guess = None
-        if previous is not None:
-            gt, gx, gy = np.meshgrid(grid.thetas, grid.xs, grid.ys, indexing="ij")
-            guess = previous.value_at(gx, gy, gt)
-        value = initial_value(config, grid, guess)
-        args = kernel_args(config, grid, h_l)
-        level_tol = tol if fine else max(tol, COARSE_TOL)
-        history = _iterate(
-            value, args, level_tol, max_sweeps, report, f"solve_leg h={h_l:g} n_theta={nt_l}"
-        )
-        total += len(history)
-        control = np.empty_like(value)
-        residual = kern.residual_and_control(value, *args, control)
-        previous = LegSolution(
-            config=config,
-            start=s,
-            target=t,
-            current_key=("none" if current is None else "unkeyed")
-            if current_key is None
-            else str(current_key),
-            margin=float(margin),
-            h=float(h_l),
-            n_theta=nt_l,
-            xs=grid.xs,
-            ys=grid.ys,
-            thetas=grid.thetas,
-            value=value,
-            control=control,
-            tol=float(level_tol),
-            sweeps=len(history),
-            total_sweeps=total,
-            levels=n_level,
-            change=history[-1],
-            residual=float(residual),
-            error_bound=contraction_bound(history),
-            wall_time=time.perf_counter() - t0,
-            history=np.asarray(history, dtype=np.float64),
-        )
+        level_tol = tol if n_level == len(levels) else max(tol, COARSE_TOL)
+        previous = _solve_level(
+            config, grid, (s, t, key, float(margin), float(h_l)), previous, level_tol,
+            max_sweeps, report, t0,
+        )  # fmt: skip
     assert previous is not None
     return previous
+
+
+def _solve_level(
+    config: HJBConfig,
+    grid: LegGrid,
+    leg: tuple[np.ndarray, np.ndarray, str, float, float],
+    previous: LegSolution | None,
+    tol: float,
+    max_sweeps: int,
+    report: Callable[[str], None] | None,
+    t0: float,
+) -> LegSolution:
+    """Solve one grid of the coarse-to-fine sequence, starting from ``previous``'s value."""
+    start, target, key, margin, h = leg
+    guess = None
+    if previous is not None:
+        gt, gx, gy = np.meshgrid(grid.thetas, grid.xs, grid.ys, indexing="ij")
+        guess = previous.value_at(gx, gy, gt)
+    value = initial_value(config, grid, guess)
+    args = kernel_args(config, grid, h)
+    label = f"solve_leg h={h:g} n_theta={grid.thetas.size}"
+    history = _iterate(value, args, tol, max_sweeps, report, label)
+    control = np.empty_like(value)
+    residual = kern.residual_and_control(value, *args, control)
+    return LegSolution(
+        config=config,
+        start=start,
+        target=target,
+        current_key=key,
+        margin=margin,
+        h=h,
+        n_theta=grid.thetas.size,
+        xs=grid.xs,
+        ys=grid.ys,
+        thetas=grid.thetas,
+        value=value,
+        control=control,
+        tol=float(tol),
+        sweeps=len(history),
+        total_sweeps=len(history) + (0 if previous is None else previous.total_sweeps),
+        levels=1 if previous is None else previous.levels + 1,
+        change=history[-1],
+        residual=float(residual),
+        error_bound=contraction_bound(history),
+        wall_time=time.perf_counter() - t0,
+        history=np.asarray(history, dtype=np.float64),
+    )
 
 
 def reference_solve(
