@@ -266,15 +266,6 @@ def reference_solve(
     raise RuntimeError(f"reference_solve did not reach tol={tol:g} in {max_sweeps} sweeps")
 
 
-def __getattr__(name: str) -> Any:
-    """``leg_cache_path`` and ``load_or_solve_leg`` live in :mod:`auv_gym.hjb.world_cache`."""
-    if name in ("leg_cache_path", "load_or_solve_leg"):
-        from auv_gym.hjb import world_cache
-
-        return getattr(world_cache, name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
 __all__ = [
     "LegGrid",
     "LegSolution",
