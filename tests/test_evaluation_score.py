@@ -271,16 +271,6 @@ def test_a_missions_fixed_placement_is_the_one_its_episode_0_meets() -> None:
     assert set(episode0_placements(AUVConfig(), missions, 4).values()) == {None}
 
 
-def _env_fixes_placements() -> bool:
-    from auv_gym.envs import common
-
-    return "current_placements" in getattr(common, "VECTOR_RESET_OPTIONS", ())
-
-
-@pytest.mark.xfail(
-    not _env_fixes_placements(), raises=ValueError, strict=True,
-    reason="the vector env has no 'current_placements' reset option yet",
-)  # fmt: skip
 def test_fixed_current_gives_every_episode_its_missions_placement_and_fresh_noise() -> None:
     setting = FIG6_SETTINGS[1]
     missions = {"hop": HOP, "sq": SQUARE}

@@ -31,7 +31,9 @@ REASON_TIME = "time_limit"
 RESET_OPTIONS = ("mission", "heading", "config")
 
 #: Options the vector env's ``reset`` understands.
-VECTOR_RESET_OPTIONS = ("mission", "missions", "heading", "config", "reset_mask")
+VECTOR_RESET_OPTIONS = (
+    "mission", "missions", "heading", "config", "reset_mask", "current_placements",
+)  # fmt: skip
 
 #: Config fields that change the spaces and so may only be set at ``make`` time.
 MAKE_ONLY_FIELDS = ("obs_mode",)

@@ -27,7 +27,7 @@ from auv_gym.envs.common import (
     check_heading,
     episode_config,
 )
-from auv_gym.validation import check_int, check_memory, describe
+from auv_gym.validation import as_real, check_int, check_memory, describe
 
 __all__ = [
     "MAKE_ONLY_FIELDS",
@@ -198,6 +198,8 @@ class VectorResetPlan(NamedTuple):
     """One mission per sub-environment (``num_envs``), or ``None`` to draw as usual."""
     headings: list[float] | None
     """One start heading per sub-environment (``num_envs``), or ``None`` to draw."""
+    placements: list[tuple[int, float, float, int]] | None = None
+    """One current placement per sub-environment (``num_envs``), or ``None`` to draw."""
 
 
 def check_reset_mask(mask: Any, num_envs: int) -> np.ndarray | None:
@@ -282,6 +284,43 @@ def check_headings(heading: Any, num_envs: int) -> list[float] | None:
     return [check_heading(h, f"heading[{i}]") for i, h in enumerate(items)]
 
 
+def check_placements(
+    value: Any, num_envs: int, bank: Any
+) -> list[tuple[int, float, float, int]] | None:
+    """``None``, or ``num_envs`` current placements ``(field, shift_x, shift_y, symmetry)``:
+    a field index in ``[0, bank size)``, shifts in ``[0, period)``, a D4 element in 0..7.
+    Only for a config with currents (``bank`` not ``None``)."""
+    if value is None:
+        return None
+    if bank is None:
+        raise ValueError("current_placements needs a config with currents (current_model)")
+    if not _is_sequence(value) or len(value) != num_envs:
+        raise ValueError(
+            f"current_placements must be a sequence of {num_envs} placements "
+            f"(field, shift_x, shift_y, symmetry); got {describe(value)}"
+        )
+    out = []
+    for i, p in enumerate(value):
+        name = f"current_placements[{i}]"
+        if not _is_sequence(p) or len(p) != 4:
+            raise ValueError(
+                f"{name} must be (field, shift_x, shift_y, symmetry); got {describe(p)}"
+            )
+        field = check_int(f"{name} field", p[0], 0, bank.size - 1)
+        shifts = []
+        for k, s in ((1, "shift_x"), (2, "shift_y")):
+            try:
+                v = as_real(f"{name} {s}", p[k])
+            except ValueError:
+                v = math.nan
+            if not (0.0 <= v < bank.period):
+                raise ValueError(f"{name} {s} must be in [0, {bank.period}); got {describe(p[k])}")
+            shifts.append(float(v))
+        sym = check_int(f"{name} symmetry", p[3], 0, 7)
+        out.append((field, shifts[0], shifts[1], sym))
+    return out
+
+
 def plan_vector_reset(
     make_config: AUVConfig,
     make_mission: np.ndarray | None,
@@ -311,6 +350,7 @@ def plan_vector_reset(
         seeds=check_vector_seeds(seed, num_envs),
         missions=check_missions(opts, num_envs, plan.config),
         headings=check_headings(opts.get("heading"), num_envs),
+        placements=check_placements(opts.get("current_placements"), num_envs, plan.bank),
     )
 
 

@@ -129,12 +129,13 @@ class AUVWaypointVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         if plan.seeds is not None:
             for i in idx:
                 self._rngs[i] = seeding.np_random(plan.seeds[i])[0]
-        missions, headings = plan.missions, plan.headings
+        missions, headings, fixed = plan.missions, plan.headings, plan.placements
         for i in idx:
             self._reset_one(
                 int(i),
                 None if missions is None else missions[i],
                 None if headings is None else headings[i],
+                None if fixed is None else fixed[i],
             )
         self._autoreset[idx] = False
         self._update_targets(idx, at_reset=True)
@@ -146,14 +147,23 @@ class AUVWaypointVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         self._noise = np.zeros((self.num_envs, cfg.noise_chunk, cfg.n_substeps, 2))
         self._noise_pos = np.full(self.num_envs, cfg.noise_chunk, dtype=np.int64)
 
-    def _reset_one(self, i: int, mission: np.ndarray | None, heading: float | None) -> None:
-        """Reset sub-environment ``i`` with the single env's draw order."""
+    def _reset_one(
+        self,
+        i: int,
+        mission: np.ndarray | None,
+        heading: float | None,
+        fixed: tuple[int, float, float, int] | None = None,
+    ) -> None:
+        """Reset sub-environment ``i`` with the single env's draw order; ``fixed`` replaces
+        the drawn current placement (which is still drawn, so the noise stays the seed's)."""
         cfg = self._cfg
         rng = self._rngs[i]
         mission, heading, placement = common.draw_episode_start(
             rng, cfg, self._plan.default_mission if mission is None else mission, heading,
             self._bank,
         )  # fmt: skip
+        if fixed is not None:
+            placement = fixed
         if placement is not None:
             self._p_index[i], self._p_sx[i], self._p_sy[i], self._p_sym[i] = placement
         m = len(mission)
