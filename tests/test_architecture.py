@@ -182,3 +182,88 @@ def test_hjb_imports_run_one_way() -> None:
     for i, name in enumerate(order):
         later = {f"auv_gym.hjb.{m}" for m in order[i + 1 :]}
         assert not graph[f"auv_gym.hjb.{name}"] & later, name
+
+
+#: The package's layers, lowest first (docs/ARCHITECTURE.md): a module may import only
+#: from its own layer's unit or from lower layers.
+LAYERS: tuple[tuple[str, ...], ...] = (
+    ("validation", "io"),
+    ("config",),
+    ("dynamics",),
+    ("currents",),
+    ("fields",),
+    ("hjb",),
+    ("planning",),
+    ("envs",),
+)
+
+
+def _unit(module: str) -> str:
+    """``auv_gym.hjb.solvers`` -> ``hjb``; the package's ``__init__`` is ``""``."""
+    parts = module.split(".")
+    return parts[1] if len(parts) > 1 else ""
+
+
+def layer_violations(graph: dict[str, set[str]]) -> list[tuple[str, str]]:
+    """(importer, imported) pairs where a lower layer imports a higher one."""
+    rank = {unit: i for i, layer in enumerate(LAYERS) for unit in layer}
+    bad = []
+    for module, edges in graph.items():
+        src = _unit(module)
+        if src not in rank:
+            continue
+        for target in edges:
+            dst = _unit(target) if target.startswith(f"{PACKAGE}.") else None
+            if dst in rank and dst != src and rank[dst] >= rank[src]:
+                bad.append((module, target))
+    return sorted(bad)
+
+
+def test_layer_check_catches_an_upward_import() -> None:
+    graph = {"auv_gym.config": {"auv_gym.hjb.solvers"}, "auv_gym.hjb.solvers": {"auv_gym.config"}}
+    assert layer_violations(graph) == [("auv_gym.config", "auv_gym.hjb.solvers")]
+
+
+def test_every_auv_gym_module_sits_in_a_layer_and_imports_only_downwards() -> None:
+    graph = import_graph()
+    units = {_unit(m) for m in graph} - {""}
+    assert units == {u for layer in LAYERS for u in layer}, "a new unit needs a layer"
+    assert layer_violations(graph) == []
+
+
+# -- size rules (a module stays readable) -----------------------------------------------------
+MAX_MODULE_LINES = 420
+MAX_FUNCTION_LINES = 60  # body lines, docstring excluded
+
+
+def _long_functions(path: Path) -> list[str]:
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    out = []
+    for node in ast.walk(tree):
+        if not isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+            continue
+        first = node.body[0]
+        doc = (
+            first.end_lineno - first.lineno + 1
+            if isinstance(first, ast.Expr)
+            and isinstance(first.value, ast.Constant)
+            and isinstance(first.value.value, str)
+            and first.end_lineno is not None
+            else 0
+        )
+        assert node.end_lineno is not None
+        if node.end_lineno - node.lineno + 1 - doc > MAX_FUNCTION_LINES:
+            out.append(f"{path.relative_to(ROOT)}:{node.lineno} {node.name}")
+    return out
+
+
+def test_library_modules_and_functions_stay_small() -> None:
+    files = sorted(p for pkg in ("auv_gym", "baselines") for p in (ROOT / pkg).rglob("*.py"))
+    assert len(files) > 40
+    big = [
+        f"{p.relative_to(ROOT)} ({n} lines)"
+        for p in files
+        if (n := len(p.read_text(encoding="utf-8").splitlines())) > MAX_MODULE_LINES
+    ]
+    long = [f for p in files for f in _long_functions(p)]
+    assert big == [] and long == [], (big, long)
