@@ -18,7 +18,7 @@ from auv_gym.validation import check_choice, check_int, check_memory, check_rang
 
 CurrentModel = Literal["none", "gradient", "stream"]
 StrengthUnits = Literal["vehicle_speed", "absolute"]
-ObsMode = Literal["paper", "extended"]
+ObsMode = Literal["paper", "extended", "patch"]
 
 #: The model's physical parameters, shared by :class:`AUVConfig` and
 #: :class:`auv_gym.hjb.HJBConfig`: paper values (Results) and MODEL.md §2 defaults.
@@ -32,7 +32,7 @@ BOUNDARY_PENALTY = 100.0  # eq. 23
 
 CURRENT_MODELS: tuple[str, ...] = ("none", "gradient", "stream")
 STRENGTH_UNITS: tuple[str, ...] = ("vehicle_speed", "absolute")
-OBS_MODES: tuple[str, ...] = ("paper", "extended")
+OBS_MODES: tuple[str, ...] = ("paper", "extended", "patch")
 
 
 #: Memory the current bank's node currents may take, ``B (n + 1)^2`` complex64 values
@@ -111,7 +111,15 @@ class AUVConfig:
     - ``max_time`` -- mission time limit (truncation); ``None`` means
       ``time_per_leg * (number of legs)``.
     - ``time_per_leg`` -- default 60 time units (a 2-unit leg takes about 14).
-    - ``obs_mode`` -- ``"paper"`` (r, phi) or ``"extended"`` (see the env docstring).
+    - ``obs_mode`` -- ``"paper"`` (r, phi), ``"extended"`` or ``"patch"`` (the extended
+      vector plus a patch of local currents; see the env docstring).
+    - ``patch_size``, ``patch_spacing`` -- the ``"patch"`` mode's egocentric grid: ``k x k``
+      points (``k`` odd, so the vehicle sits on the centre point; default 5) spaced ``s``
+      map units along the vehicle's forward and left axes (default 0.1, the default
+      current length scale ``l``: neighbouring points then correlate at ``exp(-1/2) = 0.61``,
+      neither redundant nor aliased, and the default patch reaches ``2 l`` ahead, behind and
+      to each side, about a turning diameter). ``patch_size`` changes the observation
+      space, so like ``obs_mode`` it is set at ``make`` time only.
     - ``random_mission_waypoints``, ``random_mission_min_step``, ``v_r`` -- missions drawn
       when none is given: that many waypoints (start included), consecutive steps uniform
       in ``[min_step, v_r)`` with uniformly random directions (V_R = 2, paper).
@@ -134,6 +142,7 @@ class AUVConfig:
     | ``dt`` | [1e-6, 10] | ``time_per_leg`` | (0, 1e6] |
     | ``n_substeps`` | [1, 10000] | ``random_mission_waypoints`` | [2, 10000] |
     | ``noise_chunk`` | [1, 1e6] | ``v_r`` | (0, 1e4] |
+    | ``patch_size`` | odd, [1, 15] | ``patch_spacing`` | [1e-6, 1e3] |
 
     ``random_mission_min_step`` is in ``[0, min(v_r, r_max - delta))``. Memory is checked
     up front: the bank's ``current_bank_size (current_grid_size + 1)^2`` complex64 nodes
@@ -165,6 +174,8 @@ class AUVConfig:
     random_mission_min_step: float = 0.3
     v_r: float = 2.0
     noise_chunk: int = 256
+    patch_size: int = 5
+    patch_spacing: float = 0.1
 
     def __post_init__(self) -> None:
         _validate_auv_config(self)
@@ -279,6 +290,10 @@ def _validate_auv_config(c: AUVConfig) -> None:
         hi_label="min(v_r, r_max - delta)",
     )
     set_int(c, "noise_chunk", 1, 1_000_000)
+    set_int(c, "patch_size", 1, 15)
+    if c.patch_size % 2 == 0:
+        raise ValueError(f"patch_size must be an odd integer in [1, 15]; got {c.patch_size}")
+    set_range(c, "patch_spacing", 1e-6, 1e3)
     n = c.current_grid_size
     check_memory(
         "current_grid_size, current_bank_size",

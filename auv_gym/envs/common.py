@@ -18,7 +18,7 @@ import numpy as np
 from gymnasium import spaces
 
 from auv_gym.config import MAX_COORDINATE, AUVConfig, replace_config
-from auv_gym.dynamics import world_to_vehicle_frame
+from auv_gym.dynamics import NUMPY, world_to_vehicle_frame
 from auv_gym.validation import as_real, describe
 
 #: ``info["reason"]`` values: why an episode ended ("" while it runs).
@@ -28,7 +28,7 @@ REASON_LOST = "lost"
 REASON_TIME = "time_limit"
 
 #: Options the single env's ``reset`` understands.
-RESET_OPTIONS = ("mission", "heading", "config")
+RESET_OPTIONS = ("mission", "heading", "config", "current_placement")
 
 #: Options the vector env's ``reset`` understands.
 VECTOR_RESET_OPTIONS = (
@@ -36,7 +36,11 @@ VECTOR_RESET_OPTIONS = (
 )  # fmt: skip
 
 #: Config fields that change the spaces and so may only be set at ``make`` time.
-MAKE_ONLY_FIELDS = ("obs_mode",)
+MAKE_ONLY_FIELDS = ("obs_mode", "patch_size")
+
+#: Cap of every current component in the observation, in units of ``v``: far above any
+#: default strength (at RMS 0.8 v a component exceeds it with probability ~1e-34).
+CURRENT_OBS_CAP = 10.0
 
 #: Names of the extended observation's components, in order.
 EXTENDED_OBS_NAMES = (
@@ -55,18 +59,22 @@ EXTENDED_OBS_NAMES = (
 
 
 def observation_space(config: AUVConfig) -> spaces.Box:
-    """``(r, phi)`` or the extended vector (see the env docstring), float32."""
+    """``(r, phi)``, the extended vector or the extended vector and the current patch (see
+    the env docstring), float32: shape ``(2,)``, ``(11,)`` or ``(11 + 2 k^2,)``."""
     r_hi = 2.0 * config.r_max
     if config.obs_mode == "paper":
         low = np.array([0.0, -math.pi], dtype=np.float32)
         high = np.array([r_hi, math.pi], dtype=np.float32)
     else:
-        c_hi = 10.0  # current in units of v: a cap far above any default strength
+        c_hi = CURRENT_OBS_CAP
         n_hi = 2.0 * r_hi / config.v_r
         low = np.array(
             [0.0, -math.pi, -1, -1, -c_hi, -c_hi, -n_hi, -n_hi, 0, 0, 0], dtype=np.float32
         )
         high = np.array([r_hi, math.pi, 1, 1, c_hi, c_hi, n_hi, n_hi, 1, 1, 1], dtype=np.float32)
+        if config.obs_mode == "patch":
+            cap = np.full(2 * config.patch_size**2, c_hi, dtype=np.float32)
+            low, high = np.concatenate((low, -cap)), np.concatenate((high, cap))
     return spaces.Box(low=low, high=high, dtype=np.float32)
 
 
@@ -250,6 +258,51 @@ def extended_features(
     )
 
 
+def patch_offsets(config: AUVConfig) -> tuple[np.ndarray, np.ndarray]:
+    """The patch grid in the vehicle frame: ``(forward, left)`` offsets, each ``(k^2,)``.
+
+    Point ``i k + j`` (``i, j`` in ``0 .. k - 1``) sits at ``((i - (k - 1)/2) s, (j - (k -
+    1)/2) s)``: ``i`` runs from behind to ahead of the vehicle, ``j`` from its right to its
+    left (``k = patch_size``, ``s = patch_spacing``).
+    """
+    k, s = config.patch_size, config.patch_spacing
+    a = (np.arange(k, dtype=np.float64) - (k - 1) / 2) * s
+    forward, left = np.meshgrid(a, a, indexing="ij")
+    return forward.ravel(), left.ravel()
+
+
+def patch_features(
+    current_at: Callable[[Any, Any], tuple[Any, Any]] | None,
+    x: Any,
+    y: Any,
+    theta: Any,
+    offsets: tuple[np.ndarray, np.ndarray],
+    *,
+    v: float,
+    xp: Any = NUMPY,
+) -> np.ndarray:
+    """The egocentric current patch, in units of ``v``, vehicle frame: ``(..., 2 k^2)``.
+
+    ``x``, ``y``, ``theta`` broadcast against the ``(k^2,)`` offsets (scalars in the single
+    env, ``(num_envs, 1)`` columns in the vector env). Grid point ``m`` lies at ``p + f_m
+    e_f + l_m e_l`` with ``e_f = (cos theta, sin theta)``, ``e_l = (-sin theta, cos theta)``;
+    ``current_at(X, Y)`` gives the world current there (same shapes), which is rotated into
+    the vehicle frame like the local current (:func:`auv_gym.dynamics.world_to_vehicle_frame`).
+    Entries ``2 m`` and ``2 m + 1`` are point ``m``'s (forward, left) components; zeros
+    without a current (``current_at`` ``None``). The caller clips to the observation space.
+    """
+    fwd, left = offsets
+    c, s = xp.cos(theta), xp.sin(theta)
+    px = x + fwd * c - left * s
+    py = y + fwd * s + left * c
+    if current_at is None:
+        return np.zeros((*np.shape(px)[:-1], 2 * fwd.size))
+    cx, cy = current_at(px, py)
+    cf, cl = world_to_vehicle_frame(cx, cy, theta, xp=xp)
+    out = np.stack((cf, cl), axis=-1) / v
+    return out.reshape(*out.shape[:-2], 2 * fwd.size)
+
+
 def step_reward(u: Any, lost: Any, config: AUVConfig) -> tuple[Any, Any, Any]:
     """``(reward_time, reward_control, reward_boundary)`` of one step: ``-dt``,
     ``-epsilon u^2 dt`` (eq. 9) and ``-boundary_penalty`` if the step was lost (eq. 23)."""
@@ -310,18 +363,16 @@ def episode_config(
         raise ValueError(
             f"options['config'] must be a mapping of AUVConfig fields; got {describe(overrides)}"
         )
-    fixed = sorted(
-        k
-        for k in MAKE_ONLY_FIELDS
-        if k in overrides
-        and not (isinstance(overrides[k], str) and overrides[k] == getattr(base, k))
-    )
+    if not overrides:
+        return base
+    new = replace_config(base, dict(overrides))
+    fixed = [k for k in MAKE_ONLY_FIELDS if k in overrides and getattr(new, k) != getattr(base, k)]
     if fixed:
         raise ValueError(
             f"options['config'] sets {fixed}, which change the observation space and can only "
             "be set at make time"
         )
-    return replace_config(base, dict(overrides)) if overrides else base
+    return new
 
 
 def config_from_kwargs(config: AUVConfig | None, kwargs: Mapping[str, Any]) -> AUVConfig:

@@ -2,7 +2,7 @@
 
 Every function here is pure: it checks and converts its input, or raises ``ValueError``
 naming the option (``"action"``, ``"seed"``, ``"heading"``, ``"mission"``, ``"missions"``,
-``"reset_mask"``, ``"config"`` or an :class:`~auv_gym.config.AUVConfig` field), and
+``"reset_mask"``, ``"current_placement(s)"``, ``"config"`` or an :class:`~auv_gym.config.AUVConfig` field), and
 changes no environment state. Each ``reset`` builds its whole plan here first and only
 then commits it, so a reset that raises leaves the environment exactly as it was.
 
@@ -35,10 +35,13 @@ __all__ = [
     "RESET_OPTIONS",
     "VECTOR_RESET_OPTIONS",
     "ConfigPlan",
+    "SingleResetPlan",
     "VectorResetPlan",
     "check_heading",
     "check_headings",
     "check_missions",
+    "check_placement",
+    "check_placements",
     "check_options",
     "check_reset_mask",
     "check_seed",
@@ -57,6 +60,9 @@ __all__ = [
 MAX_VECTOR_NOISE_BYTES = 2 * 2**30
 
 _REAL_KINDS = "fiu"
+
+#: A checked current placement ``(field, shift_x, shift_y, symmetry)``.
+Placement = tuple[int, float, float, int]
 
 
 class ConfigPlan(NamedTuple):
@@ -198,7 +204,7 @@ class VectorResetPlan(NamedTuple):
     """One mission per sub-environment (``num_envs``), or ``None`` to draw as usual."""
     headings: list[float] | None
     """One start heading per sub-environment (``num_envs``), or ``None`` to draw."""
-    placements: list[tuple[int, float, float, int]] | None = None
+    placements: list[Placement] | None = None
     """One current placement per sub-environment (``num_envs``), or ``None`` to draw."""
 
 
@@ -284,11 +290,32 @@ def check_headings(heading: Any, num_envs: int) -> list[float] | None:
     return [check_heading(h, f"heading[{i}]") for i, h in enumerate(items)]
 
 
-def check_placements(
-    value: Any, num_envs: int, bank: Any
-) -> list[tuple[int, float, float, int]] | None:
-    """``None``, or ``num_envs`` current placements ``(field, shift_x, shift_y, symmetry)``:
-    a field index in ``[0, bank size)``, shifts in ``[0, period)``, a D4 element in 0..7.
+def check_placement(value: Any, bank: Any, name: str = "current_placement") -> Placement:
+    """One current placement ``(field, shift_x, shift_y, symmetry)``: a field index in
+    ``[0, bank size)``, shifts in ``[0, period)``, a D4 element in 0..7 (``bank`` is the
+    config's :class:`~auv_gym.currents.CurrentBank`; ``None`` without currents: refused)."""
+    if bank is None:
+        raise ValueError(f"{name} needs a config with currents (current_model)")
+    if not _is_sequence(value) or len(value) != 4:
+        raise ValueError(
+            f"{name} must be (field, shift_x, shift_y, symmetry); got {describe(value)}"
+        )
+    field = check_int(f"{name} field", value[0], 0, bank.size - 1)
+    shifts = []
+    for k, s in ((1, "shift_x"), (2, "shift_y")):
+        try:
+            v = as_real(f"{name} {s}", value[k])
+        except ValueError:
+            v = math.nan
+        if not (0.0 <= v < bank.period):
+            raise ValueError(f"{name} {s} must be in [0, {bank.period}); got {describe(value[k])}")
+        shifts.append(float(v))
+    sym = check_int(f"{name} symmetry", value[3], 0, 7)
+    return (field, shifts[0], shifts[1], sym)
+
+
+def check_placements(value: Any, num_envs: int, bank: Any) -> list[Placement] | None:
+    """``None``, or ``num_envs`` placements, each checked by :func:`check_placement`.
     Only for a config with currents (``bank`` not ``None``)."""
     if value is None:
         return None
@@ -299,26 +326,7 @@ def check_placements(
             f"current_placements must be a sequence of {num_envs} placements "
             f"(field, shift_x, shift_y, symmetry); got {describe(value)}"
         )
-    out = []
-    for i, p in enumerate(value):
-        name = f"current_placements[{i}]"
-        if not _is_sequence(p) or len(p) != 4:
-            raise ValueError(
-                f"{name} must be (field, shift_x, shift_y, symmetry); got {describe(p)}"
-            )
-        field = check_int(f"{name} field", p[0], 0, bank.size - 1)
-        shifts = []
-        for k, s in ((1, "shift_x"), (2, "shift_y")):
-            try:
-                v = as_real(f"{name} {s}", p[k])
-            except ValueError:
-                v = math.nan
-            if not (0.0 <= v < bank.period):
-                raise ValueError(f"{name} {s} must be in [0, {bank.period}); got {describe(p[k])}")
-            shifts.append(float(v))
-        sym = check_int(f"{name} symmetry", p[3], 0, 7)
-        out.append((field, shifts[0], shifts[1], sym))
-    return out
+    return [check_placement(p, bank, f"current_placements[{i}]") for i, p in enumerate(value)]
 
 
 def plan_vector_reset(
@@ -354,6 +362,16 @@ def plan_vector_reset(
     )
 
 
+class SingleResetPlan(NamedTuple):
+    """Everything a single ``reset`` commits, all checked (``None``: draw as usual)."""
+
+    config: ConfigPlan
+    seed: int | None
+    mission: np.ndarray | None
+    heading: float | None
+    placement: Placement | None
+
+
 def plan_single_reset(
     make_config: AUVConfig,
     make_mission: np.ndarray | None,
@@ -361,17 +379,16 @@ def plan_single_reset(
     *,
     seed: Any,
     options: Any,
-) -> tuple[ConfigPlan, int | None, np.ndarray | None, float | None]:
-    """Check every argument of a single ``reset``: ``(config plan, seed, mission,
-    heading)``, the last two ``None`` unless given as options."""
+) -> SingleResetPlan:
+    """Check every argument of a single ``reset`` (see the env's docstring)."""
     opts = check_options(options, RESET_OPTIONS)
     seed = check_seed(seed)
     plan = plan_config(make_config, make_mission, current, opts)
-    mission = opts.get("mission")
-    heading = opts.get("heading")
-    return (
+    mission, heading, placement = (opts.get(k) for k in ("mission", "heading", "current_placement"))
+    return SingleResetPlan(
         plan,
         seed,
         None if mission is None else common.coerce_mission(mission, plan.config),
         None if heading is None else check_heading(heading),
+        None if placement is None else check_placement(placement, plan.bank),
     )

@@ -40,8 +40,11 @@ class AUVWaypointVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
     as usual --, ``"config"`` (AUVConfig overrides of the make-time config, in force for
     every later episode until a reset passes ``"config"`` again, as in the single env; only
     in a full reset) and ``"reset_mask"`` (reset only those sub-environments; the others
-    keep running untouched; a boolean array of shape ``(num_envs,)``). ``"mission"`` and
-    ``"missions"`` together are an error. Everything is checked before anything changes:
+    keep running untouched; a boolean array of shape ``(num_envs,)``) and
+    ``"current_placements"`` (``num_envs`` placements ``(field, shift_x, shift_y,
+    symmetry)``, one per sub-environment, for the episodes that reset starts; needs
+    currents; each placement is still drawn, so the noise stays the seed's: the single env's
+    ``"current_placement"``). ``"mission"`` and ``"missions"`` together are an error. Everything is checked before anything changes:
     a reset that raises ``ValueError`` leaves every sub-environment as it was. ``info``
     holds arrays (with ``_key`` masks) of the single env's keys, with ``position`` split
     into ``x`` and ``y``.
@@ -316,7 +319,23 @@ class AUVWaypointVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         obs = np.stack(
             (r, self._phi, np.cos(self._phi), np.sin(self._phi), *features), axis=1
         ).astype(np.float32)
+        if cfg.obs_mode == "patch":
+            patch = common.patch_features(
+                None if self._bank is None else self._patch_current,
+                self._x[:, None], self._y[:, None], self._theta[:, None],
+                common.patch_offsets(cfg), v=cfg.v, xp=NUMPY,
+            )  # fmt: skip
+            obs = np.concatenate((obs, patch.astype(np.float32)), axis=1)
         return np.clip(obs, self._obs_low, self._obs_high)
+
+    def _patch_current(self, px: np.ndarray, py: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The current at ``(num_envs, m)`` points, row ``i`` in sub-environment ``i``'s field."""
+        m = px.shape[1]
+        cx, cy = self._bank.velocity(
+            np.repeat(self._p_index, m), np.repeat(self._p_sx, m), np.repeat(self._p_sy, m),
+            np.repeat(self._p_sym, m), px.ravel(), py.ravel(), check=False,
+        )  # fmt: skip
+        return cx.reshape(px.shape), cy.reshape(px.shape)
 
     def _info(
         self, r_time: np.ndarray, r_control: np.ndarray, r_boundary: np.ndarray

@@ -69,6 +69,13 @@ class AUVWaypointEnv(gym.Env[np.ndarray, np.ndarray]):
     | 9 | fraction of the mission's targets already reached | [0, 1] |
     | 10 | elapsed time / time limit | [0, 1] |
 
+    ``obs_mode="patch"``: ``Box((11 + 2 k^2,), float32)``, the extended vector followed by
+    the local currents at a ``k x k`` grid around the vehicle (``k = patch_size``, spacing
+    ``s = patch_spacing``), in the vehicle frame: entries ``11 + 2 m`` and ``12 + 2 m``
+    are the (forward, left) current in units of ``v``, each in ``[-10, 10]``, at grid point
+    ``m = i k + j``, offset ``((i - (k-1)/2) s, (j - (k-1)/2) s)`` along the heading and
+    the left axis (:func:`auv_gym.envs.common.patch_features`; 0 without currents).
+
     ``r`` is clipped to ``2 r_max`` (the episode ends at ``r_max`` anyway).
 
     ## Rewards
@@ -111,7 +118,9 @@ class AUVWaypointEnv(gym.Env[np.ndarray, np.ndarray]):
     ``"mission"`` and ``"heading"`` (for that episode only) and ``"config"`` (a dict of
     AUVConfig overrides of the make-time config; it stays in force for later resets that
     pass no ``"config"``, and ``"config": {}`` restores the make-time config; ``obs_mode``
-    is make-only). Every option, the seed (an integer >= 0) and the config are checked
+    and ``patch_size`` are make-only) and ``"current_placement"`` (``(field, shift_x,
+    shift_y, symmetry)``, for that episode; needs currents; the placement is still drawn,
+    so the noise stays the seed's). Every option, the seed (an integer >= 0) and the config are checked
     before anything changes: a reset that raises ``ValueError`` leaves the env as it was.
     Mission coordinates must lie in ``[-1e4, 1e4]`` (:data:`auv_gym.config.MAX_COORDINATE`).
 
@@ -188,7 +197,7 @@ class AUVWaypointEnv(gym.Env[np.ndarray, np.ndarray]):
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
-        plan, seed, mission, heading = checks.plan_single_reset(
+        plan, seed, mission, heading, fixed = checks.plan_single_reset(
             self.config, self._mission, self._plan, seed=seed, options=options
         )
         # Everything is checked: from here on nothing raises, so a failed reset changed nothing.
@@ -204,8 +213,8 @@ class AUVWaypointEnv(gym.Env[np.ndarray, np.ndarray]):
             heading,
             self._bank,
         )
-        if placement is not None:
-            idx, sx, sy, sym = placement
+        if placement is not None:  # drawn first, so the noise stays the seed's
+            idx, sx, sy, sym = placement if fixed is None else fixed
             self._placement = (int(idx), float(sx), float(sy), int(sym))
         self._waypoints = wp
         self._wp_list = [(float(a), float(b)) for a, b in wp]
@@ -316,6 +325,11 @@ class AUVWaypointEnv(gym.Env[np.ndarray, np.ndarray]):
         obs = np.array(
             (r, self._phi, math.cos(self._phi), math.sin(self._phi), *features), dtype=np.float32
         )
+        if cfg.obs_mode == "patch":
+            f = self.current_function()
+            patch = common.patch_features(f, self._x, self._y, self._theta,
+                                          common.patch_offsets(cfg), v=cfg.v, xp=SCALAR)  # fmt: skip
+            obs = np.concatenate((obs, patch.astype(np.float32)))
         return np.clip(obs, self._obs_low, self._obs_high)
 
     def _info(self, r_time: float, r_control: float, r_boundary: float) -> dict[str, Any]:

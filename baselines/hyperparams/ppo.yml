@@ -74,3 +74,64 @@ extended:
   policy_kwargs:
     log_std_init: -1.0
     net_arch: [128, 128]
+
+# patch / patch_strong: the extended setting's env and PPO keywords with obs_mode = patch
+# (the extended vector plus a 5 x 5 egocentric patch of local currents, spacing 0.1 = the
+# current length scale: 61 inputs), at RMS current 0.4 v (the env's default strength) and
+# 0.8 v (the benchmark's strong-current tier). [128, 128] as for extended (the input is
+# wider, the map from a smooth current patch to a heading correction is still smooth).
+# Budget 1.5M steps: a run fits ~15 minutes on the shared 2-core machine (extended
+# converged to within 0.5 % of its final evaluation return by ~600k steps).
+patch:
+  env_kwargs:
+    obs_mode: patch
+    current_model: gradient
+    current_strength: 0.4
+    sigma: 0.05
+    dt: 0.05
+    random_mission_waypoints: 3
+  n_envs: 16
+  n_timesteps: 1.5e6
+  normalize_reward: true
+  policy: MlpPolicy
+  learning_rate: lin_3.0e-4
+  n_steps: 512
+  batch_size: 1024
+  n_epochs: 10
+  gamma: 0.999
+  gae_lambda: 0.95
+  clip_range: 0.2
+  ent_coef: 0.0
+  vf_coef: 0.5
+  max_grad_norm: 0.5
+  use_sde: false
+  policy_kwargs:
+    log_std_init: -1.0
+    net_arch: [128, 128]
+
+patch_strong:
+  env_kwargs:
+    obs_mode: patch
+    current_model: gradient
+    current_strength: 0.8
+    sigma: 0.05
+    dt: 0.05
+    random_mission_waypoints: 3
+  n_envs: 16
+  n_timesteps: 1.5e6
+  normalize_reward: true
+  policy: MlpPolicy
+  learning_rate: lin_3.0e-4
+  n_steps: 512
+  batch_size: 1024
+  n_epochs: 10
+  gamma: 0.999
+  gae_lambda: 0.95
+  clip_range: 0.2
+  ent_coef: 0.0
+  vf_coef: 0.5
+  max_grad_norm: 0.5
+  use_sde: false
+  policy_kwargs:
+    log_std_init: -1.0
+    net_arch: [128, 128]

@@ -23,7 +23,7 @@ from auv_gym.config import AUVConfig, _check_int
 #: The versioned hyperparameter file (one entry per observation setting).
 HYPERPARAMS_PATH = Path(__file__).resolve().parent.parent / "hyperparams" / "ppo.yml"
 #: Observation settings with an entry in the YAML file and a shipped model.
-SETTINGS: tuple[str, ...] = ("paper", "extended")
+SETTINGS: tuple[str, ...] = ("paper", "extended", "patch", "patch_strong")
 #: YAML keys that are not ``stable_baselines3.PPO`` keywords.
 _NON_PPO_KEYS = ("env_kwargs", "n_envs", "n_timesteps", "normalize_reward")
 #: PPO keywords that may be schedules (``"lin_<x>"``).
