@@ -80,7 +80,7 @@ extended:
 # current length scale: 61 inputs), at RMS current 0.4 v (the env's default strength) and
 # 0.8 v (the benchmark's strong-current tier). [128, 128] as for extended (the input is
 # wider, the map from a smooth current patch to a heading correction is still smooth).
-# Budget 1.5M steps: a run fits ~15 minutes on the shared 2-core machine (extended
+# Budget 3M steps: a run takes ~10-15 minutes on the shared 2-core machine (extended
 # converged to within 0.5 % of its final evaluation return by ~600k steps).
 patch:
   env_kwargs:
@@ -91,7 +91,7 @@ patch:
     dt: 0.05
     random_mission_waypoints: 3
   n_envs: 16
-  n_timesteps: 1.5e6
+  n_timesteps: 3.0e6
   normalize_reward: true
   policy: MlpPolicy
   learning_rate: lin_3.0e-4
@@ -118,7 +118,7 @@ patch_strong:
     dt: 0.05
     random_mission_waypoints: 3
   n_envs: 16
-  n_timesteps: 1.5e6
+  n_timesteps: 3.0e6
   normalize_reward: true
   policy: MlpPolicy
   learning_rate: lin_3.0e-4

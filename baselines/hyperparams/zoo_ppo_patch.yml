@@ -13,7 +13,7 @@ AUVWaypoint-v0:
     dt: 0.05
     random_mission_waypoints: 3
   n_envs: 16
-  n_timesteps: 1500000.0
+  n_timesteps: 3000000.0
   normalize:
     norm_obs: false
     norm_reward: true
