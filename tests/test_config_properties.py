@@ -59,6 +59,8 @@ AUV_SPECS = {
     "v_r": Spec("real", 0.0, 1e4, lo_open=True, extra=lambda x: 0.3 < min(x, 3.5 - 0.1)),
     "random_mission_min_step": Spec("real", 0.0, 2.0, hi_open=True),
     "noise_chunk": Spec("int", 1, 1_000_000),
+    "patch_size": Spec("odd", 1, 15),
+    "patch_spacing": Spec("real", 1e-6, 1e3),
 }
 
 HJB_SPECS = {

@@ -371,7 +371,8 @@ def test_moved_names_stay_importable() -> None:
 
     assert common.episode_config is options.episode_config
     assert common.check_heading is options.check_heading
-    assert common.RESET_OPTIONS == options.RESET_OPTIONS == ("mission", "heading", "config")
+    assert common.RESET_OPTIONS is options.RESET_OPTIONS
+    assert common.RESET_OPTIONS == ("mission", "heading", "config", "current_placement")
     assert WorldState is common.WorldState
     with pytest.raises(AttributeError):
         _ = common.no_such_name

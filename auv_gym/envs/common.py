@@ -363,16 +363,22 @@ def episode_config(
         raise ValueError(
             f"options['config'] must be a mapping of AUVConfig fields; got {describe(overrides)}"
         )
-    if not overrides:
-        return base
-    new = replace_config(base, dict(overrides))
-    fixed = [k for k in MAKE_ONLY_FIELDS if k in overrides and getattr(new, k) != getattr(base, k)]
+    fixed = [k for k in MAKE_ONLY_FIELDS if k in overrides and not _same(overrides[k], base, k)]
     if fixed:
         raise ValueError(
             f"options['config'] sets {fixed}, which change the observation space and can only "
             "be set at make time"
         )
-    return new
+    return replace_config(base, dict(overrides)) if overrides else base
+
+
+def _same(value: Any, base: AUVConfig, name: str) -> bool:
+    """Whether an override of a make-only field keeps ``base``'s value (then it is
+    allowed; the config's own check still runs on it)."""
+    try:
+        return type(value) is not bool and bool(value == getattr(base, name))
+    except (TypeError, ValueError):  # e.g. an array: ambiguous truth value
+        return False
 
 
 def config_from_kwargs(config: AUVConfig | None, kwargs: Mapping[str, Any]) -> AUVConfig:

@@ -90,3 +90,17 @@ class MissionRenderer:
 
     def close(self) -> None:
         self._plt.close(self.fig)
+
+
+def render_env(env: Any) -> np.ndarray | None:
+    """The single env's ``render()``: a frame (``"rgb_array"``), a window (``"human"``) or,
+    without a render mode, a warning and ``None``. The renderer is made on first use."""
+    if env.render_mode is None:
+        import gymnasium as gym
+
+        gym.logger.warn("render() called without a render_mode; pass render_mode to make")
+        return None
+    if env._renderer is None:
+        env._renderer = MissionRenderer(human=env.render_mode == "human")
+    frame: np.ndarray | None = env._renderer.draw(env)
+    return frame

@@ -13,15 +13,7 @@ from auv_gym.config import AUVConfig
 from auv_gym.dynamics import SCALAR, euler_maruyama_step, relative_coordinates, wrap_angle
 from auv_gym.envs import common
 from auv_gym.envs import options as checks
-from auv_gym.envs.common import (
-    REASON_LOST,
-    REASON_REACHED,
-    REASON_RUNNING,
-    REASON_TIME,
-    step_info,
-    step_reward,
-    targets_reached,
-)
+from auv_gym.envs.common import REASON_LOST, REASON_REACHED, REASON_RUNNING, REASON_TIME
 
 
 class AUVWaypointEnv(gym.Env[np.ndarray, np.ndarray]):
@@ -74,7 +66,7 @@ class AUVWaypointEnv(gym.Env[np.ndarray, np.ndarray]):
     ``s = patch_spacing``), in the vehicle frame: entries ``11 + 2 m`` and ``12 + 2 m``
     are the (forward, left) current in units of ``v``, each in ``[-10, 10]``, at grid point
     ``m = i k + j``, offset ``((i - (k-1)/2) s, (j - (k-1)/2) s)`` along the heading and
-    the left axis (:func:`auv_gym.envs.common.patch_features`; 0 without currents).
+    the left axis (:func:`~auv_gym.envs.common.patch_features`; 0 without currents).
 
     ``r`` is clipped to ``2 r_max`` (the episode ends at ``r_max`` anyway).
 
@@ -274,7 +266,7 @@ class AUVWaypointEnv(gym.Env[np.ndarray, np.ndarray]):
         self._done = terminated or truncated
         if self.render_mode == "human":
             self.render()
-        r_time, r_control, r_boundary = step_reward(u, lost, cfg)
+        r_time, r_control, r_boundary = common.step_reward(u, lost, cfg)
         reward = r_time + r_control + r_boundary
         return self._obs(), reward, terminated, truncated, self._info(r_time, r_control, r_boundary)
 
@@ -326,15 +318,16 @@ class AUVWaypointEnv(gym.Env[np.ndarray, np.ndarray]):
             (r, self._phi, math.cos(self._phi), math.sin(self._phi), *features), dtype=np.float32
         )
         if cfg.obs_mode == "patch":
-            f = self.current_function()
-            patch = common.patch_features(f, self._x, self._y, self._theta,
+            patch = common.patch_features(self.current_function(), self._x, self._y, self._theta,
                                           common.patch_offsets(cfg), v=cfg.v, xp=SCALAR)  # fmt: skip
             obs = np.concatenate((obs, patch.astype(np.float32)))
         return np.clip(obs, self._obs_low, self._obs_high)
 
     def _info(self, r_time: float, r_control: float, r_boundary: float) -> dict[str, Any]:
-        reached = targets_reached(self._reason == REASON_REACHED, self._k, len(self._wp_list))
-        info = step_info(
+        reached = common.targets_reached(
+            self._reason == REASON_REACHED, self._k, len(self._wp_list)
+        )
+        info = common.step_info(
             self._k, reached, self._theta, self._t, r_time, r_control, r_boundary, self._reason
         )
         info["position"] = (self._x, self._y)
@@ -393,14 +386,9 @@ class AUVWaypointEnv(gym.Env[np.ndarray, np.ndarray]):
 
     # -- rendering ------------------------------------------------------------------------
     def render(self) -> np.ndarray | None:
-        if self.render_mode is None:
-            gym.logger.warn("render() called without a render_mode; pass render_mode to make")
-            return None
-        from auv_gym.envs.rendering import MissionRenderer
+        from auv_gym.envs.rendering import render_env
 
-        if self._renderer is None:
-            self._renderer = MissionRenderer(human=self.render_mode == "human")
-        return self._renderer.draw(self)
+        return render_env(self)
 
     def close(self) -> None:
         if self._renderer is not None:
