@@ -49,6 +49,8 @@ def plot_paths(out: Path, setting: str) -> dict[str, Path]:
 def _fmt(e: Estimate) -> str:
     if not math.isfinite(e.estimate):
         return "n/a"
+    if e.n_runs < 2:  # one run: nothing for the bootstrap to resample
+        return f"{e.estimate:.3f}"
     return f"{e.estimate:.3f} [{e.ci_low:.3f}, {e.ci_high:.3f}]"
 
 
@@ -131,9 +133,11 @@ def plot_setting(s: SettingAggregate, out: Path, blind: str) -> dict[str, Path]:
     points = {a: [by[(a, m)].estimate for m in METRICS] for a in s.agents}
     cis = {a: [[by[(a, m)].ci_low for m in METRICS], [by[(a, m)].ci_high for m in METRICS]]
            for a in s.agents}  # fmt: skip
-    fig, _ = plot_utils.plot_interval_estimates(points, {a: _arr(c) for a, c in cis.items()},
-                                                names, algorithms=s.agents)  # fmt: skip
-    fig.suptitle(f"{s.setting}: normalised score", y=1.05)
+    fig, _ = plot_utils.plot_interval_estimates(
+        points, {a: _arr(c) for a, c in cis.items()}, names, algorithms=s.agents,
+        max_ticks=3, subfigure_width=4.0, xlabel=f"{s.setting}: normalised score",
+        xlabel_y_coordinate=-0.25, wspace=0.25,
+    )  # fmt: skip
     _save(fig, paths["intervals"])
     fig, ax = plt.subplots(figsize=(7, 4))
     plot_utils.plot_performance_profiles(
@@ -141,14 +145,17 @@ def plot_setting(s: SettingAggregate, out: Path, blind: str) -> dict[str, Path]:
         performance_profile_cis={a: (v[1], v[2]) for a, v in s.profiles.items()}, ax=ax,
         xlabel=r"normalised score $\tau$", ylabel=r"fraction of runs with score $> \tau$",
     )  # fmt: skip
-    ax.legend([a for a in s.profiles], loc="best", fontsize="small")
+    ax.legend(handles=ax.get_lines(), loc="best", fontsize="small")
     ax.set_title(s.setting)
     _save(fig, paths["profiles"])
     fig, ax = plt.subplots(figsize=(5, 0.6 + 0.5 * max(1, len(s.improvement))))
     pairs = {f"{e.agent},{blind}": [e.estimate] for e in s.improvement}
     ints = {f"{e.agent},{blind}": _arr([[e.ci_low], [e.ci_high]]) for e in s.improvement}
     if pairs:
-        plot_utils.plot_probability_of_improvement(pairs, ints, ax=ax)
+        plot_utils.plot_probability_of_improvement(
+            pairs, ints, ax=ax, xticks=[0.0, 0.25, 0.5, 0.75, 1.0]
+        )
+    ax.set_xlim(-0.02, 1.02)
     ax.set_title(f"{s.setting}: P(X > {blind})")
     _save(fig, paths["improvement"])
     return paths
