@@ -330,3 +330,31 @@ def test_multiseed_evaluates_each_seed_on_common_noise_and_aggregates(tmp_path):
     rows = list(csv.DictReader(open(tmp_path / "agg" / "aggregate.csv", newline="")))
     iqm = {r["agent"]: r for r in rows if r["metric"] == "iqm"}
     assert int(iqm["ppo-tiny"]["n_runs"]) == 2 and float(iqm["oracle"]["estimate"]) == 1.0
+
+
+def test_run_folders_and_models_are_checked(tmp_path):
+    import gymnasium as gym
+    from stable_baselines3 import SAC
+
+    import auv_gym  # noqa: F401
+    from baselines.aggregate import discover_runs, model_agent
+
+    run = tmp_path / "sac-paper-s2"
+    run.mkdir()
+    SAC("MlpPolicy", gym.make("AUVWaypoint-v0"), buffer_size=100, seed=0).save(run / "model.zip")
+    assert discover_runs([run]) == {"sac-paper-s2": run / "model.zip"}
+    agent = model_agent("sac-paper-s2", run / "model.zip")
+    assert agent.obs_mode == "paper" and agent.description.startswith("SAC")
+    (run / "model.json").write_text(json.dumps({"algo": "td3"}))
+    with pytest.raises(ValueError, match=r"model\.zip: cannot load an SB3 TD3 model"):
+        model_agent("sac-paper-s2", run / "model.zip")
+    bad = tmp_path / "nosuffix"
+    bad.mkdir()
+    (bad / "model.zip").write_bytes(b"not a zip")
+    with pytest.raises(ValueError, match="nosuffix is not named '<agent>-s<seed>'"):
+        discover_runs([tmp_path])
+    (tmp_path / "empty").mkdir()
+    with pytest.raises(ValueError, match="empty holds no run folder"):
+        discover_runs([tmp_path / "empty"])
+    with pytest.raises(ValueError, match="no model file"):
+        model_agent("ppo-x-s0", tmp_path / "missing.zip")

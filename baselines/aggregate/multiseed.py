@@ -72,10 +72,12 @@ def model_agent(name: str, model: str | os.PathLike[str]) -> Any:
         raise ValueError(f"model: no model file at {path}")
     record = _record(path)
     algo = _algo(path, record, name)
-    cls: Any = {"ppo": sb3.PPO, "sac": sb3.SAC, "td3": sb3.TD3}[algo]
     try:
+        if algo == "ppo":  # the evaluation's own loader (observation fields from the record)
+            return Agent.ppo(name, path)
+        cls: Any = {"sac": sb3.SAC, "td3": sb3.TD3}[algo]
         loaded = cls.load(str(path), device="cpu")
-    except (ValueError, OSError, EOFError, KeyError) as exc:
+    except (ValueError, OSError, EOFError, KeyError, AttributeError, RuntimeError) as exc:
         raise ValueError(f"{path}: cannot load an SB3 {algo.upper()} model ({exc})") from None
     obs_mode = (record.get("env_kwargs") or {}).get("obs_mode")
     agent = Agent.fixed(name, loaded, obs_mode)
