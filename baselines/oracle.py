@@ -11,11 +11,17 @@ env hands over.
 
     agent = HJBOracleAgent().bind(env)          # env: single or vector AUVWaypoint-v0
     action, _ = agent.predict(obs)
+
+``set_active(mask)`` (the evaluation harness calls it) marks the sub-environments whose
+actions count; the others get the action 0 and no leg is solved for them (a vector env's
+early finishers autoreset into episodes nobody counts).
 """
 
 from __future__ import annotations
 
 import os
+import time
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -23,7 +29,7 @@ import numpy as np
 from auv_gym.config import AUVConfig
 from auv_gym.hjb import HJBConfig
 from auv_gym.hjb.world import DEFAULT_H, DEFAULT_MARGIN, DEFAULT_N_THETA, DEFAULT_TOL, solve_leg
-from auv_gym.hjb.world_cache import load_or_solve_leg
+from auv_gym.hjb.world_cache import leg_cache_path, load_or_solve_leg
 from auv_gym.hjb.world_solution import LegSolution
 from baselines.classical import WorldView, _action, _batch
 
@@ -37,7 +43,8 @@ class HJBOracleAgent:
     0.5, 0.025, 64, 1e-6). ``cache=True`` stores and reuses solved legs in
     ``cache_dir`` (default :func:`auv_gym.hjb.default_cache_dir`); in memory the last
     ``max_legs`` legs are kept. Per step the cost is one vectorised trilinear lookup per
-    distinct leg in the batch.
+    distinct leg in the batch. ``log`` (e.g. ``print``) is given one line per leg solved
+    or loaded from the disk cache.
     """
 
     def __init__(
@@ -51,23 +58,32 @@ class HJBOracleAgent:
         cache_dir: str | os.PathLike[str] | None = None,
         max_legs: int = 256,
         progress: bool = False,
+        log: Callable[[str], None] | None = None,
     ) -> None:
         self.resolution: dict[str, Any] = {"margin": margin, "h": h, "n_theta": n_theta, "tol": tol}
         self.cache = bool(cache)
         self.cache_dir = cache_dir
         self.max_legs = int(max_legs)
         self.progress = progress
+        self.log = log
         self._view: WorldView | None = None
         self._legs: dict[LegKey, LegSolution] = {}
         self._configs: dict[AUVConfig, HJBConfig] = {}
         self._env_legs: dict[int, tuple[Any, LegSolution]] = {}
+        self._active: np.ndarray | None = None
         self.solves = 0
 
     def bind(self, env: Any) -> HJBOracleAgent:
         """Read the world state, mission and current from ``env`` from now on; returns ``self``."""
         self._view = WorldView(env)
         self._env_legs = {}
+        self._active = None
         return self
+
+    def set_active(self, mask: Any) -> None:
+        """Act only for the sub-environments where ``mask`` (``(n,)`` bool) is true; the
+        others get the action 0 and no solve. ``None``: all (the default after ``bind``)."""
+        self._active = None if mask is None else np.asarray(mask, dtype=bool).reshape(-1)
 
     def leg(self, i: int = 0) -> LegSolution:
         """The solved leg that sub-environment ``i`` is running now (solving it if needed)."""
@@ -90,26 +106,39 @@ class HJBOracleAgent:
         key: LegKey = (config, points, view.current_key(i))
         leg = self._legs.get(key)
         if leg is None:
-            current = view.current_function(i)
-            if self.cache:
-                leg = load_or_solve_leg(
-                    config, start, target, current, current_key=None if current is None else key[2],
-                    cache_dir=self.cache_dir, progress=self.progress, **self.resolution,
-                )  # fmt: skip
-            else:
-                leg = solve_leg(
-                    config,
-                    start,
-                    target,
-                    current,
-                    current_key=key[2],
-                    progress=self.progress,
-                    **self.resolution,
-                )
-            self.solves += 1
+            leg = self._solve(config, start, target, view.current_function(i), key[2])
             if len(self._legs) >= self.max_legs:
                 self._legs.pop(next(iter(self._legs)))
             self._legs[key] = leg
+        return leg
+
+    def _solve(
+        self, config: HJBConfig, start: np.ndarray, target: np.ndarray, current: Any, ckey: str
+    ) -> LegSolution:
+        """One leg, from the disk cache (``cache``) or solved; logged with ``log``."""
+        t0 = time.perf_counter()
+        ckey_or_none = None if current is None else ckey
+        cached = self.cache and leg_cache_path(
+            config, start, target, "none" if current is None else ckey,
+            cache_dir=self.cache_dir, **self.resolution,
+        ).is_file()  # fmt: skip
+        if self.cache:
+            leg = load_or_solve_leg(
+                config, start, target, current, current_key=ckey_or_none,
+                cache_dir=self.cache_dir, progress=self.progress, **self.resolution,
+            )  # fmt: skip
+        else:
+            leg = solve_leg(config, start, target, current, current_key=ckey,
+                            progress=self.progress, **self.resolution)  # fmt: skip
+        self.solves += 1
+        if self.log is not None:
+            how = "loaded" if cached else "solved"
+            where = "no current" if current is None else "current"
+            self.log(
+                f"oracle: leg ({start[0]:.3f}, {start[1]:.3f}) -> ({target[0]:.3f}, "
+                f"{target[1]:.3f}), sigma {config.sigma:g}, {where}: {how} in "
+                f"{time.perf_counter() - t0:.1f} s ({self.solves} legs so far)"
+            )
         return leg
 
     def predict(
@@ -129,14 +158,21 @@ class HJBOracleAgent:
         if obs.shape[0] != view.n:
             raise ValueError(f"observation batch {obs.shape[0]} != the bound env's {view.n}")
         x, y, th, k = view.state()
-        legs = self._legs_now(view, k)
-        return _action(_control_batch(legs, x, y, th), single), state
+        active = self._active
+        if active is None or active.shape != (view.n,):
+            active = np.ones(view.n, dtype=bool)
+        on = np.flatnonzero(active)
+        u = np.zeros(view.n)
+        if on.size:
+            legs = self._legs_now(view, k, on)
+            u[on] = _control_batch(legs, x[on], y[on], th[on])
+        return _action(u, single), state
 
-    def _legs_now(self, view: WorldView, k: np.ndarray) -> list[LegSolution]:
-        """The running leg of every sub-environment, re-resolved only where the target,
-        the placement, the mission or the config changed since the last step."""
+    def _legs_now(self, view: WorldView, k: np.ndarray, which: np.ndarray) -> list[LegSolution]:
+        """The running leg of the sub-environments ``which``, re-resolved only where the
+        target, the placement, the mission or the config changed since the last step."""
         out = []
-        for i in range(view.n):
+        for i in which.tolist():
             sig = (int(k[i]), view.placement(i), view.mission(i).tobytes(), view.config())
             cached = self._env_legs.get(i)
             if cached is None or cached[0] != sig:

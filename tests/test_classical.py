@@ -192,3 +192,23 @@ def test_compensating_agent_uses_the_episode_current() -> None:
             np.clip(3.0 * wrap_angle(des[0] - float(ws.heading)), -1, 1), abs=1e-6
         )
         obs, *_ = env.step(a)
+
+
+def test_the_reference_agents_are_re_exported_lazily_from_baselines() -> None:
+    """``import baselines`` loads neither numpy nor the agents' modules; the names resolve
+    to the defining modules' classes on first use."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, baselines\n"
+        "assert not {'numpy', 'baselines.oracle', 'baselines.classical'} & set(sys.modules)\n"
+        "from baselines import CurrentCompensatingAgent, HJBOracleAgent, HeadingLawAgent\n"
+        "import baselines.classical as c, baselines.oracle as o\n"
+        "assert HJBOracleAgent is o.HJBOracleAgent and HeadingLawAgent is c.HeadingLawAgent\n"
+        "assert CurrentCompensatingAgent is c.CurrentCompensatingAgent\n"
+        "try:\n    baselines.NoSuchAgent\nexcept AttributeError:\n    pass\n"
+        "else:\n    raise SystemExit('no AttributeError')\n"
+    )
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert res.returncode == 0, res.stderr

@@ -1,11 +1,13 @@
 """``auv-gym``: the benchmark's console script (thin; the work is in the library).
 
-auv-gym evaluate                 # shipped PPO models vs HJB, Fig. 6 settings -> reports/evaluation/
+auv-gym evaluate                 # the benchmark tiers: every agent vs HJB and the oracle -> reports/evaluation/
+auv-gym evaluate --full          # the oracle on every leg of every mission, 64 episodes
 auv-gym plan --count 3           # SA-planned missions -> runs/missions/
 auv-gym solve --sigma 0.25       # solve (and cache) the HJB feedback
 auv-gym train --setting paper    # train PPO (see scripts/train.py)
 auv-gym figures reports/evaluation   # re-draw Fig. 6 and the cost distributions
 auv-gym demo                     # one episode of each agent on one mission, as a PNG
+auv-gym sweep runs/sweep --seeds 0 1 2   # resumable sweeps on Ray or a process pool
 
 Errors. A mistake in the command line, or in a file it names, is reported argparse style:
 one line ``auv-gym <command>: error: <message>`` on stderr and exit status 2. The
@@ -14,7 +16,8 @@ exceptions that count as such user errors are :data:`USER_ERRORS`: :class:`Usage
 range, a damaged file, an unknown name), and the ``OSError`` kinds that name a path
 (``FileNotFoundError``, ``FileExistsError``, ``IsADirectoryError``, ``NotADirectoryError``,
 ``PermissionError``). Every other exception is a bug and keeps its traceback; so does a
-user error when the environment variable ``AUV_GYM_DEBUG`` is set.
+user error when the environment variable ``AUV_GYM_DEBUG`` is set. ``sweep`` exits 1 when
+some task failed (listed in ``<out>/failures.json``).
 
 Nothing shipped in the package (``baselines/missions``, ``baselines/models``) is written
 without an explicit flag (``plan --force``, ``train --ship``), and an existing output file
@@ -46,24 +49,34 @@ from baselines.cli.args import (
 )
 from baselines.cli.commands import (
     cmd_demo,
-    cmd_evaluate,
     cmd_figures,
     cmd_plan,
     cmd_solve,
     cmd_train,
 )
+from baselines.cli.evaluate import (
+    DEFAULT_AGENTS,
+    DEFAULT_EPISODES,
+    DEFAULT_ORACLE_LEGS,
+    DEFAULT_ORACLE_SETTINGS,
+    DEFAULT_SETTINGS,
+    FULL_EPISODES,
+    cmd_evaluate,
+)
 
-#: Defaults of ``auv-gym evaluate`` (the README's main command).
-DEFAULT_EPISODES = 16
 DEFAULT_RANDOM_MISSIONS = 2
 DEFAULT_REPORT_DIR = "reports/evaluation"
-DEFAULT_AGENTS = "HJB,PPO-paper,PPO-extended"
+#: The agents and settings of ``auv-gym demo`` (one episode each, no oracle solves).
+DEMO_AGENTS = "HJB,PPO-paper,PPO-extended"
+DEMO_SETTINGS = "a,b,c"
 #: Where ``auv-gym plan`` writes by default (a user folder, not the shipped missions).
 DEFAULT_PLAN_DIR = "runs/missions"
 
 
 # fmt: off
-def _add_mission_args(p: argparse.ArgumentParser) -> None:
+def _add_mission_args(
+    p: argparse.ArgumentParser, agents: str = DEFAULT_AGENTS, settings: str = DEFAULT_SETTINGS
+) -> None:
     p.add_argument("--missions-dir", default=None,
                    help="folder of SA-planned mission JSON files (default: baselines/missions)")
     p.add_argument("--max-sa", type=nonneg_int, default=None,
@@ -72,15 +85,42 @@ def _add_mission_args(p: argparse.ArgumentParser) -> None:
                    help="random feasible missions between the default endpoints to add")
     p.add_argument("--mission-seed", type=nonneg_int, default=0,
                    help="seed of the random missions")
-    p.add_argument("--agents", default=DEFAULT_AGENTS,
-                   help="comma-separated: HJB, PPO-paper, PPO-extended or model .zip paths")
+    p.add_argument("--agents", default=agents,
+                   help="comma-separated: HJB, heading-law, compensating, oracle, PPO-<name> "
+                   "(a shipped ppo_<name>.zip), PPO-* (every shipped one) or model .zip paths "
+                   f"(default: {agents})")
     p.add_argument("--models-dir", default=None, help="shipped models (default baselines/models)")
-    p.add_argument("--settings", default="a,b,c",
-                   help="Fig. 6 settings: a (no currents), b (GP currents), c (sigma 0.25)")
+    p.add_argument("--settings", default=settings,
+                   help="a (no currents), b (GP currents), c (sigma 0.25), d (strong GP "
+                   f"currents, RMS 0.8 v) (default: {settings})")
     p.add_argument("--seed", type=nonneg_int, default=0, help="seed of the episodes (CRN)")
     p.add_argument("--dt", type=positive_float, default=None,
                    help="control step (default: the env's)")
     p.add_argument("--torch-threads", type=positive_int, default=1, help="torch threads for PPO")
+
+
+def _add_evaluate_args(p: argparse.ArgumentParser) -> None:
+    """``auv-gym evaluate``'s own arguments (beside the mission and agent ones)."""
+    p.add_argument("--episodes", type=positive_int, default=None,
+                   help=f"episodes per mission (default {DEFAULT_EPISODES}, "
+                   f"{FULL_EPISODES} with --full)")
+    p.add_argument("--out", default=DEFAULT_REPORT_DIR, help="report folder")
+    p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    p.add_argument("--full", action="store_true",
+                   help="the oracle on every leg of every mission in every setting")
+    p.add_argument("--oracle-legs", type=positive_int, default=DEFAULT_ORACLE_LEGS,
+                   help="without --full: the oracle runs the first this many legs of the "
+                   f"SA-planned missions (default {DEFAULT_ORACLE_LEGS})")
+    p.add_argument("--oracle-settings", default=DEFAULT_ORACLE_SETTINGS,
+                   help="without --full: the settings the oracle runs in (default "
+                   f"{DEFAULT_ORACLE_SETTINGS}: GP currents at RMS 0.4 v and 0.8 v)")
+    p.add_argument("--oracle-h", type=positive_float, default=0.025,
+                   help="the oracle's grid step (solve_leg's h; default 0.025)")
+    p.add_argument("--oracle-n-theta", type=positive_int, default=64,
+                   help="the oracle's headings (solve_leg's n_theta; default 64)")
+    p.add_argument("--oracle-cache-dir", default="",
+                   help="folder of the oracle's solved legs (default: the HJB cache folder)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar or solve lines")
 
 
 def add_train_arguments(p: argparse.ArgumentParser) -> None:
@@ -123,7 +163,10 @@ def add_train_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The ``auv-gym`` parser with its six subcommands (it imports no library module)."""
+    """The ``auv-gym`` parser with its seven subcommands (it imports no library module but
+    the sweep's argument definitions)."""
+    from baselines.sweep.cli import add_sweep_arguments
+
     parser = ArgumentParser(
         prog="auv-gym", description="AUVWaypoint-v0 benchmark: PPO vs the paper's HJB feedback"
     )
@@ -131,10 +174,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("evaluate", help="benchmark the agents (the README's main command)")
     _add_mission_args(p)
-    p.add_argument("--episodes", type=positive_int, default=DEFAULT_EPISODES,
-                   help="episodes per mission")
-    p.add_argument("--out", default=DEFAULT_REPORT_DIR, help="report folder")
-    p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    _add_evaluate_args(p)
     p.set_defaults(func=cmd_evaluate)
 
     p = sub.add_parser("plan", help="plan SA missions on the default field")
@@ -175,31 +215,54 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_figures)
 
     p = sub.add_parser("demo", help="one episode per agent on one mission, drawn as Fig. 6")
-    _add_mission_args(p)
+    _add_mission_args(p, DEMO_AGENTS, DEMO_SETTINGS)
     p.add_argument("--mission", default="", help="mission name (default: the first)")
     p.add_argument("--out", default="reports/demo.png", help="the PNG file")
     p.set_defaults(func=cmd_demo)
+
+    p = sub.add_parser("sweep", help="resumable sweeps (training runs, tasks) on Ray or a pool")
+    add_sweep_arguments(p)
+    p.set_defaults(func=cmd_sweep)
     return parser
 # fmt: on
 
 
+def cmd_sweep(args: argparse.Namespace) -> int:
+    """:func:`baselines.sweep.cmd_sweep`; a ``TypeError`` of its task specs is a user error."""
+    from baselines.sweep import cmd_sweep as run
+
+    try:
+        return run(args)
+    except TypeError as exc:
+        raise UsageError(str(exc)) from exc
+
+
 def main(argv: Sequence[str] | None = None) -> None:
-    """Run one subcommand; a user error (:data:`USER_ERRORS`) exits 2 with one line."""
+    """Run one subcommand; a user error (:data:`USER_ERRORS`) exits 2 with one line; a
+    subcommand that returns a nonzero status (``sweep`` with failed tasks) exits with it."""
     parser = build_parser()
     argv = list(sys.argv[1:] if argv is None else argv)
     args = parser.parse_args(argv)
     args.argv = argv
     try:
-        args.func(args)
+        status = args.func(args)
     except USER_ERRORS as exc:
         if os.environ.get("AUV_GYM_DEBUG"):
             raise
         parser.exit(2, f"auv-gym {args.command}: error: {one_line(exc)}\n")
+    if isinstance(status, int) and status:
+        sys.exit(status)
 
 
 __all__ = [
     "DEFAULT_AGENTS",
     "DEFAULT_EPISODES",
+    "DEFAULT_ORACLE_LEGS",
+    "DEFAULT_ORACLE_SETTINGS",
+    "DEFAULT_SETTINGS",
+    "DEMO_AGENTS",
+    "DEMO_SETTINGS",
+    "FULL_EPISODES",
     "DEFAULT_PLAN_DIR",
     "DEFAULT_RANDOM_MISSIONS",
     "DEFAULT_REPORT_DIR",
@@ -218,6 +281,7 @@ __all__ = [
     "cmd_figures",
     "cmd_plan",
     "cmd_solve",
+    "cmd_sweep",
     "cmd_train",
     "in_package",
     "main",

@@ -8,70 +8,22 @@ import time
 from pathlib import Path
 from typing import Any
 
-from baselines.cli.args import PACKAGE_DIR, UsageError, check_out_dir, check_out_file, in_package
+from baselines.cli.args import UsageError, check_out_dir, check_out_file, in_package
+from baselines.cli.evaluate import agent_paths, benchmark_settings, build_agents
+from baselines.cli.evaluate import cmd_evaluate as cmd_evaluate  # its earlier import path
 
 
 # ------------------------------------------------------------------ shared pieces
 def _settings(names: str) -> list[Any]:
-    from baselines.evaluate import FIG6_SETTINGS
-
-    by_name = {s.name: s for s in FIG6_SETTINGS}
-    by_name.update({s.name.split("_")[0]: s for s in FIG6_SETTINGS})  # "a", "b", "c"
-    wanted = [x.strip() for x in names.split(",") if x.strip()]
-    if not wanted:
-        raise UsageError(f"--settings must name at least one of {sorted(by_name)}; got {names!r}")
-    out = []
-    for n in wanted:
-        if n not in by_name:
-            raise UsageError(f"--settings: unknown setting {n!r}; allowed: {sorted(by_name)}")
-        if by_name[n] in out:
-            raise UsageError(f"--settings: {by_name[n].name} given twice in {names!r}")
-        out.append(by_name[n])
-    return out
+    return benchmark_settings(names)
 
 
 def _agent_paths(names: str, models_dir: str | None) -> dict[str, Path | None]:
-    """Agent name -> model file (``None`` for HJB), every file checked to exist."""
-    models = Path(models_dir) if models_dir is not None else PACKAGE_DIR / "models"
-    wanted = [x.strip() for x in names.split(",") if x.strip()]
-    if not wanted:
-        raise UsageError(f"--agents must name at least one agent; got {names!r}")
-    out: dict[str, Path | None] = {}
-    for n in wanted:
-        if n.upper() == "HJB":
-            name, path = "HJB", None
-        elif n.endswith(".zip"):
-            name, path = Path(n).stem, Path(n)
-        else:
-            from baselines.training.hyperparams import SETTINGS
-
-            setting = n.removeprefix("PPO-").removeprefix("ppo-")
-            if setting not in SETTINGS:
-                raise UsageError(
-                    f"--agents: {n!r} is not HJB, PPO-<setting> ({', '.join(SETTINGS)}) or a .zip"
-                )
-            name, path = f"PPO-{setting}", models / f"ppo_{setting}.zip"
-        if path is not None and not path.is_file():
-            raise UsageError(f"--agents: {n}: no model file at {path}")
-        if name in out:
-            raise UsageError(f"--agents: {name} given twice in {names!r}")
-        out[name] = path
-    return out
+    return agent_paths(names, models_dir)
 
 
 def _agents(paths: dict[str, Path | None]) -> dict[str, Any]:
-    from baselines.evaluate import Agent
-
-    agents = {}
-    for name, path in paths.items():
-        if path is None:
-            agents[name] = Agent.hjb()
-            continue
-        try:
-            agents[name] = Agent.ppo(name, path)
-        except (ValueError, OSError, EOFError, KeyError) as exc:  # a damaged zip
-            raise UsageError(f"--agents: cannot load {path}: {exc}") from exc
-    return agents
+    return build_agents(paths, {})
 
 
 def _missions(args: argparse.Namespace) -> dict[str, Any]:
@@ -107,30 +59,6 @@ def _base_config(dt: float | None) -> Any:
 
 
 # ------------------------------------------------------------------ commands
-def cmd_evaluate(args: argparse.Namespace) -> None:
-    from auv_gym.fields import UncertaintyField
-    from baselines.evaluate import evaluate, write_report
-
-    t0 = time.perf_counter()
-    settings = _settings(args.settings)
-    base = _base_config(args.dt)
-    out = check_out_dir(args.out)
-    missions = _missions(args)
-    paths = _agent_paths(args.agents, args.models_dir)
-    _torch_threads(args.torch_threads)
-    agents = _agents(paths)
-    print(
-        f"evaluating {list(agents)} on {len(missions)} missions x {len(settings)} settings x "
-        f"{args.episodes} episodes (dt = {base.dt}, seed {args.seed})"
-    )
-    ev = evaluate(agents, missions, settings, args.episodes, args.seed, base_config=base)
-    extra = {"command": shlex.join(["auv-gym", *args.argv]), "models": _model_records(paths)}
-    write_report(
-        ev, out, figures=not args.no_figures, background=UncertaintyField.default(), extra=extra
-    )
-    print(f"total {time.perf_counter() - t0:.0f} s")
-
-
 def _model_records(paths: dict[str, Path | None]) -> dict[str, Any]:
     import json
 

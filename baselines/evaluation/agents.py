@@ -4,7 +4,14 @@ An agent's predictor has SB3's ``predict``. A *privileged* predictor also has
 ``bind(env)``: the harness calls it with the native vector environment after the reset
 that starts a batch's episodes and before the first ``predict``, so it can read the
 episodes' missions, current fields and world state from the env (the observation stays
-the env's).
+the env's). A predictor with ``set_active(mask)`` is told before every ``predict`` which
+sub-environments (an ``(N,)`` bool mask) are still in the episode that counts; it need not
+act for the others (their actions are ignored), so an oracle solves nothing for the
+episodes that autoresets start.
+
+The benchmark's agents (:func:`benchmark_agent`): the blind HJB feedback (``"HJB"``), the
+heading law ``clip(3 phi)`` (``"heading-law"``), the current-compensating law
+(``"compensating"``), the shipped PPO models and the world-frame HJB oracle (``"oracle"``).
 """
 
 from __future__ import annotations
@@ -22,6 +29,9 @@ from auv_gym.config import AUVConfig
 REFERENCE_AGENT = "HJB"
 #: Name of the current-aware optimum (the oracle) in the normalised score, by default.
 ORACLE_AGENT = "oracle"
+#: Names of the classical guidance laws (:mod:`baselines.classical`).
+HEADING_LAW_AGENT = "heading-law"
+COMPENSATING_AGENT = "compensating"
 
 
 class Predictor(Protocol):
@@ -80,14 +90,21 @@ BENCHMARK_SETTINGS: tuple[Setting, ...] = (*FIG6_SETTINGS, STRONG_CURRENTS)
 class Agent:
     """A named agent: ``build(config)`` returns its predictor for one setting's config.
 
-    ``obs_mode`` is the observation the predictor acts on (``"paper"`` or ``"extended"``);
-    the environment is made with it.
+    ``obs_mode`` is the observation the predictor acts on (``"paper"``, ``"extended"``, or
+    another of the env's modes); the environment is made with it and with ``obs_config``,
+    further AUVConfig fields of the observation (e.g. a patch observation's size), applied
+    on top of each setting's config.
     """
 
     name: str
     obs_mode: str
     build: Callable[[AUVConfig], Predictor]
     description: str = ""
+    obs_config: dict[str, Any] = field(default_factory=dict)
+
+    def env_config(self, config: AUVConfig) -> AUVConfig:
+        """``config`` with this agent's observation (``obs_mode`` and ``obs_config``)."""
+        return config.replace(**{**self.obs_config, "obs_mode": self.obs_mode})
 
     @classmethod
     def fixed(cls, name: str, predictor: Any, obs_mode: str | None = None) -> Agent:
@@ -117,12 +134,73 @@ class Agent:
 
     @classmethod
     def ppo(cls, name: str, path: str | Path) -> Agent:
-        """A saved SB3 PPO model (``PPO.load`` alone; it acts on raw observations)."""
+        """A saved SB3 PPO model (``PPO.load`` alone; it acts on raw observations).
+
+        Its observation is the one its training record (``<model>.json`` beside the zip)
+        names: ``env_kwargs["obs_mode"]`` and the ``env_kwargs`` fields of the observation
+        (:data:`OBS_FIELDS_PREFIXES`); without a record it is inferred from the model's
+        observation space.
+        """
         from stable_baselines3 import PPO
 
         model = PPO.load(str(path), device="cpu")
-        agent = cls.fixed(name, model)
-        return cls(agent.name, agent.obs_mode, agent.build, f"PPO {Path(path).name}")
+        obs_mode, obs_config = _recorded_observation(Path(path))
+        agent = cls.fixed(name, model, obs_mode)
+        return cls(agent.name, agent.obs_mode, agent.build, f"PPO {Path(path).name}", obs_config)
+
+    @classmethod
+    def heading_law(cls, name: str = HEADING_LAW_AGENT, k: float = 3.0) -> Agent:
+        """``u = clip(k phi)`` (:class:`baselines.classical.HeadingLawAgent`)."""
+        from baselines.classical import HeadingLawAgent
+
+        law = HeadingLawAgent(k)
+        return cls(name, "paper", lambda _cfg: law, f"heading law clip({k:g} phi)")
+
+    @classmethod
+    def compensating(cls, name: str = COMPENSATING_AGENT, k: float = 3.0) -> Agent:
+        """The privileged current-compensating law
+        (:class:`baselines.classical.CurrentCompensatingAgent`), a fresh one per batch."""
+        from baselines.classical import CurrentCompensatingAgent
+
+        return cls(
+            name, "paper", lambda _cfg: CurrentCompensatingAgent(k),
+            f"current-compensating law, gain {k:g} (privileged)",
+        )  # fmt: skip
+
+    @classmethod
+    def oracle(cls, name: str = ORACLE_AGENT, **options: Any) -> Agent:
+        """The world-frame HJB oracle (:class:`baselines.oracle.HJBOracleAgent`, privileged).
+
+        ``options`` go to :class:`~baselines.oracle.HJBOracleAgent` (``h``, ``n_theta``,
+        ``margin``, ``tol``, ``cache``, ``cache_dir``, ``progress``). One agent serves every
+        setting: its solved legs are kept by (physics, leg, current placement).
+        """
+        from baselines.oracle import HJBOracleAgent
+
+        agent = HJBOracleAgent(**options)
+        return cls(name, "paper", lambda _cfg: agent, f"world-frame HJB oracle {agent!r}")
+
+
+#: ``env_kwargs`` keys of a training record that describe the observation (beside
+#: ``obs_mode``): fields whose names start with one of these.
+OBS_FIELDS_PREFIXES = ("obs_", "patch")
+
+
+def _recorded_observation(path: Path) -> tuple[str | None, dict[str, Any]]:
+    """``(obs_mode, other observation fields)`` from a model's training record, if any."""
+    import json
+
+    record = path.with_suffix(".json")
+    if not record.is_file():
+        return None, {}
+    try:
+        kwargs = json.loads(record.read_text(encoding="utf-8")).get("env_kwargs") or {}
+    except (ValueError, AttributeError) as exc:
+        raise ValueError(f"{record}: not a readable training record ({exc})") from exc
+    mode = kwargs.get("obs_mode")
+    extra = {k: v for k, v in kwargs.items()
+             if k != "obs_mode" and k.startswith(OBS_FIELDS_PREFIXES)}  # fmt: skip
+    return (str(mode) if mode is not None else None), extra
 
 
 def as_agent(name: str, agent: Any) -> Agent:

@@ -83,18 +83,19 @@ def cost_figure(ev: Evaluation, path: Path, reference: str = REFERENCE_AGENT) ->
     ref_missions = set(ev.missions_of(reference)) if has_ref else set()
     for k, s in enumerate(ev.settings):
         ax = axes[0][k]
+        here = [a for a in ev.agents if ev.runs(a, s.name)]
         data = [[r.cost for r in ev.episodes if r.agent == a and r.setting == s.name]
-                for a in ev.agents]  # fmt: skip
+                for a in here]  # fmt: skip
         ax.boxplot(data, showfliers=False)
-        ax.set_xticks(range(1, len(ev.agents) + 1), ev.agents)
+        ax.set_xticks(range(1, len(here) + 1), here, rotation=30, fontsize=8)
         for j, d in enumerate(data):
             ax.plot(1 + j + rng.uniform(-0.15, 0.15, len(d)), d, ".", ms=3, alpha=0.5)
         ax.set_title(s.label)
         ax.set_ylabel("mission cost")
-        if not has_ref:
+        if not has_ref or not ev.runs(reference, s.name):
             continue
         ax2 = axes[1][k]
-        for a in ev.agents:
+        for a in here:
             if a != reference:
                 keys = [(m, e) for m in ev.missions_of(a) if m in ref_missions
                         for e in range(ev.n_episodes)]  # fmt: skip

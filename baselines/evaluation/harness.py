@@ -17,7 +17,8 @@ one sub-environment per episode, missions given per sub-environment). A sub-envi
 counted up to the end of its *first* episode only; its NEXT_STEP autoreset afterwards is
 ignored (its actions are 0 and its rewards are not added). A predictor with ``bind(env)``
 (a privileged agent) is bound to the batch's env after its reset, before the first
-``predict``.
+``predict``; one with ``set_active(mask)`` gets, before every ``predict``, the ``(N,)``
+mask of the sub-environments still in their first episode.
 """
 
 from __future__ import annotations
@@ -140,7 +141,9 @@ def run_batch(
     (one ``(field, shift_x, shift_y, symmetry)`` per sub-environment) fixes the current
     placements through the env's ``"current_placements"`` reset option; the episodes'
     other draws (heading, noise) still follow their seeds. A predictor with ``bind`` is
-    bound to the env (``predictor.bind(env)``) after the reset.
+    bound to the env (``predictor.bind(env)``) after the reset; a predictor with
+    ``set_active`` is given the mask of the sub-environments still running their first
+    episode before each ``predict``.
     """
     from auv_gym.envs.vector import AUVWaypointVectorEnv
 
@@ -154,8 +157,11 @@ def run_batch(
     bind = getattr(predictor, "bind", None)
     if callable(bind):
         bind(venv)
+    set_active = getattr(predictor, "set_active", None)
     roll = _Rollout(info, np.array([len(m) - 1 for m in missions]), track)
     while not roll.done.all():
+        if callable(set_active):
+            set_active(~roll.done)
         action, _ = predictor.predict(obs, deterministic=True)
         action = np.asarray(action, dtype=np.float32).reshape(n, 1)
         action[roll.done] = 0.0
@@ -265,26 +271,38 @@ def _check_evaluate_args(
     seed: int,
     agent_missions: Mapping[str, Sequence[str]] | None,
 ) -> tuple[int, int, dict[str, list[str]]]:
-    """Checks :func:`evaluate`'s arguments: ``(episodes, seed, agent_missions as lists)``."""
+    """Checks :func:`evaluate`'s arguments: ``(episodes, seed, agent_missions as lists)``
+    (``agent_settings`` is checked the same way by :func:`_restrict`)."""
     episodes = check_int("episodes", episodes, 1, 100_000)
     seed = check_int("seed", seed, 0)
     if not agents:
         raise ValueError("agents must name at least one agent")
     if not missions:
         raise ValueError("missions must name at least one mission")
+    return episodes, seed, _restrict("agent_missions", "mission", agents, agent_missions, missions)
+
+
+def _restrict(
+    what: str,
+    kind: str,
+    agents: Mapping[str, Any],
+    chosen_by: Mapping[str, Sequence[str]] | None,
+    names: Sequence[str] | Mapping[str, Any],
+) -> dict[str, list[str]]:
+    """``chosen_by`` checked (agents known, each a non-empty list of known ``names``), as
+    lists in the order of ``names``."""
     out: dict[str, list[str]] = {}
-    for name, chosen in (agent_missions or {}).items():
+    allowed = list(names)
+    for name, chosen in (chosen_by or {}).items():
         if name not in agents:
-            raise ValueError(f"agent_missions: {name!r} is not an agent; agents: {list(agents)}")
+            raise ValueError(f"{what}: {name!r} is not an agent; agents: {list(agents)}")
         if isinstance(chosen, str) or not chosen:
-            raise ValueError(f"agent_missions[{name!r}] must be a non-empty list of mission names")
-        unknown = [m for m in chosen if m not in missions]
+            raise ValueError(f"{what}[{name!r}] must be a non-empty list of {kind} names")
+        unknown = [m for m in chosen if m not in allowed]
         if unknown:
-            raise ValueError(
-                f"agent_missions[{name!r}]: unknown missions {unknown}; missions: {list(missions)}"
-            )
-        out[name] = [m for m in missions if m in set(chosen)]
-    return episodes, seed, out
+            raise ValueError(f"{what}[{name!r}]: unknown {kind}s {unknown}; {kind}s: {allowed}")
+        out[name] = [m for m in allowed if m in set(chosen)]
+    return out
 
 
 class _Batch(NamedTuple):
@@ -312,7 +330,7 @@ def _batch(
 
 def _run_job(ev: Evaluation, agent: Agent, setting: Setting, fixed: Any) -> None:
     """Run ``agent`` in ``setting`` on its missions and add the results to ``ev``."""
-    cfg = setting.config(ev.base_config).replace(obs_mode=agent.obs_mode)
+    cfg = agent.env_config(setting.config(ev.base_config))
     batch = _batch(ev, ev.missions_of(agent.name), fixed)
     first = [j * ev.n_episodes for j in range(len(batch.names))]
     t0 = time.perf_counter()
@@ -341,6 +359,7 @@ def evaluate(
     progress: bool = True,
     fixed_current: bool = False,
     agent_missions: Mapping[str, Sequence[str]] | None = None,
+    agent_settings: Mapping[str, Sequence[str]] | None = None,
 ) -> Evaluation:
     """Every agent on every (setting, mission), ``episodes`` episodes each, same seeds.
 
@@ -355,8 +374,11 @@ def evaluate(
     a privileged agent's solves are per (mission, leg); headings and noise still vary per
     episode (common random numbers). ``agent_missions`` restricts an agent to some of the
     missions (e.g. an expensive oracle to a subset); the others run every mission.
+    ``agent_settings`` likewise restricts an agent to some settings (by name).
     """
     episodes, seed, chosen = _check_evaluate_args(agents, missions, episodes, seed, agent_missions)
+    in_settings = _restrict("agent_settings", "setting", agents, agent_settings,
+                            [s.name for s in settings])  # fmt: skip
     base = base_config or AUVConfig()
     resolved = {name: as_agent(name, a) for name, a in agents.items()}
     ev = Evaluation(
@@ -364,9 +386,9 @@ def evaluate(
         missions={name: coerce_mission(m, base) for name, m in missions.items()},
         n_episodes=episodes, seed=seed, base_config=base, trajectories={}, placements={},
         wall_time={}, mission_kinds={name: mission_kind(m) for name, m in missions.items()},
-        fixed_current=fixed_current, agent_missions=chosen,
+        fixed_current=fixed_current, agent_missions=chosen, agent_settings=in_settings,
     )  # fmt: skip
-    jobs = [(a, s) for s in settings for a in resolved.values()]
+    jobs = [(a, s) for s in settings for a in resolved.values() if ev.runs(a.name, s.name)]
     bar = _progress_bar(len(jobs)) if progress else None
     fixed: dict[str, Any] = {}
     for agent, setting in jobs:

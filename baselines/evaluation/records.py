@@ -124,7 +124,8 @@ class Evaluation:
     figures); ``placements[(setting, mission)]`` episode 0's current placement (with
     ``fixed_current``, every episode's); ``mission_kinds[mission]`` the mission's kind
     (:mod:`baselines.evaluation.missions`); ``agent_missions[agent]`` the missions an agent
-    ran when not all of them (absent: all).
+    ran when not all of them (absent: all); ``agent_settings[agent]`` likewise the settings
+    (names) an agent ran when not all of them.
     """
 
     episodes: list[EpisodeRecord]
@@ -140,6 +141,12 @@ class Evaluation:
     mission_kinds: dict[str, str] = field(default_factory=dict)
     fixed_current: bool = False
     agent_missions: dict[str, list[str]] = field(default_factory=dict)
+    agent_settings: dict[str, list[str]] = field(default_factory=dict)
+
+    def runs(self, agent: str, setting: str) -> bool:
+        """Whether ``agent`` ran in the setting named ``setting``."""
+        chosen = self.agent_settings.get(agent)
+        return agent in self.agents and (chosen is None or setting in chosen)
 
     def missions_of(self, agent: str) -> list[str]:
         """The missions ``agent`` ran, in evaluation order."""

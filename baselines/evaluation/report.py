@@ -41,6 +41,7 @@ def _fmt_rate(stat: Rate) -> str:
 
 
 def _preamble(summary: Summary) -> str:
+    labels = {s.name: s.label for s in summary.settings}
     return (
         f"Mission cost = −return = eq. 9 summed over legs + boundary penalty; "
         f"{summary.episodes_per_mission} episodes per mission, common random numbers "
@@ -59,6 +60,11 @@ def _preamble(summary: Summary) -> str:
             f"{', '.join(f'`{m}`' for m in ms)}."
             for a, ms in summary.agent_missions.items()
         )
+        + "".join(
+            f" `{a}` ran only in the settings {', '.join(labels.get(s, s) for s in ss)}."
+            for a, ss in summary.agent_settings.items()
+        )
+        + "".join(f" {note}" for note in (summary.run or {}).get("notes", []))
     )
 
 
@@ -219,7 +225,8 @@ def write_report(
     and ``scores.csv`` when ``oracle`` (and ``reference``, the blind agent) was evaluated.
 
     Returns the paths by kind. ``extra`` is stored under ``"run"`` in the summary (e.g. the
-    command line and the models' records).
+    command line and the models' records); its ``"notes"`` (a list of sentences) are also
+    stated in the table's preamble.
     """
     from baselines.evaluation.figures import cost_figure, fig6
 
@@ -340,4 +347,5 @@ def load_evaluation(out_dir: str | Path) -> Evaluation:
         mission_kinds=_kinds_of(summary),
         fixed_current=bool(summary.get("fixed_current", False)),
         agent_missions={k: list(v) for k, v in summary.get("agent_missions", {}).items()},
+        agent_settings={k: list(v) for k, v in summary.get("agent_settings", {}).items()},
     )

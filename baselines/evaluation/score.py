@@ -116,7 +116,7 @@ def normalised_scores(
     ev: Evaluation, blind: str = REFERENCE_AGENT, oracle: str = ORACLE_AGENT
 ) -> list[NormalisedScore]:
     """Every agent's :class:`NormalisedScore` per setting and score scope (empty unless
-    both ``blind`` and ``oracle`` were evaluated)."""
+    both ``blind`` and ``oracle`` were evaluated; only in the settings both ran)."""
     if blind not in ev.agents or oracle not in ev.agents:
         return []
     costs = {(r.agent, r.setting, r.mission, r.episode): r.cost for r in ev.episodes}
@@ -127,10 +127,12 @@ def normalised_scores(
 
     out = []
     for s in ev.settings:
+        if not (ev.runs(blind, s.name) and ev.runs(oracle, s.name)):
+            continue
         for scope, ms in score_scopes(ev, oracle).items():
             b, o = per_mission(blind, s.name, ms), per_mission(oracle, s.name, ms)
             for a in ev.agents:
-                if not set(ms) <= set(ev.missions_of(a)):
+                if not ev.runs(a, s.name) or not set(ms) <= set(ev.missions_of(a)):
                     continue
                 own = per_mission(a, s.name, ms)
                 imp, gap, score, half, ok = score_of(b, o, own)

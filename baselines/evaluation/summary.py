@@ -36,7 +36,7 @@ class Summary(Keyed):
 
     ``current_placements[setting][mission]``: the mission's fixed current placement
     (with ``fixed_current``; episode 0's otherwise). ``agent_missions``: the agents that
-    ran only some missions, with those missions.
+    ran only some missions, with those missions; ``agent_settings`` likewise the settings.
     """
 
     confidence: float
@@ -58,6 +58,7 @@ class Summary(Keyed):
     fixed_current: bool = False
     current_placements: dict[str, dict[str, PlacementTuple | None]] = field(default_factory=dict)
     agent_missions: dict[str, list[str]] = field(default_factory=dict)
+    agent_settings: dict[str, list[str]] = field(default_factory=dict)
 
     def scopes(self) -> list[str]:
         """``"all"``, then ``"group:<kind>"`` per group, then each mission's name."""
@@ -84,6 +85,7 @@ class Summary(Keyed):
                 for s, by in self.current_placements.items()
             },
             "agent_missions": {k: list(v) for k, v in self.agent_missions.items()},
+            "agent_settings": {k: list(v) for k, v in self.agent_settings.items()},
         }
         if self.oracle is not None:
             out["oracle"] = self.oracle
@@ -102,6 +104,8 @@ def _groups_and_pairs(ev: Evaluation, reference: str) -> tuple[list[GroupStats],
     ran = {a: set(ev.missions_of(a)) for a in ev.agents}
     for s in ev.settings:
         for a in ev.agents:
+            if not ev.runs(a, s.name):
+                continue
             for scope, ms in scopes.items():
                 chosen = set(ms)
                 if not chosen <= ran[a]:
@@ -109,7 +113,7 @@ def _groups_and_pairs(ev: Evaluation, reference: str) -> tuple[list[GroupStats],
                 recs = [r for r in ev.episodes
                         if r.agent == a and r.setting == s.name and r.mission in chosen]  # fmt: skip
                 groups.append(group_stats(a, s.name, scope, recs, ms))
-                if reference in ev.agents and a != reference and chosen <= ran[reference]:
+                if a != reference and ev.runs(reference, s.name) and chosen <= ran[reference]:
                     paired.append(
                         paired_stats(index, a, reference, s.name, scope, ms, ev.n_episodes)
                     )
@@ -138,4 +142,5 @@ def summarize(
         scores=normalised_scores(ev, reference, oracle) if has_oracle else [],
         fixed_current=ev.fixed_current, current_placements=placements,
         agent_missions={k: list(v) for k, v in ev.agent_missions.items()},
+        agent_settings={k: list(v) for k, v in ev.agent_settings.items()},
     )  # fmt: skip

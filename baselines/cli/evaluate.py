@@ -1,0 +1,221 @@
+"""``auv-gym evaluate``: the benchmark tiers, its agents and the oracle's share of the run.
+
+The settings are :data:`baselines.evaluation.BENCHMARK_SETTINGS`: the three Fig. 6 cases
+(``a``, ``b``, ``c``) and the strong-current tier (``d``, RMS 0.8 v). The agents are named
+in ``--agents``: ``HJB`` (the paper's blind feedback), ``heading-law`` (``clip(3 phi)``),
+``compensating`` (the privileged current-compensating law), ``PPO-<name>`` (the shipped
+``ppo_<name>.zip``), ``PPO-*`` (every shipped PPO model), a model ``.zip`` path, and
+``oracle`` (the world-frame HJB feedback in the episode's true current).
+
+With the oracle, every mission meets one fixed current placement per setting (episode 0's,
+recorded in ``summary.json``) and the noise varies per episode, so the oracle's solves are
+per (setting, mission, leg) and cached on disk. By default it runs on the first
+``--oracle-legs`` legs of the SA-planned missions, as extra missions that every agent runs
+too (so its score is paired), and only in the current tiers ``--oracle-settings`` (default
+``b,d``: GP currents at RMS 0.4 v and 0.8 v, sigma 0.05; at sigma = 0.25 a leg's solve
+takes 5-25 s instead of 0.5-4 s, as the stronger diffusion slows the sweeps' contraction);
+``--full`` runs it on every leg of every mission in every setting, with more episodes.
+"""
+
+from __future__ import annotations
+
+import argparse
+import shlex
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+from baselines.cli.args import PACKAGE_DIR, UsageError, check_out_dir
+
+#: Defaults of ``auv-gym evaluate`` (the README's main command).
+DEFAULT_EPISODES = 16
+#: Episodes per mission under ``--full``.
+FULL_EPISODES = 64
+DEFAULT_SETTINGS = "a,b,c,d"
+DEFAULT_AGENTS = "HJB,heading-law,compensating,PPO-*,oracle"
+#: Legs of each SA-planned mission the oracle runs by default.
+DEFAULT_ORACLE_LEGS = 2
+#: Settings the oracle runs in by default (the 0.4 v and 0.8 v current tiers).
+DEFAULT_ORACLE_SETTINGS = "b,d"
+#: The agents that are not model files, by lower-case name (aliases included).
+BUILTIN_AGENTS = {"hjb": "HJB", "heading-law": "heading-law", "heading": "heading-law",
+                  "compensating": "compensating", "oracle": "oracle"}  # fmt: skip
+#: Shipped PPO models listed first by ``PPO-*`` (the rest follow in name order).
+PPO_FIRST = ("paper", "extended")
+
+
+def benchmark_settings(names: str, flag: str = "--settings") -> list[Any]:
+    """The settings ``names`` (comma-separated ``a``..``d`` or full names) in that order;
+    errors name ``flag``."""
+    from baselines.evaluation import BENCHMARK_SETTINGS
+
+    by_name = {s.name: s for s in BENCHMARK_SETTINGS}
+    by_name.update({s.name.split("_")[0]: s for s in BENCHMARK_SETTINGS})  # "a" .. "d"
+    wanted = [x.strip() for x in names.split(",") if x.strip()]
+    if not wanted:
+        raise UsageError(f"{flag} must name at least one of {sorted(by_name)}; got {names!r}")
+    out = []
+    for n in wanted:
+        if n not in by_name:
+            raise UsageError(f"{flag}: unknown setting {n!r}; allowed: {sorted(by_name)}")
+        if by_name[n] in out:
+            raise UsageError(f"{flag}: {by_name[n].name} given twice in {names!r}")
+        out.append(by_name[n])
+    return out
+
+
+def shipped_ppo(models: Path) -> dict[str, Path]:
+    """``{"PPO-<name>": models/ppo_<name>.zip}`` of every PPO model in ``models``."""
+    found = {p.stem.removeprefix("ppo_"): p for p in sorted(models.glob("ppo_*.zip"))}
+    order = [n for n in PPO_FIRST if n in found] + [n for n in found if n not in PPO_FIRST]
+    return {f"PPO-{n}": found[n] for n in order}
+
+
+def agent_paths(names: str, models_dir: str | None) -> dict[str, Path | None]:
+    """Agent name -> model file (``None`` for the built-in agents), every file checked."""
+    models = Path(models_dir) if models_dir is not None else PACKAGE_DIR / "models"
+    wanted = [x.strip() for x in names.split(",") if x.strip()]
+    if not wanted:
+        raise UsageError(f"--agents must name at least one agent; got {names!r}")
+    out: dict[str, Path | None] = {}
+    for n in wanted:
+        if n.lower() in BUILTIN_AGENTS:
+            found: dict[str, Path | None] = {BUILTIN_AGENTS[n.lower()]: None}
+        elif n.endswith(".zip"):
+            found = {Path(n).stem: Path(n)}
+        elif n in ("PPO-*", "ppo-*"):
+            found = dict(shipped_ppo(models))
+        elif n.startswith(("PPO-", "ppo-")):
+            name = n[4:]
+            found = {f"PPO-{name}": models / f"ppo_{name}.zip"}
+        else:
+            raise UsageError(
+                f"--agents: {n!r} is not one of {sorted(set(BUILTIN_AGENTS.values()))}, "
+                f"PPO-<name> (a shipped ppo_<name>.zip), PPO-* or a .zip"
+            )
+        for name, path in found.items():
+            if path is not None and not path.is_file():
+                raise UsageError(f"--agents: {n}: no model file at {path}")
+            if name in out:
+                raise UsageError(f"--agents: {name} given twice in {names!r}")
+            out[name] = path
+    return out
+
+
+def build_agents(paths: dict[str, Path | None], oracle: dict[str, Any]) -> dict[str, Any]:
+    """The :class:`~baselines.evaluation.Agent` of each name; ``oracle``: its options."""
+    from baselines.evaluate import Agent
+
+    builtin: dict[str, Any] = {"HJB": Agent.hjb, "heading-law": Agent.heading_law,
+               "compensating": Agent.compensating}  # fmt: skip
+    agents = {}
+    for name, path in paths.items():
+        if name == "oracle":
+            agents[name] = Agent.oracle(**oracle)
+        elif path is None:
+            agents[name] = builtin[name]()
+        else:
+            try:
+                agents[name] = Agent.ppo(name, path)
+            except (ValueError, OSError, EOFError, KeyError) as exc:  # a damaged zip
+                raise UsageError(f"--agents: cannot load {path}: {exc}") from exc
+    return agents
+
+
+def oracle_share(
+    args: argparse.Namespace, missions: dict[str, Any], settings: list[Any]
+) -> tuple[dict[str, Any], dict[str, list[str]], dict[str, list[str]], str]:
+    """``(missions, agent_missions, agent_settings, note)`` of a run with the oracle."""
+    from baselines.evaluation import SA_PLANNED, oracle_plan
+
+    if args.full:
+        return dict(missions), {}, {}, "The oracle ran every leg of every mission."
+    sa = {m: src for m, src in missions.items() if getattr(src, "kind", "") == SA_PLANNED}
+    pool = sa or missions
+    cut_all, chosen = oracle_plan(pool, "oracle", legs=args.oracle_legs)
+    cut = {m: cut_all[m] for m in chosen["oracle"]}
+    wanted = {s.name for s in benchmark_settings(args.oracle_settings, "--oracle-settings")}
+    names = [s.name for s in settings if s.name in wanted]
+    if not names:
+        raise UsageError(
+            f"--oracle-settings {args.oracle_settings!r}: none of them is in --settings "
+            f"{args.settings!r}"
+        )
+    kind = "SA-planned" if sa else "listed"
+    labels = ", ".join(s.label for s in settings if s.name in names)
+    note = (
+        f"The oracle ran the first {args.oracle_legs} legs of the {len(pool)} {kind} "
+        f"missions (as missions {', '.join(f'`{m}`' for m in cut)}, which every agent ran "
+        f"too), in {labels} only; `auv-gym evaluate --full` runs it on every leg of every "
+        f"mission in every setting."
+    )
+    return {**missions, **cut}, {"oracle": list(cut)}, {"oracle": names}, note
+
+
+def oracle_options(args: argparse.Namespace) -> dict[str, Any]:
+    """:class:`~baselines.oracle.HJBOracleAgent`'s options from the command line."""
+    cache_dir = args.oracle_cache_dir or None
+    if cache_dir is not None:
+        check_out_dir(cache_dir, "--oracle-cache-dir")
+    return {"h": args.oracle_h, "n_theta": args.oracle_n_theta, "cache": True,
+            "cache_dir": cache_dir, "log": None if args.quiet else _log}  # fmt: skip
+
+
+def _log(message: str) -> None:
+    print(message, file=sys.stderr, flush=True)
+
+
+def oracle_note(options: dict[str, Any]) -> str:
+    """The table's sentence on the oracle's resolution and cache."""
+    from auv_gym.hjb import default_cache_dir
+    from auv_gym.hjb.world import DEFAULT_H, DEFAULT_MARGIN, DEFAULT_N_THETA, DEFAULT_TOL
+
+    h, nt = options["h"], options["n_theta"]
+    res = "the default" if (h, nt) == (DEFAULT_H, DEFAULT_N_THETA) else "a coarser"
+    return (
+        f"Oracle: the world-frame HJB feedback (`solve_leg`, {res} resolution h = {h:g}, "
+        f"{nt} headings, margin {DEFAULT_MARGIN:g}, tol {DEFAULT_TOL:g}), solved once per "
+        f"(setting, mission, leg) in the mission's fixed current and cached in "
+        f"`{options['cache_dir'] or default_cache_dir()}`."
+    )
+
+
+def cmd_evaluate(args: argparse.Namespace) -> None:
+    from auv_gym.config import AUVConfig
+    from auv_gym.fields import UncertaintyField
+    from baselines.cli.commands import _missions, _model_records, _torch_threads
+    from baselines.evaluate import evaluate, write_report
+
+    t0 = time.perf_counter()
+    settings = benchmark_settings(args.settings)
+    base = AUVConfig() if args.dt is None else AUVConfig(dt=args.dt)
+    out = check_out_dir(args.out)
+    missions = _missions(args)
+    paths = agent_paths(args.agents, args.models_dir)
+    episodes = args.episodes or (FULL_EPISODES if args.full else DEFAULT_EPISODES)
+    notes: list[str] = []
+    agent_missions: dict[str, list[str]] = {}
+    agent_settings: dict[str, list[str]] = {}
+    options = oracle_options(args)
+    if "oracle" in paths:
+        missions, agent_missions, agent_settings, note = oracle_share(args, missions, settings)
+        notes += [oracle_note(options), note]
+    _torch_threads(args.torch_threads)
+    agents = build_agents(paths, options)
+    print(
+        f"evaluating {list(agents)} on {len(missions)} missions x {len(settings)} settings x "
+        f"{episodes} episodes (dt = {base.dt}, seed {args.seed})"
+        + ("; " + " ".join(notes) if notes else "")
+    )
+    ev = evaluate(
+        agents, missions, settings, episodes, args.seed, base_config=base,
+        progress=not args.quiet, fixed_current="oracle" in agents,
+        agent_missions=agent_missions, agent_settings=agent_settings,
+    )  # fmt: skip
+    extra = {"command": shlex.join(["auv-gym", *args.argv]), "models": _model_records(paths),
+             "notes": notes, "wall_time_s": round(time.perf_counter() - t0, 1)}  # fmt: skip
+    write_report(
+        ev, out, figures=not args.no_figures, background=UncertaintyField.default(), extra=extra
+    )
+    print(f"total {time.perf_counter() - t0:.0f} s")
