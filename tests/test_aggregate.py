@@ -358,3 +358,12 @@ def test_run_folders_and_models_are_checked(tmp_path):
         discover_runs([tmp_path / "empty"])
     with pytest.raises(ValueError, match="no model file"):
         model_agent("ppo-x-s0", tmp_path / "missing.zip")
+
+
+def test_rliable_import_leaves_pandas_decorator_as_it_was():
+    import pandas.util._decorators as decorators
+
+    before = decorators.deprecate_kwarg
+    library, metrics, plot_utils = _rliable.load()
+    assert decorators.deprecate_kwarg is before
+    assert callable(library.get_interval_estimates) and callable(metrics.aggregate_iqm)
