@@ -230,9 +230,9 @@ def main(argv: Sequence[str] | None = None) -> int:
             shutil.rmtree(work, ignore_errors=True)
     for d, b in zip(shipped, before, strict=True):
         if diff := tree_diff(b, tree_state(d)):
-            results.append(
-                Result("shipped", f"{d.name} unchanged", "accept", DEFECT, f"changed: {diff[:5]}")
-            )
+            # any process writing there during the run counts (the CLI cases use a copy)
+            name = f"real baselines/{d.name} unchanged during the run"
+            results.append(Result("shipped", name, "accept", DEFECT, f"changed: {diff[:5]}"))
     summary = write_outputs(results, Path(args.out), time.perf_counter() - t0)
     print_summary(summary, Path(args.out))
     return 1 if summary["per_class"]["defect"] else 0  # type: ignore[index]
