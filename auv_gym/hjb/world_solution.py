@@ -12,7 +12,6 @@ import hashlib
 import json
 import math
 import os
-import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -20,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from auv_gym.hjb.config import HJBConfig
-from auv_gym.io import write_atomic
+from auv_gym.io import ArchiveError, NpzArchive, write_atomic
 
 LEG_FORMAT_VERSION = 1
 _ARRAYS = ("xs", "ys", "thetas", "value", "control", "history")
@@ -114,6 +113,11 @@ class LegSolution:
             raise ValueError(
                 f"thetas must have shape ({self.n_theta},); got {np.shape(self.thetas)}"
             )
+        for name, arr in (("value", self.value), ("control", self.control)):
+            if not np.all(np.isfinite(arr)):
+                raise ValueError(f"{name} holds non-finite entries (NaN or inf)")
+        if np.any(np.abs(self.control) > 1.0):
+            raise ValueError("control holds entries outside [-1, 1]")
         for name in ("start", "target"):
             if np.shape(getattr(self, name)) != (2,):
                 raise ValueError(
@@ -200,33 +204,28 @@ class LegSolution:
 
         ``FileNotFoundError`` if there is no file; otherwise one ``ValueError`` naming the
         file for anything wrong with it (not a readable ``.npz``, members missing or of the
-        wrong kind, checksum mismatch, another format version, inconsistent shapes).
+        wrong kind or shape -- checked on each member's header before its data are read --,
+        checksum mismatch, another format version, bad metadata, non-finite tables or
+        controls outside ``[-1, 1]``).
         """
         path = Path(path)
         if not path.is_file():
             raise FileNotFoundError(f"no world-frame leg file at {path}")
         try:
-            with np.load(path, allow_pickle=False) as npz:
-                data = {name: npz[name] for name in npz.files}
-            return cls._from_data(data)
-        except (OSError, ValueError, KeyError, TypeError, EOFError, zipfile.BadZipFile) as exc:
+            with NpzArchive(path) as archive:
+                return cls._from_archive(archive)
+        except (ArchiveError, ValueError, KeyError, TypeError, OverflowError) as exc:
             raise ValueError(f"{path} is not a valid world-frame leg file: {exc}") from None
 
     @classmethod
-    def _from_data(cls, data: dict[str, np.ndarray]) -> LegSolution:
-        missing = [k for k in ("config_json", "meta_json", "checksum", *_ARRAYS) if k not in data]
+    def _from_archive(cls, archive: NpzArchive) -> LegSolution:
+        names = ("config_json", "meta_json", "checksum", *_ARRAYS)
+        missing = [k for k in names if k not in archive.names]
         if missing:
             raise ValueError(f"missing member(s) {missing}")
-        for name in ("config_json", "meta_json", "checksum"):
-            if data[name].ndim != 0 or data[name].dtype.kind != "U":
-                raise ValueError(f"{name} is not a string")
-        for name in _ARRAYS:
-            if data[name].dtype.kind != "f":
-                raise ValueError(f"{name} is not a float array")
-        body = {k: v for k, v in data.items() if k != "checksum"}
-        if str(data["checksum"].item()) != cls._checksum(body):
-            raise ValueError("its checksum does not match its contents")
-        meta = json.loads(str(data["meta_json"].item()))
+        texts = {k: archive.read_text(k) for k in ("config_json", "meta_json")}
+        checksum = archive.read_text("checksum", max_chars=64)
+        meta = json.loads(texts["meta_json"])
         if not isinstance(meta, dict):
             raise ValueError("meta_json is not a JSON object")
         if meta.get("format_version") != LEG_FORMAT_VERSION:
@@ -234,8 +233,15 @@ class LegSolution:
                 f"format version {meta.get('format_version')!r}; this auv_gym reads "
                 f"version {LEG_FORMAT_VERSION}"
             )
+        data = _read_arrays(archive)
+        data.update({k: np.array(v) for k, v in texts.items()})
+        if checksum != cls._checksum(data):
+            raise ValueError("its checksum does not match its contents")
+        config = json.loads(texts["config_json"])
+        if not isinstance(config, dict):
+            raise ValueError("config_json is not a JSON object")
         fields: dict[str, Any] = {
-            "config": HJBConfig.from_dict(json.loads(str(data["config_json"].item()))),
+            "config": HJBConfig.from_dict(config),
             "start": np.array(meta["start"], dtype=np.float64),
             "target": np.array(meta["target"], dtype=np.float64),
             "current_key": str(meta["current_key"]),
@@ -244,3 +250,18 @@ class LegSolution:
         fields.update({k: int(meta[k]) for k in _META_INTS})
         fields.update({k: data[k] for k in _ARRAYS})
         return cls(**fields)
+
+
+#: Most nodes along one axis, and most sweeps in a history, read from a file.
+_MAX_AXIS = 100_000
+_MAX_HISTORY = 10_000_000
+
+
+def _read_arrays(archive: NpzArchive) -> dict[str, np.ndarray]:
+    """The float members; the tables' headers are checked against the axes before reading."""
+    out = {k: archive.read(k, ndim=1, kinds="f", max_size=_MAX_AXIS) for k in _ARRAYS[:3]}
+    out["history"] = archive.read("history", ndim=1, kinds="f", max_size=_MAX_HISTORY)
+    shape = (out["thetas"].size, out["xs"].size, out["ys"].size)
+    for name in ("value", "control"):
+        out[name] = archive.read(name, shape=shape, kinds="f")
+    return out
