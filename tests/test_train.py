@@ -44,7 +44,7 @@ TINY: dict[str, dict[str, Any]] = {
 def test_every_setting_has_hyperparameters_with_valid_env_keywords() -> None:
     for s in SETTINGS:
         hp = load_hyperparams(s)
-        assert hp.env_kwargs["obs_mode"] == s
+        assert s.startswith(hp.env_kwargs["obs_mode"])  # "patch_strong" is a patch setting
         assert hp.n_envs >= 1 and hp.n_timesteps >= 1
         assert "env_kwargs" not in hp.ppo_kwargs and "n_envs" not in hp.ppo_kwargs
     with pytest.raises(ValueError, match="setting"):

@@ -9,7 +9,6 @@ from collections.abc import Callable
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from auv_gym.config import _check_range
 from auv_gym.fields import UncertaintyField
 from auv_gym.planning.objective import (
     PAPER_D_R,
@@ -18,6 +17,7 @@ from auv_gym.planning.objective import (
     FloatArray,
     check_problem,
 )
+from auv_gym.validation import check_range
 
 #: Relative margin kept inside the strict inequality ``|p_{i+1} - p_i| < V_R`` by the
 #: constructive planners (greedy, random, initial-guess repair).
@@ -189,7 +189,7 @@ def greedy_waypoints(
     (randomised greedy, GRASP-style: diverse good initial guesses for the annealing chains).
     """
     s, e = check_problem(start, end, n, d_r, v_r)
-    _check_range("alpha", alpha, 0.0, 1.0)
+    check_range("alpha", alpha, 0.0, 1.0)
     stride = max(1, int(math.ceil(math.sqrt(field.values.size / max_candidates))))
     cx, cy = np.meshgrid(field.lon[::stride], field.lat[::stride])
     cand = np.stack([cx.ravel(), cy.ravel()], axis=-1)

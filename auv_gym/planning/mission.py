@@ -21,9 +21,10 @@ from typing import Any
 
 import numpy as np
 
-from auv_gym.config import MAX_COORDINATE, _check_int, _check_range
+from auv_gym.config import MAX_COORDINATE
 from auv_gym.io import write_text_atomic
 from auv_gym.planning.objective import PAPER_D_R, PAPER_V_R, FloatArray
+from auv_gym.validation import check_int, check_range
 
 #: Keys of a mission file: those of :meth:`Mission.to_dict` and the content digest.
 MISSION_KEYS = (
@@ -61,12 +62,12 @@ class AnnealingSchedule:
     step_std: float = 0.01
 
     def __post_init__(self) -> None:
-        _check_range("t0", self.t0, 0.0, None, lo_open=True)
-        _check_range("cooling", self.cooling, 0.0, 1.0, lo_open=True, hi_open=True)
-        _check_range("t_min", self.t_min, 0.0, self.t0, lo_open=True)
-        _check_int("max_attempts", self.max_attempts, 2)
-        _check_int("max_successes", self.max_successes, 2)
-        _check_range("step_std", self.step_std, 0.0, None, lo_open=True)
+        check_range("t0", self.t0, 0.0, None, lo_open=True)
+        check_range("cooling", self.cooling, 0.0, 1.0, lo_open=True, hi_open=True)
+        check_range("t_min", self.t_min, 0.0, self.t0, lo_open=True)
+        check_int("max_attempts", self.max_attempts, 2)
+        check_int("max_successes", self.max_successes, 2)
+        check_range("step_std", self.step_std, 0.0, None, lo_open=True)
 
     @classmethod
     def paper(cls) -> AnnealingSchedule:
@@ -191,10 +192,10 @@ class Mission:
         return cls(
             waypoints=_point_array(data["waypoints"]),
             total_reduction=_real("total_reduction", data.get("total_reduction", math.nan)),
-            d_r=_check_range("d_r", data.get("d_r", PAPER_D_R), 0.0, MAX_COORDINATE),
-            v_r=_check_range("v_r", data.get("v_r", PAPER_V_R), 0.0, MAX_COORDINATE, lo_open=True),
+            d_r=check_range("d_r", data.get("d_r", PAPER_D_R), 0.0, MAX_COORDINATE),
+            v_r=check_range("v_r", data.get("v_r", PAPER_V_R), 0.0, MAX_COORDINATE, lo_open=True),
             method=_text("method", data.get("method", "unknown")),
-            seed=None if seed is None else _check_int("seed", seed, 0),
+            seed=None if seed is None else check_int("seed", seed, 0),
             field_name=_text("field_name", data.get("field_name", "custom")),
             history=_history(data.get("history")),
             info=_info(data.get("info")),

@@ -18,8 +18,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from auv_gym.config import _check_int, _check_range
+from auv_gym.config import MAX_COORDINATE
 from auv_gym.fields import UncertaintyField
+from auv_gym.validation import check_int, check_range
 
 FloatArray = NDArray[np.float64]
 #: An :class:`~auv_gym.fields.UncertaintyField` or any callable ``(..., 2) -> (...)``.
@@ -54,7 +55,7 @@ def total_reduction(field: FieldLike, waypoints: ArrayLike, d_r: float = PAPER_D
     ``field`` is an :class:`~auv_gym.fields.UncertaintyField` or any callable mapping
     ``(..., 2)`` points to ``(...)`` values. O(N²) per path.
     """
-    _check_range("d_r", d_r, 0.0, None)
+    check_range("d_r", d_r, 0.0, None)
     p = as_points("waypoints", waypoints)
     r = np.asarray(field(p), dtype=np.float64)
     out = np.sum(np.where(alive(p, d_r), r, 0.0), axis=-1)
@@ -97,15 +98,21 @@ def check_problem(
 
     Raises ``ValueError`` for bad values and for infeasible problems
     (``|end - start| >= (n - 1) V_R``: eq. 6 allows steps strictly shorter than ``V_R``).
+    ``d_r``, ``v_r`` and the coordinates are bounded by
+    :data:`~auv_gym.config.MAX_COORDINATE`, like every mission (a step longer than the
+    largest mission could not be saved or flown).
     """
-    _check_int("n", n, 2)
-    _check_range("d_r", d_r, 0.0, None)
-    _check_range("v_r", v_r, 0.0, None, lo_open=True)
+    check_int("n", n, 2)
+    check_range("d_r", d_r, 0.0, MAX_COORDINATE)
+    check_range("v_r", v_r, 0.0, MAX_COORDINATE, lo_open=True)
     s = np.asarray(start, dtype=np.float64).reshape(-1)
     e = np.asarray(end, dtype=np.float64).reshape(-1)
     for name, p in (("start", s), ("end", e)):
-        if p.shape != (2,) or not np.all(np.isfinite(p)):
-            raise ValueError(f"{name} must be a finite (lon, lat) pair; got {p.tolist()}")
+        if p.shape != (2,) or not np.all(np.abs(p) <= MAX_COORDINATE):
+            raise ValueError(
+                f"{name} must be a (lon, lat) pair with |coordinate| <= {MAX_COORDINATE:g}; "
+                f"got {p.tolist()}"
+            )
     dist = float(np.hypot(*(e - s)))
     if not dist < (n - 1) * v_r:
         raise ValueError(

@@ -10,7 +10,6 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike
 
-from auv_gym.config import _check_choice, _check_int
 from auv_gym.fields import UncertaintyField
 from auv_gym.planning.anneal import anneal
 from auv_gym.planning.chain import ChainResult
@@ -32,6 +31,7 @@ from auv_gym.planning.objective import (
     total_reduction,
 )
 from auv_gym.planning.reference import anneal_reference
+from auv_gym.validation import check_choice, check_int
 
 Method = Literal["paper", "adaptive", "greedy", "random"]
 METHODS: tuple[str, ...] = ("paper", "adaptive", "greedy", "random")
@@ -237,7 +237,7 @@ def _problem(
     **kw: Any,
 ) -> _Problem:
     """Validate the arguments of :func:`plan_waypoints` (``kw``: the others, by name)."""
-    _check_choice("method", method, METHODS)
+    check_choice("method", method, METHODS)
     if start is None or end is None:
         ds, de = default_endpoints(field)
         start = ds if start is None else start
@@ -249,8 +249,8 @@ def _problem(
         )
     if not isinstance(schedule, AnnealingSchedule):
         raise ValueError(f"schedule must be an AnnealingSchedule; got {type(schedule).__name__}")
-    _check_int("chains", kw["chains"], 1)
-    _check_int("restarts", kw["restarts"], 1)
+    check_int("chains", kw["chains"], 1)
+    check_int("restarts", kw["restarts"], 1)
     return _Problem(field, s, e, method=method, schedule=schedule, seed=_resolve_seed(seed), **kw)
 
 

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from auv_gym.config import _check_int
+from auv_gym.validation import check_int
 from baselines.training.hyperparams import HYPERPARAMS_PATH
 
 
@@ -54,13 +54,13 @@ class TrainArgs:
     models_dir: str = ""
 
     def __post_init__(self) -> None:
-        _check_int("seed", self.seed, 0)
-        _check_int("total_timesteps", self.total_timesteps, 0)
-        _check_int("checkpoint_freq", self.checkpoint_freq, 0)
-        _check_int("eval_freq", self.eval_freq, 0)
-        _check_int("n_eval_episodes", self.n_eval_episodes, 1)
-        _check_int("eval_envs", self.eval_envs, 1, 4096)
-        _check_int("torch_threads", self.torch_threads, 1, 256)
+        check_int("seed", self.seed, 0)
+        check_int("total_timesteps", self.total_timesteps, 0)
+        check_int("checkpoint_freq", self.checkpoint_freq, 0)
+        check_int("eval_freq", self.eval_freq, 0)
+        check_int("n_eval_episodes", self.n_eval_episodes, 1)
+        check_int("eval_envs", self.eval_envs, 1, 4096)
+        check_int("torch_threads", self.torch_threads, 1, 256)
         name = self.name
         if name in (".", "..") or "/" in name or os.sep in name or not name.strip():
             raise ValueError(f"run_name must be a plain folder name (no '/'); got {name!r}")

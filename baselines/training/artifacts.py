@@ -25,8 +25,8 @@ import numpy as np
 from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import VecNormalize
 
-from auv_gym.config import _check_choice
 from auv_gym.io import write_atomic, write_json_atomic
+from auv_gym.validation import check_choice
 from baselines.training.hyperparams import SETTINGS
 
 #: Where shipped models live (``ppo_<setting>.zip`` + ``ppo_<setting>.json``).
@@ -157,7 +157,7 @@ def check_ship_setting(setting: str, folder: Path) -> None:
     """A shipped model's setting: one of :data:`SETTINGS` in :data:`MODELS_DIR`, any plain
     name elsewhere."""
     if folder.resolve() == MODELS_DIR:
-        _check_choice("setting", setting, SETTINGS)
+        check_choice("setting", setting, SETTINGS)
     elif not setting or "/" in setting or os.sep in setting:
         raise ValueError(f"setting must be a plain name to ship; got {setting!r}")
 
@@ -203,7 +203,7 @@ def ship_run(
 
 def shipped_model_path(setting: str, models_dir: str | os.PathLike[str] | None = None) -> Path:
     """``baselines/models/ppo_<setting>.zip``."""
-    _check_choice("setting", setting, SETTINGS)
+    check_choice("setting", setting, SETTINGS)
     return (Path(models_dir) if models_dir is not None else MODELS_DIR) / f"ppo_{setting}.zip"
 
 

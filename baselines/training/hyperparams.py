@@ -18,7 +18,8 @@ import yaml
 from stable_baselines3 import PPO
 from stable_baselines3.common.utils import LinearSchedule
 
-from auv_gym.config import AUVConfig, _check_int
+from auv_gym.config import AUVConfig
+from auv_gym.validation import check_int
 
 #: The versioned hyperparameter file (one entry per observation setting).
 HYPERPARAMS_PATH = Path(__file__).resolve().parent.parent / "hyperparams" / "ppo.yml"
@@ -86,8 +87,8 @@ def load_hyperparams(setting: str, path: str | os.PathLike[str] | None = None) -
             f"{path}: {setting}.n_timesteps must be a number; got {entry.get('n_timesteps')!r}"
         ) from None
     n_envs = entry.get("n_envs", 8)
-    _check_int("n_envs", n_envs, 1, 4096)
-    _check_int("n_timesteps", n_timesteps, 1)
+    check_int("n_envs", n_envs, 1, 4096)
+    check_int("n_timesteps", n_timesteps, 1)
     ppo_kwargs = {k: v for k, v in entry.items() if k not in _NON_PPO_KEYS}
     for key in _SCHEDULES:
         if key in ppo_kwargs:
