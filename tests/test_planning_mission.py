@@ -211,3 +211,30 @@ def test_any_byte_corruption_raises_a_value_error_naming_the_file_or_loads_ident
         assert str(bad) in str(exc)
         return
     assert _same(loaded, _mission())
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "field"),
+    [
+        ({"v_r": 1e9}, "v_r"),
+        ({"d_r": 1e9}, "d_r"),
+        ({"start": (2e4, 0.0)}, "start"),
+        ({"end": (0.0, float("nan"))}, "end"),
+    ],
+)
+def test_planning_problems_beyond_the_mission_coordinate_bound_are_refused(
+    kwargs: dict[str, object], field: str
+) -> None:
+    from auv_gym.planning.objective import check_problem
+
+    args: dict[str, object] = {
+        "start": (0.0, 0.0),
+        "end": (1.0, 0.0),
+        "n": 5,
+        "d_r": 0.3,
+        "v_r": 2.0,
+    }
+    check_problem(**args)  # type: ignore[arg-type]
+    args.update(kwargs)
+    with pytest.raises(ValueError, match=field):
+        check_problem(**args)  # type: ignore[arg-type]
