@@ -5,17 +5,20 @@
 
 Reads ``<run>/eval/evaluations.npz`` (written by the trainer's evaluation callback: the
 returns of the same seeded evaluation episodes at every evaluation) and draws the mean
-return with its standard error over the episodes. ``--hjb`` runs the blind HJB agent on
-those same episodes (the run's evaluation env: seed ``seed + 1_000_000``, sub-environment
-``i`` seeded ``+ i``, each one's first episode, the env's default ``dt``) and draws its
-mean return: the difference of the two means is paired (same episodes), but its standard
-error cannot be had from the file, which lists returns in the order the episodes ended,
-not by sub-environment; the band is the spread over episodes, far wider than the paired
-error of a difference. The wall-time panel places each
-evaluation by interpolating the run's recorded (steps, wall time) pairs: the checkpoint
-sidecars ``checkpoints/ppo_<n>_steps.json`` and the final ``model.json``; it is left out
-when the run recorded none. ``--reference LABEL=RETURN`` adds a horizontal line (e.g. the
-mean return of another agent on the same evaluation episodes).
+return with its standard error over the episodes.
+
+``--hjb`` runs the blind HJB agent on those same episodes (the run's evaluation env: seed
+``seed + 1_000_000``, sub-environment ``i`` seeded ``+ i``, each one's first episode, the
+env's default ``dt``) and draws its mean return. The difference of the two means is
+paired (same episodes), but its standard error cannot be had from the file, which lists
+the returns in the order the episodes ended, not by sub-environment: the band is the
+spread over episodes, far wider than the paired error of a difference.
+
+The wall-time panel places each evaluation by interpolating the run's recorded (steps,
+wall time) pairs: the checkpoint sidecars ``checkpoints/ppo_<n>_steps.json`` and the
+final ``model.json``; it is left out when the run recorded none. ``--reference
+LABEL=RETURN`` adds a horizontal line (e.g. another agent's mean return on the same
+evaluation episodes).
 """
 
 from __future__ import annotations

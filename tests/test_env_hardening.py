@@ -22,7 +22,8 @@ from auv_gym.envs.waypoint import AUVWaypointEnv
 
 N = 3
 GP = {"current_model": "gradient", "current_grid_size": 64, "noise_chunk": 8}
-FIELDS = ("action", "seed", "heading", "mission", "missions", "reset_mask", "config", "option")
+FIELDS = ("action", "seed", "heading", "mission", "missions", "reset_mask", "config", "option",
+          "current_placement")  # fmt: skip
 
 
 def single(**kw: Any) -> AUVWaypointEnv:
@@ -303,6 +304,13 @@ configs = st.dictionaries(
     st.one_of(st.floats(-1, 5), st.sampled_from(["paper", "extended", True, None])),
     max_size=3,
 )
+placements = st.one_of(
+    st.tuples(st.integers(-1, 16), st.floats(-0.5, 2.0), st.floats(-0.5, 2.0), st.integers(-1, 8)),
+    st.tuples(st.integers(0, 15), st.floats(0, 1.5), st.floats(0, 1.5), st.integers(0, 7)),
+    st.just((0, 0.0, 0.0)),
+    st.text(max_size=4),
+    st.just((0.0, 0.0, 0.0, 0)),
+)
 seeds = st.one_of(
     st.none(), st.integers(-2, 2**40), st.floats(0, 10), st.booleans(),
     st.lists(st.one_of(st.none(), st.integers(-1, 100)), min_size=N - 1, max_size=N + 1),
@@ -320,6 +328,10 @@ reset_options = st.one_of(
             "reset_mask": st.one_of(
                 st.lists(st.booleans(), min_size=N, max_size=N),
                 st.lists(st.integers(0, 2), min_size=N, max_size=N),
+            ),
+            "current_placement": placements,
+            "current_placements": st.one_of(
+                st.lists(placements, min_size=N, max_size=N), st.lists(placements, max_size=2)
             ),
             "bogus": st.none(),
         },
@@ -346,13 +358,23 @@ def _check_reset_outcome(env: Any, twin: Any, seed: Any, options: Any) -> None:
         assert env._theta == pytest.approx(h, abs=1e-12)
     if isinstance(env, AUVWaypointEnv) and opts.get("mission") is not None:
         np.testing.assert_array_equal(env.waypoints, np.asarray(opts["mission"], dtype=float))
+    fixed = opts.get("current_placement") if isinstance(env, AUVWaypointEnv) else None
+    if fixed is not None:
+        assert env.current_placement == tuple(fixed)
+    many = opts.get("current_placements") if isinstance(env, AUVWaypointVectorEnv) else None
+    if many is not None:
+        got = env.current_placements
+        assert got is not None
+        for i, p in enumerate(many):
+            assert tuple(float(a[i]) for a in got) == tuple(float(c) for c in p)
 
 
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(seed=seeds, options=reset_options)
 def test_single_reset_works_as_documented_or_changes_nothing(seed: Any, options: Any) -> None:
     if isinstance(options, dict):
-        options = {k: v for k, v in options.items() if k not in ("missions", "reset_mask")}
+        drop = ("missions", "reset_mask", "current_placements")
+        options = {k: v for k, v in options.items() if k not in drop}
     env, twin = single(), single()
     step_both(env, twin, 3)
     _check_reset_outcome(env, twin, seed, options)
@@ -361,6 +383,8 @@ def test_single_reset_works_as_documented_or_changes_nothing(seed: Any, options:
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(seed=seeds, options=reset_options)
 def test_vector_reset_works_as_documented_or_changes_nothing(seed: Any, options: Any) -> None:
+    if isinstance(options, dict):
+        options = {k: v for k, v in options.items() if k != "current_placement"}
     env, twin = vector(), vector()
     step_both(env, twin, 3)
     _check_reset_outcome(env, twin, seed, options)
