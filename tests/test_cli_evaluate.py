@@ -91,7 +91,14 @@ def test_cli_evaluate_with_the_oracle_caches_its_legs_and_reports_the_score(
     assert any("h = 0.05, 32 headings" in n for n in summary["run"]["notes"])
     table = (out / "table.md").read_text()
     assert "a coarser resolution h = 0.05" in table and "Normalised score" in table
-    main(argv)  # again: the leg comes from the disk cache
+    main([*argv, "--oracle-missions-only", "--out", str(tmp_path / "only")])  # cached now
     err = capsys.readouterr().err
     assert err.count("oracle: leg") == 1 and "loaded" in err
     assert len(list(cache.glob("leg-*.npz"))) == 1
+    only = json.loads((tmp_path / "only" / "summary.json").read_text())
+    assert list(only["missions"]) == [cut] and only["agent_missions"] == {}
+    old = {(r["agent"], r["setting"], r["mission"]): r["cost"]["mean"] for r in summary["groups"]}
+    mine = [g for g in only["groups"] if g["mission"] == cut]
+    assert {g["agent"] for g in mine} == {"HJB", "heading-law", "oracle"}
+    for g in mine:  # the same episodes as in the run with every mission
+        assert g["cost"]["mean"] == old[(g["agent"], g["setting"], cut)]

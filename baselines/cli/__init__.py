@@ -114,6 +114,8 @@ def _add_evaluate_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--oracle-settings", default=DEFAULT_ORACLE_SETTINGS,
                    help="without --full: the settings the oracle runs in (default "
                    f"{DEFAULT_ORACLE_SETTINGS}: GP currents at RMS 0.4 v and 0.8 v)")
+    p.add_argument("--oracle-missions-only", action="store_true",
+                   help="without --full: evaluate every agent on the oracle's missions only")
     p.add_argument("--oracle-h", type=positive_float, default=0.025,
                    help="the oracle's grid step (solve_leg's h; default 0.025)")
     p.add_argument("--oracle-n-theta", type=positive_int, default=64,

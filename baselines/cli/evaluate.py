@@ -201,6 +201,10 @@ def cmd_evaluate(args: argparse.Namespace) -> None:
     if "oracle" in paths:
         missions, agent_missions, agent_settings, note = oracle_share(args, missions, settings)
         notes += [oracle_note(options), note]
+        if args.oracle_missions_only and agent_missions:
+            missions = {m: missions[m] for m in agent_missions["oracle"]}
+            agent_missions = {}
+            notes.append("Only the oracle's missions were evaluated (--oracle-missions-only).")
     _torch_threads(args.torch_threads)
     agents = build_agents(paths, options)
     print(
