@@ -1,5 +1,6 @@
 """What the single and the vector environment share: spaces, missions, episode starts,
-and the per-step bookkeeping (extended observation, targets reached, reward, info).
+and the per-step bookkeeping (extended observation, current patch, targets reached,
+reward, info).
 
 The physics lives in :mod:`auv_gym.dynamics` and :mod:`auv_gym.currents`; reset options and
 actions are checked in :mod:`auv_gym.envs.options`. The per-step helpers are written once
@@ -39,7 +40,8 @@ VECTOR_RESET_OPTIONS = (
 MAKE_ONLY_FIELDS = ("obs_mode", "patch_size")
 
 #: Cap of every current component in the observation, in units of ``v``: far above any
-#: default strength (at RMS 0.8 v a component exceeds it with probability ~1e-34).
+#: default strength (at RMS 0.8 v a Gaussian component, std 0.57 v, exceeds it with
+#: probability ~1e-69).
 CURRENT_OBS_CAP = 10.0
 
 #: Names of the extended observation's components, in order.
