@@ -103,7 +103,8 @@ def cost_figure(ev: Evaluation, path: Path, reference: str = REFERENCE_AGENT) ->
                 ax2.hist(d, bins=30, alpha=0.5, label=a)
         ax2.axvline(0.0, color="k", lw=0.8)
         ax2.set_xlabel(f"cost − {reference} (paired, per episode)")
-        ax2.legend(fontsize=8)
+        if len(here) > 1:
+            ax2.legend(fontsize=8)
     fig.tight_layout()
     _save_figure(fig, path)
     plt.close(fig)
