@@ -120,7 +120,7 @@ def test_shipped_model_loads_with_ppo_load_alone_and_acts_on_raw_observations(se
     probe = np.zeros((2, dim), dtype=np.float32)
     probe[:, 0] = 1.5
     probe[:, 1] = [1.0, -1.0]
-    if setting == "extended":
+    if eval_kwargs.get("obs_mode", "paper") != "paper":  # extended and patch: cos, sin phi next
         probe[:, 2] = np.cos(probe[:, 1])
         probe[:, 3] = np.sin(probe[:, 1])
     u, _ = model.predict(probe, deterministic=True)
