@@ -106,7 +106,7 @@ def draw(run: Path, references: list[tuple[str, float]], hjb: bool = False) -> p
         references = [("blind HJB, same episodes", float(hjb_returns(run).mean())), *references]
     clock = wall_clock(run)
     panels = 2 if clock is not None else 1
-    fig, axes = plt.subplots(1, panels, figsize=(5.2 * panels, 3.8), sharey=True, squeeze=False)
+    fig, axes = plt.subplots(1, panels, figsize=(5.2 * panels, 4.1), sharey=True, squeeze=False)
     xs = [(steps / 1e6, "env steps (millions)")]
     if clock is not None:
         xs.append((np.interp(steps, *clock) / 60.0, "wall time (minutes)"))
@@ -125,14 +125,15 @@ def draw(run: Path, references: list[tuple[str, float]], hjb: bool = False) -> p
     pad = 0.1 * (top - bottom) or 1.0
     axes[0][0].set_ylim(bottom - pad, top + pad)
     axes[0][0].set_ylabel("evaluation mean return")
-    axes[0][0].legend(fontsize=8, loc="lower right")
+    handles, labels = axes[0][0].get_legend_handles_labels()
+    fig.legend(handles, labels, fontsize=8, loc="lower center", ncol=len(labels), frameon=False)
     n_eps = np.load(run / "eval" / "evaluations.npz")["results"].shape[1]
     fig.suptitle(
         f"{run.name}: {n_eps} seeded evaluation episodes per point; final {mean[-1]:.3f}, "
         f"best {mean.max():.3f}",
         fontsize=9,
     )
-    fig.tight_layout()
+    fig.tight_layout(rect=(0.0, 0.06, 1.0, 1.0))
     return fig
 
 
