@@ -55,9 +55,9 @@ def one_torch_thread() -> Iterator[None]:
 @pytest.mark.usefixtures("one_torch_thread")
 def test_the_oracle_beats_every_other_agent_on_the_evaluation_missions(tmp_path: Path) -> None:
     """The first leg of each shipped SA mission, GP currents at RMS 0.8 v, one fixed current
-    placement per mission, 12 episodes of common noise: the oracle's mean cost is below the
-    blind HJB's, both classical laws' and every shipped PPO model's by more than 3 paired
-    standard errors. It solves each (mission, leg) once, and nothing for the episodes that
+    placement per mission, 32 episodes of common noise: the oracle's mean cost is below the
+    blind HJB's, both classical laws' and every shipped PPO model's (the patch model trained
+    at 0.8 v included, the closest: about 4 SE) by more than 3 paired standard errors. It solves each (mission, leg) once, and nothing for the episodes that
     autoresets start after a sub-environment's counted episode."""
     missions = leading_legs(shipped_missions(), 1)
     agents: dict[str, Agent] = {
@@ -71,7 +71,7 @@ def test_the_oracle_beats_every_other_agent_on_the_evaluation_missions(tmp_path:
         "oracle": Agent.oracle(cache=True, cache_dir=tmp_path, **COARSE),
     }
     assert {"PPO-paper", "PPO-extended"} <= set(agents)
-    ev = evaluate(agents, missions, [STRONG_CURRENTS], 12, 3, progress=False, fixed_current=True)
+    ev = evaluate(agents, missions, [STRONG_CURRENTS], 32, 3, progress=False, fixed_current=True)
     oracle = agents["oracle"].build(STRONG_CURRENTS.config(ev.base_config))
     assert oracle.solves == len(missions) == len(list(tmp_path.glob("leg-*.npz")))  # type: ignore[attr-defined]
     assert {r.placement for r in ev.episodes if r.mission == next(iter(missions))} == {
