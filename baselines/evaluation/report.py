@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 from auv_gym.config import AUVConfig
-from auv_gym.io import write_atomic, write_json_atomic, write_text_atomic
+from auv_gym.io import ArchiveError, NpzArchive, write_atomic, write_json_atomic, write_text_atomic
 from baselines.evaluation.agents import ORACLE_AGENT, REFERENCE_AGENT, Setting
 from baselines.evaluation.missions import UNSPECIFIED
 from baselines.evaluation.records import EpisodeRecord, Evaluation, PlacementTuple
@@ -301,17 +301,22 @@ def _opt(kind: Any, text: str | None) -> Any:
 def _load_tracks(
     path: Path,
 ) -> tuple[dict[tuple[str, str, str], np.ndarray], dict[tuple[str, str], PlacementTuple | None]]:
+    """The tracks and placements of ``trajectories.npz``, read through :class:`NpzArchive`
+    (headers checked before any data); any damage is one ``ValueError`` naming ``path``."""
     trajectories: dict[tuple[str, str, str], np.ndarray] = {}
     placements: dict[tuple[str, str], PlacementTuple | None] = {}
-    with np.load(path, allow_pickle=False) as npz:
-        index = json.loads(str(npz["index_json"].item()))
-        for k, key in enumerate(index["trajectories"]):
-            trajectories[(key[0], key[1], key[2])] = npz[f"traj_{k}"]
-        for k, key in enumerate(index["placements"]):
-            p = npz[f"place_{k}"]
-            placements[(key[0], key[1])] = (
-                None if np.isnan(p).any() else (int(p[0]), float(p[1]), float(p[2]), int(p[3]))
-            )
+    try:
+        with NpzArchive(path) as npz:
+            index = json.loads(npz.read_text("index_json"))
+            for k, key in enumerate(index["trajectories"]):
+                trajectories[(key[0], key[1], key[2])] = npz.read(f"traj_{k}", kinds="f")
+            for k, key in enumerate(index["placements"]):
+                p = npz.read(f"place_{k}", shape=(4,), kinds="f")
+                placements[(key[0], key[1])] = (
+                    None if np.isnan(p).any() else (int(p[0]), float(p[1]), float(p[2]), int(p[3]))
+                )
+    except (ArchiveError, ValueError, KeyError, TypeError, IndexError) as exc:
+        raise ValueError(f"{path} is not a valid trajectories file: {exc}") from None
     return trajectories, placements
 
 
@@ -327,25 +332,39 @@ def _kinds_of(summary: Mapping[str, Any]) -> dict[str, str]:
 
 def load_evaluation(out_dir: str | Path) -> Evaluation:
     """Rebuild an :class:`Evaluation` from a report folder written by :func:`write_report`
-    (``summary.json``, ``episodes.csv``, ``trajectories.npz``)."""
+    (``summary.json``, ``episodes.csv``, ``trajectories.npz``); a damaged file is one
+    ``ValueError`` naming it."""
     out = Path(out_dir)
-    summary = json.loads((out / "summary.json").read_text(encoding="utf-8"))
-    with open(out / "episodes.csv", encoding="utf-8", newline="") as fh:
-        records = [_record_from_row(row) for row in csv.DictReader(fh)]
-    trajectories, placements = _load_tracks(out / "trajectories.npz")
-    return Evaluation(
-        episodes=records,
-        agents=list(summary["agents"]),
-        settings=[Setting(**s) for s in summary["settings"]],
-        missions={k: np.asarray(v, dtype=np.float64) for k, v in summary["missions"].items()},
-        n_episodes=int(summary["episodes_per_mission"]),
-        seed=int(summary["seed"]),
-        base_config=AUVConfig(**summary["base_config"]),
-        trajectories=trajectories,
-        placements=placements,
-        wall_time=dict(summary.get("wall_time_s", {})),
-        mission_kinds=_kinds_of(summary),
-        fixed_current=bool(summary.get("fixed_current", False)),
-        agent_missions={k: list(v) for k, v in summary.get("agent_missions", {}).items()},
-        agent_settings={k: list(v) for k, v in summary.get("agent_settings", {}).items()},
-    )
+    path = out / "summary.json"
+    try:
+        summary = json.loads(path.read_text(encoding="utf-8"))
+        path = out / "episodes.csv"
+        with open(path, encoding="utf-8", newline="") as fh:
+            records = [_record_from_row(row) for row in csv.DictReader(fh)]
+    except (KeyError, TypeError, IndexError, AttributeError, ValueError) as exc:
+        raise ValueError(
+            f"{path} is not a valid report file: {type(exc).__name__}: {exc}"
+        ) from None
+    trajectories, placements = _load_tracks(out / "trajectories.npz")  # names its file
+    path = out / "summary.json"
+    try:
+        return Evaluation(
+            episodes=records,
+            agents=list(summary["agents"]),
+            settings=[Setting(**s) for s in summary["settings"]],
+            missions={k: np.asarray(v, dtype=np.float64) for k, v in summary["missions"].items()},
+            n_episodes=int(summary["episodes_per_mission"]),
+            seed=int(summary["seed"]),
+            base_config=AUVConfig(**summary["base_config"]),
+            trajectories=trajectories,
+            placements=placements,
+            wall_time=dict(summary.get("wall_time_s", {})),
+            mission_kinds=_kinds_of(summary),
+            fixed_current=bool(summary.get("fixed_current", False)),
+            agent_missions={k: list(v) for k, v in summary.get("agent_missions", {}).items()},
+            agent_settings={k: list(v) for k, v in summary.get("agent_settings", {}).items()},
+        )
+    except (KeyError, TypeError, IndexError, AttributeError, ValueError) as exc:
+        raise ValueError(
+            f"{path} is not a valid report file: {type(exc).__name__}: {exc}"
+        ) from None
