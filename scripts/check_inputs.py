@@ -70,10 +70,11 @@ def in_process_cases(work: Path) -> list[Case]:
 def cli_cases(fixtures: Path) -> list[Case]:
     from check_inputs_cli import demo_cases, evaluate_cases, plan_cases, solve_cases
     from check_inputs_cli2 import figures_cases, top_cases, train_cases
+    from check_inputs_sweep import sweep_cases
 
     return [
         *top_cases(), *evaluate_cases(fixtures), *demo_cases(fixtures), *plan_cases(), *solve_cases(),
-        *train_cases(fixtures), *figures_cases(fixtures),
+        *train_cases(fixtures), *figures_cases(fixtures), *sweep_cases(),
     ]  # fmt: skip
 
 

@@ -26,6 +26,8 @@ BASE: dict[str, list[str]] = {
     "train": ["--total-timesteps", "64", "--eval-freq", "0", "--checkpoint-freq", "0",
               "--no-progress-bar", "--no-tensorboard", "--runs-dir", "{sb}/runs"],
     "figures": [],
+    "sweep": ["{sb}/sweep", "--spec", "{spec}", "--backend", "process", "--workers", "1",
+              "--quiet"],
 }  # fmt: skip
 Setup = Callable[[Path], Mapping[str, str]]
 

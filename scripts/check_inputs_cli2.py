@@ -244,5 +244,5 @@ def top_cases() -> list[Case]:
     return [
         mk("no subcommand", (), names=("command", "required")), mk("bogus subcommand", ("bogus",), names=("bogus",)),
         mk("--help", ("--help",), ACCEPT), mk("evaluate --help", ("evaluate", "--help"), ACCEPT),
-        mk("--version (not an option)", ("--version",), names=("--version",)),
+        mk("--version", ("--version",), ACCEPT),
     ]  # fmt: skip

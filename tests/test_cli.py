@@ -6,8 +6,10 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import shutil
 import subprocess
 import sys
+import zipfile
 from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
@@ -70,7 +72,79 @@ def files(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
     (report / "episodes.csv").write_text("agent,setting\nHJB\n")
     (report / "trajectories.npz").write_bytes(b"PK\x03\x04 damaged")
     out["report"] = report
+    out["badman"] = root / "badman"
+    out["badman"].mkdir()
+    (out["badman"] / "manifest.json").write_text("{ damaged")
+    out["listspec"] = root / "list_kwargs.yml"
+    out["listspec"].write_text(
+        "tasks:\n  - {key: a, fn: 'baselines.sweep.tasks:flaky', kwargs: [1]}\n"
+    )
+    good = root / "good_report"
+    _tiny_report(good)
+    for name, damage in REPORT_DAMAGE.items():
+        shutil.copytree(good, root / name)
+        damage(root / name)
+        out[name] = root / name
     return out
+
+
+class _Pursuit:
+    """Turn towards the target (acts on the 'paper' observation)."""
+
+    def predict(self, obs: Any, state: Any = None, episode_start: Any = None,
+                deterministic: bool = True) -> tuple[Any, Any]:  # fmt: skip
+        import numpy as np
+
+        return np.clip(3.0 * obs[:, 1:2], -1, 1).astype(np.float32), state
+
+
+def _tiny_report(out: Path) -> None:
+    """A real report of ``auv-gym evaluate``'s writer: one agent, one short mission."""
+    import numpy as np
+
+    from baselines.evaluate import FIG6_SETTINGS, Agent, evaluate, write_report
+
+    agents = {"pursuit": Agent.fixed("pursuit", _Pursuit(), "paper")}
+    missions = {"hop": np.array([[1.0, 1.0], [1.3, 1.2]])}
+    ev = evaluate(agents, missions, FIG6_SETTINGS[:1], 2, seed=0, progress=False)
+    write_report(ev, out, figures=False, echo=False)
+
+
+def _rewrite_npz(path: Path, members: dict[str, bytes]) -> None:
+    with zipfile.ZipFile(path) as zf:
+        data = {i.filename: zf.read(i) for i in zf.infolist()}
+    data.pop("index_json.npy")
+    data.update(members)
+    with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as zf:
+        for k, v in data.items():
+            zf.writestr(k, v)
+
+
+def _flip_deflate(path: Path) -> None:
+    """Corrupt the compressed bytes of the largest member (its CRC and sizes kept)."""
+    raw = bytearray(path.read_bytes())
+    with zipfile.ZipFile(path) as zf:
+        info = max(zf.infolist(), key=lambda i: i.compress_size)
+    start = info.header_offset + 30 + len(info.filename.encode()) + len(info.extra)
+    for k in range(start + 2, start + min(info.compress_size, 40)):
+        raw[k] ^= 0x5A
+    path.write_bytes(bytes(raw))
+
+
+def _truncate(path: Path) -> None:
+    path.write_bytes(path.read_bytes()[: path.stat().st_size // 2])
+
+
+#: Damage to a valid report folder; each must be refused naming the damaged file.
+REPORT_DAMAGE: dict[str, Callable[[Path], None]] = {
+    "tracks_truncated": lambda d: _truncate(d / "trajectories.npz"),
+    "tracks_bad_deflate": lambda d: _flip_deflate(d / "trajectories.npz"),
+    "tracks_index_not_npy": lambda d: _rewrite_npz(d / "trajectories.npz", {"index_json": b"x"}),
+    "summary_no_agents": lambda d: (d / "summary.json").write_text('{"settings": []}'),
+    "episodes_empty": lambda d: (d / "episodes.csv").write_text(
+        (d / "episodes.csv").read_text().splitlines()[0] + "\n"
+    ),
+}
 
 
 # (arguments, a fragment the one-line message must contain). "{name}" is a path in `files`.
@@ -102,6 +176,7 @@ BAD: list[tuple[str, str]] = [
     ("evaluate --oracle-cache-dir {file}", "not a folder"),
     ("sweep", "required"),
     ("sweep {root}/sweep --workers 0 --backend process", "workers"),
+    ("sweep {root}/sweep --spec {listspec} --backend process", "tasks[0] ('a'): kwargs"),
     ("evaluate --out " + str(SHIPPED_MISSIONS), "inside the installed package"),
     ("demo --out " + str(SHIPPED_MISSIONS / "x.png"), "inside the installed package"),
     ("train --runs-dir " + str(SHIPPED_MISSIONS.parent / "runs"), "inside the installed package"),
@@ -111,6 +186,7 @@ BAD: list[tuple[str, str]] = [
     ("plan --out {file}", "not a folder"),
     ("plan --out " + str(SHIPPED_MISSIONS), "--force"),
     ("plan --method greedy --out {missions}", "sa_greedy_s0.json"),
+    ("plan --method greedy --out {badman}", "manifest.json is not a manifest"),
     ("plan --n 1 --method greedy --out {empty}", "n"),
     ("solve --method foo", "invalid choice"),
     ("solve --sigma 0", "--sigma"),
@@ -118,6 +194,11 @@ BAD: list[tuple[str, str]] = [
     ("solve --n-phi 7", "n_phi"),
     ("figures /nonexistent/report", "no report"),
     ("figures {report}", "not a readable report"),
+    ("figures {tracks_truncated}", "trajectories.npz is not a valid trajectories file"),
+    ("figures {tracks_bad_deflate}", "trajectories.npz is not a valid trajectories file"),
+    ("figures {tracks_index_not_npy}", "trajectories.npz is not a valid trajectories file"),
+    ("figures {summary_no_agents}", "summary.json is not a valid report file"),
+    ("figures {episodes_empty}", "no episodes in {episodes_empty}/episodes.csv"),
     ("demo --out {file}", ".png"),
     ("demo --out {file}/x.png", "not a folder"),
     ("demo --mission nope --agents HJB", "nope"),
@@ -129,6 +210,7 @@ BAD: list[tuple[str, str]] = [
     ("train --hyperparams {yaml}", "bad.yml"),
     ("train --resume {ckpt} --run-name fresh --runs-dir {runs}", "vecnormalize.pkl"),
     ("train --runs-dir {runs} --run-name taken", "--force"),
+    ("train --ship --models-dir {file} --runs-dir {runs} --run-name shipped", "--models-dir"),
 ]
 
 
@@ -137,7 +219,7 @@ def test_every_user_error_is_one_line_and_exit_2(files: dict[str, Path]) -> None
     import shlex
 
     fmt = {k: str(v) for k, v in files.items()}
-    cases = [(shlex.split(a.format(**fmt)), frag) for a, frag in BAD]
+    cases = [(shlex.split(a.format(**fmt)), frag.format(**fmt)) for a, frag in BAD]
     cwd = files["root"] / "cwd"
     cwd.mkdir(exist_ok=True)
     cases.sort(key=lambda c: c[0][:1] != ["train"])  # the slow ones (torch) first
@@ -157,6 +239,31 @@ def test_every_user_error_is_one_line_and_exit_2(files: dict[str, Path]) -> None
     assert sorted(p.name for p in (files["runs"]).iterdir()) == ["taken"]
     assert not any(files["empty"].iterdir())
     assert not (cwd / "runs").exists() and not (cwd / "reports").exists()
+    assert [p.name for p in files["badman"].iterdir()] == ["manifest.json"]
+    assert not (files["root"] / "sweep").exists()  # arguments checked before the folder
+    for name in REPORT_DAMAGE:  # no figure drawn from a damaged or empty report
+        assert not list(files[name].glob("*.png")), name
+
+
+def test_version_prints_the_package_version(tmp_path: Path) -> None:
+    import auv_gym
+
+    res = _run(["--version"], tmp_path)
+    assert res.returncode == 0, res.stderr
+    assert res.stdout.strip() == f"auv-gym {auv_gym.__version__}"
+
+
+def test_a_damaged_report_is_one_value_error_naming_the_file(files: dict[str, Path]) -> None:
+    from baselines.evaluate import load_evaluation
+
+    culprit = {"tracks": "trajectories.npz", "summary": "summary.json"}
+    for name in REPORT_DAMAGE:
+        if name.startswith("episodes"):
+            continue
+        with pytest.raises(ValueError, match=culprit[name.split("_")[0]]) as exc:
+            load_evaluation(files[name])
+        assert str(files[name]) in str(exc.value), name
+    assert len(load_evaluation(files["root"] / "good_report").episodes) == 2
 
 
 def test_plan_with_default_output_leaves_the_shipped_missions_alone(tmp_path: Path) -> None:

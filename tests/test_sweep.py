@@ -26,7 +26,7 @@ from baselines.sweep import (
     sweep_main,
     tasks_from_spec,
 )
-from baselines.sweep.tasks import flaky, rollout, train_run
+from baselines.sweep.tasks import flaky, load_spec, rollout, train_run
 
 ROLLOUT = "baselines.sweep.tasks:rollout"
 FLAKY = "baselines.sweep.tasks:flaky"
@@ -71,6 +71,41 @@ def test_task_and_spec_validation() -> None:
         run_sweep([Task("failures", ROLLOUT)], "unused", log=None)
     with pytest.raises(ValueError, match="retries"):
         run_sweep([Task("a", ROLLOUT)], "unused", retries=-1, log=None)
+    for bad in ({"tasks": [{"key": "t", "fn": ROLLOUT, "kwargs": [1, 2]}]},
+                {"fn": ROLLOUT, "grid": {"seed": [0]}, "key": "s{seed}", "kwargs": [1]},
+                {"fn": ROLLOUT, "grid": {"seed": 3}, "key": "s{seed}"},
+                {"fn": ROLLOUT, "grid": [["seed", 3]], "key": "s{seed}"}):  # fmt: skip
+        with pytest.raises(ValueError, match="tasks\\[0\\] \\('t'\\): kwargs|kwargs|grid"):
+            tasks_from_spec(bad)
+
+
+def test_bad_arguments_leave_no_folder_behind(tmp_path: Path) -> None:
+    """Every argument is checked before the output folder (and its lock) is created."""
+    out = tmp_path / "out"
+    tasks = [Task("a", ROLLOUT, {"seed": 0})]
+    for bad in ({"workers": 0}, {"workers": 1.5}, {"backend": "slurm"}, {"cpus_per_task": 0},
+                {"backend": "process", "address": "auto"}, {"retries": -1}):  # fmt: skip
+        with pytest.raises(ValueError):
+            run_sweep(tasks, out, log=None, **{"backend": "process", **bad})
+        assert not out.exists(), bad
+    blocker = tmp_path / "a_file"
+    blocker.write_text("x")
+    with pytest.raises(ValueError, match="out .*a_file.*not a folder"):
+        run_sweep(tasks, blocker / "sub", backend="process", workers=1, log=None)
+
+
+def test_a_spec_with_list_kwargs_names_the_file_and_the_task(tmp_path: Path) -> None:
+    spec = tmp_path / "sweep.yml"
+    spec.write_text(f"tasks:\n  - {{key: first, fn: '{ROLLOUT}', kwargs: [1, 2]}}\n")
+    with pytest.raises(
+        ValueError, match="sweep.yml.*tasks\\[0\\] \\('first'\\): kwargs must be a mapping"
+    ):
+        load_spec(spec)
+    spec.write_text("tasks: [unclosed\n")
+    with pytest.raises(ValueError, match="sweep.yml"):
+        load_spec(spec)
+    assert sweep_main([str(tmp_path / "out"), "--spec", str(spec)]) == 2
+    assert not (tmp_path / "out").exists()
 
 
 def test_process_pool_results_are_the_tasks_results(tmp_path: Path) -> None:

@@ -156,3 +156,19 @@ def test_ship_best_refuses_a_best_model_of_another_run(tmp_path: Path) -> None:
     with pytest.raises(ValueError, match="not the best evaluation of this run"):
         _check_best_is_this_runs(best, {"best_eval_timesteps": None})
     _check_best_is_this_runs(best, {"best_eval_timesteps": 900})
+
+
+def test_output_folders_are_checked_before_the_run_starts(tmp_path: Path) -> None:
+    """A models_dir or runs_dir that cannot be a folder is refused, naming it, before any
+    file of the run is written (it used to fail at shipping, after training)."""
+    blocker = tmp_path / "a_file"
+    blocker.write_text("not a folder")
+    common = {**_tiny_common(tmp_path, "x"), "total_timesteps": 128}
+    with pytest.raises(ValueError, match="models_dir '.*a_file'.*not a folder"):
+        train(TrainArgs(**common, ship=True, models_dir=str(blocker)), command="pytest")
+    with pytest.raises(ValueError, match="models_dir .*not a folder"):
+        train(TrainArgs(**common, ship=True, models_dir=str(blocker / "sub")), command="pytest")
+    assert not (tmp_path / "runs").exists()
+    with pytest.raises(ValueError, match="runs_dir .*not a folder"):
+        train(TrainArgs(**{**common, "runs_dir": str(blocker / "runs")}), command="pytest")
+    assert blocker.read_text() == "not a folder"

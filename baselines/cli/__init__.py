@@ -172,6 +172,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser = ArgumentParser(
         prog="auv-gym", description="AUVWaypoint-v0 benchmark: PPO vs the paper's HJB feedback"
     )
+    parser.add_argument("--version", action="version", version=f"%(prog)s {package_version()}")
     sub = parser.add_subparsers(dest="command", required=True)
 
     p = sub.add_parser("evaluate", help="benchmark the agents (the README's main command)")
@@ -227,6 +228,19 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_sweep)
     return parser
 # fmt: on
+
+
+def package_version() -> str:
+    """The installed ``auv_gym`` distribution's version (``auv_gym.__version__`` when it is
+    run from a source tree that is not installed)."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("auv_gym")
+    except PackageNotFoundError:
+        from auv_gym import __version__
+
+        return __version__
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
@@ -288,6 +302,7 @@ __all__ = [
     "in_package",
     "main",
     "nonneg_float",
+    "package_version",
     "nonneg_int",
     "positive_float",
     "positive_int",

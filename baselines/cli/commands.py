@@ -70,22 +70,31 @@ def _model_records(paths: dict[str, Path | None]) -> dict[str, Any]:
     return out
 
 
-def _plan_manifest(out: Path, entry: dict[str, Any], made: list[dict[str, Any]]) -> dict[str, Any]:
-    """The folder's manifest with ``made`` added: earlier entries of other missions are kept
-    (each with the parameters it was made with), entries of replaced missions dropped."""
+def _old_manifest(out: Path) -> tuple[dict[str, Any], list[Any]]:
+    """The parameters and mission entries of ``out``'s existing manifest (none: empty);
+    read before anything is written, so that a damaged manifest stops ``plan`` at once."""
     import json
 
     from baselines.evaluate import MANIFEST
 
     path = out / MANIFEST
-    if not path.is_file():
-        return {**entry, "missions": made}
+    if not path.exists():
+        return {}, []
     try:
         old = json.loads(path.read_text(encoding="utf-8"))
         old_missions = list(old["missions"])
-    except (ValueError, KeyError, TypeError) as exc:
+        params = {k: v for k, v in old.items() if k != "missions"}
+    except (ValueError, KeyError, TypeError, AttributeError, OSError) as exc:
         raise UsageError(f"{path} is not a manifest written by auv-gym plan: {exc}") from exc
-    params = {k: v for k, v in old.items() if k != "missions"}
+    return params, old_missions
+
+
+def _plan_manifest(
+    old: tuple[dict[str, Any], list[Any]], entry: dict[str, Any], made: list[dict[str, Any]]
+) -> dict[str, Any]:
+    """The folder's manifest with ``made`` added: earlier entries of other missions are kept
+    (each with the parameters it was made with), entries of replaced missions dropped."""
+    params, old_missions = old
     new = {m["name"] for m in made}
     kept = [{**params, **m} for m in old_missions
             if isinstance(m, dict) and m.get("name") not in new]  # fmt: skip
@@ -107,6 +116,10 @@ def cmd_plan(args: argparse.Namespace) -> None:
     clash = [f"{n}.json" for n in names if (out / f"{n}.json").exists()]
     if clash and not args.force:
         raise UsageError(f"{out} already holds {', '.join(clash)}; pass --force to replace")
+    odd = [f"{n}.json" for n in names if (out / f"{n}.json").is_dir()]
+    if odd:
+        raise UsageError(f"{out}: {', '.join(odd)} exists and is a folder, not a mission file")
+    old = _old_manifest(out)  # checked before anything is written
     field = UncertaintyField.default()
     entry = {"command": shlex.join(["auv-gym", *args.argv]), "method": args.method,
              "n": args.n, "d_r": args.d_r, "v_r": args.v_r}  # fmt: skip
@@ -126,7 +139,7 @@ def cmd_plan(args: argparse.Namespace) -> None:
         made.append({"name": name, "seed": seed, "seconds": round(dt, 1),
                      "total_reduction": m.total_reduction})  # fmt: skip
         print(f"{name}: R_tot = {m.total_reduction:.4g} in {dt:.0f} s -> {out / name}.json")
-    write_json_atomic(out / MANIFEST, _plan_manifest(out, entry, made))
+    write_json_atomic(out / MANIFEST, _plan_manifest(old, entry, made))
 
 
 def cmd_solve(args: argparse.Namespace) -> None:
@@ -155,6 +168,8 @@ def cmd_train(args: argparse.Namespace) -> None:
     import dataclasses
 
     check_out_dir(args.runs_dir, "--runs-dir")
+    if args.ship and args.models_dir:  # every output folder checked before the run starts
+        check_out_dir(args.models_dir, "--models-dir", shipped_ok=True)
     from baselines.training import TrainArgs, train
 
     names = {f.name for f in dataclasses.fields(TrainArgs)}
@@ -180,8 +195,10 @@ def cmd_figures(args: argparse.Namespace) -> None:
             )
     try:
         ev = load_evaluation(out)
-    except (ValueError, KeyError, IndexError, TypeError, OSError, EOFError) as exc:
-        raise UsageError(f"{out} is not a readable report of auv-gym evaluate: {exc!r}") from exc
+    except (ValueError, OSError) as exc:
+        raise UsageError(f"{out} is not a readable report of auv-gym evaluate: {exc}") from exc
+    if not ev.episodes:
+        raise UsageError(f"no episodes in {out / 'episodes.csv'}")
     for m in ev.missions:
         fig6(ev, m, out / f"fig6_{m}.png", background=UncertaintyField.default())
     cost_figure(ev, out / "costs.png")

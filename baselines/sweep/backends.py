@@ -171,6 +171,16 @@ def make_backend(
 ) -> ProcessBackend | RayBackend:
     """The backend named ``backend``; ``"auto"`` is Ray when importable (or when
     ``address`` is given), else the process pool. ``workers`` defaults to the CPU count."""
+    n = check_backend_args(backend, workers, address, cpus_per_task)
+    if backend == "ray" or (backend == "auto" and (address is not None or ray_available())):
+        return RayBackend(n, address, cpus_per_task)
+    return ProcessBackend(n)
+
+
+def check_backend_args(
+    backend: str, workers: int | None, address: str | None, cpus_per_task: float
+) -> int:
+    """Check :func:`make_backend`'s arguments (starting nothing); the worker count."""
     if backend not in BACKENDS:
         raise ValueError(f"backend must be one of {list(BACKENDS)}; got {backend!r}")
     n = (os.cpu_count() or 1) if workers is None else workers
@@ -180,6 +190,4 @@ def make_backend(
         raise ValueError(f"cpus_per_task must be a number > 0; got {cpus_per_task!r}")
     if backend == "process" and address is not None:
         raise ValueError("address is a Ray cluster address: it needs backend 'ray' or 'auto'")
-    if backend == "ray" or (backend == "auto" and (address is not None or ray_available())):
-        return RayBackend(n, address, cpus_per_task)
-    return ProcessBackend(n)
+    return n

@@ -26,7 +26,7 @@ from pathlib import Path
 from typing import IO, Any
 
 from auv_gym.io import write_json_atomic
-from baselines.sweep.backends import make_backend
+from baselines.sweep.backends import check_backend_args, make_backend
 from baselines.sweep.tasks import Task
 
 FAILURES = "failures.json"
@@ -131,8 +131,18 @@ def run_sweep(
     times; a task that fails every attempt goes to ``<out>/failures.json`` and the others
     go on. Backends: :func:`baselines.sweep.backends.make_backend`.
     """
+    # Every argument is checked before the folder (and its lock) is created.
     _check_tasks(tasks, retries)
+    check_backend_args(backend, workers, address, cpus_per_task)
     out = Path(out)
+    base = out.absolute()
+    while not base.exists() and base != base.parent:
+        base = base.parent
+    if not base.is_dir():
+        raise ValueError(f"out {str(out)!r}: {base} exists and is not a folder")
+    if out.is_dir():  # a clash with another task's result, before the lock file is made
+        for t in tasks:
+            _finished(out, t, overwrite)
     out.mkdir(parents=True, exist_ok=True)
     with _locked(out):
         for tmp in out.glob(".*.json.*.tmp"):  # left by a killed run's interrupted write

@@ -92,7 +92,15 @@ def grid_tasks(
 
     ``key`` is a ``str.format`` template over the grid names, e.g. ``"{algo}-{setting}-s{seed}"``.
     """
+    if not isinstance(grid, Mapping):
+        raise ValueError(f"grid must map names to lists of values; got {type(grid).__name__}")
+    if kwargs is not None and not isinstance(kwargs, Mapping):
+        raise ValueError(f"kwargs must be a mapping of argument names; got {kwargs!r}")
     names = list(grid)
+    bad = [n for n in names if isinstance(grid[n], (str, bytes, Mapping))
+           or not isinstance(grid[n], Iterable)]  # fmt: skip
+    if bad:
+        raise ValueError(f"grid: {bad[0]!r} must be a list of values; got {grid[bad[0]]!r}")
     values = [list(grid[n]) for n in names]
     tasks = []
     for point in itertools.product(*values):
@@ -121,11 +129,20 @@ def tasks_from_spec(spec: Mapping[str, Any]) -> list[Task]:
     for i, item in enumerate(spec.get("tasks") or []):
         if not isinstance(item, Mapping) or not {"key", "fn"} <= set(item):
             raise ValueError(f"sweep spec: tasks[{i}] must have 'key' and 'fn'; got {item!r}")
-        tasks.append(Task(item["key"], item["fn"], dict(item.get("kwargs") or {})))
+        kwargs = item.get("kwargs") or {}
+        if not isinstance(kwargs, Mapping):
+            raise ValueError(
+                f"sweep spec: tasks[{i}] ({item['key']!r}): kwargs must be a mapping of "
+                f"argument names to values; got {kwargs!r}"
+            )
+        tasks.append(Task(item["key"], item["fn"], dict(kwargs)))
     if "grid" in spec:
         if "fn" not in spec or "key" not in spec:
             raise ValueError("sweep spec: a 'grid' needs 'fn' and a 'key' template")
-        tasks += grid_tasks(spec["fn"], spec["grid"], spec["key"], spec.get("kwargs"))
+        try:
+            tasks += grid_tasks(spec["fn"], spec["grid"], spec["key"], spec.get("kwargs"))
+        except (ValueError, TypeError) as exc:
+            raise ValueError(f"sweep spec: {exc}") from None
     if not tasks:
         raise ValueError("sweep spec: no tasks (give 'tasks' or 'fn' + 'grid' + 'key')")
     return tasks
@@ -138,9 +155,12 @@ def load_spec(path: str | Path) -> list[Task]:
     path = Path(path)
     if not path.is_file():
         raise ValueError(f"spec must be an existing JSON/YAML file; got {str(path)!r}")
-    with open(path, encoding="utf-8") as fh:
-        data = json.load(fh) if path.suffix == ".json" else yaml.safe_load(fh)
-    return tasks_from_spec(data)
+    try:
+        with open(path, encoding="utf-8") as fh:
+            data = json.load(fh) if path.suffix == ".json" else yaml.safe_load(fh)
+        return tasks_from_spec(data)
+    except (ValueError, TypeError, yaml.YAMLError) as exc:
+        raise ValueError(f"spec {str(path)!r}: {' '.join(str(exc).split())}") from None
 
 
 def train_tasks(

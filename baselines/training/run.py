@@ -122,8 +122,10 @@ def _check_inputs(args: TrainArgs, hp: Hyperparams, total: int) -> Path | None:
             f"ship_best needs evaluations of this run: eval_freq ({args.eval_freq}) must be "
             f"<= total_timesteps ({total})"
         )
+    check_out_folder(Path(args.runs_dir), "runs_dir")
     if args.ship:
         check_ship_setting(args.setting, Path(args.models_dir or MODELS_DIR))
+        check_out_folder(Path(args.models_dir or MODELS_DIR), "models_dir")
     if not args.resume:
         return None
     resume = Path(args.resume)
@@ -154,6 +156,19 @@ def _resume(
         )
     print(f"resuming {resume} at {model.num_timesteps} steps; {remaining} to go")
     return model, checkpoint_wall_time(resume)
+
+
+def check_out_folder(folder: Path, field: str) -> None:
+    """``folder`` is an existing folder, or one that can be created: its nearest existing
+    ancestor is a writable folder (checked before a run starts, so that nothing is written
+    for a run that cannot finish)."""
+    base = folder.absolute()
+    while not base.exists() and base != base.parent:
+        base = base.parent
+    if not base.is_dir():
+        raise ValueError(f"{field} {str(folder)!r}: {base} exists and is not a folder")
+    if not os.access(base, os.W_OK):
+        raise ValueError(f"{field} {str(folder)!r}: {base} is not writable")
 
 
 def check_run_dir(run_dir: Path, *, resume: Path | None, force: bool) -> bool:
