@@ -3,8 +3,9 @@
 - :class:`HeadingLawAgent` -- ``u = clip(k phi)`` on the observation (``phi = obs[..., 1]``
   in both observation modes). Not privileged.
 - :class:`CurrentCompensatingAgent` -- privileged: steers so that the ground velocity
-  ``v (cos theta, sin theta) + c(x, y)`` points at the target waypoint
-  (:func:`compensating_heading`), ``u = clip(k wrap(theta_des - theta))``.
+  ``v (cos theta, sin theta) + c(x, y)`` points at the target waypoint, or where the
+  cross current exceeds ``v`` drifts off it the least (:func:`compensating_heading`),
+  ``u = clip(k wrap(theta_des - theta))``.
 
 Privileged agents follow stable-baselines3's ``predict`` protocol plus ``bind(env)``: the
 harness calls ``agent.bind(env)`` (a single or a vector environment, possibly wrapped)
@@ -170,23 +171,32 @@ def compensating_heading(
 ) -> np.ndarray:
     """Heading whose ground velocity ``v (cos, sin) + c`` points along ``(dx, dy)``.
 
-    With ``e`` the unit line of sight and ``n`` its left normal, the cross-track current
-    ``c_n = c . n`` is cancelled by ``sin(theta - psi) = -c_n / v`` (``psi`` the bearing
-    of ``e``), taking the root that moves forward: ``theta = psi - asin(c_n / v)``. The
-    ground speed along ``e`` is then ``v sqrt(1 - (c_n / v)^2) + c . e``. Where
-    ``|c_n| >= v`` or that speed is not positive (the current exceeds what ``v`` can
-    offset) the heading falls back to ``psi``, pointing at the target.
+    With ``e`` the unit line of sight and ``n`` its left normal, the ground velocity's
+    cross-track part is ``c_n + v sin(theta - psi)`` (``c_n = c . n``, ``psi`` the
+    bearing of ``e``).
+
+    - ``|c_n| < v``: it is cancelled by ``sin(theta - psi) = -c_n / v``, taking the root
+      that moves forward, ``theta = psi - asin(c_n / v)``; the ground speed along ``e``
+      is then ``v sqrt(1 - (c_n / v)^2) + c . e``. Where that is not positive (a head
+      current stronger than what is left of ``v``) the heading is ``psi``, which
+      maximises the along-track speed ``v + c . e``.
+    - ``|c_n| >= v`` (the cross current exceeds the vehicle's speed): no heading cancels
+      it; ``theta = psi - sign(c_n) pi / 2`` compensates it fully, which minimises the
+      cross-track drift to ``|c_n| - v`` (and so gives the ground velocity closest in
+      direction to ``e`` among the headings with the least drift; its along-track speed
+      is ``c . e``).
     """
     psi = np.arctan2(dy, dx)
     ex, ey = np.cos(psi), np.sin(psi)
     c_n = -ey * cx + ex * cy
     c_e = ex * cx + ey * cy
     s = c_n / v
-    ok = np.abs(s) < 1.0
-    s_ok = np.where(ok, s, 0.0)
+    inside = np.abs(s) < 1.0
+    s_ok = np.where(inside, s, 0.0)
     ground = v * np.sqrt(1.0 - s_ok * s_ok) + c_e
-    ok &= ground > 0.0
-    return np.where(ok, psi - np.arcsin(s_ok), psi)
+    ok = inside & (ground > 0.0)
+    across = psi - np.sign(c_n) * (0.5 * np.pi)
+    return np.where(ok, psi - np.arcsin(s_ok), np.where(inside, psi, across))
 
 
 class CurrentCompensatingAgent:

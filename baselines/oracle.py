@@ -1,4 +1,4 @@
-"""The current-aware optimum as an agent: the world-frame HJB feedback (docs/MODEL.md §5).
+"""The current-aware per-leg optimum as an agent: the world-frame HJB feedback (docs/MODEL.md §5).
 
 :class:`HJBOracleAgent` is privileged: it knows the episode's mission and its true
 current field, reads the world state ``(x, y, heading)`` and the target index from the
@@ -8,6 +8,15 @@ target, in the episode's field. Legs are solved once per (physics, mission leg, 
 placement) and kept in memory and, with ``cache=True``, on disk
 (:mod:`auv_gym.hjb.world_cache`); the handover follows the env's target index, as the
 env hands over.
+
+It is the per-leg optimum: each leg's value is 0 on entering the target's delta-ball,
+blind to the next leg, so an agent that sees the next waypoint can do slightly better
+over a whole mission. The solve treats its box's edge as absorbing (``V = 100``) but the
+env does not; outside the box, or within one grid step of its edge, where the clamped
+table would give the edge's control (mostly ``u = 0``), the agent steers by the
+current-compensating law instead (:func:`baselines.classical.compensating_heading`,
+``u = clip(k wrap(theta_des - theta))`` with ``k = fallback_gain``) and counts those
+steps in ``fallback_steps`` (of ``steps`` counted actions).
 
     agent = HJBOracleAgent().bind(env)          # env: single or vector AUVWaypoint-v0
     action, _ = agent.predict(obs)
@@ -27,11 +36,12 @@ from typing import Any
 import numpy as np
 
 from auv_gym.config import AUVConfig
+from auv_gym.dynamics import wrap_angle
 from auv_gym.hjb import HJBConfig
 from auv_gym.hjb.world import DEFAULT_H, DEFAULT_MARGIN, DEFAULT_N_THETA, DEFAULT_TOL, solve_leg
 from auv_gym.hjb.world_cache import leg_cache_path, load_or_solve_leg
 from auv_gym.hjb.world_solution import LegSolution
-from baselines.classical import WorldView, _action, _batch
+from baselines.classical import WorldView, _action, _batch, _check_gain, compensating_heading
 
 LegKey = tuple[HJBConfig, tuple[float, float, float, float], str]
 
@@ -44,7 +54,9 @@ class HJBOracleAgent:
     ``cache_dir`` (default :func:`auv_gym.hjb.default_cache_dir`); in memory the last
     ``max_legs`` legs are kept. Per step the cost is one vectorised trilinear lookup per
     distinct leg in the batch. ``log`` (e.g. ``print``) is given one line per leg solved
-    or loaded from the disk cache.
+    or loaded from the disk cache. ``fallback_gain``: the gain ``k`` of the compensating
+    law used near and outside the solved box; ``fallback_steps`` and ``steps`` count the
+    sub-environment steps that used it and all acting sub-environment steps.
     """
 
     def __init__(
@@ -59,6 +71,7 @@ class HJBOracleAgent:
         max_legs: int = 256,
         progress: bool = False,
         log: Callable[[str], None] | None = None,
+        fallback_gain: float = 3.0,
     ) -> None:
         self.resolution: dict[str, Any] = {"margin": margin, "h": h, "n_theta": n_theta, "tol": tol}
         self.cache = bool(cache)
@@ -72,6 +85,9 @@ class HJBOracleAgent:
         self._env_legs: dict[int, tuple[Any, LegSolution]] = {}
         self._active: np.ndarray | None = None
         self.solves = 0
+        self.fallback_gain = _check_gain(fallback_gain)
+        self.fallback_steps = 0
+        self.steps = 0
 
     def bind(self, env: Any) -> HJBOracleAgent:
         """Read the world state, mission and current from ``env`` from now on; returns ``self``."""
@@ -166,7 +182,21 @@ class HJBOracleAgent:
         if on.size:
             legs = self._legs_now(view, k, on)
             u[on] = _control_batch(legs, x[on], y[on], th[on])
+            out = on[_near_edge(legs, x[on], y[on])]
+            if out.size:
+                u[out] = self._fallback(view, x, y, th, k)[out]
+            self.fallback_steps += int(out.size)
+            self.steps += int(on.size)
         return _action(u, single), state
+
+    def _fallback(
+        self, view: WorldView, x: np.ndarray, y: np.ndarray, th: np.ndarray, k: np.ndarray
+    ) -> np.ndarray:
+        """The current-compensating law's ``(n,)`` controls for every sub-environment."""
+        tgt = view.targets(k)
+        cx, cy = view.current_at(x, y)
+        th_des = compensating_heading(tgt[:, 0] - x, tgt[:, 1] - y, cx, cy, view.config().v)
+        return np.clip(self.fallback_gain * wrap_angle(th_des - th), -1.0, 1.0)
 
     def _legs_now(self, view: WorldView, k: np.ndarray, which: np.ndarray) -> list[LegSolution]:
         """The running leg of the sub-environments ``which``, re-resolved only where the
@@ -184,6 +214,16 @@ class HJBOracleAgent:
     def __repr__(self) -> str:
         r = self.resolution
         return f"HJBOracleAgent(h={r['h']}, n_theta={r['n_theta']}, margin={r['margin']})"
+
+
+def _near_edge(legs: list[LegSolution], x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """``(n,)`` bool: ``(x[i], y[i])`` lies outside ``legs[i]``'s box or within one grid
+    step ``h`` of its edge (where the absorbing edge shapes the control)."""
+    lo_x = np.array([lg.xs[0] + lg.h for lg in legs])
+    hi_x = np.array([lg.xs[-1] - lg.h for lg in legs])
+    lo_y = np.array([lg.ys[0] + lg.h for lg in legs])
+    hi_y = np.array([lg.ys[-1] - lg.h for lg in legs])
+    return (x < lo_x) | (x > hi_x) | (y < lo_y) | (y > hi_y)
 
 
 def _control_batch(

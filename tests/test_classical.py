@@ -92,10 +92,32 @@ def test_compensating_heading_makes_the_ground_velocity_point_at_the_target() ->
     feasible = (np.abs(c_n) < V) & (V * np.sqrt(np.maximum(1 - (c_n / V) ** 2, 0)) + c_e > 0)
     assert np.array_equal(feasible, ~fell_back | (np.abs(c_n) < 1e-15))
     np.testing.assert_allclose(compensating_heading(dx, dy, 0 * dx, 0 * dy, V), np.arctan2(dy, dx))
-    strong = compensating_heading(
-        np.array([1.0]), np.array([0.0]), np.array([0.0]), np.array([2 * V]), V
-    )
-    assert strong[0] == 0.0  # cross current beyond v: point at the target
+
+
+def test_a_cross_current_beyond_v_is_compensated_fully_drifting_the_least() -> None:
+    """Cross-track current |c_n| >= v: the heading minimises the cross-track drift, whose
+    least value is |c_n| - v in closed form; brute force over 20 000 headings agrees, and
+    pointing at the target (the old fallback) drifts by |c_n| more."""
+    rng = np.random.default_rng(5)
+    n = 400
+    psi = rng.uniform(-np.pi, np.pi, n)
+    dist = rng.uniform(0.1, 2.0, n)
+    dx, dy = dist * np.cos(psi), dist * np.sin(psi)
+    c_n = rng.choice([-1.0, 1.0], n) * rng.uniform(1.0, 3.0, n) * V
+    c_e = rng.uniform(-2.0, 2.0, n) * V
+    cx, cy = c_e * np.cos(psi) - c_n * np.sin(psi), c_e * np.sin(psi) + c_n * np.cos(psi)
+    th = compensating_heading(dx, dy, cx, cy, V)
+    drift = c_n + V * np.sin(th - psi)  # cross-track ground speed
+    np.testing.assert_allclose(np.abs(drift), np.abs(c_n) - V, atol=1e-12)
+    grid = np.linspace(-np.pi, np.pi, 20_001)
+    brute = np.min(np.abs(c_n[:, None] + V * np.sin(grid[None, :] - psi[:, None])), axis=1)
+    assert np.all(np.abs(drift) <= brute + 1e-12)
+    np.testing.assert_allclose(np.abs(wrap_angle(th - psi)), np.pi / 2, atol=1e-12)
+    assert np.all(np.abs(c_n) - np.abs(drift) >= V - 1e-12)  # vs pointing at the target
+    # On the boundary |c_n| = v the drift is cancelled exactly.
+    edge = compensating_heading(np.array([1.0]), np.array([0.0]), np.array([0.0]),
+                                np.array([V]), V)  # fmt: skip
+    assert abs(V + V * np.sin(edge[0])) < 1e-15
 
 
 def test_compensating_law_beats_the_heading_law_in_a_strong_cross_current() -> None:

@@ -155,7 +155,7 @@ def test_report_carries_the_scores_in_table_csv_and_json(tmp_path: Path) -> None
 
     write_report(ev, tmp_path, figures=False, echo=False)
     table = (tmp_path / "table.md").read_text()
-    assert "Normalised score (0 = `HJB`, 1 = `oracle`)" in table
+    assert "Normalised score (0 = `HJB`, 1 = `oracle`, the per-leg optimum)" in table
     assert f"{want:.2f} ± " in table
     rows = list(csv.DictReader(open(tmp_path / "scores.csv", encoding="utf-8")))
     row = next(r for r in rows if r["agent"] == "PPO" and r["mission"] == "all")

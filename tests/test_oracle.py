@@ -98,6 +98,39 @@ def test_oracle_acts_with_the_running_legs_solution_and_hands_over() -> None:
     assert info["reason"] == "reached" and seen == {1, 2} and agent.solves == 2
 
 
+def test_outside_or_at_the_edge_of_its_box_the_oracle_steers_by_the_compensating_law() -> None:
+    """Clamped queries would give the box edge's control (the solve's absorbing edge); there
+    the oracle acts as the current-compensating law (an independent agent on the same
+    env), inside as its leg's feedback, and counts the fallback steps."""
+    env: Any = gym.make(ENV_ID, mission=TWO_LEGS, **STRONG)
+    agent = HJBOracleAgent(**COARSE).bind(env)
+    law = CurrentCompensatingAgent(k=3.0).bind(env)
+    obs, _ = env.reset(seed=5)
+    base = env.unwrapped
+    leg = agent.leg(0)
+    lo_x, hi_x, lo_y, hi_y = leg.xs[0], leg.xs[-1], leg.ys[0], leg.ys[-1]
+    h = leg.h
+    outside = [(lo_x - 0.7, 0.0), (hi_x + 0.3, hi_y + 0.2), (0.3, lo_y - 1.0),
+               (lo_x + 0.5 * h, 0.1), (0.2, hi_y - 0.5 * h)]  # fmt: skip
+    inside = [(0.3, 0.1), (lo_x + 1.5 * h, 0.0)]
+    for heading in (-2.0, 0.4, 2.9):
+        base._theta = heading
+        for x, y in outside:
+            base._x, base._y = x, y
+            a, _ = agent.predict(obs)
+            want, _ = law.predict(obs)
+            assert a[0] == pytest.approx(float(want[0]), abs=1e-6), (x, y, heading)
+        for x, y in inside:
+            base._x, base._y = x, y
+            a, _ = agent.predict(obs)
+            assert a[0] == pytest.approx(float(leg.control_at(x, y, heading)), abs=1e-6)
+    assert agent.fallback_steps == 3 * len(outside) and agent.steps == 3 * 7
+    # The fallback differs from the clamped table somewhere (else the test had no power).
+    base._x, base._y, base._theta = lo_x - 0.7, 0.0, 0.4
+    a, _ = agent.predict(obs)
+    assert abs(a[0] - leg.control_at(lo_x, 0.0, 0.4)) > 0.05
+
+
 def test_oracle_is_deterministic_and_vector_equals_single(tmp_path: Path) -> None:
     seeds = [1, 2, 7]
     agent = HJBOracleAgent(h=0.05, n_theta=32, cache=True, cache_dir=tmp_path)

@@ -5,7 +5,12 @@ The settings are :data:`baselines.evaluation.BENCHMARK_SETTINGS`: the three Fig.
 in ``--agents``: ``HJB`` (the paper's blind feedback), ``heading-law`` (``clip(3 phi)``),
 ``compensating`` (the privileged current-compensating law), ``PPO-<name>`` (the shipped
 ``ppo_<name>.zip``), ``PPO-*`` (every shipped PPO model), a model ``.zip`` path, and
-``oracle`` (the world-frame HJB feedback in the episode's true current).
+``oracle`` (the world-frame HJB feedback in the episode's true current: the per-leg
+optimum, blind to the next waypoint, so an agent may score slightly above 1).
+
+The headline cost is the mission cost: a completed mission's eq.-9 cost, and for a failed
+one (lost or time limit) the charge ``(1 + eps) T_max + boundary_penalty``; the eq.-9
+cost, the reached-all and time-limit rates are reported beside it.
 
 With the oracle, every mission meets one fixed current placement per setting (episode 0's,
 recorded in ``summary.json``) and the noise varies per episode, so the oracle's solves are
@@ -174,7 +179,8 @@ def oracle_note(options: dict[str, Any]) -> str:
     h, nt = options["h"], options["n_theta"]
     res = "the default" if (h, nt) == (DEFAULT_H, DEFAULT_N_THETA) else "a coarser"
     return (
-        f"Oracle: the world-frame HJB feedback (`solve_leg`, {res} resolution h = {h:g}, "
+        f"Oracle: the world-frame HJB feedback, the per-leg optimum (`solve_leg`, {res} "
+        f"resolution h = {h:g}, "
         f"{nt} headings, margin {DEFAULT_MARGIN:g}, tol {DEFAULT_TOL:g}), solved once per "
         f"(setting, mission, leg) in the mission's fixed current and cached in "
         f"`{options['cache_dir'] or default_cache_dir()}`."

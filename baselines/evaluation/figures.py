@@ -71,20 +71,22 @@ def fig6(ev: Evaluation, mission: str, path: Path, background: Any = None) -> No
 
 
 def cost_figure(ev: Evaluation, path: Path, reference: str = REFERENCE_AGENT) -> None:
-    """Distributions of mission cost per agent (a panel per setting, all missions), and of
-    the paired differences agent - reference."""
+    """Distributions of mission cost per agent (a panel per setting, all missions; a failed
+    mission at its failure charge, :func:`~baselines.evaluation.records.mission_cost`),
+    and of the paired differences agent - reference."""
     plt = _pyplot()
     n = len(ev.settings)
     has_ref = reference in ev.agents and len(ev.agents) > 1
     rows = 2 if has_ref else 1
     fig, axes = plt.subplots(rows, n, figsize=(4.6 * n, 3.8 * rows), squeeze=False)
     rng = np.random.default_rng(0)  # jitter of the dots only
-    index = {(r.agent, r.setting, r.mission, r.episode): r.cost for r in ev.episodes}
+    ev.complete_mission_costs()
+    index = {(r.agent, r.setting, r.mission, r.episode): r.mission_cost for r in ev.episodes}
     ref_missions = set(ev.missions_of(reference)) if has_ref else set()
     for k, s in enumerate(ev.settings):
         ax = axes[0][k]
         here = [a for a in ev.agents if ev.runs(a, s.name)]
-        data = [[r.cost for r in ev.episodes if r.agent == a and r.setting == s.name]
+        data = [[r.mission_cost for r in ev.episodes if r.agent == a and r.setting == s.name]
                 for a in here]  # fmt: skip
         ax.boxplot(data, showfliers=False)
         ax.set_xticks(range(1, len(here) + 1), here, rotation=30, fontsize=8)
@@ -102,7 +104,7 @@ def cost_figure(ev: Evaluation, path: Path, reference: str = REFERENCE_AGENT) ->
                 d = [index[(a, s.name, m, e)] - index[(reference, s.name, m, e)] for m, e in keys]
                 ax2.hist(d, bins=30, alpha=0.5, label=a)
         ax2.axvline(0.0, color="k", lw=0.8)
-        ax2.set_xlabel(f"cost − {reference} (paired, per episode)")
+        ax2.set_xlabel(f"mission cost − {reference} (paired, per episode)")
         if len(here) > 1:
             ax2.legend(fontsize=8)
     fig.tight_layout()

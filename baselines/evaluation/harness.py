@@ -41,6 +41,7 @@ from baselines.evaluation.records import (
     EpisodeRecord,
     Evaluation,
     PlacementTuple,
+    failure_cost,
 )
 
 #: Trajectories kept for the figures: every ``TRAJECTORY_STRIDE``-th step of episode 0.
@@ -241,8 +242,10 @@ def _episode_records(
     run: BatchRun,
     rows: range,
     seeds: Sequence[int],
+    failure: float,
 ) -> list[EpisodeRecord]:
-    """The records of the batch rows ``rows`` (episodes ``0, 1, ...`` of one mission)."""
+    """The records of the batch rows ``rows`` (episodes ``0, 1, ...`` of one mission);
+    ``failure``: the mission's :func:`~baselines.evaluation.records.failure_cost`."""
     out = run.metrics
     records = []
     for e, i in enumerate(rows):
@@ -259,6 +262,7 @@ def _episode_records(
                 lost=bool(out.lost[i]), truncated=bool(out.truncated[i]),
                 leg_times=[float(x) for x in legs], placement_field=p[0],
                 placement_shift_x=p[1], placement_shift_y=p[2], placement_symmetry=p[3],
+                failure_cost=failure,
             )
         )  # fmt: skip
     return records
@@ -328,23 +332,34 @@ def _batch(
     return _Batch(list(names), missions, seeds, place)
 
 
+#: Counters a predictor may expose; their increase over a job goes to ``ev.diagnostics``.
+DIAGNOSTIC_COUNTERS = ("fallback_steps", "steps")
+
+
 def _run_job(ev: Evaluation, agent: Agent, setting: Setting, fixed: Any) -> None:
     """Run ``agent`` in ``setting`` on its missions and add the results to ``ev``."""
     cfg = agent.env_config(setting.config(ev.base_config))
     batch = _batch(ev, ev.missions_of(agent.name), fixed)
     first = [j * ev.n_episodes for j in range(len(batch.names))]
     t0 = time.perf_counter()
-    run = run_batch(agent.build(cfg), cfg, batch.missions, batch.seeds, track=first,
+    predictor = agent.build(cfg)
+    before = {k: int(getattr(predictor, k, 0)) for k in DIAGNOSTIC_COUNTERS}
+    run = run_batch(predictor, cfg, batch.missions, batch.seeds, track=first,
                     placements=batch.placements)  # fmt: skip
     ev.wall_time[f"{agent.name}/{setting.name}"] = time.perf_counter() - t0
+    if any(hasattr(predictor, k) for k in DIAGNOSTIC_COUNTERS):
+        ev.diagnostics[f"{agent.name}/{setting.name}"] = {
+            k: int(getattr(predictor, k, 0)) - before[k] for k in DIAGNOSTIC_COUNTERS
+        }
     for j, mname in enumerate(batch.names):
         i0 = first[j]
         ev.trajectories[(agent.name, setting.name, mname)] = run.tracks[i0]
         ev.placements[(setting.name, mname)] = _placement_of(run.placements, i0)
         rows = range(i0, i0 + ev.n_episodes)
         n_legs = len(ev.missions[mname]) - 1
+        failure = failure_cost(cfg, n_legs + 1)
         ev.episodes += _episode_records(
-            agent.name, setting.name, mname, n_legs, run, rows, batch.seeds
+            agent.name, setting.name, mname, n_legs, run, rows, batch.seeds, failure
         )
 
 

@@ -11,6 +11,7 @@ kind (:data:`UNSPECIFIED`) and belongs to no group.
 
 from __future__ import annotations
 
+import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -122,6 +123,15 @@ def _legacy_kind(name: str) -> str:
     if name.startswith("sa_"):
         return SA_PLANNED
     return RANDOM if name.startswith("random_") else UNSPECIFIED
+
+
+#: A cut mission's kind (:func:`leading_legs`): ``"<kind> (first <k> legs)"`` or ``"first <k> legs"``.
+_CUT_KIND = re.compile(r"(^|\s\()first \d+ legs\)?$")
+
+
+def is_cut_kind(kind: str) -> bool:
+    """Whether ``kind`` is that of a mission cut by :func:`leading_legs`."""
+    return bool(_CUT_KIND.search(kind))
 
 
 def leading_legs(missions: Mapping[str, Any], legs: int) -> dict[str, Any]:

@@ -40,12 +40,33 @@ class Keyed:
         return self[key] if key in self else default
 
 
+def failure_cost(config: AUVConfig, n_waypoints: int) -> float:
+    """The benchmark's charge for a failed mission: ``(1 + eps) T_max + boundary_penalty``.
+
+    ``T_max = config.mission_time_limit(n_waypoints)`` (``n_waypoints`` counts the start).
+    A completed mission ends before ``T_max`` and pays at most ``1 + eps u^2 <= 1 + eps``
+    per unit time (eq. 9, ``|u| <= 1``) and no boundary penalty, so its cost is at most
+    ``(1 + eps) T_max``: the charge exceeds it by ``boundary_penalty`` (docs/MODEL.md).
+    """
+    t_max = config.mission_time_limit(int(n_waypoints))
+    return float((1.0 + config.epsilon) * t_max + config.boundary_penalty)
+
+
+def mission_cost(cost: float, reached_all: bool, failure: float) -> float:
+    """The benchmark's mission cost: the eq.-9 ``cost`` of a completed mission (every
+    waypoint reached), ``failure`` otherwise (lost, or stopped by the time limit)."""
+    return float(cost) if reached_all else float(failure)
+
+
 @dataclass
 class EpisodeRecord(Keyed):
     """One episode's metrics (a CSV row).
 
     ``cost = cost_time + cost_control + cost_boundary`` (eq. 9 summed over the legs plus
-    eq. 23's penalty when lost); ``leg_times[k]`` is the time of leg ``k`` (0 for a target
+    eq. 23's penalty when lost: the paper's cost, the env's ``-return``).
+    ``mission_cost`` is the benchmark's cost (:func:`mission_cost`): ``cost`` when every
+    waypoint was reached, else ``failure_cost`` (:func:`failure_cost`, which exceeds any
+    completed mission's cost). ``leg_times[k]`` is the time of leg ``k`` (0 for a target
     inside the start ball, NaN if not reached). ``placement_field``, ``placement_shift_x``,
     ``placement_shift_y``, ``placement_symmetry``: the episode's current placement
     (:class:`auv_gym.currents.Placement`; ``None`` without currents).
@@ -71,6 +92,12 @@ class EpisodeRecord(Keyed):
     placement_shift_x: float | None = None
     placement_shift_y: float | None = None
     placement_symmetry: int | None = None
+    mission_cost: float | None = None
+    failure_cost: float | None = None
+
+    def __post_init__(self) -> None:
+        if self.mission_cost is None and self.failure_cost is not None:
+            self.mission_cost = mission_cost(self.cost, self.reached_all, self.failure_cost)
 
     @property
     def placement(self) -> PlacementTuple | None:
@@ -125,7 +152,8 @@ class Evaluation:
     ``fixed_current``, every episode's); ``mission_kinds[mission]`` the mission's kind
     (:mod:`baselines.evaluation.missions`); ``agent_missions[agent]`` the missions an agent
     ran when not all of them (absent: all); ``agent_settings[agent]`` likewise the settings
-    (names) an agent ran when not all of them.
+    (names) an agent ran when not all of them. ``diagnostics["<agent>/<setting>"]``: an
+    agent's own counters (the oracle's ``fallback_steps`` and ``steps``).
     """
 
     episodes: list[EpisodeRecord]
@@ -142,6 +170,16 @@ class Evaluation:
     fixed_current: bool = False
     agent_missions: dict[str, list[str]] = field(default_factory=dict)
     agent_settings: dict[str, list[str]] = field(default_factory=dict)
+    diagnostics: dict[str, dict[str, int]] = field(default_factory=dict)
+
+    def complete_mission_costs(self) -> None:
+        """Fill ``mission_cost`` and ``failure_cost`` of records that lack them (reports
+        written before they were recorded), from each setting's config."""
+        configs = {s.name: s.config(self.base_config) for s in self.settings}
+        for r in self.episodes:
+            if r.mission_cost is None and r.setting in configs:
+                r.failure_cost = failure_cost(configs[r.setting], r.n_targets + 1)
+                r.mission_cost = mission_cost(r.cost, r.reached_all, r.failure_cost)
 
     def runs(self, agent: str, setting: str) -> bool:
         """Whether ``agent`` ran in the setting named ``setting``."""

@@ -22,7 +22,7 @@ import numpy as np
 from auv_gym.config import AUVConfig
 from auv_gym.io import ArchiveError, NpzArchive, write_atomic, write_json_atomic, write_text_atomic
 from baselines.evaluation.agents import ORACLE_AGENT, REFERENCE_AGENT, Setting
-from baselines.evaluation.missions import UNSPECIFIED
+from baselines.evaluation.missions import UNSPECIFIED, is_cut_kind
 from baselines.evaluation.records import EpisodeRecord, Evaluation, PlacementTuple
 from baselines.evaluation.score import ORACLE_SCOPE, NormalisedScore
 from baselines.evaluation.stats import GroupStats, Interval, PairedStats, Rate
@@ -43,15 +43,22 @@ def _fmt_rate(stat: Rate) -> str:
 def _preamble(summary: Summary) -> str:
     labels = {s.name: s.label for s in summary.settings}
     return (
-        f"Mission cost = −return = eq. 9 summed over legs + boundary penalty; "
+        "Mission cost (the benchmark's cost, and the basis of every difference and score): "
+        "a completed mission (every waypoint reached) costs its eq.-9 cost, summed over the "
+        "legs; a failed one (lost, or stopped by the time limit T_max) is charged "
+        "(1 + ε) T_max + boundary penalty, more than any completed mission can cost, so "
+        "that failing never pays. 'eq.-9 cost' is the paper's cost (−return: time + ε u² "
+        "over the flown legs, + the boundary penalty when lost; nothing for unflown legs). "
         f"{summary.episodes_per_mission} episodes per mission, common random numbers "
         f"(seed {summary.seed}). Intervals: Student t per mission; over missions the "
         f"stratified mean of mission means (Welch–Satterthwaite t, the missions fixed); "
         f"'across missions': Student t over the per-mission mean differences (M − 1 "
-        f"degrees of freedom, the missions a sample)."
+        f"degrees of freedom, the missions a sample). 'All missions' leaves out the "
+        f"missions cut to their first legs (they repeat legs of the full missions)."
         + (
             " Currents: one fixed placement per mission (its episode 0's, in "
-            "`summary.json` under `current_placements`); headings and noise vary per episode."
+            "`summary.json` under `current_placements`); headings and noise vary per "
+            "episode, so the intervals hold for these current fields, not over fields."
             if summary.fixed_current
             else ""
         )
@@ -70,7 +77,10 @@ def _preamble(summary: Summary) -> str:
 
 def _scope_title(summary: Summary, scope: str) -> str:
     if scope == "all":
-        return f"All missions ({len(summary.missions)})"
+        full = [m for m in summary.missions if not is_cut_kind(summary.mission_kinds.get(m, ""))]
+        count = len(full) if full else len(summary.missions)
+        cut = len(summary.missions) - count
+        return f"All missions ({count}" + (f"; the {cut} first-leg cuts excluded)" if cut else ")")
     if scope.startswith("group:"):
         kind = scope.removeprefix("group:")
         return f"{kind} missions ({len(summary.mission_groups[kind])})"
@@ -79,13 +89,14 @@ def _scope_title(summary: Summary, scope: str) -> str:
 
 def _row(g: GroupStats, p: PairedStats | None, label: str) -> str:
     diff = rel = across = "—"
-    if p is not None:
-        diff = _fmt_ci(p.cost)
-        rel = f"{100 * p.cost.relative:+.1f} %"
-        if p.cost_across_missions is not None:
-            across = _fmt_ci(p.cost_across_missions)
+    if p is not None and p.mission_cost is not None:
+        diff = _fmt_ci(p.mission_cost)
+        rel = f"{100 * p.mission_cost.relative:+.1f} %"
+        if p.mission_cost_across_missions is not None:
+            across = _fmt_ci(p.mission_cost_across_missions)
     return (
-        f"| {label} | {g.agent} | {_fmt_ci(g.cost)} | {_fmt_ci(g.mission_time)} "
+        f"| {label} | {g.agent} | {_fmt_ci(g.mission_cost)} | {_fmt_ci(g.cost)} "
+        f"| {_fmt_ci(g.mission_time)} "
         f"| {_fmt_ci(g.waypoints_reached, 2)} | {_fmt_rate(g.reached_all)} "
         f"| {_fmt_rate(g.lost)} | {_fmt_rate(g.truncated)} | {diff} | {rel} | {across} |"
     )
@@ -98,10 +109,10 @@ def markdown_table(summary: Summary, per_mission: bool = True) -> str:
     ref = summary.reference
     conf = int(round(100 * summary.confidence))
     paired = {(p.agent, p.setting, p.mission): p for p in summary.paired}
-    head = (f"| setting | agent | cost ({conf} % CI) | mission time | targets reached | "
-            f"all reached | lost | truncated | cost − {ref} ({conf} % CI) | relative | "
-            f"cost − {ref} across missions ({conf} % CI) |")  # fmt: skip
-    rule = "|" + "---|" * 11
+    head = (f"| setting | agent | mission cost ({conf} % CI) | eq.-9 cost | mission time | "
+            f"targets reached | all reached | lost | time limit | mission cost − {ref} "
+            f"({conf} % CI) | relative | mission cost − {ref} across missions ({conf} % CI) |")  # fmt: skip
+    rule = "|" + "---|" * 12
     lines = [_preamble(summary), ""]
     scopes = (
         summary.scopes() if per_mission else summary.scopes()[: 1 + len(summary.mission_groups)]
@@ -125,44 +136,80 @@ def _fmt_score(sc: NormalisedScore) -> str:
     return f"{sc.score:.2f} ± {h:.2f}" if math.isfinite(h) else f"{sc.score:.2f}"
 
 
+def _fallback_note(summary: Summary) -> list[str]:
+    """A sentence per (agent, setting) on the steps an agent fell back to another law."""
+    labels = {s.name: s.label for s in summary.settings}
+    notes = []
+    for key, d in summary.diagnostics.items():
+        if "fallback_steps" in d:
+            agent, _, setting = key.partition("/")
+            steps = d.get("steps", 0)
+            share = f" ({100 * d['fallback_steps'] / steps:.2f} %)" if steps else ""
+            notes.append(
+                f"`{agent}` in {labels.get(setting, setting)}: {d['fallback_steps']} of "
+                f"{steps} steps{share} outside (or within one grid step of the edge of) its "
+                f"solved box, where it steered by the current-compensating law."
+            )
+    return notes
+
+
 def score_table(summary: Summary, per_mission: bool = True) -> list[str]:
     """Markdown lines of the normalised scores, a table per score scope."""
     labels = {s.name: s.label for s in summary.settings}
     conf = int(round(100 * summary.confidence))
     blind, oracle = summary.reference, summary.oracle
     lines = [
-        f"## Normalised score (0 = `{blind}`, 1 = `{oracle}`)",
+        f"## Normalised score (0 = `{blind}`, 1 = `{oracle}`, the per-leg optimum)",
         "",
-        f"score = (C_{blind} − C_agent) / (C_{blind} − C_{oracle}), paired per episode; "
-        f"{conf} % interval by the delta method of the ratio estimator (Welch–Satterthwaite "
-        f"t over missions); n/a where the interval of C_{blind} − C_{oracle} reaches 0.",
+        f"score = (C_{blind} − C_agent) / (C_{blind} − C_{oracle}) in mission cost, paired "
+        f"per episode; {conf} % interval by the delta method of the ratio estimator "
+        f"(Welch–Satterthwaite t over missions); n/a where the interval of "
+        f"C_{blind} − C_{oracle} reaches 0. `{oracle}` is the per-leg optimum (optimal "
+        f"for each leg on its own, blind to the next waypoint), so an agent that sees the "
+        f"next waypoint may score slightly above 1. A failed episode costs the failure "
+        f"charge, so an agent that fails more often than `{blind}` scores below 0. The "
+        f"scores rest on one fixed current placement per mission: the paired interval "
+        f"holds for those fields, not over current fields.",
+        "",
+        *_fallback_note(summary),
         "",
     ]
     scopes = list(dict.fromkeys(sc.mission for sc in summary.scores))
     if not per_mission:
         scopes = [x for x in scopes if x == ORACLE_SCOPE or x == "all" or x.startswith("group:")]
-    head = (f"| setting | agent | cost ({conf} % CI) | C_{blind} − C_agent | "
-            f"C_{blind} − C_{oracle} | score ({conf} % CI) |")  # fmt: skip
+    head = (f"| setting | agent | mission cost ({conf} % CI) | eq.-9 cost | all reached | "
+            f"time limit | lost | C_{blind} − C_agent | C_{blind} − C_{oracle} | "
+            f"score ({conf} % CI) |")  # fmt: skip
     for scope in scopes:
         title = _scope_title(summary, scope) if scope != ORACLE_SCOPE else (
             f"The oracle's missions ({len(summary.agent_missions.get(oracle or '', []))} of "
             f"{len(summary.missions)})"
         )  # fmt: skip
-        lines += [f"### {title}", "", head, "|" + "---|" * 6]
+        lines += [f"### {title}", "", head, "|" + "---|" * 10]
         for sc in summary.scores:
             if sc.mission == scope:
-                lines.append(
-                    f"| {labels.get(sc.setting, sc.setting)} | {sc.agent} | {_fmt_ci(sc.cost)} "
-                    f"| {_fmt_ci(sc.improvement)} | {_fmt_ci(sc.gap)} | {_fmt_score(sc)} |"
-                )
+                lines.append(_score_row(sc, labels.get(sc.setting, sc.setting)))
         lines.append("")
     return lines
+
+
+def _score_row(sc: NormalisedScore, label: str) -> str:
+    def rate(r: Rate | None) -> str:
+        return "n/a" if r is None else _fmt_rate(r)
+
+    mc = "n/a" if sc.mission_cost is None else _fmt_ci(sc.mission_cost)
+    return (
+        f"| {label} | {sc.agent} | {mc} | {_fmt_ci(sc.cost)} | {rate(sc.reached_all)} "
+        f"| {rate(sc.truncated)} | {rate(sc.lost)} | {_fmt_ci(sc.improvement)} "
+        f"| {_fmt_ci(sc.gap)} | {_fmt_score(sc)} |"
+    )
 
 
 #: ``scores.csv``'s columns.
 SCORE_COLUMNS = ("setting", "mission", "agent", "blind", "oracle", "cost", "cost_half_width",
                  "improvement", "improvement_half_width", "gap", "gap_ci_low", "gap_ci_high",
-                 "available", "score", "score_ci_low", "score_ci_high")  # fmt: skip
+                 "available", "score", "score_ci_low", "score_ci_high", "mission_cost",
+                 "mission_cost_half_width", "reached_all", "truncated", "lost")  # fmt: skip
 
 
 def scores_csv(summary: Summary) -> str:
@@ -174,9 +221,15 @@ def scores_csv(summary: Summary) -> str:
         score = [sc.score, sc.ci_low, sc.ci_high] if sc.available else ["", "", ""]
         row = [sc.setting, sc.mission, sc.agent, sc.blind, sc.oracle, sc.cost.mean,
                sc.cost.half_width, sc.improvement.mean, sc.improvement.half_width, sc.gap.mean,
-               sc.gap.ci_low, sc.gap.ci_high, sc.available, *score]  # fmt: skip
+               sc.gap.ci_low, sc.gap.ci_high, sc.available, *score,
+               *_opt_interval(sc.mission_cost),
+               *(math.nan if r is None else r.rate for r in (sc.reached_all, sc.truncated, sc.lost))]  # fmt: skip
         w.writerow([repr(v) if isinstance(v, float) else v for v in row])
     return buf.getvalue()
+
+
+def _opt_interval(x: Interval | None) -> tuple[float, float]:
+    return (math.nan, math.nan) if x is None else (x.mean, x.half_width)
 
 
 #: ``episodes.csv``'s columns before the ``leg_time_<k>`` ones.
@@ -290,6 +343,8 @@ def _record_from_row(row: Mapping[str, str]) -> EpisodeRecord:
         placement_shift_x=_opt(float, row.get("placement_shift_x")),
         placement_shift_y=_opt(float, row.get("placement_shift_y")),
         placement_symmetry=_opt(int, row.get("placement_symmetry")),
+        mission_cost=_opt(float, row.get("mission_cost")),
+        failure_cost=_opt(float, row.get("failure_cost")),
     )  # fmt: skip
 
 

@@ -1,7 +1,9 @@
 """The normalised score: how much of the gap between the blind HJB and the oracle an agent closes.
 
 For one setting and a set of missions (strata ``m = 1..M``, episodes ``e`` on common
-random numbers), with ``b``, ``o``, ``a`` the per-episode costs of the blind HJB agent
+random numbers), with ``b``, ``o``, ``a`` the per-episode mission costs
+(:func:`~baselines.evaluation.records.mission_cost`: eq. 9 for a completed mission, the
+fixed failure charge ``(1 + eps) T_max + boundary_penalty`` for a lost or timed-out one) of the blind HJB agent
 (the reference, :data:`~baselines.evaluation.agents.REFERENCE_AGENT`), the oracle and
 the agent::
 
@@ -18,6 +20,11 @@ Welch-Satterthwaite ``df`` of the strata (:func:`~baselines.evaluation.stats.str
 applied to ``z``). The pairing on common noise enters through ``Cov(n, d)``. The score is
 reported only where the headroom is clearly positive (the paired interval of ``D`` lies
 above 0); elsewhere it is ``n/a`` (NaN), as the ratio is then unstable.
+
+The oracle is the per-leg optimum: its value is 0 on entering the target's delta-ball,
+blind to the next leg, so an agent that sees the next waypoint can cut corners and score
+slightly above 1. Failures are charged, not their (small) eq.-9 cost, so that fleeing or
+stalling until the time limit cannot score above an agent that completes the mission.
 """
 
 from __future__ import annotations
@@ -30,7 +37,14 @@ import numpy as np
 
 from baselines.evaluation.agents import ORACLE_AGENT, REFERENCE_AGENT
 from baselines.evaluation.records import Evaluation, Keyed
-from baselines.evaluation.stats import CONFIDENCE, Interval, scope_missions, stratified_mean_ci
+from baselines.evaluation.stats import (
+    CONFIDENCE,
+    Interval,
+    Rate,
+    scope_missions,
+    stratified_mean_ci,
+    wilson_ci,
+)
 
 #: How the score's interval is computed (recorded in ``summary.json``).
 SCORE_METHOD = "delta method (ratio estimator, Welch-Satterthwaite t over missions)"
@@ -42,9 +56,11 @@ ORACLE_SCOPE = "oracle_missions"
 class NormalisedScore(Keyed):
     """One agent's normalised score in one setting over one scope's missions.
 
-    ``cost``: the agent's mean cost; ``improvement``: ``C_blind - C_agent`` and ``gap``:
-    ``C_blind - C_oracle``, both paired per episode; ``score`` with ``[ci_low, ci_high]``
-    (NaN unless ``available``: ``gap.ci_low > 0``).
+    ``mission_cost``: the agent's mean mission cost (the score's basis); ``cost``: its
+    mean eq.-9 cost; ``improvement``: ``C_blind - C_agent`` and ``gap``:
+    ``C_blind - C_oracle`` in mission cost, both paired per episode; ``score`` with
+    ``[ci_low, ci_high]`` (NaN unless ``available``: ``gap.ci_low > 0``); ``reached_all``,
+    ``truncated`` (the time limit) and ``lost``: the agent's rates over the scope.
     """
 
     agent: str
@@ -60,6 +76,10 @@ class NormalisedScore(Keyed):
     ci_high: float
     half_width: float
     available: bool
+    mission_cost: Interval | None = None
+    reached_all: Rate | None = None
+    truncated: Rate | None = None
+    lost: Rate | None = None
 
     def to_dict(self) -> dict[str, object]:
         return asdict(self)
@@ -119,11 +139,19 @@ def normalised_scores(
     both ``blind`` and ``oracle`` were evaluated; only in the settings both ran)."""
     if blind not in ev.agents or oracle not in ev.agents:
         return []
-    costs = {(r.agent, r.setting, r.mission, r.episode): r.cost for r in ev.episodes}
+    ev.complete_mission_costs()
+    index = {(r.agent, r.setting, r.mission, r.episode): r for r in ev.episodes}
 
-    def per_mission(agent: str, setting: str, ms: Sequence[str]) -> list[np.ndarray]:
-        return [np.array([costs[(agent, setting, m, e)] for e in range(ev.n_episodes)])
+    def per_mission(
+        agent: str, setting: str, ms: Sequence[str], key: str = "mission_cost"
+    ) -> list[np.ndarray]:
+        return [np.array([getattr(index[(agent, setting, m, e)], key)
+                          for e in range(ev.n_episodes)], dtype=np.float64)
                 for m in ms]  # fmt: skip
+
+    def rate(agent: str, setting: str, ms: Sequence[str], key: str) -> Rate:
+        flags = np.concatenate(per_mission(agent, setting, ms, key))
+        return wilson_ci(int(flags.sum()), int(flags.size))
 
     out = []
     for s in ev.settings:
@@ -137,7 +165,12 @@ def normalised_scores(
                 own = per_mission(a, s.name, ms)
                 imp, gap, score, half, ok = score_of(b, o, own)
                 out.append(NormalisedScore(
-                    a, blind, oracle, s.name, scope, stratified_mean_ci(own), imp, gap,
+                    a, blind, oracle, s.name, scope,
+                    stratified_mean_ci(per_mission(a, s.name, ms, "cost")), imp, gap,
                     score, score - half, score + half, half, ok,
+                    mission_cost=stratified_mean_ci(own),
+                    reached_all=rate(a, s.name, ms, "reached_all"),
+                    truncated=rate(a, s.name, ms, "truncated"),
+                    lost=rate(a, s.name, ms, "lost"),
                 ))  # fmt: skip
     return out

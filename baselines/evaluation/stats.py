@@ -25,7 +25,7 @@ from typing import Any
 
 import numpy as np
 
-from baselines.evaluation.missions import mission_groups
+from baselines.evaluation.missions import is_cut_kind, mission_groups
 from baselines.evaluation.records import EpisodeRecord, Evaluation, Keyed
 
 #: Two-sided confidence level of every interval.
@@ -158,19 +158,24 @@ def wilson_ci(k: int, n: int, confidence: float = CONFIDENCE) -> Rate:
 
 
 #: Episode metrics averaged (with :func:`stratified_mean_ci`) and counted (:func:`wilson_ci`).
-MEAN_METRICS = ("cost", "mission_time", "cost_time", "cost_control", "cost_boundary",
+MEAN_METRICS = ("mission_cost", "cost", "mission_time", "cost_time", "cost_control", "cost_boundary",
                 "waypoints_reached")  # fmt: skip
 RATE_METRICS = ("reached_all", "lost", "truncated")
 
 
 @dataclass(frozen=True)
 class GroupStats(Keyed):
-    """One (agent, setting, scope)'s aggregates over its ``n`` episodes."""
+    """One (agent, setting, scope)'s aggregates over its ``n`` episodes.
+
+    ``mission_cost``: the benchmark's cost (a failed mission charged its failure cost,
+    :func:`~baselines.evaluation.records.mission_cost`); ``cost``: the paper's eq.-9 cost.
+    """
 
     agent: str
     setting: str
     mission: str
     n: int
+    mission_cost: Interval
     cost: Interval
     mission_time: Interval
     cost_time: Interval
@@ -191,7 +196,8 @@ class GroupStats(Keyed):
 
 @dataclass(frozen=True)
 class PairedStats(Keyed):
-    """Paired differences ``agent - reference`` per episode of ``cost`` and ``mission_time``.
+    """Paired differences ``agent - reference`` per episode of ``mission_cost``, ``cost``
+    (eq. 9) and ``mission_time``.
 
     ``cost``: the stratified mean over the scope's missions of the per-mission mean
     differences with its Welch-Satterthwaite t interval ("on these missions").
@@ -207,19 +213,26 @@ class PairedStats(Keyed):
     mission: str
     cost: RelativeInterval
     mission_time: RelativeInterval
+    mission_cost: RelativeInterval | None = None
     cost_across_missions: RelativeInterval | None = None
     mission_time_across_missions: RelativeInterval | None = None
+    mission_cost_across_missions: RelativeInterval | None = None
 
     def to_dict(self) -> dict[str, Any]:
         out: dict[str, Any] = {"agent": self.agent, "reference": self.reference,
                                "setting": self.setting, "mission": self.mission}  # fmt: skip
-        for key in ("cost", "mission_time"):
+        for key in PAIRED_METRICS:
+            if getattr(self, key) is None:
+                continue
             out[key] = getattr(self, key).to_dict()
             across = getattr(self, f"{key}_across_missions")
             if across is not None:
                 out[f"{key}_across_missions"] = across.to_dict()
         return out
 
+
+#: The per-episode metrics :class:`PairedStats` differences.
+PAIRED_METRICS = ("mission_cost", "cost", "mission_time")
 
 _Index = Mapping[tuple[str, str, str, int], EpisodeRecord]
 
@@ -237,7 +250,7 @@ def group_stats(
         return wilson_ci(sum(bool(getattr(r, key)) for r in recs), len(recs))
 
     return GroupStats(
-        agent, setting, scope, len(recs), cost=mean("cost"), mission_time=mean("mission_time"),
+        agent, setting, scope, len(recs), mission_cost=mean("mission_cost"), cost=mean("cost"), mission_time=mean("mission_time"),
         cost_time=mean("cost_time"), cost_control=mean("cost_control"),
         cost_boundary=mean("cost_boundary"), waypoints_reached=mean("waypoints_reached"),
         reached_all=rate("reached_all"), lost=rate("lost"), truncated=rate("truncated"),
@@ -250,7 +263,7 @@ def paired_stats(
 ) -> PairedStats:  # fmt: skip
     """:class:`PairedStats` of ``agent`` against ``reference`` over ``missions``."""
     found: dict[str, RelativeInterval | None] = {}
-    for key in ("cost", "mission_time"):
+    for key in PAIRED_METRICS:
         diffs, refs = [], []
         for m in missions:
             ref = [getattr(index[(reference, setting, m, e)], key) for e in range(episodes)]
@@ -266,10 +279,16 @@ def paired_stats(
 
 
 def scope_missions(ev: Evaluation) -> dict[str, list[str]]:
-    """Each scope's missions: ``"all"``, ``"group:<kind>"`` per mission group, each mission."""
+    """Each scope's missions: ``"all"``, ``"group:<kind>"`` per mission group, each mission.
+
+    ``"all"`` leaves out the missions cut to their first legs
+    (:func:`~baselines.evaluation.missions.is_cut_kind`), which repeat legs of full
+    missions, unless every mission is such a cut.
+    """
     missions = list(ev.missions)
-    scopes: dict[str, list[str]] = {"all": missions}
     kinds = {m: ev.mission_kinds.get(m, "") for m in missions}
+    full = [m for m in missions if not is_cut_kind(kinds[m])]
+    scopes: dict[str, list[str]] = {"all": full or missions}
     scopes.update({f"group:{k}": v for k, v in mission_groups(kinds).items()})
     scopes.update({m: [m] for m in missions})
     return scopes

@@ -29,6 +29,13 @@ from baselines.evaluation.stats import (
     scope_missions,
 )
 
+#: What ``mission_cost`` and the score rest on (recorded in ``summary.json``).
+COST_BASIS = (
+    "mission_cost: eq. 9 summed over the legs for a completed mission (every waypoint "
+    "reached); (1 + epsilon) * T_max + boundary_penalty for a failed one (lost or time "
+    "limit), T_max the mission's time limit. cost: the paper's eq.-9 cost (-return)."
+)
+
 
 @dataclass
 class Summary(Keyed):
@@ -36,7 +43,8 @@ class Summary(Keyed):
 
     ``current_placements[setting][mission]``: the mission's fixed current placement
     (with ``fixed_current``; episode 0's otherwise). ``agent_missions``: the agents that
-    ran only some missions, with those missions; ``agent_settings`` likewise the settings.
+    ran only some missions, with those missions; ``agent_settings`` likewise the settings;
+    ``diagnostics["<agent>/<setting>"]``: agents' own counters (the oracle's fallbacks).
     """
 
     confidence: float
@@ -59,6 +67,7 @@ class Summary(Keyed):
     current_placements: dict[str, dict[str, PlacementTuple | None]] = field(default_factory=dict)
     agent_missions: dict[str, list[str]] = field(default_factory=dict)
     agent_settings: dict[str, list[str]] = field(default_factory=dict)
+    diagnostics: dict[str, dict[str, int]] = field(default_factory=dict)
 
     def scopes(self) -> list[str]:
         """``"all"``, then ``"group:<kind>"`` per group, then each mission's name."""
@@ -86,6 +95,8 @@ class Summary(Keyed):
             },
             "agent_missions": {k: list(v) for k, v in self.agent_missions.items()},
             "agent_settings": {k: list(v) for k, v in self.agent_settings.items()},
+            "cost_basis": COST_BASIS,
+            "diagnostics": {k: dict(v) for k, v in self.diagnostics.items()},
         }
         if self.oracle is not None:
             out["oracle"] = self.oracle
@@ -126,6 +137,7 @@ def summarize(
     """Aggregates per (agent, setting) over every scope, the paired differences
     ``agent - reference`` of the per-episode cost (and time) for each, and the normalised
     scores (``reference`` the blind agent) when ``oracle`` was evaluated."""
+    ev.complete_mission_costs()
     groups, paired = _groups_and_pairs(ev, reference)
     kinds = {m: ev.mission_kinds.get(m, "") for m in ev.missions}
     placements: dict[str, dict[str, PlacementTuple | None]] = {}
@@ -143,4 +155,5 @@ def summarize(
         fixed_current=ev.fixed_current, current_placements=placements,
         agent_missions={k: list(v) for k, v in ev.agent_missions.items()},
         agent_settings={k: list(v) for k, v in ev.agent_settings.items()},
+        diagnostics={k: dict(v) for k, v in ev.diagnostics.items()},
     )  # fmt: skip
