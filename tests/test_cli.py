@@ -177,6 +177,8 @@ BAD: list[tuple[str, str]] = [
     ("sweep", "required"),
     ("sweep {root}/sweep --workers 0 --backend process", "workers"),
     ("sweep {root}/sweep --spec {listspec} --backend process", "tasks[0] ('a'): kwargs"),
+    ("aggregate", "report"),
+    ("aggregate {root}/no-such-report --out {root}/agg", "no-such-report"),
     ("evaluate --out " + str(SHIPPED_MISSIONS), "inside the installed package"),
     ("demo --out " + str(SHIPPED_MISSIONS / "x.png"), "inside the installed package"),
     ("train --runs-dir " + str(SHIPPED_MISSIONS.parent / "runs"), "inside the installed package"),

@@ -165,7 +165,7 @@ def add_train_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The ``auv-gym`` parser with its seven subcommands (it imports no library module but
+    """The ``auv-gym`` parser with its eight subcommands (it imports no library module but
     the sweep's argument definitions)."""
     from baselines.sweep.cli import add_sweep_arguments
 
@@ -226,6 +226,10 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("sweep", help="resumable sweeps (training runs, tasks) on Ray or a pool")
     add_sweep_arguments(p)
     p.set_defaults(func=cmd_sweep)
+
+    # Listed here for --help; main() hands its arguments to baselines.aggregate's own parser.
+    sub.add_parser("aggregate", help="rliable IQM, profiles and P(improvement) of reports",
+                   add_help=False)
     return parser
 # fmt: on
 
@@ -256,8 +260,15 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 def main(argv: Sequence[str] | None = None) -> None:
     """Run one subcommand; a user error (:data:`USER_ERRORS`) exits 2 with one line; a
     subcommand that returns a nonzero status (``sweep`` with failed tasks) exits with it."""
-    parser = build_parser()
     argv = list(sys.argv[1:] if argv is None else argv)
+    if argv[:1] == ["aggregate"]:
+        from baselines.aggregate.cli import aggregate_main
+
+        status = aggregate_main(argv[1:])
+        if status:
+            sys.exit(status)
+        return
+    parser = build_parser()
     args = parser.parse_args(argv)
     args.argv = argv
     try:
