@@ -164,22 +164,8 @@ def add_train_arguments(p: argparse.ArgumentParser) -> None:
                    help="where --ship writes (default: the shipped baselines/models)")
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The ``auv-gym`` parser with its eight subcommands (it imports no library module but
-    the sweep's argument definitions)."""
-    from baselines.sweep.cli import add_sweep_arguments
-
-    parser = ArgumentParser(
-        prog="auv-gym", description="AUVWaypoint-v0 benchmark: PPO vs the paper's HJB feedback"
-    )
-    parser.add_argument("--version", action="version", version=f"%(prog)s {package_version()}")
-    sub = parser.add_subparsers(dest="command", required=True)
-
-    p = sub.add_parser("evaluate", help="benchmark the agents (the README's main command)")
-    _add_mission_args(p)
-    _add_evaluate_args(p)
-    p.set_defaults(func=cmd_evaluate)
-
+def _add_plan_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    """``auv-gym plan``'s arguments."""
     p = sub.add_parser("plan", help="plan SA missions on the default field")
     p.add_argument("--count", type=positive_int, default=3,
                    help="missions (seeds seed .. seed+count-1)")
@@ -197,6 +183,25 @@ def build_parser() -> argparse.ArgumentParser:
                    help="replace existing missions of the same name / write shipped data")
     p.add_argument("--keep-history", action="store_true", help="store the annealing record")
     p.set_defaults(func=cmd_plan)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The ``auv-gym`` parser with its eight subcommands (it imports no library module but
+    the sweep's argument definitions)."""
+    from baselines.sweep.cli import add_sweep_arguments
+
+    parser = ArgumentParser(
+        prog="auv-gym", description="AUVWaypoint-v0 benchmark: PPO vs the paper's HJB feedback"
+    )
+    parser.add_argument("--version", action="version", version=f"%(prog)s {package_version()}")
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    p = sub.add_parser("evaluate", help="benchmark the agents (the README's main command)")
+    _add_mission_args(p)
+    _add_evaluate_args(p)
+    p.set_defaults(func=cmd_evaluate)
+
+    _add_plan_parser(sub)
 
     p = sub.add_parser("solve", help="solve and cache the HJB feedback")
     p.add_argument("--sigma", type=positive_float, default=0.05,

@@ -33,9 +33,7 @@ from baselines.evaluation.harness import (
     TRAJECTORY_STRIDE,
     BatchRun,
     episode0_placements,
-    episode_seeds,
     evaluate,
-    mission_key,
     run_batch,
 )
 from baselines.evaluation.missions import (
@@ -60,6 +58,7 @@ from baselines.evaluation.report import (
     write_report,
 )
 from baselines.evaluation.score import NormalisedScore, normalised_scores, ratio_ci
+from baselines.evaluation.seeds import episode_seeds, mission_key
 from baselines.evaluation.stats import (
     CONFIDENCE,
     GroupStats,

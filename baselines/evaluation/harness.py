@@ -24,7 +24,6 @@ mask of the sub-environments still in their first episode.
 from __future__ import annotations
 
 import time
-import zlib
 from collections.abc import Mapping, Sequence
 from typing import Any, NamedTuple
 
@@ -43,6 +42,7 @@ from baselines.evaluation.records import (
     PlacementTuple,
     failure_cost,
 )
+from baselines.evaluation.seeds import episode_seeds
 
 #: Trajectories kept for the figures: every ``TRAJECTORY_STRIDE``-th step of episode 0.
 TRAJECTORY_STRIDE = 10
@@ -61,23 +61,6 @@ class BatchRun(NamedTuple):
     metrics: BatchMetrics
     tracks: dict[int, np.ndarray]
     placements: Placements | None
-
-
-def mission_key(mission: str) -> int:
-    """A stable 32-bit key of a mission's name: ``zlib.crc32(name.encode("utf-8"))``."""
-    return zlib.crc32(mission.encode("utf-8"))
-
-
-def episode_seeds(seed: int, mission: str, episodes: int) -> list[int]:
-    """Per-episode seeds of the mission named ``mission``.
-
-    ``SeedSequence([seed, crc32(mission)]).generate_state(episodes, uint32)``: independent of
-    the agent, the setting and the mission's position among the missions evaluated.
-    """
-    if not isinstance(mission, str):
-        raise ValueError(f"mission must be a mission name (str); got {mission!r}")
-    state = np.random.SeedSequence([seed, mission_key(mission)]).generate_state(episodes, np.uint32)
-    return [int(s) for s in state]
 
 
 class _Rollout:
