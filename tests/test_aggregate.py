@@ -269,9 +269,10 @@ def test_cli_writes_the_files_and_reports_bad_input_in_one_line(tmp_path, capsys
 
 # -- multi-seed: two PPO "seeds" -> per-seed evaluations (a real sweep) -> the table
 MISSION = {"short": [[-121.925, 36.5], [-122.25, 36.3], [-122.0, 36.1]]}
-#: Cheap stand-ins: a sluggish heading law as the blind agent, the privileged
+#: Cheap stand-ins: a sluggish heading law as the blind agent (slow, but it completes the
+#: mission, so the headroom is clearly positive on 12 episodes), the privileged
 #: current-compensating law as the oracle (both built by their specs, as the real ones).
-BLIND = {"fn": "baselines.classical:HeadingLawAgent", "kwargs": {"k": 0.15}}
+BLIND = {"fn": "baselines.classical:HeadingLawAgent", "kwargs": {"k": 0.08}}
 ORACLE = {"fn": "baselines.classical:CurrentCompensatingAgent"}
 
 
@@ -290,10 +291,11 @@ def _train_tiny_runs(root: Path) -> None:
         model.save(run / "model.zip")
 
 
-def _episode_costs(report: Path, agent: str) -> np.ndarray:
+def _episode_costs(report: Path, agent: str, column: str = "mission_cost") -> np.ndarray:
+    """Per-episode costs of ``agent`` (the benchmark's mission cost, the score's basis)."""
     with open(report / "episodes.csv", newline="") as fh:
         rows = [r for r in csv.DictReader(fh) if r["agent"] == agent]
-    return np.array([float(r["cost"]) for r in sorted(rows, key=lambda r: int(r["episode"]))])
+    return np.array([float(r[column]) for r in sorted(rows, key=lambda r: int(r["episode"]))])
 
 
 def test_multiseed_evaluates_each_seed_on_common_noise_and_aggregates(tmp_path):
@@ -317,8 +319,10 @@ def test_multiseed_evaluates_each_seed_on_common_noise_and_aggregates(tmp_path):
         expected = (blind[0].mean() - agent.mean()) / (blind[0].mean() - oracle[0].mean())
         got = table.scores[("d_strong_currents", "ppo-tiny", seed, "short")]
         assert got == pytest.approx(expected, rel=1e-9)
-    assert table.scores[("d_strong_currents", "ppo-tiny", 0, "short")] != table.scores[
-        ("d_strong_currents", "ppo-tiny", 1, "short")]  # fmt: skip
+    # The two seeds' models really differ (their failures may all pay the same charge, so
+    # compare the raw eq.-9 costs of their episodes).
+    raw = [_episode_costs(r, f"ppo-tiny-s{seed}", "cost") for seed, r in enumerate(reports)]
+    assert not np.array_equal(raw[0], raw[1])
     assert table.seeds("d_strong_currents", "ppo-tiny") == [0, 1]
     mtimes = {p: p.stat().st_mtime_ns for p in out.glob("*.json")}
     assert set(seed_table(out).scores) == set(run_multiseed(models, out, log=None, **opts).scores)
