@@ -20,6 +20,7 @@ object dtype) raises :class:`ArchiveError`, which the file loaders turn into one
 
 from __future__ import annotations
 
+import hashlib
 import json
 import math
 import os
@@ -28,7 +29,7 @@ import socket
 import tempfile
 import time
 import zipfile
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
 from typing import IO, Any, NamedTuple, ParamSpec, TypeVar
 
@@ -321,3 +322,17 @@ class NpzArchive:
         if head.dtype.itemsize > 4 * max_chars:
             raise ArchiveError(f"{name} holds more than {max_chars} characters")
         return str(self.read(name, shape=(), kinds="U").item())
+
+
+def npz_checksum(data: Mapping[str, np.ndarray], names: Iterable[str]) -> str:
+    """SHA-256 over the members ``names`` of ``data`` in that order: each one's name, shape
+    and content (the text of a 0-d string, else its bytes). Stored beside the members, it
+    lets a loader tell a damaged file from a good one."""
+    digest = hashlib.sha256()
+    for name in names:
+        arr = data[name]
+        digest.update(name.encode())
+        digest.update(str(arr.shape).encode())
+        text = arr.dtype.kind == "U" and arr.ndim == 0
+        digest.update(str(arr.item()).encode() if text else arr.tobytes())
+    return digest.hexdigest()

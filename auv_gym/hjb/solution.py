@@ -10,7 +10,6 @@ module never imports the solvers.
 
 from __future__ import annotations
 
-import hashlib
 import json
 import math
 import os
@@ -23,7 +22,7 @@ import numpy as np
 from auv_gym.hjb.chain import phi_grid, r_grid
 from auv_gym.hjb.config import HJBConfig
 from auv_gym.hjb.policy import evaluate_policy, expected_exit_time
-from auv_gym.io import ArchiveError, NpzArchive, write_atomic
+from auv_gym.io import ArchiveError, NpzArchive, npz_checksum, write_atomic
 
 FORMAT_VERSION = 1
 _ARRAYS = ("r", "phi", "value", "control", "history")
@@ -167,14 +166,7 @@ class HJBSolution:
 
     @staticmethod
     def _checksum(data: dict[str, np.ndarray]) -> str:
-        h = hashlib.sha256()
-        for name in ("config_json", "meta_json", *_ARRAYS):
-            h.update(name.encode())
-            arr = data[name]
-            h.update(str(arr.shape).encode())
-            text = arr.dtype.kind == "U" and arr.ndim == 0
-            h.update(str(arr.item()).encode() if text else arr.tobytes())
-        return h.hexdigest()
+        return npz_checksum(data, ("config_json", "meta_json", *_ARRAYS))
 
     def save(self, path: str | os.PathLike[str]) -> Path:
         """Write the solution to ``path`` (``.npz``) atomically; returns the path."""

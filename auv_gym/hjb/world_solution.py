@@ -8,7 +8,6 @@ file is refused with one ``ValueError`` naming it.
 
 from __future__ import annotations
 
-import hashlib
 import json
 import math
 import os
@@ -19,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from auv_gym.hjb.config import HJBConfig
-from auv_gym.io import ArchiveError, NpzArchive, write_atomic
+from auv_gym.io import ArchiveError, NpzArchive, npz_checksum, write_atomic
 
 LEG_FORMAT_VERSION = 1
 _ARRAYS = ("xs", "ys", "thetas", "value", "control", "history")
@@ -181,14 +180,7 @@ class LegSolution:
 
     @staticmethod
     def _checksum(data: dict[str, np.ndarray]) -> str:
-        digest = hashlib.sha256()
-        for name in ("config_json", "meta_json", *_ARRAYS):
-            arr = data[name]
-            digest.update(name.encode())
-            digest.update(str(arr.shape).encode())
-            text = arr.dtype.kind == "U" and arr.ndim == 0
-            digest.update(str(arr.item()).encode() if text else arr.tobytes())
-        return digest.hexdigest()
+        return npz_checksum(data, ("config_json", "meta_json", *_ARRAYS))
 
     def save(self, path: str | os.PathLike[str]) -> Path:
         """Write the leg to ``path`` (``.npz``) atomically; returns the path."""
