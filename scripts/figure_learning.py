@@ -1,7 +1,20 @@
-"""Learning curve of a training run: evaluation mean return against env steps and wall time.
+"""Learning curves of training runs: evaluation mean return against env steps and wall time.
 
     python scripts/figure_learning.py runs/ppo-patch-s0 [--out docs/figures/learning_patch.png]
         [--hjb] [--reference "LABEL=-16.4"] [--force]
+    python scripts/figure_learning.py runs/multiseed/*-paper-s* --out-dir docs/figures/curves
+        [--band minmax|se] [--reference "LABEL=-16.4"] [--force]
+
+Several runs (or ``--out-dir``): the runs are grouped by (algorithm, setting) and each
+group's mean over seeds is drawn with a band (min-max over seeds by default, or ``--band
+se``: +- 1 standard error over seeds), every seed as a thin line, against env steps and
+against the mean wall time at each evaluation step; one PNG per setting
+(``learning_<setting>.png``) and one CSV per group with the per-seed curves
+(``learning_<algo>_<setting>.csv``). Seeds that did not evaluate at the same steps are
+interpolated onto their common range (flagged in the CSV and the legend); see
+:mod:`baselines.aggregate.curves`.
+
+One run:
 
 Reads ``<run>/eval/evaluations.npz`` (written by the trainer's evaluation callback: the
 returns of the same seeded evaluation episodes at every evaluation) and draws the mean
@@ -15,8 +28,9 @@ the returns in the order the episodes ended, not by sub-environment: the band is
 spread over episodes, far wider than the paired error of a difference.
 
 The wall-time panel places each evaluation by interpolating the run's recorded (steps,
-wall time) pairs: the checkpoint sidecars ``checkpoints/ppo_<n>_steps.json`` and the
-final ``model.json``; it is left out when the run recorded none. ``--reference
+wall time) pairs: the checkpoint sidecars ``checkpoints/<algo>_<n>_steps.json``,
+``eval/best_model.json`` and the final ``model.json``; it is left out when the run
+recorded none. ``--reference
 LABEL=RETURN`` adds a horizontal line (e.g. another agent's mean return on the same
 evaluation episodes).
 """
@@ -35,36 +49,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from auv_gym.io import write_atomic  # noqa: E402
-
-
-def load_curve(run: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``(timesteps, mean return, standard error)`` of every evaluation, each ``(n_evals,)``."""
-    with np.load(run / "eval" / "evaluations.npz") as data:
-        steps = np.asarray(data["timesteps"], dtype=np.float64)
-        results = np.asarray(data["results"], dtype=np.float64)  # (n_evals, n_episodes)
-    if steps.size == 0 or results.shape[0] != steps.size:
-        raise ValueError(f"{run}/eval/evaluations.npz holds no evaluations")
-    n = results.shape[1]
-    se = results.std(axis=1, ddof=1) / np.sqrt(n) if n > 1 else np.zeros(steps.size)
-    return steps, results.mean(axis=1), se
-
-
-def wall_clock(run: Path) -> tuple[np.ndarray, np.ndarray] | None:
-    """Recorded ``(steps, wall seconds)`` pairs, from (0, 0), sorted; ``None`` if none."""
-    pairs = {0.0: 0.0}
-    for path in sorted((run / "checkpoints").glob("ppo_*_steps.json")):
-        meta = json.loads(path.read_text(encoding="utf-8"))
-        if meta.get("wall_time_s") is not None:
-            pairs[float(meta["num_timesteps"])] = float(meta["wall_time_s"])
-    final = run / "model.json"
-    if final.is_file():
-        rec = json.loads(final.read_text(encoding="utf-8"))
-        if rec.get("wall_time_s") is not None:
-            pairs[float(rec["total_timesteps"])] = float(rec["wall_time_s"])
-    if len(pairs) < 2:
-        return None
-    steps = np.array(sorted(pairs))
-    return steps, np.array([pairs[s] for s in steps])
+from baselines.aggregate.curves import BANDS, load_curve, wall_clock, write_curves  # noqa: E402
 
 
 def parse_reference(text: str) -> tuple[str, float]:
@@ -137,32 +122,63 @@ def draw(run: Path, references: list[tuple[str, float]], hjb: bool = False) -> p
     return fig
 
 
-def main() -> None:
+def parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("run", type=Path, help="training run folder (holds eval/evaluations.npz)")
+    ap.add_argument("runs", type=Path, nargs="+",
+                    help="training run folders (each holds eval/evaluations.npz, args.json)")  # fmt: skip
     ap.add_argument("--out", type=Path, default=None,
-                    help="PNG to write (default docs/figures/learning_<setting>.png)")  # fmt: skip
+                    help="one run: PNG to write (default docs/figures/learning_<setting>.png)")  # fmt: skip
+    ap.add_argument("--out-dir", type=Path, default=None,
+                    help="several runs: folder for one PNG per setting and one CSV per group")  # fmt: skip
+    ap.add_argument("--band", choices=BANDS, default="minmax",
+                    help="several runs: the band over seeds (default %(default)s)")  # fmt: skip
     ap.add_argument("--reference", type=parse_reference, action="append", default=[],
                     help="LABEL=RETURN: a horizontal reference line (repeatable)")  # fmt: skip
     ap.add_argument("--hjb", action="store_true",
-                    help="add the blind HJB agent on the same evaluation episodes (paired)")  # fmt: skip
-    ap.add_argument("--force", action="store_true", help="overwrite an existing PNG")
-    args = ap.parse_args()
+                    help="one run: add the blind HJB agent on the same evaluation episodes")  # fmt: skip
+    ap.add_argument("--force", action="store_true", help="overwrite existing outputs")
+    return ap
+
+
+def one_run(args: argparse.Namespace) -> Path:
+    """The one-run figure; returns the PNG written."""
+    run = args.runs[0]
     out = args.out
-    try:
-        if out is None:
-            meta = json.loads((args.run / "args.json").read_text(encoding="utf-8"))
-            out = Path("docs/figures") / f"learning_{meta['args']['setting']}.png"
-        if out.exists() and not args.force:
-            raise ValueError(f"{out} exists; pass --force to overwrite it")
-        fig = draw(args.run, args.reference, hjb=args.hjb)
-    except (OSError, KeyError, ValueError) as exc:  # a missing or damaged run: a usage error
-        print(f"{ap.prog}: error: {exc}", file=sys.stderr)
-        raise SystemExit(2) from None
+    if out is None:
+        meta = json.loads((run / "args.json").read_text(encoding="utf-8"))
+        out = Path("docs/figures") / f"learning_{meta['args']['setting']}.png"
+    if out.exists() and not args.force:
+        raise ValueError(f"{out} exists; pass --force to overwrite it")
+    fig = draw(run, args.reference, hjb=args.hjb)
     out.parent.mkdir(parents=True, exist_ok=True)
     write_atomic(out, lambda fh: fig.savefig(fh, dpi=130, format="png"))
-    print(f"wrote {out}")
+    return out
+
+
+def several_runs(args: argparse.Namespace) -> list[Path]:
+    """The per-setting figures and per-group CSVs; returns the files written."""
+    if args.out_dir is None:
+        raise ValueError("several runs need --out-dir (one PNG per setting, a CSV per group)")
+    if args.out is not None or args.hjb:
+        raise ValueError("--out and --hjb are for one run; with several runs use --out-dir")
+    paths = write_curves(args.runs, args.out_dir, band=args.band, force=args.force,
+                         references=args.reference)  # fmt: skip
+    return sorted(paths.values())
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = parser()
+    args = ap.parse_args(argv)
+    try:
+        single = len(args.runs) == 1 and args.out_dir is None
+        written = [one_run(args)] if single else several_runs(args)
+    except (OSError, KeyError, ValueError) as exc:  # a missing or damaged run: a usage error
+        print(f"{ap.prog}: error: {str(exc).splitlines()[0]}", file=sys.stderr)
+        return 2
+    for path in written:
+        print(f"wrote {path}")
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())
