@@ -7,6 +7,11 @@ In the output folder:
 - ``aggregate.csv``: the same numbers, one row per (setting, agent, metric);
 - ``profiles.csv``: the performance profiles, one row per (setting, agent, tau);
 - ``aggregate_scores.csv``: the per-(seed, mission) score table they were computed from;
+- ``per_seed.csv``: per (setting, agent, seed) the mean normalised score over the
+  setting's missions (those the aggregate used) and the mean mission cost over them
+  (blank unless every one of those missions has a cost), ``best_seed`` marking the
+  agent's seed of highest mean score (agents with several seeds); also a section of
+  ``aggregate.md``;
 - ``aggregate.json``: the parameters (rliable version, bootstrap reps, seed, blind
   agent), the missions used and left out per setting, and the skipped settings;
 - per setting ``<setting>_intervals.png``, ``<setting>_profiles.png``,
@@ -21,9 +26,11 @@ import csv
 import io
 import math
 import re
-from dataclasses import asdict, fields
+from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 from typing import Any
+
+import numpy as np
 
 from auv_gym.io import write_atomic, write_json_atomic, write_text_atomic
 from baselines.aggregate import _rliable
@@ -34,7 +41,11 @@ from baselines.aggregate.table import ScoreTable
 ESTIMATE_COLUMNS = tuple(f.name for f in fields(Estimate))
 #: ``profiles.csv``'s columns.
 PROFILE_COLUMNS = ("setting", "agent", "tau", "fraction", "ci_low", "ci_high")
-FILES = ("aggregate.md", "aggregate.csv", "profiles.csv", "aggregate_scores.csv", "aggregate.json")
+FILES = ("aggregate.md", "aggregate.csv", "profiles.csv", "aggregate_scores.csv", "aggregate.json",
+         "per_seed.csv")  # fmt: skip
+#: ``per_seed.csv``'s columns.
+PER_SEED_COLUMNS = ("setting", "agent", "seed", "n_missions", "mean_score", "mean_mission_cost",
+                    "best_seed")  # fmt: skip
 PLOTS = ("intervals", "profiles", "improvement")
 
 
@@ -54,8 +65,68 @@ def _fmt(e: Estimate) -> str:
     return f"{e.estimate:.3f} [{e.ci_low:.3f}, {e.ci_high:.3f}]"
 
 
-def markdown(result: Aggregate) -> str:
-    """``aggregate.md``: a table per setting."""
+@dataclass(frozen=True)
+class SeedRow:
+    """One row of ``per_seed.csv``: ``mean_score = (1/M) sum_m X[seed, m]`` over the
+    setting's ``M`` aggregated missions; ``mean_mission_cost`` likewise (NaN: a cost
+    missing)."""
+
+    setting: str
+    agent: str
+    seed: int
+    n_missions: int
+    mean_score: float
+    mean_mission_cost: float
+    best_seed: bool
+
+
+def per_seed_rows(result: Aggregate, table: ScoreTable) -> list[SeedRow]:
+    """Every (setting, agent, seed) of ``result``'s settings, over each setting's missions."""
+    rows = []
+    for s in result.settings:
+        for a in s.agents:
+            x = table.matrix(s.setting, a, s.missions)  # (n_seeds, n_missions)
+            seeds = table.seeds(s.setting, a)
+            means = x.mean(axis=1)
+            best = int(np.argmax(means)) if len(seeds) > 1 else -1
+            for i, seed in enumerate(seeds):
+                costs = [table.costs.get((s.setting, a, seed, m), math.nan) for m in s.missions]
+                rows.append(SeedRow(s.setting, a, seed, len(s.missions), float(means[i]),
+                                    float(np.mean(costs)), i == best))  # fmt: skip
+    return rows
+
+
+def per_seed_csv(rows: list[SeedRow]) -> str:
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(PER_SEED_COLUMNS)
+    for r in rows:
+        w.writerow([r.setting, r.agent, r.seed, r.n_missions, repr(r.mean_score),
+                    repr(r.mean_mission_cost) if math.isfinite(r.mean_mission_cost) else "",
+                    r.best_seed])  # fmt: skip
+    return buf.getvalue()
+
+
+def per_seed_markdown(rows: list[SeedRow]) -> list[str]:
+    """The per-seed section of ``aggregate.md``: a table per setting."""
+    lines = ["## Per seed", "",
+             "Mean over the setting's missions (those of its table above) of each run's "
+             "normalised score and mission cost; * the agent's seed of highest mean score.",
+             ""]  # fmt: skip
+    for setting in dict.fromkeys(r.setting for r in rows):
+        mine = [r for r in rows if r.setting == setting]
+        lines += [f"### Setting `{setting}` ({mine[0].n_missions} missions)", "",
+                  "| agent | seed | mean score | mean mission cost |", "|---|---|---|---|"]  # fmt: skip
+        for r in mine:
+            cost = f"{r.mean_mission_cost:.3f}" if math.isfinite(r.mean_mission_cost) else "—"
+            star = " *" if r.best_seed else ""
+            lines.append(f"| {r.agent} | {r.seed}{star} | {r.mean_score:.3f} | {cost} |")
+        lines.append("")
+    return lines
+
+
+def markdown(result: Aggregate, table: ScoreTable | None = None) -> str:
+    """``aggregate.md``: a table per setting; with ``table``, the per-seed section too."""
     p = result.params
     conf = int(round(100 * p["confidence"]))
     lines = [
@@ -73,6 +144,8 @@ def markdown(result: Aggregate) -> str:
         lines += _setting_table(s, p["blind"], conf)
     for name, why in result.skipped.items():
         lines += [f"## Setting `{name}`", "", f"Skipped: {why}.", ""]
+    if table is not None and result.settings:
+        lines += per_seed_markdown(per_seed_rows(result, table))
     return "\n".join(lines)
 
 
@@ -188,16 +261,18 @@ def write_aggregate(
     existing = [p for p in targets if p.exists()]
     if existing and not force:
         raise ValueError(f"out: {existing[0]} exists; pass force (--force) to replace it")
+    seeds = per_seed_rows(result, table)  # before anything is written: it checks the table
     out.mkdir(parents=True, exist_ok=True)
     info = {**result.params, "skipped": dict(result.skipped), "settings": {
         s.setting: {"agents": s.agents, "missions": s.missions, "excluded": s.excluded}
         for s in result.settings}}  # fmt: skip
     paths = {
         "scores": write_text_atomic(out / "aggregate_scores.csv", table.to_csv()),
+        "per_seed": write_text_atomic(out / "per_seed.csv", per_seed_csv(seeds)),
         "csv": write_text_atomic(out / "aggregate.csv", estimates_csv(result)),
         "profiles": write_text_atomic(out / "profiles.csv", profiles_csv(result)),
         "json": write_json_atomic(out / "aggregate.json", info),
-        "table": write_text_atomic(out / "aggregate.md", markdown(result)),
+        "table": write_text_atomic(out / "aggregate.md", markdown(result, table)),
     }
     if plots:
         for s in result.settings:

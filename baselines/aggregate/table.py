@@ -12,6 +12,10 @@ the agent. Sources:
 - a CSV with the columns :data:`TABLE_COLUMNS` (:func:`read_table_csv`); a blank or
   ``nan`` score is NaN.
 
+A report's ``scores.csv`` also gives each row's mean mission cost (column
+``mission_cost``), kept in :attr:`ScoreTable.costs` under the same key (a CSV table has
+none; ``aggregate_scores.csv`` holds the scores only).
+
 :func:`merge` joins tables; a row given twice must carry the same score (the blind HJB
 and the oracle reappear in every per-seed report with the same value).
 """
@@ -48,13 +52,18 @@ def split_agent(name: str) -> tuple[str, int]:
 @dataclass
 class ScoreTable:
     """``scores[(setting, agent, seed, mission)]``: a normalised score (NaN: not available);
-    ``sources[key]``: the file it came from (for error messages)."""
+    ``sources[key]``: the file it came from (for error messages); ``costs[key]``: the mean
+    mission cost where the source gives one."""
 
     scores: dict[Key, float] = field(default_factory=dict)
     sources: dict[Key, str] = field(default_factory=dict)
+    costs: dict[Key, float] = field(default_factory=dict)
 
-    def add(self, key: Key, score: float, source: str) -> None:
-        """Add one row; a key already present must hold the same score (NaN equals NaN)."""
+    def add(self, key: Key, score: float, source: str, cost: float | None = None) -> None:
+        """Add one row; a key already present must hold the same score (NaN equals NaN).
+        A ``cost`` is kept where the key has none yet."""
+        if cost is not None and key not in self.costs:
+            self.costs[key] = float(cost)
         if key in self.scores:
             old = self.scores[key]
             if not (old == score or (math.isnan(old) and math.isnan(score))):
@@ -111,7 +120,7 @@ def merge(tables: Iterable[ScoreTable]) -> ScoreTable:
     out = ScoreTable()
     for t in tables:
         for key, v in t.scores.items():
-            out.add(key, v, t.sources[key])
+            out.add(key, v, t.sources[key], t.costs.get(key))
     return out
 
 
@@ -165,6 +174,17 @@ def read_table_csv(path: str | Path) -> ScoreTable:
     return table
 
 
+def _cost(text: str | None, where: str) -> float | None:
+    """A mission cost cell: ``None`` when the column is absent or the cell blank."""
+    if text is None or text.strip() == "":
+        return None
+    try:
+        value = float(text)
+    except ValueError:
+        raise ValueError(f"{where}: must be a number or blank; got {text!r}") from None
+    return value if math.isfinite(value) else None
+
+
 def _report_missions(folder: Path) -> list[str]:
     path = folder / "summary.json"
     if not path.is_file():
@@ -206,7 +226,8 @@ def read_report(folder: str | Path) -> ScoreTable:
         score = _float(row["score"] or "", f"{where}, column 'score'")
         agent, seed = split_agent(row["agent"])
         table.add((row["setting"], agent, seed, row["mission"]),
-                  score if available == "True" else math.nan, str(path))  # fmt: skip
+                  score if available == "True" else math.nan, str(path),
+                  _cost(row.get("mission_cost"), f"{where}, column 'mission_cost'"))  # fmt: skip
     if not table.scores:
         raise ValueError(f"{path}: no per-mission scores")
     return table
