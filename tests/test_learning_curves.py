@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from baselines.aggregate import curves
 from baselines.aggregate.curves import (
     combine,
     group_runs,
@@ -161,6 +162,8 @@ def test_seeds_on_different_steps_are_interpolated_on_their_common_range(tmp_pat
     g = combine([load_run(r0), load_run(r2)])
     assert g.steps.tolist() == [100, 200] and not g.interpolated.any()
     assert g.mean.tolist() == [0.5, 2.0]
+    assert "cut to the steps every seed reached" in curves._label(g)
+    assert "cut" not in curves._label(combine([load_run(r0)]))
     r3 = make_run(tmp_path, "s3", seed=3, steps=(400, 500))
     with pytest.raises(ValueError, match="do not overlap"):
         combine([load_run(r0), load_run(r3)])

@@ -296,6 +296,8 @@ COLORS = {"ppo": "tab:blue", "sac": "tab:orange", "td3": "tab:green"}
 def _label(g: GroupCurve) -> str:
     eps = sorted({r.n_episodes for r in g.runs})
     note = "; interpolated to common steps" if g.interpolated.any() else ""
+    if any(r.steps[0] < g.steps[0] or r.steps[-1] > g.steps[-1] for r in g.runs):
+        note += "; cut to the steps every seed reached"
     return (f"{g.algo.upper()} mean of {len(g.runs)} seeds, band {BAND_LABELS[g.band]} "
             f"({'/'.join(map(str, eps))} episodes per evaluation{note})")  # fmt: skip
 
