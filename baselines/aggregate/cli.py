@@ -89,7 +89,7 @@ def cmd_aggregate(args: argparse.Namespace) -> int:
                        profile_reps=args.profile_reps, confidence=args.confidence,
                        settings=args.settings)  # fmt: skip
     write_aggregate(result, table, out, force=args.force, plots=not args.no_plots)
-    print(markdown(result))
+    print(markdown(result, table))
     print(f"aggregate written to {out}/")
     return 0
 
