@@ -4,7 +4,7 @@ auv-gym evaluate                 # the benchmark tiers: every agent vs HJB and t
 auv-gym evaluate --full          # the oracle on every leg of every mission, 64 episodes
 auv-gym plan --count 3           # SA-planned missions -> runs/missions/
 auv-gym solve --sigma 0.25       # solve (and cache) the HJB feedback
-auv-gym train --setting paper    # train PPO (see scripts/train.py)
+auv-gym train --setting paper    # train PPO (--algo sac / td3: off-policy; see scripts/train.py)
 auv-gym figures reports/evaluation   # re-draw Fig. 6 and the cost distributions
 auv-gym demo                     # one episode of each agent on one mission, as a PNG
 auv-gym sweep runs/sweep --seeds 0 1 2   # resumable sweeps on Ray or a process pool
@@ -129,16 +129,19 @@ def add_train_arguments(p: argparse.ArgumentParser) -> None:
     """The arguments of ``auv-gym train`` / ``scripts/train.py`` (the fields of
     :class:`baselines.training.TrainArgs`, with the same defaults)."""
     flag = argparse.BooleanOptionalAction
+    p.add_argument("--algo", default="ppo", choices=("ppo", "sac", "td3"),
+                   help="stable-baselines3 algorithm: %(choices)s (default: ppo)")
     p.add_argument("--setting", default="paper",
                    help="observation setting: an entry of the YAML file (default: paper)")
-    p.add_argument("--hyperparams", default=str(HYPERPARAMS_FILE),
-                   help="hyperparameter YAML file (default: the shipped ppo.yml)")
+    p.add_argument("--hyperparams", default="",
+                   help="hyperparameter YAML file (default: the shipped <algo>.yml, "
+                   f"e.g. {HYPERPARAMS_FILE.name})")
     p.add_argument("--seed", type=nonneg_int, default=0,
-                   help="seed of PPO and of sub-environment i (seed + i)")
+                   help="seed of the algorithm and of sub-environment i (seed + i)")
     p.add_argument("--total-timesteps", type=nonneg_int, default=0,
                    help="env steps to train; 0 = the YAML's n_timesteps")
     p.add_argument("--run-name", default="",
-                   help="folder under runs-dir; '' = ppo-<setting>-s<seed>")
+                   help="folder under runs-dir; '' = <algo>-<setting>-s<seed>")
     p.add_argument("--runs-dir", default="runs", help="root folder of the runs (default: runs)")
     p.add_argument("--resume", default="", help="checkpoint .zip to continue from")
     p.add_argument("--force", action="store_true",
@@ -157,7 +160,7 @@ def add_train_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--torch-threads", type=positive_int, default=1,
                    help="torch intra-op threads (1 is fastest for small MLPs)")
     p.add_argument("--ship", action=flag, default=False,
-                   help="copy the model to baselines/models/ppo_<setting>.zip")
+                   help="copy the model to baselines/models/<algo>_<setting>.zip")
     p.add_argument("--ship-best", action=flag, default=False,
                    help="ship this run's best evaluated model instead of the final one")
     p.add_argument("--models-dir", default="",
@@ -214,7 +217,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--n-controls", type=nonneg_int, default=0, help="controls (0: default)")
     p.set_defaults(func=cmd_solve)
 
-    p = sub.add_parser("train", help="train PPO (see scripts/train.py)")
+    p = sub.add_parser("train", help="train PPO, SAC or TD3 (see scripts/train.py)")
     add_train_arguments(p)
     p.set_defaults(func=cmd_train)
 

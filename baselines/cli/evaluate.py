@@ -110,6 +110,7 @@ def agent_paths(names: str, models_dir: str | None) -> dict[str, Path | None]:
 
 def build_agents(paths: dict[str, Path | None], oracle: dict[str, Any]) -> dict[str, Any]:
     """The :class:`~baselines.evaluation.Agent` of each name; ``oracle``: its options."""
+    from baselines.aggregate.multiseed import model_agent
     from baselines.evaluate import Agent
 
     builtin: dict[str, Any] = {"HJB": Agent.hjb, "heading-law": Agent.heading_law,
@@ -122,7 +123,7 @@ def build_agents(paths: dict[str, Path | None], oracle: dict[str, Any]) -> dict[
             agents[name] = builtin[name]()
         else:
             try:
-                agents[name] = Agent.ppo(name, path)
+                agents[name] = model_agent(name, path)  # PPO / SAC / TD3 by its record
             except (ValueError, OSError, EOFError, KeyError) as exc:  # a damaged zip
                 raise UsageError(f"--agents: cannot load {path}: {exc}") from exc
     return agents

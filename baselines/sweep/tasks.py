@@ -9,7 +9,7 @@ Built-in task functions (the sweep's own; others plug in theirs by name):
 
 - :func:`rollout`: a short seeded episode sequence of ``AUVWaypoint-v0`` under a
   proportional steering law, a cheap deterministic task;
-- :func:`train_run`: one training run of :func:`baselines.train.train`;
+- :func:`train_run`: one training run of :func:`baselines.train.train` (PPO, SAC or TD3);
 - :func:`flaky`: fails its first attempts, then succeeds (retries and fault handling).
 """
 
@@ -238,12 +238,12 @@ def train_run(
     import dataclasses
 
     from baselines.train import TrainArgs, train
+    from baselines.training.hyperparams import ALGOS
 
+    if algo not in ALGOS:
+        raise ValueError(f"algo must be one of {ALGOS}; got {algo!r}")
     fields = {f.name for f in dataclasses.fields(TrainArgs)}
-    if "algo" in fields:
-        options["algo"] = algo
-    elif algo != "ppo":
-        raise ValueError(f"algo must be 'ppo' (the trainer trains PPO only); got {algo!r}")
+    options["algo"] = algo
     unknown = set(options) - fields
     if unknown:
         raise ValueError(f"train_run: unknown TrainArgs fields {sorted(unknown)}")

@@ -1,7 +1,7 @@
-"""PPO (stable-baselines3) on ``AUVWaypoint-v0``: the pieces of a training run.
+"""PPO, SAC and TD3 (stable-baselines3) on ``AUVWaypoint-v0``: the pieces of a training run.
 
-- :mod:`~baselines.training.hyperparams` -- the versioned YAML file (one entry per
-  observation setting), PPO schedules, :func:`make_model`;
+- :mod:`~baselines.training.hyperparams` -- the versioned YAML files ``<algo>.yml`` (one
+  entry per observation setting), schedules, action noise, :func:`make_model`;
 - :mod:`~baselines.training.envs` -- the training and evaluation environments;
 - :mod:`~baselines.training.callbacks` -- atomic checkpoints, seeded evaluation;
 - :mod:`~baselines.training.artifacts` -- model files, JSON sidecars, statistics, shipping;
@@ -20,13 +20,17 @@ from baselines.training.artifacts import (
     check_best_is_this_runs,
     check_ship_setting,
     checkpoint_meta,
+    checkpoint_steps,
     checkpoint_wall_time,
     eval_record,
     load_checkpoint,
+    load_model,
     load_shipped_model,
     load_vecnormalize,
+    replay_buffer_path,
     save_checkpoint,
     save_model_atomic,
+    save_replay_buffer_atomic,
     save_vecnormalize_atomic,
     ship_model,
     ship_run,
@@ -41,9 +45,13 @@ from baselines.training.callbacks import (
 )
 from baselines.training.envs import eval_env_kwargs, make_eval_env, make_train_env
 from baselines.training.hyperparams import (
+    ALGO_CLASSES,
+    ALGOS,
+    HYPERPARAMS_DIR,
     HYPERPARAMS_PATH,
     SETTINGS,
     Hyperparams,
+    hyperparams_path,
     load_hyperparams,
     make_model,
     schedule,
@@ -59,7 +67,10 @@ from baselines.training.run import (
 )
 
 __all__ = [
+    "ALGOS",
+    "ALGO_CLASSES",
     "EVAL_SEED_OFFSET",
+    "HYPERPARAMS_DIR",
     "HYPERPARAMS_PATH",
     "MODELS_DIR",
     "SETTINGS",
@@ -74,23 +85,28 @@ __all__ = [
     "check_run_dir",
     "check_ship_setting",
     "checkpoint_meta",
+    "checkpoint_steps",
     "checkpoint_wall_time",
     "clear_run_dir",
     "command_line",
     "eval_env_kwargs",
     "eval_record",
     "git_commit",
+    "hyperparams_path",
     "load_checkpoint",
     "load_hyperparams",
+    "load_model",
     "load_shipped_model",
     "load_vecnormalize",
     "make_callbacks",
     "make_eval_env",
     "make_model",
     "make_train_env",
+    "replay_buffer_path",
     "run_record",
     "save_checkpoint",
     "save_model_atomic",
+    "save_replay_buffer_atomic",
     "save_vecnormalize_atomic",
     "schedule",
     "ship_model",

@@ -11,31 +11,33 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from auv_gym.validation import check_int
-from baselines.training.hyperparams import HYPERPARAMS_PATH
+from auv_gym.validation import check_choice, check_int
+from baselines.training.hyperparams import ALGOS, hyperparams_path
 
 
 @dataclass(frozen=True)
 class TrainArgs:
     """Arguments of one training run (``auv-gym train --help`` describes each):
 
-    - ``setting``, ``hyperparams`` -- the YAML file and its entry;
-    - ``seed`` -- of PPO and of sub-environment ``i`` (``seed + i``); the evaluation env
+    - ``algo`` -- ``"ppo"``, ``"sac"`` or ``"td3"`` (stable-baselines3's classes);
+    - ``setting``, ``hyperparams`` -- the YAML file (``''``: the algorithm's shipped
+      ``baselines/hyperparams/<algo>.yml``) and its entry;
+    - ``seed`` -- of the algorithm and of sub-environment ``i`` (``seed + i``); the evaluation env
       uses ``seed + 1_000_000``;
     - ``total_timesteps`` -- env steps to train (0: the entry's ``n_timesteps``);
     - ``run_name``, ``runs_dir`` -- the run folder ``<runs_dir>/<run_name>`` (default name
-      ``ppo-<setting>-s<seed>``);
+      ``<algo>-<setting>-s<seed>``);
     - ``resume`` -- a checkpoint ``.zip`` to continue from; ``force`` -- delete an existing
       run folder of the same name first (an existing run is refused otherwise);
     - ``checkpoint_freq``, ``eval_freq`` -- env steps between checkpoints / evaluations at
       the default ``dt`` (0: none); ``n_eval_episodes``, ``eval_envs`` -- per evaluation;
     - ``progress_bar``, ``tensorboard``, ``torch_threads`` -- logging and threads;
     - ``ship``, ``ship_best``, ``models_dir`` -- copy the final (or this run's best
-      evaluated) model to ``<models_dir>/ppo_<setting>.zip`` ('' = ``baselines/models``).
+      evaluated) model to ``<models_dir>/<algo>_<setting>.zip`` ('' = ``baselines/models``).
     """
 
     setting: str = "paper"
-    hyperparams: str = str(HYPERPARAMS_PATH)
+    hyperparams: str = ""
     seed: int = 0
     total_timesteps: int = 0
     run_name: str = ""
@@ -52,8 +54,10 @@ class TrainArgs:
     ship: bool = False
     ship_best: bool = False
     models_dir: str = ""
+    algo: str = "ppo"
 
     def __post_init__(self) -> None:
+        check_choice("algo", self.algo, ALGOS)
         check_int("seed", self.seed, 0)
         check_int("total_timesteps", self.total_timesteps, 0)
         check_int("checkpoint_freq", self.checkpoint_freq, 0)
@@ -74,7 +78,12 @@ class TrainArgs:
 
     @property
     def name(self) -> str:
-        return self.run_name or f"ppo-{self.setting}-s{self.seed}"
+        return self.run_name or f"{self.algo}-{self.setting}-s{self.seed}"
+
+    @property
+    def hyperparams_file(self) -> str:
+        """The YAML file: ``hyperparams``, or the algorithm's shipped file when empty."""
+        return self.hyperparams or str(hyperparams_path(self.algo))
 
 
 @dataclass(frozen=True)
@@ -88,7 +97,9 @@ class TrainResult:
     record: dict[str, Any]
 
 
-def args_parser(cls: type | None = None, description: str = "train PPO on AUVWaypoint-v0") -> Any:
+def args_parser(
+    cls: type | None = None, description: str = "train PPO, SAC or TD3 on AUVWaypoint-v0"
+) -> Any:
     """The training argument parser: the same as ``auv-gym train`` 's."""
     from baselines.cli import ArgumentParser, add_train_arguments
 

@@ -1,12 +1,14 @@
 """What a training run writes and ships: models, their JSON sidecars, the statistics.
 
 - A checkpoint ``<name>.zip`` has a sidecar ``<name>.json`` (steps, cumulative wall time)
-  and its reward-normalisation statistics: ``ppo_vecnormalize_<n>_steps.pkl`` beside
-  ``checkpoints/ppo_<n>_steps.zip`` (SB3's names), ``vecnormalize.pkl`` beside
-  ``model.zip`` and ``eval/best_model.zip``. Every file is written atomically, the sidecar
+  and its reward-normalisation statistics: ``<algo>_vecnormalize_<n>_steps.pkl`` beside
+  ``checkpoints/<algo>_<n>_steps.zip`` (SB3's names; ``<algo>`` is ``ppo``, ``sac`` or
+  ``td3``), ``vecnormalize.pkl`` beside ``model.zip`` and ``eval/best_model.zip``.
+  Off-policy checkpoints also keep the replay buffer,
+  ``<algo>_replay_buffer_<n>_steps.pkl``, so a resumed run samples the same transitions. Every file is written atomically, the sidecar
   and the statistics first, so a reader never finds a model without them.
 - Loading a damaged checkpoint or statistics file is a ``ValueError`` naming the file.
-- :func:`ship_model` copies a model into ``baselines/models/ppo_<setting>.zip`` with its
+- :func:`ship_model` copies a model into ``baselines/models/<algo>_<setting>.zip`` with its
   JSON record (the JSON first); :func:`check_best_is_this_runs` refuses to ship a
   ``best_model.zip`` that is not the best of the run's own evaluations.
 """
@@ -22,12 +24,11 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import VecNormalize
 
 from auv_gym.io import write_atomic, write_json_atomic
 from auv_gym.validation import check_choice
-from baselines.training.hyperparams import SETTINGS
+from baselines.training.hyperparams import ALGO_CLASSES, ALGOS, SETTINGS
 
 #: Where shipped models live (``ppo_<setting>.zip`` + ``ppo_<setting>.json``).
 MODELS_DIR = Path(__file__).resolve().parent.parent / "models"
@@ -75,14 +76,37 @@ def save_checkpoint(
     return save_model_atomic(model, path)
 
 
+def checkpoint_steps(checkpoint: Path) -> tuple[str, str] | None:
+    """``("sac", "2000")`` for ``sac_2000_steps.zip`` (SB3's checkpoint names), else ``None``."""
+    algo, _, rest = checkpoint.stem.partition("_")
+    steps = rest.removesuffix("_steps")
+    if algo in ALGOS and rest.endswith("_steps") and steps.isdigit():
+        return algo, steps
+    return None
+
+
 def vecnormalize_candidates(checkpoint: Path) -> list[Path]:
     """Where the statistics of ``checkpoint`` may be, in the order they are looked for."""
     out = []
-    if checkpoint.stem.startswith("ppo_") and checkpoint.stem.endswith("_steps"):
-        steps = checkpoint.stem.removeprefix("ppo_").removesuffix("_steps")
-        out.append(checkpoint.with_name(f"ppo_vecnormalize_{steps}_steps.pkl"))
+    named = checkpoint_steps(checkpoint)
+    if named is not None:
+        out.append(checkpoint.with_name(f"{named[0]}_vecnormalize_{named[1]}_steps.pkl"))
     out.append(checkpoint.with_name("vecnormalize.pkl"))
     return out
+
+
+def replay_buffer_path(checkpoint: str | os.PathLike[str]) -> Path | None:
+    """The replay buffer saved with an off-policy checkpoint, ``None`` if there is none."""
+    named = checkpoint_steps(Path(checkpoint))
+    if named is None:
+        return None
+    path = Path(checkpoint).with_name(f"{named[0]}_replay_buffer_{named[1]}_steps.pkl")
+    return path if path.is_file() else None
+
+
+def save_replay_buffer_atomic(model: Any, path: str | os.PathLike[str]) -> Path:
+    """``model.save_replay_buffer`` (a pickle of the buffer), written atomically."""
+    return write_atomic(path, lambda fh: model.save_replay_buffer(fh))
 
 
 def vecnormalize_path(checkpoint: str | os.PathLike[str]) -> Path | None:
@@ -111,12 +135,28 @@ def load_vecnormalize(path: str | os.PathLike[str] | None, venv: Any) -> VecNorm
         raise ValueError(f"{path} is not readable VecNormalize statistics: {exc!r}") from exc
 
 
-def load_checkpoint(path: str | os.PathLike[str], env: Any, **kwargs: Any) -> PPO:
-    """``PPO.load(path, env)`` on the CPU; a damaged or mismatching file is a ``ValueError``."""
+def load_checkpoint(
+    path: str | os.PathLike[str], env: Any, algo: str = "ppo", **kwargs: Any
+) -> Any:
+    """``<ALGO>.load(path, env)`` on the CPU (``algo`` one of :data:`ALGOS`); a damaged or
+    mismatching file (another algorithm's included) is a ``ValueError``."""
+    check_choice("algo", algo, ALGOS)
     try:
-        return PPO.load(str(path), env=env, device="cpu", **kwargs)
+        return ALGO_CLASSES[algo].load(str(path), env=env, device="cpu", **kwargs)
     except Exception as exc:  # a damaged zip or pickle can raise almost anything
-        raise ValueError(f"{path} is not a loadable PPO checkpoint: {exc!r}") from exc
+        raise ValueError(f"{path} is not a loadable {algo.upper()} checkpoint: {exc!r}") from exc
+
+
+def load_model(path: str | os.PathLike[str], algo: str | None = None) -> Any:
+    """A saved model on the CPU, of ``algo`` or else of the ``algo`` its JSON record
+    (``<name>.json`` beside it) names (``"ppo"`` for records without one: old runs)."""
+    path = Path(path)
+    if algo is None:
+        meta = path.with_suffix(".json")
+        record = json.loads(meta.read_text(encoding="utf-8")) if meta.is_file() else {}
+        algo = str(record.get("algo") or "ppo") if isinstance(record, dict) else "ppo"
+    check_choice("algo", algo, ALGOS)
+    return ALGO_CLASSES[algo].load(str(path), device="cpu")
 
 
 def eval_record(run_dir: Path) -> dict[str, Any]:
@@ -167,15 +207,17 @@ def ship_model(
     setting: str,
     record: Mapping[str, Any],
     models_dir: str | os.PathLike[str] | None = None,
+    algo: str = "ppo",
 ) -> Path:
-    """Copy ``model_path`` to ``<models_dir>/ppo_<setting>.zip`` with its JSON record.
+    """Copy ``model_path`` to ``<models_dir>/<algo>_<setting>.zip`` with its JSON record.
 
     Both files are written atomically (unique temporary names, removed on failure), the
     JSON first: a reader never finds a new zip beside an old record or no record.
     """
     folder = Path(models_dir) if models_dir is not None else MODELS_DIR
     check_ship_setting(setting, folder)
-    dest = folder / f"ppo_{setting}.zip"
+    check_choice("algo", algo, ALGOS)
+    dest = folder / f"{algo}_{setting}.zip"
     data = Path(model_path).read_bytes()
     write_json_atomic(dest.with_suffix(".json"), dict(record))
     write_atomic(dest, lambda fh: fh.write(data))
@@ -183,7 +225,13 @@ def ship_model(
 
 
 def ship_run(
-    run_dir: Path, setting: str, record: Mapping[str, Any], *, best: bool, models_dir: str = ""
+    run_dir: Path,
+    setting: str,
+    record: Mapping[str, Any],
+    *,
+    best: bool,
+    models_dir: str = "",
+    algo: str = "ppo",
 ) -> Path:
     """Ship this run's ``model.zip``, or with ``best`` its ``eval/best_model.zip`` (checked
     by :func:`check_best_is_this_runs`; the record then gives the best model's steps and
@@ -191,25 +239,31 @@ def ship_run(
     folder = models_dir or None
     if not best:
         return ship_model(run_dir / "model.zip", setting, {**record, "shipped": "model.zip"},
-                          folder)  # fmt: skip
+                          folder, algo)  # fmt: skip
     path = run_dir / "eval" / "best_model.zip"
     check_best_is_this_runs(path, record)
     wall = checkpoint_wall_time(path)
     shipped = {**record, "shipped": "eval/best_model.zip",
                "total_timesteps": record["best_eval_timesteps"],
                "wall_time_s": None if wall is None else round(wall, 1)}  # fmt: skip
-    return ship_model(path, setting, shipped, folder)
+    return ship_model(path, setting, shipped, folder, algo)
 
 
-def shipped_model_path(setting: str, models_dir: str | os.PathLike[str] | None = None) -> Path:
-    """``baselines/models/ppo_<setting>.zip``."""
+def shipped_model_path(
+    setting: str, models_dir: str | os.PathLike[str] | None = None, algo: str = "ppo"
+) -> Path:
+    """``baselines/models/<algo>_<setting>.zip``."""
     check_choice("setting", setting, SETTINGS)
-    return (Path(models_dir) if models_dir is not None else MODELS_DIR) / f"ppo_{setting}.zip"
+    check_choice("algo", algo, ALGOS)
+    folder = Path(models_dir) if models_dir is not None else MODELS_DIR
+    return folder / f"{algo}_{setting}.zip"
 
 
-def load_shipped_model(setting: str, models_dir: str | os.PathLike[str] | None = None) -> PPO:
-    """``PPO.load`` of a shipped model on the CPU (raises ``FileNotFoundError`` if absent)."""
-    path = shipped_model_path(setting, models_dir)
+def load_shipped_model(
+    setting: str, models_dir: str | os.PathLike[str] | None = None, algo: str = "ppo"
+) -> Any:
+    """``<ALGO>.load`` of a shipped model on the CPU (``FileNotFoundError`` if absent)."""
+    path = shipped_model_path(setting, models_dir, algo)
     if not path.is_file():
         raise FileNotFoundError(f"no shipped model at {path}; train one with auv-gym train")
-    return PPO.load(str(path), device="cpu")
+    return ALGO_CLASSES[algo].load(str(path), device="cpu")

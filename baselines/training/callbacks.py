@@ -19,7 +19,12 @@ from stable_baselines3.common.callbacks import (
     EvalCallback,
 )
 
-from baselines.training.artifacts import WallClock, checkpoint_meta, save_checkpoint
+from baselines.training.artifacts import (
+    WallClock,
+    checkpoint_meta,
+    save_checkpoint,
+    save_replay_buffer_atomic,
+)
 
 #: Sub-folder of the evaluation folder where SB3 writes ``evaluations.npz`` before it is
 #: moved into place (SB3 writes it in place with ``np.savez``, not atomically).
@@ -28,7 +33,11 @@ STAGING = ".staging"
 
 class AtomicCheckpointCallback(CheckpointCallback):
     """SB3's ``CheckpointCallback`` (same file names) writing every file atomically, with a
-    ``ppo_<n>_steps.json`` sidecar: steps and the cumulative wall time from ``clock``."""
+    ``<prefix>_<n>_steps.json`` sidecar: steps and the cumulative wall time from ``clock``.
+
+    With ``save_replay_buffer`` (off-policy models) ``<prefix>_replay_buffer_<n>_steps.pkl``
+    is written before the model, like the sidecar and the statistics.
+    """
 
     def __init__(self, *args: Any, clock: WallClock | None = None, **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
@@ -38,6 +47,9 @@ class AtomicCheckpointCallback(CheckpointCallback):
         if self.n_calls % self.save_freq == 0:
             folder, n = Path(self.save_path), self.num_timesteps
             stats = folder / f"{self.name_prefix}_vecnormalize_{n}_steps.pkl"
+            if self.save_replay_buffer and getattr(self.model, "replay_buffer", None) is not None:
+                buffer = folder / f"{self.name_prefix}_replay_buffer_{n}_steps.pkl"
+                save_replay_buffer_atomic(self.model, buffer)
             save_checkpoint(
                 self.model, folder / f"{self.name_prefix}_{n}_steps.zip",
                 stats if self.save_vecnormalize else None, checkpoint_meta(self.model, self.clock),
@@ -153,8 +165,10 @@ def make_callbacks(
     extra: list[BaseCallback] | None = None,
     clock: WallClock | None = None,
     resume_timesteps: int | None = None,
+    algo: str = "ppo",
 ) -> CallbackList:
-    """Checkpoints in ``run_dir/checkpoints`` and evaluation in ``run_dir/eval``.
+    """Checkpoints ``<algo>_<n>_steps.zip`` in ``run_dir/checkpoints`` (off-policy ones
+    with their replay buffer) and evaluation in ``run_dir/eval``.
 
     The evaluation reseeds its env with ``eval_seed`` every time, so with
     ``n_eval_episodes`` equal to the eval env's size every evaluation runs the same
@@ -169,8 +183,9 @@ def make_callbacks(
             AtomicCheckpointCallback(
                 save_freq=max(checkpoint_freq // n_envs, 1),
                 save_path=str(run_dir / "checkpoints"),
-                name_prefix="ppo",
+                name_prefix=algo,
                 save_vecnormalize=True,
+                save_replay_buffer=algo != "ppo",
                 clock=clock,
             )  # fmt: skip
         )

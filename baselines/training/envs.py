@@ -50,12 +50,17 @@ def eval_env_kwargs(env_kwargs: Mapping[str, Any]) -> dict[str, Any]:
     return out
 
 
-def make_eval_env(env_kwargs: Mapping[str, Any], n_envs: int, seed: int) -> VecNormalize:
+def make_eval_env(
+    env_kwargs: Mapping[str, Any], n_envs: int, seed: int, *, wrap_normalize: bool = True
+) -> Any:
     """The evaluation env: raw rewards, default ``dt``, wrapped like the training env.
 
-    It is wrapped in a pass-through ``VecNormalize`` (no statistics used) so that SB3's
-    ``EvalCallback`` finds the same wrapper types as in a reward-normalised training env.
+    With ``wrap_normalize`` (a reward-normalised training env) it is wrapped in a
+    pass-through ``VecNormalize`` (no statistics used) so that SB3's ``EvalCallback``
+    finds the same wrapper types as in the training env.
     """
     venv: Any = VecMonitor(NativeVecEnv.make(n_envs, **eval_env_kwargs(env_kwargs)))
     venv.seed(seed)
+    if not wrap_normalize:
+        return venv
     return VecNormalize(venv, training=False, norm_obs=False, norm_reward=False)

@@ -1,51 +1,80 @@
-"""Hyperparameters: one entry of the versioned, rl-baselines3-zoo-style YAML file.
+"""Hyperparameters: one entry of a versioned, rl-baselines3-zoo-style YAML file.
 
-``baselines/hyperparams/ppo.yml`` holds one entry per observation setting. An entry's
-``env_kwargs`` are :class:`auv_gym.AUVConfig` fields; ``n_envs``, ``n_timesteps`` and
-``normalize_reward`` configure the run; every other key is a ``stable_baselines3.PPO``
-keyword (``learning_rate`` and ``clip_range`` may be ``"lin_<x>"``: decayed linearly to 0).
+``baselines/hyperparams/<algo>.yml`` (``ppo.yml``, ``sac.yml``, ``td3.yml``) holds one
+entry per observation setting. An entry's ``env_kwargs`` are :class:`auv_gym.AUVConfig`
+fields; ``n_envs``, ``n_timesteps`` and ``normalize_reward`` configure the run;
+``noise_type`` / ``noise_std`` (zoo style, off-policy only) give Gaussian action noise
+``N(0, noise_std^2)`` per action component; every other key is a keyword of the
+algorithm's stable-baselines3 class (``learning_rate`` and PPO's ``clip_range`` may be
+``"lin_<x>"``: decayed linearly to 0).
 """
 
 from __future__ import annotations
 
 import dataclasses
+import inspect
 import os
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import yaml
-from stable_baselines3 import PPO
+from stable_baselines3 import PPO, SAC, TD3
+from stable_baselines3.common.noise import NormalActionNoise
 from stable_baselines3.common.utils import LinearSchedule
 
 from auv_gym.config import AUVConfig
-from auv_gym.validation import check_int
+from auv_gym.validation import check_choice, check_int
 
-#: The versioned hyperparameter file (one entry per observation setting).
-HYPERPARAMS_PATH = Path(__file__).resolve().parent.parent / "hyperparams" / "ppo.yml"
-#: Observation settings with an entry in the YAML file and a shipped model.
+#: The folder of the versioned hyperparameter files ``<algo>.yml``.
+HYPERPARAMS_DIR = Path(__file__).resolve().parent.parent / "hyperparams"
+#: PPO's hyperparameter file (one entry per observation setting).
+HYPERPARAMS_PATH = HYPERPARAMS_DIR / "ppo.yml"
+#: Observation settings with an entry in the PPO file and a shipped model.
 SETTINGS: tuple[str, ...] = ("paper", "extended", "patch", "patch_strong")
-#: YAML keys that are not ``stable_baselines3.PPO`` keywords.
+#: The algorithms the trainer trains, and their stable-baselines3 classes.
+ALGOS: tuple[str, ...] = ("ppo", "sac", "td3")
+ALGO_CLASSES: dict[str, type] = {"ppo": PPO, "sac": SAC, "td3": TD3}
+#: YAML keys that are not keywords of the algorithm's class.
 _NON_PPO_KEYS = ("env_kwargs", "n_envs", "n_timesteps", "normalize_reward")
-#: PPO keywords that may be schedules (``"lin_<x>"``).
+_NOISE_KEYS = ("noise_type", "noise_std")
+#: Keywords the trainer sets itself (not allowed in the YAML file).
+_RESERVED = ("self", "env", "seed", "device", "verbose", "tensorboard_log", "action_noise",
+             "_init_setup_model")  # fmt: skip
+#: Keywords that may be schedules (``"lin_<x>"``), per algorithm.
 _SCHEDULES = ("learning_rate", "clip_range")
+
+
+def hyperparams_path(algo: str = "ppo") -> Path:
+    """``baselines/hyperparams/<algo>.yml``."""
+    check_choice("algo", algo, ALGOS)
+    return HYPERPARAMS_DIR / f"{algo}.yml"
 
 
 @dataclass(frozen=True)
 class Hyperparams:
-    """One YAML entry: environment keywords, batch size in envs, budget, PPO keywords."""
+    """One YAML entry: environment keywords, batch size in envs, budget, the algorithm's
+    keywords (``algo_kwargs``) and, off-policy, the action noise (``{"type", "std"}``)."""
 
     setting: str
     env_kwargs: dict[str, Any]
     n_envs: int
     n_timesteps: int
     normalize_reward: bool
-    ppo_kwargs: dict[str, Any]
+    algo_kwargs: dict[str, Any]
+    algo: str = "ppo"
+    action_noise: dict[str, Any] | None = field(default=None)
+
+    @property
+    def ppo_kwargs(self) -> dict[str, Any]:
+        """The algorithm's keywords (the name from when the trainer trained PPO only)."""
+        return self.algo_kwargs
 
     @property
     def gamma(self) -> float:
-        """PPO's discount (SB3's default 0.99 when the entry does not set it)."""
-        return float(self.ppo_kwargs.get("gamma", 0.99))
+        """The discount (SB3's default 0.99 when the entry does not set it)."""
+        return float(self.algo_kwargs.get("gamma", 0.99))
 
     def to_dict(self) -> dict[str, Any]:
         return dataclasses.asdict(self)
@@ -66,14 +95,38 @@ def _read_entry(setting: str, path: Path) -> dict[str, Any]:
     return entry
 
 
-def load_hyperparams(setting: str, path: str | os.PathLike[str] | None = None) -> Hyperparams:
-    """The entry ``setting`` of the YAML file ``path`` (default :data:`HYPERPARAMS_PATH`).
+def _algo_keywords(algo: str) -> set[str]:
+    params = inspect.signature(ALGO_CLASSES[algo].__init__).parameters
+    return set(params) - set(_RESERVED)
+
+
+def _action_noise(entry: dict[str, Any], algo: str, where: str) -> dict[str, Any] | None:
+    """The entry's ``noise_type`` / ``noise_std`` pair, checked (``None`` if absent)."""
+    if not any(k in entry for k in _NOISE_KEYS):
+        return None
+    if algo == "ppo":
+        raise ValueError(f"{where}: noise_type / noise_std are for off-policy algorithms, not ppo")
+    kind, std = entry.get("noise_type"), entry.get("noise_std")
+    if kind != "normal":
+        raise ValueError(f"{where}.noise_type must be 'normal'; got {kind!r}")
+    if isinstance(std, bool) or not isinstance(std, (int, float)) or not 0 < std <= 10:
+        raise ValueError(f"{where}.noise_std must be a number in (0, 10]; got {std!r}")
+    return {"type": "normal", "std": float(std)}
+
+
+def load_hyperparams(
+    setting: str, path: str | os.PathLike[str] | None = None, algo: str = "ppo"
+) -> Hyperparams:
+    """The entry ``setting`` of the YAML file ``path`` (default ``<algo>.yml``,
+    :func:`hyperparams_path`).
 
     Everything is validated at once -- ``env_kwargs`` as :class:`auv_gym.AUVConfig`
-    fields, the counts, the schedules -- so a typo fails here and not an hour into
-    training. A damaged file or entry is a ``ValueError`` naming the file.
+    fields, the counts, the schedules, every other key as a keyword of the algorithm's
+    stable-baselines3 class -- so a typo fails here and not an hour into training. A
+    damaged file or entry is a ``ValueError`` naming the file.
     """
-    path = Path(path) if path is not None else HYPERPARAMS_PATH
+    path = Path(path) if path is not None else hyperparams_path(algo)
+    check_choice("algo", algo, ALGOS)
     entry = _read_entry(setting, path)
     env_kwargs = dict(entry.get("env_kwargs") or {})
     try:
@@ -89,17 +142,26 @@ def load_hyperparams(setting: str, path: str | os.PathLike[str] | None = None) -
     n_envs = entry.get("n_envs", 8)
     check_int("n_envs", n_envs, 1, 4096)
     check_int("n_timesteps", n_timesteps, 1)
-    ppo_kwargs = {k: v for k, v in entry.items() if k not in _NON_PPO_KEYS}
+    noise = _action_noise(entry, algo, f"{path}: {setting}")
+    algo_kwargs = {k: v for k, v in entry.items() if k not in (*_NON_PPO_KEYS, *_NOISE_KEYS)}
+    unknown = sorted(set(algo_kwargs) - _algo_keywords(algo))
+    if unknown:
+        raise ValueError(
+            f"{path}: {setting}: {unknown} are not stable_baselines3.{algo.upper()} keywords "
+            f"(nor one of {[*_NON_PPO_KEYS, *_NOISE_KEYS]})"
+        )
     for key in _SCHEDULES:
-        if key in ppo_kwargs:
-            schedule(ppo_kwargs[key], key)
+        if key in algo_kwargs:
+            schedule(algo_kwargs[key], key)
     return Hyperparams(
         setting=setting,
         env_kwargs=env_kwargs,
         n_envs=n_envs,
         n_timesteps=n_timesteps,
         normalize_reward=bool(entry.get("normalize_reward", False)),
-        ppo_kwargs=ppo_kwargs,
+        algo_kwargs=algo_kwargs,
+        algo=algo,
+        action_noise=noise,
     )
 
 
@@ -120,14 +182,19 @@ def schedule(value: Any, name: str = "learning_rate") -> Any:
     return value
 
 
-def make_model(hp: Hyperparams, env: Any, seed: int, *, tensorboard_log: str | None = None) -> PPO:
-    """A fresh ``stable_baselines3.PPO`` with the entry's keywords, on the CPU."""
-    kwargs = dict(hp.ppo_kwargs)
+def make_model(hp: Hyperparams, env: Any, seed: int, *, tensorboard_log: str | None = None) -> Any:
+    """A fresh stable-baselines3 model of ``hp.algo`` with the entry's keywords, on the CPU
+    (with ``NormalActionNoise(0, std)`` on every action component when the entry has noise)."""
+    kwargs = dict(hp.algo_kwargs)
     policy = kwargs.pop("policy", "MlpPolicy")
     for key in _SCHEDULES:
         if key in kwargs:
             kwargs[key] = schedule(kwargs[key], key)
-    return PPO(
+    if hp.action_noise is not None:
+        n = int(np.prod(env.action_space.shape))
+        kwargs["action_noise"] = NormalActionNoise(np.zeros(n), hp.action_noise["std"] * np.ones(n))
+    cls = ALGO_CLASSES[hp.algo]
+    return cls(
         policy, env, seed=seed, tensorboard_log=tensorboard_log, device="cpu", verbose=0,
         **kwargs,
     )  # fmt: skip

@@ -1,8 +1,8 @@
 """One training run, top to bottom (CleanRL style): :func:`train`.
 
 Everything goes to ``<runs_dir>/<run-name>/``: ``args.json`` (the arguments and the
-resolved hyperparameters), ``tb/`` (TensorBoard), ``checkpoints/ppo_<steps>_steps.zip``
-(+ statistics and sidecar), ``eval/`` (``evaluations.npz``, ``best_model.zip``),
+resolved hyperparameters), ``tb/`` (TensorBoard), ``checkpoints/<algo>_<steps>_steps.zip``
+(+ statistics, sidecar and, off-policy, the replay buffer), ``eval/`` (``evaluations.npz``, ``best_model.zip``),
 ``model.zip`` and ``model.json`` (the record: command, seed, steps, wall time, versions).
 A run folder never mixes two runs (:func:`check_run_dir`).
 """
@@ -33,10 +33,12 @@ from baselines.training.artifacts import (
     WallClock,
     check_ship_setting,
     checkpoint_meta,
+    checkpoint_steps,
     checkpoint_wall_time,
     eval_record,
     load_checkpoint,
     load_vecnormalize,
+    replay_buffer_path,
     save_checkpoint,
     ship_run,
     vecnormalize_candidates,
@@ -51,17 +53,19 @@ EVAL_SEED_OFFSET = 1_000_000
 
 
 def train(args: TrainArgs, command: str | None = None) -> TrainResult:
-    """Train PPO as ``args`` says; everything goes to ``<runs_dir>/<run-name>/``.
+    """Train ``args.algo`` (PPO, SAC or TD3) as ``args`` says; everything goes to
+    ``<runs_dir>/<run-name>/``.
 
     Resuming from a checkpoint loads its weights, optimiser state, step count and
     normalisation statistics (an error if the run normalises rewards and none are found),
+    off-policy its replay buffer when the checkpoint has one (else it refills from empty),
     continues ``evaluations.npz`` and the best evaluation so far, and trains up to the same
     total (an error if the checkpoint is already there). The recorded wall time is the
     checkpoint's own cumulative time (its JSON sidecar) plus this run's.
     """
     # 1. Every check before any work: hyperparameters, the run folder, what to resume.
     torch.set_num_threads(args.torch_threads)
-    hp = load_hyperparams(args.setting, args.hyperparams)
+    hp = load_hyperparams(args.setting, args.hyperparams_file, algo=args.algo)
     total = args.total_timesteps or hp.n_timesteps
     run_dir = Path(args.runs_dir) / args.name
     resume = _check_inputs(args, hp, total)
@@ -72,7 +76,8 @@ def train(args: TrainArgs, command: str | None = None) -> TrainResult:
     env = make_train_env(hp.env_kwargs, hp.n_envs, args.seed,
                          normalize_reward=hp.normalize_reward, gamma=hp.gamma)  # fmt: skip
     eval_seed = args.seed + EVAL_SEED_OFFSET
-    eval_env = make_eval_env(hp.env_kwargs, args.eval_envs, eval_seed)
+    eval_env = make_eval_env(hp.env_kwargs, args.eval_envs, eval_seed,
+                             wrap_normalize=hp.normalize_reward)  # fmt: skip
     try:
         # 3. The model: fresh, or the checkpoint's (and its statistics and wall time).
         tb = str(run_dir / "tb") if args.tensorboard else None
@@ -80,7 +85,7 @@ def train(args: TrainArgs, command: str | None = None) -> TrainResult:
         if resume is None:
             model, previous_wall = make_model(hp, env, args.seed, tensorboard_log=tb), 0.0
         else:
-            model, previous_wall = _resume(resume, hp, env, tb, total, run_dir)
+            model, previous_wall = _resume(resume, hp, env, tb, total, run_dir, args.algo)
         remaining = total - (0 if resume is None else int(model.num_timesteps))
 
         # 4. The run folder, then training with checkpoints and seeded evaluations.
@@ -94,10 +99,11 @@ def train(args: TrainArgs, command: str | None = None) -> TrainResult:
             run_dir, eval_env, n_envs=hp.n_envs, checkpoint_freq=args.checkpoint_freq,
             eval_freq=args.eval_freq, n_eval_episodes=args.n_eval_episodes, eval_seed=eval_seed,
             clock=clock, resume_timesteps=None if resume is None else int(model.num_timesteps),
+            algo=args.algo,
         )  # fmt: skip
         t0 = time.perf_counter()
         model.learn(total_timesteps=remaining, callback=callbacks, progress_bar=args.progress_bar,
-                    reset_num_timesteps=resume is None, tb_log_name="ppo")  # fmt: skip
+                    reset_num_timesteps=resume is None, tb_log_name=args.algo)  # fmt: skip
         wall = time.perf_counter() - t0
 
         # 5. The final model with its record (record and statistics first), then shipping.
@@ -111,7 +117,8 @@ def train(args: TrainArgs, command: str | None = None) -> TrainResult:
         env.close()
         eval_env.close()
     if args.ship:
-        ship_run(run_dir, args.setting, record, best=args.ship_best, models_dir=args.models_dir)
+        ship_run(run_dir, args.setting, record, best=args.ship_best, models_dir=args.models_dir,
+                 algo=args.algo)  # fmt: skip
     return TrainResult(run_dir, model_path, int(model.num_timesteps), wall, record)
 
 
@@ -131,6 +138,12 @@ def _check_inputs(args: TrainArgs, hp: Hyperparams, total: int) -> Path | None:
     resume = Path(args.resume)
     if not resume.is_file():
         raise ValueError(f"resume must be an existing checkpoint .zip; got {args.resume!r}")
+    named = checkpoint_steps(resume)
+    if named is not None and named[0] != args.algo:
+        raise ValueError(
+            f"resume: {resume.name} is a {named[0]} checkpoint and algo is {args.algo!r}; "
+            f"pass --algo {named[0]}"
+        )
     if hp.normalize_reward and vecnormalize_path(resume) is None:
         raise ValueError(
             f"resume: {resume} has no reward-normalisation statistics beside it "
@@ -141,12 +154,19 @@ def _check_inputs(args: TrainArgs, hp: Hyperparams, total: int) -> Path | None:
 
 
 def _resume(
-    resume: Path, hp: Hyperparams, env: Any, tb: str | None, total: int, run_dir: Path
+    resume: Path,
+    hp: Hyperparams,
+    env: Any,
+    tb: str | None,
+    total: int,
+    run_dir: Path,
+    algo: str = "ppo",
 ) -> tuple[Any, float | None]:
-    """The checkpoint's model on ``env`` (with its statistics) and its wall time."""
+    """The checkpoint's model on ``env`` (with its statistics and, off-policy, its replay
+    buffer) and its wall time."""
     if hp.normalize_reward:
         env = load_vecnormalize(vecnormalize_path(resume), env.venv)
-    model = load_checkpoint(resume, env, tensorboard_log=tb)
+    model = load_checkpoint(resume, env, algo, tensorboard_log=tb)
     remaining = total - int(model.num_timesteps)
     if remaining <= 0:
         raise ValueError(
@@ -154,6 +174,14 @@ def _resume(
             f"({model.num_timesteps}) to resume {resume}: nothing left to train (and "
             f"{run_dir / 'model.zip'} is not overwritten)"
         )
+    buffer = replay_buffer_path(resume) if algo != "ppo" else None
+    if buffer is not None:
+        try:
+            model.load_replay_buffer(str(buffer))
+        except Exception as exc:  # a damaged pickle can raise almost anything
+            raise ValueError(f"{buffer} is not a loadable replay buffer: {exc!r}") from exc
+    elif algo != "ppo":
+        print(f"resume: no replay buffer beside {resume}; the {algo} buffer starts empty")
     print(f"resuming {resume} at {model.num_timesteps} steps; {remaining} to go")
     return model, checkpoint_wall_time(resume)
 
@@ -223,6 +251,7 @@ def run_record(
     """``model.json``: how the model was made (command, seed, steps, wall time, versions,
     machine, commit) and its evaluations (:func:`~baselines.training.artifacts.eval_record`)."""
     return {
+        "algo": args.algo,
         "setting": args.setting,
         "command": command,
         "seed": args.seed,

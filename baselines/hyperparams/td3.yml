@@ -1,0 +1,75 @@
+# TD3 hyperparameters for AUVWaypoint-v0, rl-baselines3-zoo style: one entry per
+# observation setting (paper, extended). `env_kwargs` are AUVConfig fields passed to
+# gym.make, the same as ppo.yml's entries; noise_type / noise_std are the zoo's action
+# noise (Gaussian N(0, noise_std^2) added to the deterministic action while collecting);
+# every other key except n_envs / n_timesteps / normalize_reward is a
+# stable_baselines3.TD3 keyword.
+#
+# Why these values (sac.yml gives the shared reasons: dt, gamma 0.99, the budget, the
+# update-to-data ratio 1/4, the buffer, [64, 64]):
+# - Budget: TD3 ran at ~1200 env steps/s on paper and ~930 on extended (n_envs 4,
+#   gradient_steps 1, [64, 64], one thread; its actor is updated every second step and
+#   it has one critic pair and no entropy term, so it is ~2x faster than SAC):
+#   n_timesteps = 150k, ~125-160 s of training, the same ~200 s a run as SAC's 100k.
+# - noise_std 0.1 on the action in [-1, 1] (the zoo's usual TD3 value): exploration
+#   around the deterministic feedback; the first learning_starts steps are uniform.
+# - policy_delay 2, target_policy_noise 0.2, target_noise_clip 0.5: TD3's defaults
+#   (delayed actor updates and target smoothing against Q over-estimation).
+# - learning_rate 1e-3: SB3's TD3 default (TD3 has no entropy term; a larger step than
+#   SAC's suits its deterministic actor).
+# - normalize_reward false: the raw reward (-dt per step, -100 if lost) keeps Q targets
+#   fixed as transitions age in the buffer.
+
+paper:
+  env_kwargs:
+    obs_mode: paper
+    current_model: none
+    sigma: 0.05
+    dt: 0.05
+    random_mission_waypoints: 2
+  n_envs: 4
+  n_timesteps: 1.5e5
+  normalize_reward: false
+  noise_type: normal
+  noise_std: 0.1
+  policy: MlpPolicy
+  learning_rate: 1.0e-3
+  buffer_size: 300000
+  learning_starts: 1000
+  batch_size: 256
+  tau: 0.005
+  gamma: 0.99
+  train_freq: 1
+  gradient_steps: 1
+  policy_delay: 2
+  target_policy_noise: 0.2
+  target_noise_clip: 0.5
+  policy_kwargs:
+    net_arch: [64, 64]
+
+extended:
+  env_kwargs:
+    obs_mode: extended
+    current_model: gradient
+    sigma: 0.05
+    dt: 0.05
+    random_mission_waypoints: 3
+  n_envs: 4
+  n_timesteps: 1.5e5
+  normalize_reward: false
+  noise_type: normal
+  noise_std: 0.1
+  policy: MlpPolicy
+  learning_rate: 1.0e-3
+  buffer_size: 300000
+  learning_starts: 1000
+  batch_size: 256
+  tau: 0.005
+  gamma: 0.99
+  train_freq: 1
+  gradient_steps: 1
+  policy_delay: 2
+  target_policy_noise: 0.2
+  target_noise_clip: 0.5
+  policy_kwargs:
+    net_arch: [64, 64]
