@@ -18,6 +18,7 @@ import auv_gym  # noqa: F401
 from baselines.train import (
     ALGOS,
     EVAL_SEED_OFFSET,
+    HYPERPARAMS_PATH,
     TrainArgs,
     load_hyperparams,
     load_model,
@@ -90,6 +91,7 @@ def test_off_policy_run_writes_the_run_folder_and_reloads_as_its_class(
     record = json.loads((run / "model.json").read_text())
     assert record["algo"] == algo and record["total_timesteps"] == res.total_timesteps >= 1000
     assert record["hyperparams"]["algo"] == algo
+    assert record["hyperparams_file"] == str(tmp_path / f"{algo}.yml")
 
     model = load_model(run / "model.zip")  # the class from the record beside it
     assert type(model) is CLASSES[algo]
@@ -171,6 +173,8 @@ def test_bad_algorithm_and_bad_keys_are_value_errors(tmp_path: Path) -> None:
         TrainArgs(algo="a2c")
     assert TrainArgs().algo == "ppo" and TrainArgs().name == "ppo-paper-s0"
     assert TrainArgs(algo="td3", seed=2).name == "td3-paper-s2"
+    assert TrainArgs().hyperparams_file == str(HYPERPARAMS_PATH)  # ppo.yml, as before
+    assert Path(TrainArgs(algo="sac").hyperparams_file).name == "sac.yml"
     with pytest.raises(ValueError, match="algo"):
         load_hyperparams("paper", algo="dqn")
     path = tmp_path / "bad.yml"

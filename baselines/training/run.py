@@ -93,6 +93,7 @@ def train(args: TrainArgs, command: str | None = None) -> TrainResult:
             clear_run_dir(run_dir)
         run_dir.mkdir(parents=True, exist_ok=True)
         write_json_atomic(run_dir / "args.json", {"args": dataclasses.asdict(args),
+                          "hyperparams_file": args.hyperparams_file,
                           "hyperparams": hp.to_dict(), "command": command})  # fmt: skip
         clock = WallClock(previous_wall or 0.0)
         callbacks = make_callbacks(
@@ -262,6 +263,7 @@ def run_record(
         "train_dt": hp.env_kwargs.get("dt", AUVConfig().dt),
         "env_kwargs": hp.env_kwargs,
         "eval_env_kwargs": eval_env_kwargs(hp.env_kwargs),
+        "hyperparams_file": args.hyperparams_file,
         "hyperparams": hp.to_dict(),
         "torch_threads": args.torch_threads,
         "machine": f"{platform.machine()} {platform.system()}, {os.cpu_count()} CPUs",
