@@ -6,18 +6,26 @@
 # Why these values:
 # - env_kwargs: ppo.yml's, dt = 0.05 included (the same ~290-step legs; the policy is
 #   evaluated at the env's default dt, as PPO's is).
-# - gamma = 0.99 (SB3's and the zoo's SAC default), not PPO's 0.999: the reward is a
-#   constant -dt per step (plus a small control cost) until the waypoint is reached, so
-#   the discounted return -(1 - gamma^T) / (1 - gamma) dt is decreasing in the hitting
-#   time T, and ranks deterministic paths as the undiscounted cost does; getting lost
-#   still costs 100 gamma^T, more than any leg's discounted time cost (< 5). A 100-step
-#   bootstrap horizon propagates value through the replay buffer far faster than 1000.
+# - gamma = 0.999, as PPO's: the paper's cost is undiscounted; at 0.99 the discounted
+#   time cost saturates at dt / (1 - gamma) = 5 within ~300 steps, so reaching the
+#   waypoint in 290 steps (-4.7) is barely better than circling to the time limit (-5).
+#   Getting lost costs 100 at any gamma.
 # - Budget: one process, torch_threads 1, on the shared 2-core machine, 12 off-policy
 #   runs (SAC, TD3 x paper, extended x 3 seeds) in ~40 minutes of one core = ~200 s a run.
-#   Measured (n_envs 4, gradient_steps 1, [64, 64], one thread, contended machine):
-#   SAC ~570 env steps/s on paper and ~590 on extended, so n_timesteps = 100k (~175 s
-#   of training plus ~10 evaluations). Off-policy methods reuse every transition many
-#   times; they get 10-25x fewer env steps than PPO's 1M / 2.5M.
+#   Measured (n_envs 4, gradient_steps 1, [64, 64], one thread): SAC ~570 env steps/s
+#   on paper and ~590 on extended, so n_timesteps = 100k: ~175 s of training plus the
+#   evaluations (with --eval-freq 25000 --n-eval-episodes 32 --eval-envs 32, 4 of ~5-15 s
+#   each: an evaluation of a policy that times out is 3000 steps at the default dt).
+#   A whole paper run took 146 s for 80k steps on a quiet machine, 307 s for 100k with
+#   10 evaluations while two other processes shared the two cores. Off-policy methods
+#   reuse every transition many times; they get 10-25x fewer env steps than PPO's 1M / 2.5M.
+# - learning_rate 1e-3 and gamma 0.999, measured on paper, seed 0 (evaluation return of
+#   32 seeded episodes at the default dt every 20k steps; ~-60 = circling to the time
+#   limit; PPO's shipped paper model: -7.4 after 1M steps): lr 1e-3, gamma 0.999: -60,
+#   -43, -20, -45 to 80k; lr 3e-4, gamma 0.999: -60 or worse from 40k to 80k; lr 3e-4,
+#   gamma 0.99 (every 10k): -13.9 at 30k and -20.3 at 90k between relapses to ~-60, -81
+#   at 100k. SAC is unstable on this task at this budget in every variant tried (one
+#   seed each: the 3-seed sweep is what measures it).
 # - n_envs 4, train_freq 1, gradient_steps 1: one gradient step per 4 transitions
 #   (update-to-data ratio 1/4), batch 256: each transition is sampled ~64 times over the
 #   run. More gradient steps per transition cost proportionally more wall time.
@@ -40,12 +48,12 @@ paper:
   n_timesteps: 1.0e5
   normalize_reward: false
   policy: MlpPolicy
-  learning_rate: 3.0e-4
+  learning_rate: 1.0e-3
   buffer_size: 300000
   learning_starts: 1000
   batch_size: 256
   tau: 0.005
-  gamma: 0.99
+  gamma: 0.999
   train_freq: 1
   gradient_steps: 1
   ent_coef: auto
@@ -63,12 +71,12 @@ extended:
   n_timesteps: 1.0e5
   normalize_reward: false
   policy: MlpPolicy
-  learning_rate: 3.0e-4
+  learning_rate: 1.0e-3
   buffer_size: 300000
   learning_starts: 1000
   batch_size: 256
   tau: 0.005
-  gamma: 0.99
+  gamma: 0.999
   train_freq: 1
   gradient_steps: 1
   ent_coef: auto
