@@ -38,7 +38,7 @@ import numpy as np
 from auv_gym.config import AUVConfig
 from auv_gym.dynamics import wrap_angle
 from auv_gym.hjb import HJBConfig
-from auv_gym.hjb.world import DEFAULT_H, DEFAULT_MARGIN, DEFAULT_N_THETA, DEFAULT_TOL, solve_leg
+from auv_gym.hjb.world import DEFAULT_N_THETA, DEFAULT_TOL, leg_feedback, solve_leg
 from auv_gym.hjb.world_cache import leg_cache_path, load_or_solve_leg
 from auv_gym.hjb.world_solution import LegSolution
 from baselines.classical import WorldView, _action, _batch, _check_gain, compensating_heading
@@ -62,10 +62,11 @@ class HJBOracleAgent:
     def __init__(
         self,
         *,
-        margin: float = DEFAULT_MARGIN,
-        h: float = DEFAULT_H,
+        margin: float | None = None,
+        h: float | None = None,
         n_theta: int = DEFAULT_N_THETA,
         tol: float = DEFAULT_TOL,
+        handover: float | None = None,
         cache: bool = True,
         cache_dir: str | os.PathLike[str] | None = None,
         max_legs: int = 256,
@@ -73,7 +74,9 @@ class HJBOracleAgent:
         log: Callable[[str], None] | None = None,
         fallback_gain: float = 3.0,
     ) -> None:
-        self.resolution: dict[str, Any] = {"margin": margin, "h": h, "n_theta": n_theta, "tol": tol}
+        self.resolution: dict[str, Any] = {
+            "margin": margin, "h": h, "n_theta": n_theta, "tol": tol, "handover": handover,
+        }  # fmt: skip
         self.cache = bool(cache)
         self.cache_dir = cache_dir
         self.max_legs = int(max_legs)
@@ -83,6 +86,7 @@ class HJBOracleAgent:
         self._legs: dict[LegKey, LegSolution] = {}
         self._configs: dict[AUVConfig, HJBConfig] = {}
         self._env_legs: dict[int, tuple[Any, LegSolution]] = {}
+        self._feedbacks: dict[int, tuple[LegSolution, Any]] = {}
         self._active: np.ndarray | None = None
         self.solves = 0
         self.fallback_gain = _check_gain(fallback_gain)
@@ -182,12 +186,36 @@ class HJBOracleAgent:
         if on.size:
             legs = self._legs_now(view, k, on)
             u[on] = _control_batch(legs, x[on], y[on], th[on])
+            self._hand_over(legs, on, x, y, th, u)
             out = on[_near_edge(legs, x[on], y[on])]
             if out.size:
                 u[out] = self._fallback(view, x, y, th, k)[out]
             self.fallback_steps += int(out.size)
             self.steps += int(on.size)
         return _action(u, single), state
+
+    def _hand_over(
+        self,
+        legs: list[LegSolution],
+        on: np.ndarray,
+        x: np.ndarray,
+        y: np.ndarray,
+        th: np.ndarray,
+        u: np.ndarray,
+    ) -> None:
+        """Within a leg's handover radius, ``u`` (in place) is the relative-coordinate
+        feedback the leg was solved with (:func:`auv_gym.hjb.world.leg_feedback`)."""
+        for i, lg in zip(on.tolist(), legs, strict=True):
+            if not lg.hands_over:
+                continue
+            r = np.hypot(lg.target[0] - x[i], lg.target[1] - y[i])
+            if r <= float(lg.handover):  # type: ignore[arg-type]
+                fb = self._feedbacks.get(id(lg))
+                if fb is None or fb[0] is not lg:
+                    if len(self._feedbacks) >= self.max_legs:
+                        self._feedbacks.clear()
+                    fb = self._feedbacks[id(lg)] = (lg, leg_feedback(lg))
+                u[i] = float(fb[1](x[i : i + 1], y[i : i + 1], th[i : i + 1])[0])
 
     def _fallback(
         self, view: WorldView, x: np.ndarray, y: np.ndarray, th: np.ndarray, k: np.ndarray

@@ -90,7 +90,7 @@ def test_cli_evaluate_with_the_oracle_caches_its_legs_and_reports_the_score(
     assert {s["setting"] for s in summary["scores"]} == {"d_strong_currents"}
     assert any("h = 0.05, 32 headings" in n for n in summary["run"]["notes"])
     table = (out / "table.md").read_text()
-    assert "a coarser resolution h = 0.05" in table and "Normalised score" in table
+    assert "a chosen resolution h = 0.05" in table and "Normalised score" in table
     main([*argv, "--oracle-missions-only", "--out", str(tmp_path / "only")])  # cached now
     err = capsys.readouterr().err
     assert err.count("oracle: leg") == 1 and "loaded" in err

@@ -88,13 +88,77 @@ kern: Any = world_kernels  # numba dispatchers: untyped for mypy
 DEFAULT_H = 0.025
 DEFAULT_N_THETA = 64
 DEFAULT_MARGIN = 0.5
+#: ``margin=None``: ``max(DEFAULT_MARGIN, MARGIN_PER_SIGMA * sigma)`` (0.5 at the paper's
+#: sigma = 0.05, 2.5 at sigma = 0.25), the box never reaching beyond the r_max disc.
+MARGIN_PER_SIGMA = 10.0
+#: ``handover=None``: ``max(delta, HANDOVER_PER_LENGTH * sigma^2 / v)``, in units of the
+#: diffusion length ``sigma^2 / v`` (below it the noise, not the drift, moves the vehicle).
+HANDOVER_PER_LENGTH = 1.0
+#: ``h=None``: ``DEFAULT_H``, or ``DIFFUSIVE_H`` where the noise dominates on the scale of
+#: the current (``sigma^2 / v > DIFFUSIVE_LENGTH``; see :func:`default_h`).
+DIFFUSIVE_H = 0.05
+DIFFUSIVE_LENGTH = 0.1
 DEFAULT_TOL = 1e-6
 #: Coarse-to-fine: coarser grids are used while their step stays at most this.
 COARSE_H = 0.1
 #: Tolerance of the coarse grids (their solutions only start the next grid).
 COARSE_TOL = 1e-3
 #: Part of the cache key: bump when the solver's output can change for the same inputs.
-WORLD_SOLVER_REVISION = 1
+WORLD_SOLVER_REVISION = 2
+
+
+def default_margin(config: HJBConfig) -> float:
+    """The box margin used when ``margin=None``: ``max(DEFAULT_MARGIN, MARGIN_PER_SIGMA *
+    sigma)`` (the box is clipped to the ``r_max`` disc around the target anyway)."""
+    return max(DEFAULT_MARGIN, MARGIN_PER_SIGMA * float(config.sigma))
+
+
+def default_h(config: HJBConfig) -> float:
+    """The grid step used when ``h=None``: ``DEFAULT_H`` (0.025, a quarter of the current's
+    length scale), or ``DIFFUSIVE_H`` (0.05) when the diffusion length ``sigma^2 / v``
+    exceeds ``DIFFUSIVE_LENGTH`` (0.1, the current's length scale; 0.42 at ``sigma =
+    0.25``): there the noise smooths the value over more than the current's scale, the
+    box is the whole ``r_max`` disc (:func:`default_margin`), and the finer grid would
+    cost ~30 times more (4 times the nodes, about 8 times the sweeps)."""
+    length = float(config.sigma) ** 2 / float(config.v)
+    return DIFFUSIVE_H if length > DIFFUSIVE_LENGTH else DEFAULT_H
+
+
+def default_handover(config: HJBConfig) -> float:
+    """The handover radius used when ``handover=None``: ``max(delta, HANDOVER_PER_LENGTH
+    * sigma^2 / v)``, at most ``r_max / 2``; ``delta`` (no handover) at the paper's
+    ``sigma = 0.05``."""
+    length = float(config.sigma) ** 2 / float(config.v)
+    return min(0.5 * config.r_max, max(config.delta, HANDOVER_PER_LENGTH * length))
+
+
+def handover_values(blind: Any, grid: LegGrid, target: np.ndarray) -> np.ndarray:
+    """``(n_theta, nx, ny)``: at the grid's target-ball nodes the relative-coordinate value
+    ``blind.value_at(r, phi)`` (``r`` the distance to ``target``, ``phi`` the viewing angle
+    ``atan2(dy, dx) - theta``; 0 within ``delta``), elsewhere 0."""
+    out = np.zeros((grid.thetas.size, grid.xs.size, grid.ys.size))
+    ii, jj = np.nonzero(grid.fixed == kern.TARGET)
+    dx = target[0] - grid.xs[ii]
+    dy = target[1] - grid.ys[jj]
+    r = np.hypot(dx, dy)
+    phi = np.arctan2(dy, dx)[None, :] - grid.thetas[:, None]
+    phi = np.mod(phi + math.pi, 2.0 * math.pi) - math.pi
+    vals = blind.value_at(np.broadcast_to(r, phi.shape), phi)
+    vals[:, r <= blind.config.delta * (1.0 + 1e-12)] = 0.0
+    out[:, ii, jj] = vals
+    return out
+
+
+def _blind_for(config: HJBConfig, blind: Any) -> Any:
+    """The relative-coordinate solution handed over to: ``blind``, or the cached one."""
+    if blind is None:
+        from auv_gym.hjb.cache import load_or_solve
+
+        return load_or_solve(config)
+    physics = ("v", "sigma", "epsilon", "rho_min", "delta", "r_max", "boundary_penalty")
+    if any(getattr(blind.config, f) != getattr(config, f) for f in physics):
+        raise ValueError(f"blind must be the HJBSolution of the leg's physics ({physics})")
+    return blind
 
 
 def contraction_bound(history: list[float]) -> float:
@@ -145,10 +209,12 @@ def solve_leg(
     target: Any,
     current: CurrentFn | None = None,
     *,
-    margin: float = DEFAULT_MARGIN,
-    h: float = DEFAULT_H,
+    margin: float | None = None,
+    h: float | None = None,
     n_theta: int = DEFAULT_N_THETA,
     tol: float = DEFAULT_TOL,
+    handover: float | None = None,
+    blind: Any = None,
     coarse_to_fine: bool = True,
     max_sweeps: int = 100_000,
     current_key: str | None = None,
@@ -159,12 +225,21 @@ def solve_leg(
     ``current`` is ``None`` or a callable ``current(x, y) -> (cx, cy)`` on arrays of one
     shape, map units per time; it is evaluated once on the grid's nodes. ``current_key``
     is stored in the solution (``"none"`` without current, ``"unkeyed"`` by default with
-    one). Returns a :class:`~auv_gym.hjb.world_solution.LegSolution` with tables of shape
-    ``(n_theta, nx, ny)``.
+    one). ``margin=None``: :func:`default_margin`; ``handover=None``:
+    :func:`default_handover`. With a handover radius above ``delta`` the nodes within it
+    hold the relative-coordinate value of ``blind`` (the :class:`auv_gym.hjb.HJBSolution`
+    of the same physics; default: the cached one, :func:`auv_gym.hjb.load_or_solve`), and
+    the feedback there is ``blind``'s (:func:`leg_feedback`). Returns a
+    :class:`~auv_gym.hjb.world_solution.LegSolution` with tables of shape ``(n_theta, nx,
+    ny)``. ``h=None``: :func:`default_h`.
     """
     if not isinstance(config, HJBConfig):
         raise TypeError(f"config must be an HJBConfig; got {type(config).__name__}")
-    _check_resolution(config, margin, h, n_theta)
+    margin = default_margin(config) if margin is None else margin
+    handover = default_handover(config) if handover is None else handover
+    h = default_h(config) if h is None else h
+    _check_resolution(config, margin, h, n_theta, handover)
+    blind = _blind_for(config, blind) if handover > config.delta else None
     if not (isinstance(tol, (int, float)) and math.isfinite(tol) and tol > 0.0):
         raise ValueError(f"tol must be a finite number > 0; got {tol!r}")
     report = (
@@ -178,11 +253,12 @@ def solve_leg(
     previous: LegSolution | None = None
     levels = _levels(float(h), n_theta, coarse_to_fine)
     for n_level, (h_l, nt_l) in enumerate(levels, start=1):
-        grid = leg_grid(config, s, t, current, margin, h_l, nt_l)
+        grid = leg_grid(config, s, t, current, margin, h_l, nt_l, handover)
         level_tol = tol if n_level == len(levels) else max(tol, COARSE_TOL)
+        terminal = None if blind is None else handover_values(blind, grid, t)
         previous = _solve_level(
-            config, grid, (s, t, key, float(margin), float(h_l)), previous, level_tol,
-            max_sweeps, report, t0,
+            config, grid, (s, t, key, float(margin), float(h_l), float(handover)), previous,
+            level_tol, max_sweeps, report, t0, terminal,
         )  # fmt: skip
     assert previous is not None
     return previous
@@ -191,20 +267,21 @@ def solve_leg(
 def _solve_level(
     config: HJBConfig,
     grid: LegGrid,
-    leg: tuple[np.ndarray, np.ndarray, str, float, float],
+    leg: tuple[np.ndarray, np.ndarray, str, float, float, float],
     previous: LegSolution | None,
     tol: float,
     max_sweeps: int,
     report: Callable[[str], None] | None,
     t0: float,
+    terminal: np.ndarray | None = None,
 ) -> LegSolution:
     """Solve one grid of the coarse-to-fine sequence, starting from ``previous``'s value."""
-    start, target, key, margin, h = leg
+    start, target, key, margin, h, handover = leg
     guess = None
     if previous is not None:
         gt, gx, gy = np.meshgrid(grid.thetas, grid.xs, grid.ys, indexing="ij")
         guess = previous.value_at(gx, gy, gt)
-    value = initial_value(config, grid, guess)
+    value = initial_value(config, grid, guess, terminal)
     args = kernel_args(config, grid, h)
     label = f"solve_leg h={h:g} n_theta={grid.thetas.size}"
     history = _iterate(value, args, tol, max_sweeps, report, label)
@@ -232,7 +309,33 @@ def _solve_level(
         error_bound=contraction_bound(history),
         wall_time=time.perf_counter() - t0,
         history=np.asarray(history, dtype=np.float64),
+        handover=handover,
     )
+
+
+def leg_feedback(leg: LegSolution, blind: Any = None) -> Callable[..., np.ndarray]:
+    """The leg's feedback ``u(x, y, theta)`` on arrays: the table's control, and within
+    ``leg.handover`` of the target (when it hands over) the relative-coordinate feedback
+    ``blind.control_at(r, phi)`` of the values the table was solved with (``blind``:
+    default the cached :class:`auv_gym.hjb.HJBSolution` of the leg's physics)."""
+    if not leg.hands_over:
+        return leg.control_at
+    rel = _blind_for(leg.config, blind)
+    radius = float(leg.handover)  # type: ignore[arg-type]
+    tx, ty = float(leg.target[0]), float(leg.target[1])
+
+    def feedback(x: Any, y: Any, theta: Any) -> np.ndarray:
+        x, y, theta = np.broadcast_arrays(*(np.asarray(a, dtype=np.float64) for a in (x, y, theta)))
+        u = np.array(leg.control_at(x, y, theta), dtype=np.float64)
+        dx, dy = tx - x, ty - y
+        r = np.hypot(dx, dy)
+        inside = r <= radius
+        if np.any(inside):
+            phi = np.mod(np.arctan2(dy, dx) - theta + math.pi, 2.0 * math.pi) - math.pi
+            u[inside] = rel.control_at(r[inside], phi[inside])
+        return u
+
+    return feedback
 
 
 def reference_solve(
@@ -270,6 +373,11 @@ __all__ = [
     "LegGrid",
     "LegSolution",
     "WorldTransitions",
+    "default_h",
+    "default_handover",
+    "default_margin",
+    "handover_values",
+    "leg_feedback",
     "leg_grid",
     "reference_solve",
     "solve_leg",

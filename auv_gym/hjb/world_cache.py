@@ -17,11 +17,12 @@ from typing import Any
 
 from auv_gym.hjb.config import HJBConfig
 from auv_gym.hjb.world import (
-    DEFAULT_H,
-    DEFAULT_MARGIN,
     DEFAULT_N_THETA,
     DEFAULT_TOL,
     WORLD_SOLVER_REVISION,
+    default_h,
+    default_handover,
+    default_margin,
     solve_leg,
 )
 from auv_gym.hjb.world_chain import CurrentFn, _point
@@ -34,14 +35,20 @@ def leg_cache_path(
     target: Any,
     current_key: str,
     *,
-    margin: float = DEFAULT_MARGIN,
-    h: float = DEFAULT_H,
+    margin: float | None = None,
+    h: float | None = None,
     n_theta: int = DEFAULT_N_THETA,
     tol: float = DEFAULT_TOL,
+    handover: float | None = None,
     cache_dir: str | os.PathLike[str] | None = None,
 ) -> Path:
-    """The cache file of a leg: a hash of config, leg, current key, resolution and tol."""
+    """The cache file of a leg: a hash of config, leg, current key, resolution (``None``
+    margin and handover resolved to their defaults first) and tol."""
     from auv_gym.hjb.cache import default_cache_dir
+
+    margin = default_margin(config) if margin is None else margin
+    handover = default_handover(config) if handover is None else handover
+    h = default_h(config) if h is None else h
 
     key = json.dumps(
         {
@@ -53,6 +60,7 @@ def leg_cache_path(
             "h": float(h),
             "n_theta": int(n_theta),
             "tol": float(tol),
+            "handover": float(handover),
             "format": LEG_FORMAT_VERSION,
             "revision": WORLD_SOLVER_REVISION,
         },
@@ -71,10 +79,11 @@ def load_or_solve_leg(
     *,
     current_key: str | None = None,
     cache_dir: str | os.PathLike[str] | None = None,
-    margin: float = DEFAULT_MARGIN,
-    h: float = DEFAULT_H,
+    margin: float | None = None,
+    h: float | None = None,
     n_theta: int = DEFAULT_N_THETA,
     tol: float = DEFAULT_TOL,
+    handover: float | None = None,
     progress: bool | Callable[[str], None] = False,
 ) -> LegSolution:
     """The cached leg if a valid file exists for the same inputs, else solve and store it.
@@ -95,7 +104,9 @@ def load_or_solve_leg(
         raise ValueError(
             "current_key must be a non-empty string identifying the current field (not 'none')"
         )
-    res: dict[str, Any] = {"margin": margin, "h": h, "n_theta": n_theta, "tol": tol}
+    res: dict[str, Any] = {
+        "margin": margin, "h": h, "n_theta": n_theta, "tol": tol, "handover": handover,
+    }  # fmt: skip
     path = leg_cache_path(config, start, target, current_key, cache_dir=cache_dir, **res)
     if path.is_file():
         try:

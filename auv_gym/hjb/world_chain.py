@@ -99,15 +99,28 @@ def _point(name: str, p: Any) -> np.ndarray:
     return arr
 
 
-def _check_resolution(config: HJBConfig, margin: float, h: float, n_theta: int) -> None:
+def _check_resolution(
+    config: HJBConfig, margin: float, h: float, n_theta: int, handover: float | None = None
+) -> None:
     if not (isinstance(h, (int, float)) and math.isfinite(h) and 0.0 < h <= config.delta):
         raise ValueError(f"h must be a finite number in (0, delta = {config.delta}]; got {h!r}")
+    ball = config.delta
+    if handover is not None:
+        hi = 0.5 * config.r_max
+        if not (isinstance(handover, (int, float)) and math.isfinite(handover)):
+            raise ValueError(f"handover must be None or a finite number; got {handover!r}")
+        if not config.delta <= handover <= hi:
+            raise ValueError(
+                f"handover must be in [delta = {config.delta:g}, r_max / 2 = {hi:g}]; "
+                f"got {handover!r}"
+            )
+        ball = float(handover)
     if not (isinstance(margin, (int, float)) and math.isfinite(margin)):
         raise ValueError(f"margin must be a finite number; got {margin!r}")
-    if margin < config.delta + 2.0 * h:
+    if margin < ball + 2.0 * h:
         raise ValueError(
-            f"margin must be >= delta + 2 h = {config.delta + 2.0 * h:g} (the target ball "
-            f"inside the box); got {margin!r}"
+            f"margin must be >= {'handover' if ball > config.delta else 'delta'} + 2 h = "
+            f"{ball + 2.0 * h:g} (the target ball inside the box); got {margin!r}"
         )
     if not (isinstance(n_theta, int) and not isinstance(n_theta, bool)):
         raise ValueError(f"n_theta must be an even integer >= 8; got {n_theta!r}")
@@ -123,11 +136,18 @@ def leg_grid(
     margin: float,
     h: float,
     n_theta: int,
+    handover: float | None = None,
 ) -> LegGrid:
-    """The box grid of a leg (target on a node), its fixed-node mask and node currents."""
+    """The box grid of a leg (target on a node), its fixed-node mask and node currents.
+
+    Fixed nodes: ``TARGET`` within ``handover`` (default ``delta``) of the target, ``EDGE``
+    on the box's edge and at distance ``>= r_max`` from the target (the env's own edge).
+    """
     s, t = _point("start", start), _point("target", target)
-    lo = np.minimum(s, t) - margin
-    hi = np.maximum(s, t) + margin
+    # The box around the leg, widened by margin, but never beyond the r_max disc around
+    # the target (the env's own edge: a vehicle at r >= r_max is lost), plus one node.
+    lo = np.maximum(np.minimum(s, t) - margin, t - config.r_max - h)
+    hi = np.minimum(np.maximum(s, t) + margin, t + config.r_max + h)
     axes = []
     for ax in range(2):
         i_lo = math.floor((lo[ax] - t[ax]) / h + 1e-9)
@@ -139,7 +159,10 @@ def leg_grid(
         raise ValueError(f"the grid would have {nodes} nodes (> {MAX_NODES}); increase h")
     gx, gy = np.meshgrid(xs, ys, indexing="ij")
     fixed = np.zeros(gx.shape, dtype=np.int8)
-    fixed[np.hypot(gx - t[0], gy - t[1]) <= config.delta * (1.0 + 1e-12)] = kern.TARGET
+    dist = np.hypot(gx - t[0], gy - t[1])
+    ball = config.delta if handover is None else float(handover)
+    fixed[dist <= ball * (1.0 + 1e-12)] = kern.TARGET
+    fixed[dist >= config.r_max] = kern.EDGE
     fixed[[0, -1], :] = kern.EDGE
     fixed[:, [0, -1]] = kern.EDGE
     if current is None:
@@ -189,10 +212,18 @@ def kernel_args(config: HJBConfig, grid: LegGrid, h: float) -> tuple[Any, ...]:
     )
 
 
-def initial_value(config: HJBConfig, grid: LegGrid, guess: np.ndarray | None = None) -> np.ndarray:
-    """``(n_theta, nx, ny)`` start: ``guess`` (or 0) at free nodes, 0 / penalty at fixed ones."""
+def initial_value(
+    config: HJBConfig,
+    grid: LegGrid,
+    guess: np.ndarray | None = None,
+    terminal: np.ndarray | None = None,
+) -> np.ndarray:
+    """``(n_theta, nx, ny)`` start: ``guess`` (or 0) at free nodes; at fixed ones the
+    penalty on the edge and in the target ball 0, or ``terminal`` (same shape: the values
+    handed over to, :func:`auv_gym.hjb.world.handover_values`)."""
     shape = (grid.thetas.size, grid.xs.size, grid.ys.size)
     value = np.zeros(shape) if guess is None else np.array(guess, dtype=np.float64)
-    value[:, grid.fixed == kern.TARGET] = 0.0
+    ball = grid.fixed == kern.TARGET
+    value[:, ball] = 0.0 if terminal is None else terminal[:, ball]
     value[:, grid.fixed == kern.EDGE] = config.boundary_penalty
     return value

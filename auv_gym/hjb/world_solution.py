@@ -20,7 +20,9 @@ import numpy as np
 from auv_gym.hjb.config import HJBConfig
 from auv_gym.io import ArchiveError, NpzArchive, npz_checksum, write_atomic
 
-LEG_FORMAT_VERSION = 1
+LEG_FORMAT_VERSION = 2
+#: Older versions still read (version 1 had no handover: the target ball, ``delta``).
+_READS_VERSIONS = (1, 2)
 _ARRAYS = ("xs", "ys", "thetas", "value", "control", "history")
 _META_FLOATS = ("margin", "h", "tol", "residual", "change", "error_bound", "wall_time")
 _META_INTS = ("n_theta", "sweeps", "total_sweeps", "levels")
@@ -74,6 +76,9 @@ class LegSolution:
     - ``value``, ``control`` -- ``(n_theta, nx, ny)``, indexed ``[k, i, j]``: cost-to-go
       ``V`` (0 in the target ball, ``boundary_penalty`` on the box edge) and the minimising
       control in ``[-1, 1]``.
+    - ``handover`` -- radius of the ball around the target whose nodes hold the
+      relative-coordinate HJB value ``V(r, phi)`` (the chain hands over to that feedback
+      there); ``None`` or ``delta``: the target ball itself (``V = 0``).
     - Convergence: ``sweeps`` (Gauss–Seidel sweeps on the finest grid), ``total_sweeps``
       (all levels), ``levels`` (grids solved, coarse to fine), ``tol`` (stopping change),
       ``change`` (last sweep's sup-norm change), ``residual`` (``max |min_u T_u V - V|``),
@@ -102,6 +107,13 @@ class LegSolution:
     error_bound: float = math.nan
     wall_time: float = math.nan
     history: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    handover: float | None = None
+
+    @property
+    def hands_over(self) -> bool:
+        """Whether the table hands over to the relative-coordinate feedback (a ball of
+        radius ``handover > delta`` around the target holds its values)."""
+        return self.handover is not None and self.handover > self.config.delta
 
     def __post_init__(self) -> None:
         shape = (self.n_theta, np.size(self.xs), np.size(self.ys))
@@ -117,6 +129,12 @@ class LegSolution:
                 raise ValueError(f"{name} holds non-finite entries (NaN or inf)")
         if np.any(np.abs(self.control) > 1.0):
             raise ValueError("control holds entries outside [-1, 1]")
+        cfg = self.config
+        if self.handover is not None and not cfg.delta <= self.handover <= cfg.r_max:
+            raise ValueError(
+                f"handover must be in [delta = {cfg.delta:g}, r_max = {cfg.r_max:g}]; "
+                f"got {self.handover!r}"
+            )
         for name in ("start", "target"):
             if np.shape(getattr(self, name)) != (2,):
                 raise ValueError(
@@ -170,6 +188,7 @@ class LegSolution:
         }
         meta.update({k: float(getattr(self, k)) for k in _META_FLOATS})
         meta.update({k: int(getattr(self, k)) for k in _META_INTS})
+        meta["handover"] = float(self.config.delta if self.handover is None else self.handover)
         data = {
             "config_json": np.array(self.config.to_json()),
             "meta_json": np.array(json.dumps(meta, sort_keys=True)),
@@ -220,10 +239,10 @@ class LegSolution:
         meta = json.loads(texts["meta_json"])
         if not isinstance(meta, dict):
             raise ValueError("meta_json is not a JSON object")
-        if meta.get("format_version") != LEG_FORMAT_VERSION:
+        if meta.get("format_version") not in _READS_VERSIONS:
             raise ValueError(
                 f"format version {meta.get('format_version')!r}; this auv_gym reads "
-                f"version {LEG_FORMAT_VERSION}"
+                f"versions {list(_READS_VERSIONS)}"
             )
         data = _read_arrays(archive)
         data.update({k: np.array(v) for k, v in texts.items()})
@@ -241,6 +260,8 @@ class LegSolution:
         fields.update({k: float(meta[k]) for k in _META_FLOATS})
         fields.update({k: int(meta[k]) for k in _META_INTS})
         fields.update({k: data[k] for k in _ARRAYS})
+        if "handover" in meta:
+            fields["handover"] = float(meta["handover"])
         return cls(**fields)
 
 

@@ -116,8 +116,9 @@ def _add_evaluate_args(p: argparse.ArgumentParser) -> None:
                    f"{DEFAULT_ORACLE_SETTINGS}: GP currents at RMS 0.4 v and 0.8 v)")
     p.add_argument("--oracle-missions-only", action="store_true",
                    help="without --full: evaluate every agent on the oracle's missions only")
-    p.add_argument("--oracle-h", type=positive_float, default=0.025,
-                   help="the oracle's grid step (solve_leg's h; default 0.025)")
+    p.add_argument("--oracle-h", type=positive_float, default=None,
+                   help="the oracle's grid step (solve_leg's h; default: 0.025, or 0.05 "
+                   "where sigma^2 / v > 0.1, i.e. at sigma = 0.25)")
     p.add_argument("--oracle-n-theta", type=positive_int, default=64,
                    help="the oracle's headings (solve_leg's n_theta; default 64)")
     p.add_argument("--oracle-cache-dir", default="",

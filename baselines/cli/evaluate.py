@@ -175,16 +175,17 @@ def _log(message: str) -> None:
 def oracle_note(options: dict[str, Any]) -> str:
     """The table's sentence on the oracle's resolution and cache."""
     from auv_gym.hjb import default_cache_dir
-    from auv_gym.hjb.world import DEFAULT_H, DEFAULT_MARGIN, DEFAULT_N_THETA, DEFAULT_TOL
+    from auv_gym.hjb.world import DEFAULT_N_THETA, DEFAULT_TOL
 
     h, nt = options["h"], options["n_theta"]
-    res = "the default" if (h, nt) == (DEFAULT_H, DEFAULT_N_THETA) else "a coarser"
+    res = "the default" if (h, nt) == (None, DEFAULT_N_THETA) else "a chosen"
+    step = "h = 0.025 (0.05 at σ = 0.25)" if h is None else f"h = {h:g}"
     return (
         f"Oracle: the world-frame HJB feedback, the per-leg optimum (`solve_leg`, {res} "
-        f"resolution h = {h:g}, "
-        f"{nt} headings, margin {DEFAULT_MARGIN:g}, tol {DEFAULT_TOL:g}), solved once per "
-        f"(setting, mission, leg) in the mission's fixed current and cached in "
-        f"`{options['cache_dir'] or default_cache_dir()}`."
+        f"resolution {step}, {nt} headings, margin max(0.5, 10 σ) clipped to the r_max "
+        f"disc, handover to the relative HJB feedback within max(δ, σ²/v) of the target, "
+        f"tol {DEFAULT_TOL:g}), solved once per (setting, mission, leg) in the mission's "
+        f"fixed current and cached in `{options['cache_dir'] or default_cache_dir()}`."
     )
 
 
