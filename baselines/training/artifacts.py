@@ -30,7 +30,7 @@ from auv_gym.io import write_atomic, write_json_atomic
 from auv_gym.validation import check_choice
 from baselines.training.hyperparams import ALGO_CLASSES, ALGOS, SETTINGS
 
-#: Where shipped models live (``ppo_<setting>.zip`` + ``ppo_<setting>.json``).
+#: Where shipped models live (``<algo>_<setting>.zip`` + ``<algo>_<setting>.json``).
 MODELS_DIR = Path(__file__).resolve().parent.parent / "models"
 
 

@@ -2,7 +2,8 @@
 
 Both are :class:`baselines.sb3_vec.NativeVecEnv` inside SB3's ``VecMonitor``. Rewards may
 be normalised during training (``VecNormalize(norm_obs=False)``); observations never are,
-so a saved model acts on raw environment observations with ``PPO.load`` alone. The
+so a saved model acts on raw environment observations with ``PPO.load`` (``SAC.load``,
+``TD3.load``) alone. The
 evaluation env runs at the environment's *default* control step ``dt`` -- the step the
 benchmark is evaluated at -- whatever ``dt`` the agent trains with.
 
