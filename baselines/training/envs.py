@@ -3,9 +3,8 @@
 Both are :class:`baselines.sb3_vec.NativeVecEnv` inside SB3's ``VecMonitor``. Rewards may
 be normalised during training (``VecNormalize(norm_obs=False)``); observations never are,
 so a saved model acts on raw environment observations with ``PPO.load`` (``SAC.load``,
-``TD3.load``) alone. The
-evaluation env runs at the environment's *default* control step ``dt`` -- the step the
-benchmark is evaluated at -- whatever ``dt`` the agent trains with.
+``TD3.load``) alone. The evaluation env runs at the environment's *default* control step
+``dt`` -- the step the benchmark is evaluated at -- whatever ``dt`` the agent trains with.
 
 Why a coarse training step: a 2-unit leg takes ~14 time units, ~700 control steps at the
 default ``dt`` = 0.02 (~2800 at 0.005), a long credit-assignment horizon for PPO; at
