@@ -74,15 +74,29 @@ class ProcessBackend:
         self._queue.append(job)
         return job
 
+    def _start(self, job: _Job, origin: deque[_Job]) -> bool:
+        """Submit ``job`` to the pool; if the pool is already broken (a worker died while
+        jobs were being submitted), put ``job`` back at the front of ``origin`` and return
+        ``False`` (a pool with nothing running is replaced; otherwise :meth:`wait` sees
+        the broken futures and replaces it)."""
+        try:
+            self._running[self._pool.submit(execute, job.fn, job.kwargs)] = job
+        except BrokenProcessPool:
+            origin.appendleft(job)
+            if not self._running:
+                self._pool.shutdown(wait=True, cancel_futures=True)
+                self._pool = self._new_pool()
+            return False
+        return True
+
     def _pump(self) -> None:
         if self._alone:  # isolation: one job, nothing beside it
             if not self._running:
-                job = self._alone.popleft()
-                self._running[self._pool.submit(execute, job.fn, job.kwargs)] = job
+                self._start(self._alone.popleft(), self._alone)
             return
         while self._queue and len(self._running) < self.workers:
-            job = self._queue.popleft()
-            self._running[self._pool.submit(execute, job.fn, job.kwargs)] = job
+            if not self._start(self._queue.popleft(), self._queue):
+                return
 
     def wait(self, handles: Sequence[Hashable]) -> list[tuple[Hashable, dict[str, Any]]]:
         """Block until at least one submitted attempt is done; their ``(handle, outcome)``."""
