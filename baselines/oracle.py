@@ -11,8 +11,9 @@ env hands over.
 
 It is the per-leg optimum: each leg's value is 0 on entering the target's delta-ball,
 blind to the next leg, so an agent that sees the next waypoint can do slightly better
-over a whole mission. The solve treats its box's edge as absorbing (``V = 100``) but the
-env does not; outside the box, or within one grid step of its edge, where the clamped
+over a whole mission. The solve treats its box's edge as absorbing (``V = 100``); where
+the box reaches the ``r_max`` disc around the target that is the env's own edge, elsewhere
+the env has none; outside the box, or within one grid step of its edge, where the clamped
 table would give the edge's control (mostly ``u = 0``), the agent steers by the
 current-compensating law instead (:func:`baselines.classical.compensating_heading`,
 ``u = clip(k wrap(theta_des - theta))`` with ``k = fallback_gain``) and counts those
@@ -49,8 +50,10 @@ LegKey = tuple[HJBConfig, tuple[float, float, float, float], str]
 class HJBOracleAgent:
     """World-frame HJB feedback for the bound env's running leg and current.
 
-    ``margin``, ``h``, ``n_theta``, ``tol`` are passed to :func:`solve_leg` (defaults:
-    0.5, 0.025, 64, 1e-6). ``cache=True`` stores and reuses solved legs in
+    ``margin``, ``h``, ``n_theta``, ``tol``, ``handover`` are passed to :func:`solve_leg`
+    (defaults: by sigma, :func:`auv_gym.hjb.world.default_margin` and ``default_h``, 64
+    headings, 1e-6, :func:`auv_gym.hjb.world.default_handover`); within a leg's handover
+    radius the agent acts with the relative-coordinate feedback the leg was solved with. ``cache=True`` stores and reuses solved legs in
     ``cache_dir`` (default :func:`auv_gym.hjb.default_cache_dir`); in memory the last
     ``max_legs`` legs are kept. Per step the cost is one vectorised trilinear lookup per
     distinct leg in the batch. ``log`` (e.g. ``print``) is given one line per leg solved

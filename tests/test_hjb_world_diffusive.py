@@ -13,7 +13,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from auv_gym.dynamics import relative_coordinates
+from auv_gym.config import AUVConfig
+from auv_gym.currents import CurrentBank, Placement
+from auv_gym.dynamics import relative_coordinates, wrap_angle
 from auv_gym.hjb import HJBConfig, HJBSolution, solve_hjb
 from auv_gym.hjb.world import (
     default_h,
@@ -27,6 +29,7 @@ from auv_gym.hjb.world import (
 )
 from auv_gym.hjb.world_rollout import leg_noise, paired_difference, rollout_leg
 from auv_gym.hjb.world_solution import LegSolution
+from baselines.classical import compensating_heading
 
 PAPER = HJBConfig()
 NOISY = HJBConfig(sigma=0.25)
@@ -153,6 +156,42 @@ def test_handover_roundtrips_and_version_1_files_still_read(
     loaded = LegSolution.load(old)
     assert loaded.handover is None and not loaded.hands_over
     np.testing.assert_array_equal(loaded.value, small.value)
+
+
+def test_at_sigma_025_in_a_gp_current_the_oracle_ties_the_blind_law_and_beats_the_rest(
+    noisy_relative: HJBSolution,
+) -> None:
+    """RMS current 0.4 v, sigma = 0.25, 400 episodes from two headings on common noise.
+    Here the noise, not the current, decides the cost: the oracle is within 1 % of the
+    blind relative feedback (measured at h = 0.05 and at h = 0.025: within 0.2-0.7 %
+    either way, so the optimum's gain over the blind law is below the discretisation
+    error), while the current-compensating law, which fights a current that matters
+    little, loses by more than 3 paired standard errors to the oracle."""
+    amp = AUVConfig(current_model="gradient", current_strength=0.4).current_amplitude
+    bank = CurrentBank.sample("gradient", n=256, amplitude=amp, size=4, seed=0)
+    placement = Placement(0, 0.3, 0.5, 0)
+
+    def cur(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        return bank.placement_velocity(placement, x, y)
+
+    def compensating(x: np.ndarray, y: np.ndarray, th: np.ndarray) -> np.ndarray:
+        cx, cy = cur(x, y)
+        des = compensating_heading(TARGET[0] - x, TARGET[1] - y, cx, cy, NOISY.v)
+        return np.clip(3.0 * wrap_angle(des - th), -1.0, 1.0)
+
+    leg = solve_leg(NOISY, START, TARGET, cur, blind=noisy_relative)
+    feedback = leg_feedback(leg, noisy_relative)
+    rng = np.random.default_rng(11)
+    for heading in (0.0, 2.5):
+        noise = leg_noise(rng, 400, 200.0, 0.02)
+        a = rollout_leg(feedback, NOISY, START, TARGET, heading, noise, current=cur)
+        b = rollout_leg(noisy_relative.control_at, NOISY, START, TARGET, heading, noise,
+                        current=cur, relative=True)  # fmt: skip
+        c = rollout_leg(compensating, NOISY, START, TARGET, heading, noise, current=cur)
+        tie = paired_difference(a.cost, b.cost)
+        assert abs(tie.relative) < 0.01, tie
+        beat = paired_difference(a.cost, c.cost)
+        assert beat.mean < -3.0 * beat.standard_error, beat
 
 
 @pytest.mark.parametrize(

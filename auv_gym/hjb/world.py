@@ -6,9 +6,13 @@ State ``s = (x, y, theta)``, dynamics eq. 3–5 with the current in the drift,
     dtheta = (u / rho_min) dt,   |u| <= 1,
 
 running cost ``1 + eps u^2`` until ``|(x, y) - target| <= delta``. The domain is the
-axis-aligned box around start and target widened by ``margin``; its edge is absorbing
-with ``V = boundary_penalty`` (the world-frame ``r_max``), the grid nodes within ``delta``
-of the target have ``V = 0``.
+axis-aligned box around start and target widened by ``margin``, clipped to the ``r_max``
+disc around the target (the env's own edge: a vehicle at ``r >= r_max`` is lost); the box
+edge and the nodes at ``r >= r_max`` are absorbing with ``V = boundary_penalty``, the grid
+nodes within ``delta`` of the target have ``V = 0``. With a ``handover`` radius above
+``delta``, the nodes within it hold instead the relative-coordinate HJB value ``V(r,
+phi)`` (:mod:`auv_gym.hjb.solution`, which resolves the ball ``r = delta`` exactly), and
+the feedback there is the relative one (:func:`leg_feedback`).
 
 Discretisation (Kushner–Dupuis upwind chain in 3-D; :func:`world_transitions`): grid step
 ``h`` in ``x`` and ``y`` (the grid is placed so that the target is a node, which makes the
@@ -49,10 +53,22 @@ Defaults, chosen:
 - ``n_theta = 64``: ``h_theta = 0.098``; a turn by ``h_theta`` takes ``rho_min h_theta /
   v ~ 0.1`` time units, the time to cross ``h / v ~ 0.17``: the heading is resolved as
   finely as the position.
-- ``margin = 0.5``: 3.3 turning radii (``rho_min = 0.15``) beyond the leg's box, room for
-  the turn from any start heading (a full turn takes a circle of diameter ``2 rho_min``)
-  and for the noise (``sigma sqrt(T) ~ 0.19`` over a 2-unit leg); the edge is then rarely
-  reached, as ``r_max`` is in the relative problem.
+- ``margin = max(0.5, 10 sigma)``: at the paper's ``sigma = 0.05``, 0.5 = 3.3 turning
+  radii (``rho_min = 0.15``) beyond the leg's box, room for the turn from any start
+  heading (a full turn takes a circle of diameter ``2 rho_min``) and for the noise
+  (``sigma sqrt(T) ~ 0.19`` over a 2-unit leg); the edge is then rarely reached, as
+  ``r_max`` is in the relative problem. At ``sigma = 0.25`` the noise moves the vehicle
+  ``sigma sqrt(T) ~ 0.8`` over a 1.4-unit leg: a 0.5 margin puts the absorbing edge in its
+  reach (the leg's value at the start read 80 instead of 13, and the feedback lost 55 %
+  to the relative one); 2.5 makes the box nearly the whole ``r_max`` disc (its value at
+  the start within 0.4 % of the whole disc's).
+- ``handover = max(delta, sigma^2 / v)``: ``delta`` (none) at ``sigma = 0.05``; 0.42 at
+  ``sigma = 0.25``, the diffusion length within which the noise, not the drift, moves the
+  vehicle. There the final approach is a diffusive search for the ``delta``-ball, which
+  the Cartesian grid resolves poorly (without the handover the feedback lost to the
+  relative one 1.1 % at zero current with 32 headings and 1.3 % in a GP current with 64,
+  in a few long episodes); the relative chain resolves it exactly.
+- ``h = 0.05`` where ``sigma^2 / v > 0.1`` (``sigma = 0.25``): see :func:`default_h`.
 - ``tol = 1e-6``: the measured contraction factor of a sweep near convergence is about
   0.85-0.9, so the iteration error (``error_bound``) is about 1e-5 (1e-6 of ``V``), far
   below the discretisation error (1-3 %, mostly the delta-ball resolved by nodes).
