@@ -8,6 +8,9 @@
 - :mod:`~baselines.aggregate.report` -- :func:`write_aggregate`: Markdown, CSV, JSON, PNG.
 - :mod:`~baselines.aggregate.multiseed` -- per-seed evaluations of trained models as
   sweep tasks, read back into one table.
+- :mod:`~baselines.aggregate.curves` -- learning curves over seeds (evaluation return
+  against env steps and wall time), grouped by (algorithm, setting);
+  ``scripts/figure_learning.py`` draws them.
 - :mod:`~baselines.aggregate.cli` -- ``auv-gym aggregate``.
 
 rliable is imported on first use, so importing this package needs only the core install.
