@@ -46,6 +46,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--address", default=None, help="an existing Ray cluster")
     p.add_argument("--reps", type=int, default=10_000, help="bootstrap resamples")
     p.add_argument("--force", action="store_true", help="replace existing aggregate files")
+    p.add_argument(
+        "--group",
+        action="store_true",
+        help="one evaluation per agent holding all its seeds (the blind HJB and "
+        "the oracle run once per agent instead of once per seed)",
+    )
     return p
 
 
@@ -59,7 +65,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         table = run_multiseed(
             models, args.out, backend=args.backend, workers=args.workers, address=args.address,
             settings=args.settings, episodes=args.episodes, seed=args.seed, max_sa=args.max_sa,
-            random=args.random, mission_seed=args.mission_seed,
+            random=args.random, mission_seed=args.mission_seed, group=args.group,
         )  # fmt: skip
         result = aggregate(table, 0, reps=args.reps)
         write_aggregate(result, table, args.out, force=args.force)

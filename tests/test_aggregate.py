@@ -371,3 +371,25 @@ def test_rliable_import_leaves_pandas_decorator_as_it_was():
     library, metrics, plot_utils = _rliable.load()
     assert decorators.deprecate_kwarg is before
     assert callable(library.get_interval_estimates) and callable(metrics.aggregate_iqm)
+
+
+def test_grouped_multiseed_gives_each_seed_the_scores_of_its_own_evaluation(tmp_path):
+    """One evaluation holding every seed (blind HJB and oracle once) gives each seed the
+    same per-mission scores as evaluating the seeds one by one (common random numbers)."""
+    from baselines.aggregate import discover_runs, run_multiseed
+
+    _train_tiny_runs(tmp_path / "runs")
+    models = discover_runs([tmp_path / "runs"])
+    opts = {"settings": ["d_strong_currents"], "episodes": 12, "missions": MISSION,
+            "blind": BLIND, "oracle": ORACLE}  # fmt: skip
+    alone = run_multiseed(models, tmp_path / "alone", log=None, **opts)
+    grouped = run_multiseed(models, tmp_path / "grouped", log=None, group=True, **opts)
+    assert [p.name for p in (tmp_path / "grouped" / "reports").iterdir()] == ["ppo-tiny"]
+    mine = {k: v for k, v in grouped.scores.items() if k[1] == "ppo-tiny"}
+    assert set(mine) == {k for k in alone.scores if k[1] == "ppo-tiny"} and len(mine) == 2
+    for key, score in mine.items():
+        assert score == pytest.approx(alone.scores[key], rel=1e-12)
+    # both seeds are in the one report, as different agents (their raw eq.-9 costs differ)
+    report = tmp_path / "grouped" / "reports" / "ppo-tiny"
+    raw = [_episode_costs(report, f"ppo-tiny-s{seed}", "cost") for seed in (0, 1)]
+    assert raw[0].size == 12 and not np.array_equal(raw[0], raw[1])

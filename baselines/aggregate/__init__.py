@@ -33,6 +33,7 @@ from baselines.aggregate.compute import (
 from baselines.aggregate.multiseed import (
     discover_runs,
     evaluate_seed,
+    evaluate_seeds,
     model_agent,
     run_multiseed,
     seed_table,
@@ -64,6 +65,7 @@ __all__ = [
     "cmd_aggregate",
     "discover_runs",
     "evaluate_seed",
+    "evaluate_seeds",
     "interval_estimates",
     "markdown",
     "merge",

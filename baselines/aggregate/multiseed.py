@@ -30,6 +30,7 @@ from baselines.aggregate.table import SEED_SUFFIX, ScoreTable, merge, read_repor
 from baselines.evaluation.agents import ORACLE_AGENT, REFERENCE_AGENT
 
 TASK_FN = "baselines.aggregate.multiseed:evaluate_seed"
+GROUP_TASK_FN = "baselines.aggregate.multiseed:evaluate_seeds"
 #: Evaluation settings with currents (where the oracle's headroom is positive).
 DEFAULT_SETTINGS = ("b_gp_current", "c_gp_sigma025", "d_strong_currents")
 DEFAULT_BLIND: dict[str, Any] = {"fn": "hjb"}
@@ -132,7 +133,20 @@ def evaluate_seed(
     model: str,
     agent: str,
     out: str,
+    **options: Any,
+) -> dict[str, Any]:
+    """Evaluate one seed's model (named ``agent``, ``<name>-s<seed>``) with the blind agent
+    and the oracle; write the report to ``<out>/<agent>/``; return its per-(setting,
+    mission) scores as ``rows`` ``[setting, agent, seed, mission, score]`` (NaN: None).
+    ``options``: :func:`evaluate_seeds`'s keywords."""
+    return evaluate_seeds({agent: model}, out, name=agent, **options)
+
+
+def evaluate_seeds(
+    models: Mapping[str, str],
+    out: str,
     *,
+    name: str,
     settings: Sequence[str] = DEFAULT_SETTINGS,
     episodes: int = 16,
     seed: int = 0,
@@ -145,32 +159,39 @@ def evaluate_seed(
     fixed_current: bool = True,
     figures: bool = False,
 ) -> dict[str, Any]:
-    """Evaluate one seed's model (named ``agent``, ``<name>-s<seed>``) with the blind agent
-    and the oracle; write the report to ``<out>/<agent>/``; return its per-(setting,
-    mission) scores as ``rows`` ``[setting, agent, seed, mission, score]`` (NaN: None).
+    """Evaluate several seeds' models (``agent name -> model.zip``, names
+    ``<name>-s<seed>``) in one evaluation beside one run of the blind agent and of the
+    oracle (every agent meets the same episodes: common random numbers, so this gives
+    the scores of one evaluation per seed at the cost of one blind and one oracle run);
+    write the report to ``<out>/<name>/``; return ``rows`` as :func:`evaluate_seed`.
 
     ``missions``: name -> ``(n, 2)`` waypoints (default: the shipped missions, the first
     ``max_sa``), plus ``random`` random missions drawn from ``mission_seed``.
     """
     from baselines.evaluation import evaluate, write_report
 
-    if not SEED_SUFFIX.match(agent):
-        raise ValueError(f"agent must be named '<agent>-s<seed>'; got {agent!r}")
-    agents = {
-        agent: model_agent(agent, model),
-        REFERENCE_AGENT: spec_agent(REFERENCE_AGENT, blind or DEFAULT_BLIND),
-        ORACLE_AGENT: spec_agent(ORACLE_AGENT, oracle or DEFAULT_ORACLE),
-    }
+    bad = [a for a in models if not SEED_SUFFIX.match(a)]
+    if bad or not models:
+        raise ValueError(f"agent must be named '<agent>-s<seed>'; got {bad or 'no model'!r}")
+    agents = {a: model_agent(a, m) for a, m in models.items()}
+    agents[REFERENCE_AGENT] = spec_agent(REFERENCE_AGENT, blind or DEFAULT_BLIND)
+    agents[ORACLE_AGENT] = spec_agent(ORACLE_AGENT, oracle or DEFAULT_ORACLE)
     ev = evaluate(agents, _missions(missions, max_sa, random, mission_seed), _settings(settings),
                   episodes, seed, progress=False, fixed_current=fixed_current)  # fmt: skip
-    folder = Path(out) / agent
-    extra = {"multiseed": {"model": str(model), "agent": agent, "blind": blind or DEFAULT_BLIND,
-                           "oracle": oracle or DEFAULT_ORACLE}}  # fmt: skip
+    folder = Path(out) / name
+    extra = {
+        "multiseed": {
+            "models": {a: str(m) for a, m in models.items()},
+            "agent": name,
+            "blind": blind or DEFAULT_BLIND,
+            "oracle": oracle or DEFAULT_ORACLE,
+        }
+    }
     write_report(ev, folder, figures=figures, echo=False, extra=extra)
-    base, s = split_agent(agent)
+    wanted = {split_agent(a) for a in models}
     rows = [[k[0], k[1], k[2], k[3], None if math.isnan(v) else v]
-            for k, v in read_report(folder).scores.items() if k[1] == base and k[2] == s]  # fmt: skip
-    return {"report": str(folder), "agent": agent, "rows": rows}
+            for k, v in read_report(folder).scores.items() if (k[1], k[2]) in wanted]  # fmt: skip
+    return {"report": str(folder), "agent": name, "rows": rows}
 
 
 def discover_runs(paths: Iterable[str | os.PathLike[str]]) -> dict[str, Path]:
@@ -197,14 +218,21 @@ def discover_runs(paths: Iterable[str | os.PathLike[str]]) -> dict[str, Path]:
 
 
 def seed_tasks(models: Mapping[str, str | os.PathLike[str]], out: str | os.PathLike[str],
-               **options: Any) -> list[Any]:  # fmt: skip
-    """One :func:`evaluate_seed` task per model, keyed by its agent name; reports under
-    ``<out>/reports``; ``options`` are :func:`evaluate_seed`'s keywords."""
+               *, group: bool = False, **options: Any) -> list[Any]:  # fmt: skip
+    """One :func:`evaluate_seed` task per model, keyed by its agent name, or with
+    ``group`` one :func:`evaluate_seeds` task per agent (all its seeds in one evaluation),
+    keyed by the agent; reports under ``<out>/reports``; ``options`` are their keywords."""
     from baselines.sweep.tasks import Task
 
     reports = str(Path(out) / REPORTS)
-    return [Task(name, TASK_FN, {"model": str(path), "agent": name, "out": reports, **options})
-            for name, path in models.items()]  # fmt: skip
+    if not group:
+        return [Task(name, TASK_FN, {"model": str(path), "agent": name, "out": reports,
+                                     **options}) for name, path in models.items()]  # fmt: skip
+    groups: dict[str, dict[str, str]] = {}
+    for name, path in models.items():
+        groups.setdefault(split_agent(name)[0], {})[name] = str(path)
+    return [Task(base, GROUP_TASK_FN, {"models": ms, "name": base, "out": reports, **options})
+            for base, ms in groups.items()]  # fmt: skip
 
 
 def seed_table(out: str | os.PathLike[str]) -> ScoreTable:
@@ -226,12 +254,15 @@ def run_multiseed(
     address: str | None = None,
     retries: int = 1,
     log: IO[str] | None = sys.stderr,
+    group: bool = False,
     **options: Any,
 ) -> ScoreTable:
-    """Evaluate every seed (a resumable sweep in ``out``), then :func:`seed_table`."""
+    """Evaluate every seed (a resumable sweep in ``out``; ``group``: one evaluation per
+    agent holding all its seeds), then :func:`seed_table`."""
     from baselines.sweep.engine import run_sweep
 
-    report = run_sweep(seed_tasks(models, out, **options), out, backend=backend,
+    tasks = seed_tasks(models, out, group=group, **options)
+    report = run_sweep(tasks, out, backend=backend,
                        workers=workers, address=address, retries=retries, log=log)  # fmt: skip
     if not report.ok:
         raise RuntimeError(f"multiseed: evaluations failed for {report.failed}; see "
