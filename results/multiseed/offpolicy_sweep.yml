@@ -1,0 +1,12 @@
+fn: baselines.sweep.tasks:train_run
+key: "{algo}-{setting}-s{seed}"
+grid:
+  algo: [sac, td3]
+  setting: [paper, extended]
+  seed: [0, 1, 2]
+kwargs:
+  runs_dir: runs/offpolicy
+  eval_freq: 25000
+  checkpoint_freq: 25000
+  n_eval_episodes: 32
+  eval_envs: 32
