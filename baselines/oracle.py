@@ -38,7 +38,7 @@ import numpy as np
 
 from auv_gym.config import AUVConfig
 from auv_gym.dynamics import wrap_angle
-from auv_gym.hjb import HJBConfig
+from auv_gym.hjb import HJBConfig, HJBSolution, load_or_solve
 from auv_gym.hjb.world import DEFAULT_N_THETA, DEFAULT_TOL, leg_feedback, solve_leg
 from auv_gym.hjb.world_cache import leg_cache_path, load_or_solve_leg
 from auv_gym.hjb.world_solution import LegSolution
@@ -53,9 +53,10 @@ class HJBOracleAgent:
     ``margin``, ``h``, ``n_theta``, ``tol``, ``handover`` are passed to :func:`solve_leg`
     (defaults: by sigma, :func:`auv_gym.hjb.world.default_margin` and ``default_h``, 64
     headings, 1e-6, :func:`auv_gym.hjb.world.default_handover`); within a leg's handover
-    radius the agent acts with the relative-coordinate feedback the leg was solved with. ``cache=True`` stores and reuses solved legs in
-    ``cache_dir`` (default :func:`auv_gym.hjb.default_cache_dir`); in memory the last
-    ``max_legs`` legs are kept. Per step the cost is one vectorised trilinear lookup per
+    radius the agent acts with the relative-coordinate feedback the leg was solved with
+    (the cached :func:`auv_gym.hjb.load_or_solve` of its physics, loaded once per
+    config). ``cache=True`` stores and reuses solved legs in ``cache_dir`` (default
+    :func:`auv_gym.hjb.default_cache_dir`); in memory the last ``max_legs`` legs are kept. Per step the cost is one vectorised trilinear lookup per
     distinct leg in the batch. ``log`` (e.g. ``print``) is given one line per leg solved
     or loaded from the disk cache. ``fallback_gain``: the gain ``k`` of the compensating
     law used near and outside the solved box; ``fallback_steps`` and ``steps`` count the
@@ -89,7 +90,7 @@ class HJBOracleAgent:
         self._legs: dict[LegKey, LegSolution] = {}
         self._configs: dict[AUVConfig, HJBConfig] = {}
         self._env_legs: dict[int, tuple[Any, LegSolution]] = {}
-        self._feedbacks: dict[int, tuple[LegSolution, Any]] = {}
+        self._blinds: dict[HJBConfig, HJBSolution] = {}  # the handover's relative solutions
         self._active: np.ndarray | None = None
         self.solves = 0
         self.fallback_gain = _check_gain(fallback_gain)
@@ -213,12 +214,11 @@ class HJBOracleAgent:
                 continue
             r = np.hypot(lg.target[0] - x[i], lg.target[1] - y[i])
             if r <= float(lg.handover):  # type: ignore[arg-type]
-                fb = self._feedbacks.get(id(lg))
-                if fb is None or fb[0] is not lg:
-                    if len(self._feedbacks) >= self.max_legs:
-                        self._feedbacks.clear()
-                    fb = self._feedbacks[id(lg)] = (lg, leg_feedback(lg))
-                u[i] = float(fb[1](x[i : i + 1], y[i : i + 1], th[i : i + 1])[0])
+                blind = self._blinds.get(lg.config)
+                if blind is None:
+                    blind = self._blinds[lg.config] = load_or_solve(lg.config)
+                feedback = leg_feedback(lg, blind)
+                u[i] = float(feedback(x[i : i + 1], y[i : i + 1], th[i : i + 1])[0])
 
     def _fallback(
         self, view: WorldView, x: np.ndarray, y: np.ndarray, th: np.ndarray, k: np.ndarray

@@ -194,6 +194,36 @@ def test_at_sigma_025_in_a_gp_current_the_oracle_ties_the_blind_law_and_beats_th
         assert beat.mean < -3.0 * beat.standard_error, beat
 
 
+def test_the_oracle_agent_acts_with_the_legs_handed_over_feedback() -> None:
+    """At sigma = 0.25, in a GP current, every action of :class:`HJBOracleAgent` equals
+    :func:`leg_feedback` of its solved leg at the env's world state, and the episode spends
+    steps both inside and outside the handover ball (so both branches are compared)."""
+    import gymnasium as gym
+
+    import auv_gym  # noqa: F401  (registers the env)
+    from auv_gym.hjb import load_or_solve
+    from baselines.oracle import HJBOracleAgent
+
+    env = gym.make("AUVWaypoint-v0", mission=np.array([[0.0, 0.0], [0.8, 0.0]]), sigma=0.25,
+                   current_model="gradient", current_grid_size=256)  # fmt: skip
+    agent = HJBOracleAgent(h=0.1, n_theta=16, margin=1.0, handover=0.3, cache=False).bind(env)
+    obs, _ = env.reset(seed=5)
+    leg = agent.leg(0)
+    feedback = leg_feedback(leg, load_or_solve(leg.config))
+    inside = outside = 0
+    for _ in range(2000):
+        w = env.unwrapped.world_state()
+        x, y, th = (np.atleast_1d(a) for a in (w.x, w.y, w.heading))
+        action, _ = agent.predict(obs)
+        assert float(action[0]) == pytest.approx(float(np.clip(feedback(x, y, th)[0], -1, 1)))
+        near = np.hypot(0.8 - x[0], y[0]) <= 0.3
+        inside, outside = inside + near, outside + (not near)
+        obs, _, term, trunc, _ = env.step(action)
+        if term or trunc:
+            break
+    assert inside > 5 and outside > 5 and agent.fallback_steps == 0, (inside, outside)
+
+
 @pytest.mark.parametrize(
     ("kwargs", "match"),
     [

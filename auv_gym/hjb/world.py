@@ -84,6 +84,7 @@ from typing import Any
 
 import numpy as np
 
+from auv_gym.dynamics import relative_coordinates
 from auv_gym.hjb import world_kernels
 from auv_gym.hjb.config import HJBConfig
 from auv_gym.hjb.world_chain import (
@@ -92,6 +93,7 @@ from auv_gym.hjb.world_chain import (
     WorldTransitions,
     _check_resolution,
     _point,
+    handover_values,
     initial_value,
     kernel_args,
     leg_grid,
@@ -146,23 +148,6 @@ def default_handover(config: HJBConfig) -> float:
     ``sigma = 0.05``."""
     length = float(config.sigma) ** 2 / float(config.v)
     return min(0.5 * config.r_max, max(config.delta, HANDOVER_PER_LENGTH * length))
-
-
-def handover_values(blind: Any, grid: LegGrid, target: np.ndarray) -> np.ndarray:
-    """``(n_theta, nx, ny)``: at the grid's target-ball nodes the relative-coordinate value
-    ``blind.value_at(r, phi)`` (``r`` the distance to ``target``, ``phi`` the viewing angle
-    ``atan2(dy, dx) - theta``; 0 within ``delta``), elsewhere 0."""
-    out = np.zeros((grid.thetas.size, grid.xs.size, grid.ys.size))
-    ii, jj = np.nonzero(grid.fixed == kern.TARGET)
-    dx = target[0] - grid.xs[ii]
-    dy = target[1] - grid.ys[jj]
-    r = np.hypot(dx, dy)
-    phi = np.arctan2(dy, dx)[None, :] - grid.thetas[:, None]
-    phi = np.mod(phi + math.pi, 2.0 * math.pi) - math.pi
-    vals = blind.value_at(np.broadcast_to(r, phi.shape), phi)
-    vals[:, r <= blind.config.delta * (1.0 + 1e-12)] = 0.0
-    out[:, ii, jj] = vals
-    return out
 
 
 def _blind_for(config: HJBConfig, blind: Any) -> Any:
@@ -343,11 +328,9 @@ def leg_feedback(leg: LegSolution, blind: Any = None) -> Callable[..., np.ndarra
     def feedback(x: Any, y: Any, theta: Any) -> np.ndarray:
         x, y, theta = np.broadcast_arrays(*(np.asarray(a, dtype=np.float64) for a in (x, y, theta)))
         u = np.array(leg.control_at(x, y, theta), dtype=np.float64)
-        dx, dy = tx - x, ty - y
-        r = np.hypot(dx, dy)
+        r, phi = relative_coordinates(x, y, theta, tx, ty)
         inside = r <= radius
         if np.any(inside):
-            phi = np.mod(np.arctan2(dy, dx) - theta + math.pi, 2.0 * math.pi) - math.pi
             u[inside] = rel.control_at(r[inside], phi[inside])
         return u
 

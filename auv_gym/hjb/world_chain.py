@@ -13,6 +13,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from auv_gym.dynamics import relative_coordinates
 from auv_gym.hjb import world_kernels as kern
 from auv_gym.hjb.config import HJBConfig
 
@@ -220,10 +221,27 @@ def initial_value(
 ) -> np.ndarray:
     """``(n_theta, nx, ny)`` start: ``guess`` (or 0) at free nodes; at fixed ones the
     penalty on the edge and in the target ball 0, or ``terminal`` (same shape: the values
-    handed over to, :func:`auv_gym.hjb.world.handover_values`)."""
+    handed over to, :func:`handover_values`)."""
     shape = (grid.thetas.size, grid.xs.size, grid.ys.size)
     value = np.zeros(shape) if guess is None else np.array(guess, dtype=np.float64)
     ball = grid.fixed == kern.TARGET
     value[:, ball] = 0.0 if terminal is None else terminal[:, ball]
     value[:, grid.fixed == kern.EDGE] = config.boundary_penalty
     return value
+
+
+def handover_values(blind: Any, grid: LegGrid, target: np.ndarray) -> np.ndarray:
+    """``(n_theta, nx, ny)``: at the grid's target-ball nodes the relative-coordinate value
+    ``blind.value_at(r, phi)`` (:func:`auv_gym.dynamics.relative_coordinates` of each
+    node and heading to ``target``; 0 within ``delta``), elsewhere 0."""
+    out = np.zeros((grid.thetas.size, grid.xs.size, grid.ys.size))
+    ii, jj = np.nonzero(grid.fixed == kern.TARGET)
+    shape = (grid.thetas.size, ii.size)
+    r, phi = relative_coordinates(
+        np.broadcast_to(grid.xs[ii], shape), np.broadcast_to(grid.ys[jj], shape),
+        np.broadcast_to(grid.thetas[:, None], shape), float(target[0]), float(target[1]),
+    )  # fmt: skip
+    vals = blind.value_at(r, phi)
+    vals[r <= blind.config.delta * (1.0 + 1e-12)] = 0.0
+    out[:, ii, jj] = vals
+    return out
