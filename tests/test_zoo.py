@@ -10,12 +10,12 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 
 from auv_gym.config import AUVConfig
 from baselines import zoo
-from baselines.train import HYPERPARAMS_PATH
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -25,13 +25,16 @@ needs_zoo = pytest.mark.skipif(
 )
 
 
-def test_every_setting_has_a_current_zoo_file() -> None:
+@pytest.mark.parametrize("algo", zoo.ALGOS)
+def test_every_setting_has_a_current_zoo_file(algo: str) -> None:
+    from baselines.training.hyperparams import hyperparams_path
+
     assert zoo.stale_files() == [], "run: python -m baselines.zoo --write"
-    with open(HYPERPARAMS_PATH, encoding="utf-8") as fh:
+    with open(hyperparams_path(algo), encoding="utf-8") as fh:
         project = yaml.safe_load(fh)
-    assert set(zoo.settings()) == set(project) and len(project) >= 2
+    assert set(zoo.settings(algo=algo)) == set(project) and len(project) >= 2
     for setting, entry in project.items():
-        with open(zoo.zoo_path(setting), encoding="utf-8") as fh:
+        with open(zoo.zoo_path(setting, algo=algo), encoding="utf-8") as fh:
             data = yaml.safe_load(fh)
         assert list(data) == [zoo.ENV_ID]
         z = dict(data[zoo.ENV_ID])
@@ -43,7 +46,18 @@ def test_every_setting_has_a_current_zoo_file() -> None:
             assert norm is None
         want = {k: v for k, v in entry.items() if k != "normalize_reward"}
         assert float(z.pop("n_timesteps")) == float(want.pop("n_timesteps"))
-        assert z == want, setting
+        assert z == want, (algo, setting)
+
+
+def test_zoo_arguments_are_checked() -> None:
+    with pytest.raises(ValueError, match="algo must be one of"):
+        zoo.zoo_path("paper", algo="a2c")
+    with pytest.raises(ValueError, match="setting must be one of"):
+        zoo.zoo_entry("patch", algo="sac")  # sac.yml has paper and extended only
+    res = _run(["-m", "baselines.zoo", "--command", "paper", "--algo", "a2c"], 60)
+    assert res.returncode == 2 and res.stderr.count("\n") == 1 and "--algo" in res.stderr
+    res = _run(["-m", "baselines.zoo", "--command", "paper", "--algo", "td3"], 60)
+    assert res.returncode == 0 and "--algo td3" in res.stdout and "zoo_td3_paper.yml" in res.stdout
 
 
 def test_eval_kwargs_are_the_training_ones_at_the_default_dt() -> None:
@@ -94,3 +108,42 @@ def test_zoo_train_and_enjoy_run_end_to_end(setting: str, tmp_path: Path) -> Non
     legs = entry["env_kwargs"]["random_mission_waypoints"] - 1
     worst = (1 + cfg.epsilon) * cfg.time_per_leg * legs + cfg.boundary_penalty
     assert all(-worst <= r < 0 for r in returns), returns
+
+
+@needs_zoo
+@pytest.mark.parametrize(("algo", "setting"), [("sac", "paper"), ("td3", "extended")])
+def test_zoo_offpolicy_train_and_enjoy_run_end_to_end(
+    algo: str, setting: str, tmp_path: Path
+) -> None:
+    from stable_baselines3 import SAC, TD3
+
+    logs = str(tmp_path / "logs")
+    small = ["-params", "n_envs:2", "learning_starts:64", "batch_size:32", "--eval-freq", "-1"]
+    cmd = zoo.train_command(setting, logs, n_timesteps=256, seed=2, extra=small, algo=algo)
+    res = _run(cmd, 600)
+    assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
+    run = tmp_path / "logs" / algo / f"{zoo.ENV_ID}_1"
+    with open(run / zoo.ENV_ID / "config.yml", encoding="utf-8") as fh:
+        config = dict(yaml.unsafe_load(fh))
+    entry = zoo.zoo_entry(setting, algo=algo)
+    assert config["env_kwargs"] == entry["env_kwargs"]
+    model = (SAC if algo == "sac" else TD3).load(run / f"{zoo.ENV_ID}.zip", device="cpu")
+    n_obs = 2 if setting == "paper" else 11
+    assert model.observation_space.shape == (n_obs,) and model.num_timesteps == 256
+    assert model.gamma == entry["gamma"] and model.tau == entry["tau"]
+    assert model.policy.net_arch == entry["policy_kwargs"]["net_arch"]
+    if algo == "td3":
+        # The zoo built the file's Gaussian exploration noise from noise_type / noise_std.
+        assert config["noise_type"] == "normal" and config["noise_std"] == entry["noise_std"]
+        assert model.policy_delay == entry["policy_delay"]
+    else:
+        assert model.action_noise is None and "noise_type" not in config
+
+    # Enough steps for one whole episode at the env's default dt even when the untrained
+    # policy runs to the time limit.
+    cfg = AUVConfig()
+    legs = entry["env_kwargs"]["random_mission_waypoints"] - 1
+    n = int(np.ceil(cfg.time_per_leg * legs / cfg.dt)) + 10
+    res = _run(zoo.enjoy_command(logs, n_timesteps=n, algo=algo), 600)
+    assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
+    assert re.findall(r"Episode Reward: (-?[0-9.]+)", res.stdout), res.stdout[-3000:]

@@ -1,6 +1,6 @@
-# rl-baselines3-zoo hyperparameters for AUVWaypoint-v0, setting 'extended'. GENERATED from
-# baselines/hyperparams/ppo.yml by `python -m baselines.zoo --write`: edit ppo.yml, not this.
-# Use (see baselines/zoo/__init__.py for why --eval-env-kwargs):
+# rl-baselines3-zoo hyperparameters for AUVWaypoint-v0, algo ppo, setting 'extended'. GENERATED
+# from baselines/hyperparams/ppo.yml by `python -m baselines.zoo --write`: edit ppo.yml,
+# not this. Use (see baselines/zoo/__init__.py for why --eval-env-kwargs):
 #   python -m rl_zoo3.train --algo ppo --env AUVWaypoint-v0 --gym-packages auv_gym \
 #     -conf baselines/hyperparams/zoo_ppo_extended.yml -f logs/ --eval-env-kwargs obs_mode:"'extended'" current_model:"'gradient'" sigma:0.05 random_mission_waypoints:3
 

@@ -1,6 +1,6 @@
-# rl-baselines3-zoo hyperparameters for AUVWaypoint-v0, setting 'paper'. GENERATED from
-# baselines/hyperparams/ppo.yml by `python -m baselines.zoo --write`: edit ppo.yml, not this.
-# Use (see baselines/zoo/__init__.py for why --eval-env-kwargs):
+# rl-baselines3-zoo hyperparameters for AUVWaypoint-v0, algo ppo, setting 'paper'. GENERATED
+# from baselines/hyperparams/ppo.yml by `python -m baselines.zoo --write`: edit ppo.yml,
+# not this. Use (see baselines/zoo/__init__.py for why --eval-env-kwargs):
 #   python -m rl_zoo3.train --algo ppo --env AUVWaypoint-v0 --gym-packages auv_gym \
 #     -conf baselines/hyperparams/zoo_ppo_paper.yml -f logs/ --eval-env-kwargs obs_mode:"'paper'" current_model:"'none'" sigma:0.05 random_mission_waypoints:2
 

@@ -1,10 +1,11 @@
-"""rl-baselines3-zoo files for ``AUVWaypoint-v0``, derived from ``baselines/hyperparams/ppo.yml``.
+"""rl-baselines3-zoo files for ``AUVWaypoint-v0``, derived from ``baselines/hyperparams/<algo>.yml``.
 
 The zoo keys its hyperparameter files by env id, one entry per id, so each observation
-setting of the project's file gets its own zoo file ``baselines/hyperparams/zoo_ppo_<setting>.yml``
-with the single key ``AUVWaypoint-v0`` (:func:`zoo_entry` converts; ``python -m baselines.zoo
---write`` regenerates them, ``--check`` tells whether they are current). Training and
-replaying (``pip install 'auv_gym[zoo]'``)::
+setting of the project's files (``ppo.yml``, ``sac.yml``, ``td3.yml``) gets its own zoo file
+``baselines/hyperparams/zoo_<algo>_<setting>.yml`` with the single key ``AUVWaypoint-v0``
+(:func:`zoo_entry` converts; ``python -m baselines.zoo --write`` regenerates them,
+``--check`` tells whether they are current). Training and replaying (``pip install
+'auv_gym[zoo]'``; ``--algo sac`` / ``td3`` with their files alike)::
 
     python -m rl_zoo3.train --algo ppo --env AUVWaypoint-v0 --gym-packages auv_gym \\
         -conf baselines/hyperparams/zoo_ppo_paper.yml -f logs/ \\
@@ -46,39 +47,52 @@ import yaml
 ENV_ID = "AUVWaypoint-v0"
 #: Folder of the zoo files (beside the project's ``ppo.yml``).
 ZOO_DIR = Path(__file__).resolve().parent.parent / "hyperparams"
+#: The algorithms with a project hyperparameter file, hence zoo files.
+ALGOS = ("ppo", "sac", "td3")
 
 _HEADER = """\
-# rl-baselines3-zoo hyperparameters for {env_id}, setting {setting!r}. GENERATED from
-# baselines/hyperparams/ppo.yml by `python -m baselines.zoo --write`: edit ppo.yml, not this.
-# Use (see baselines/zoo/__init__.py for why --eval-env-kwargs):
-#   python -m rl_zoo3.train --algo ppo --env {env_id} --gym-packages auv_gym \\
+# rl-baselines3-zoo hyperparameters for {env_id}, algo {algo}, setting {setting!r}. GENERATED
+# from baselines/hyperparams/{algo}.yml by `python -m baselines.zoo --write`: edit {algo}.yml,
+# not this. Use (see baselines/zoo/__init__.py for why --eval-env-kwargs):
+#   python -m rl_zoo3.train --algo {algo} --env {env_id} --gym-packages auv_gym \\
 #     -conf {conf} -f logs/ --eval-env-kwargs {eval_kwargs}
 """
 
 
-def settings(path: str | os.PathLike[str] | None = None) -> list[str]:
-    """The settings (entries) of the project's hyperparameter file."""
-    from baselines.train import HYPERPARAMS_PATH
+def _check_algo(algo: str) -> None:
+    if algo not in ALGOS:
+        raise ValueError(f"algo must be one of {list(ALGOS)}; got {algo!r}")
 
-    with open(path or HYPERPARAMS_PATH, encoding="utf-8") as fh:
+
+def settings(path: str | os.PathLike[str] | None = None, algo: str = "ppo") -> list[str]:
+    """The settings (entries) of the project's hyperparameter file (``<algo>.yml``)."""
+    from baselines.training.hyperparams import hyperparams_path
+
+    _check_algo(algo)
+    with open(path or hyperparams_path(algo), encoding="utf-8") as fh:
         return list(yaml.safe_load(fh))
 
 
-def zoo_path(setting: str, folder: str | os.PathLike[str] | None = None) -> Path:
-    """``<folder>/zoo_ppo_<setting>.yml`` (default folder :data:`ZOO_DIR`)."""
-    return Path(folder or ZOO_DIR) / f"zoo_ppo_{setting}.yml"
+def zoo_path(setting: str, folder: str | os.PathLike[str] | None = None, algo: str = "ppo") -> Path:
+    """``<folder>/zoo_<algo>_<setting>.yml`` (default folder :data:`ZOO_DIR`)."""
+    _check_algo(algo)
+    return Path(folder or ZOO_DIR) / f"zoo_{algo}_{setting}.yml"
 
 
-def zoo_entry(setting: str, path: str | os.PathLike[str] | None = None) -> dict[str, Any]:
-    """The zoo entry of ``setting``: the same env keywords, envs, budget and PPO keywords.
+def zoo_entry(
+    setting: str, path: str | os.PathLike[str] | None = None, algo: str = "ppo"
+) -> dict[str, Any]:
+    """The zoo entry of ``setting``: the same env keywords, envs, budget and keywords.
 
     Reward normalisation becomes the zoo's ``normalize: {norm_obs: false, norm_reward:
     true}`` (the zoo passes ``gamma`` to ``VecNormalize`` itself, as this trainer does);
-    ``lin_<x>`` schedules keep their zoo spelling.
+    ``lin_<x>`` schedules keep their zoo spelling; an off-policy entry's action noise keeps
+    the zoo's ``noise_type`` / ``noise_std``.
     """
-    from baselines.train import load_hyperparams
+    from baselines.training.hyperparams import load_hyperparams
 
-    hp = load_hyperparams(setting, path)
+    _check_algo(algo)
+    hp = load_hyperparams(setting, path, algo=algo)
     entry: dict[str, Any] = {
         "env_kwargs": dict(hp.env_kwargs),
         "n_envs": hp.n_envs,
@@ -86,15 +100,20 @@ def zoo_entry(setting: str, path: str | os.PathLike[str] | None = None) -> dict[
     }
     if hp.normalize_reward:
         entry["normalize"] = {"norm_obs": False, "norm_reward": True}
-    entry.update(hp.ppo_kwargs)
+    if hp.action_noise is not None:
+        entry["noise_type"] = hp.action_noise["type"]
+        entry["noise_std"] = hp.action_noise["std"]
+    entry.update(hp.algo_kwargs)
     return entry
 
 
-def eval_kwargs(setting: str, path: str | os.PathLike[str] | None = None) -> dict[str, Any]:
+def eval_kwargs(
+    setting: str, path: str | os.PathLike[str] | None = None, algo: str = "ppo"
+) -> dict[str, Any]:
     """The evaluation env's keywords: the training ones without ``dt``."""
     from baselines.train import eval_env_kwargs
 
-    return eval_env_kwargs(zoo_entry(setting, path)["env_kwargs"])
+    return eval_env_kwargs(zoo_entry(setting, path, algo)["env_kwargs"])
 
 
 def kwargs_args(kwargs: dict[str, Any]) -> list[str]:
@@ -102,29 +121,36 @@ def kwargs_args(kwargs: dict[str, Any]) -> list[str]:
     return [f"{k}:{v!r}" for k, v in kwargs.items()]
 
 
-def render_file(setting: str, path: str | os.PathLike[str] | None = None) -> str:
-    """The text of ``zoo_ppo_<setting>.yml``."""
-    conf = f"baselines/hyperparams/{zoo_path(setting).name}"
+def render_file(setting: str, path: str | os.PathLike[str] | None = None, algo: str = "ppo") -> str:
+    """The text of ``zoo_<algo>_<setting>.yml``."""
+    conf = f"baselines/hyperparams/{zoo_path(setting, algo=algo).name}"
     ev = " ".join(f'{k}:"{v!r}"' if isinstance(v, str) else f"{k}:{v!r}"
-                  for k, v in eval_kwargs(setting, path).items())  # fmt: skip
-    header = _HEADER.format(env_id=ENV_ID, setting=setting, conf=conf, eval_kwargs=ev)
-    body = yaml.safe_dump({ENV_ID: zoo_entry(setting, path)}, sort_keys=False)
+                  for k, v in eval_kwargs(setting, path, algo).items())  # fmt: skip
+    header = _HEADER.format(env_id=ENV_ID, algo=algo, setting=setting, conf=conf, eval_kwargs=ev)
+    body = yaml.safe_dump({ENV_ID: zoo_entry(setting, path, algo)}, sort_keys=False)
     return header + "\n" + body
 
 
+def _all() -> list[tuple[str, str]]:
+    return [(algo, s) for algo in ALGOS for s in settings(algo=algo)]
+
+
 def write_files(folder: str | os.PathLike[str] | None = None) -> list[Path]:
-    """(Re)write every setting's zoo file atomically; returns their paths."""
+    """(Re)write every algorithm's and setting's zoo file atomically; returns their paths."""
     from auv_gym.io import write_text_atomic
 
-    return [write_text_atomic(zoo_path(s, folder), render_file(s)) for s in settings()]
+    return [
+        write_text_atomic(zoo_path(s, folder, algo), render_file(s, algo=algo))
+        for algo, s in _all()
+    ]
 
 
 def stale_files(folder: str | os.PathLike[str] | None = None) -> list[Path]:
     """The zoo files that are missing or differ from :func:`render_file`."""
     out = []
-    for s in settings():
-        p = zoo_path(s, folder)
-        if not p.is_file() or p.read_text(encoding="utf-8") != render_file(s):
+    for algo, s in _all():
+        p = zoo_path(s, folder, algo)
+        if not p.is_file() or p.read_text(encoding="utf-8") != render_file(s, algo=algo):
             out.append(p)
     return out
 
@@ -136,11 +162,12 @@ def train_command(
     n_timesteps: int | None = None,
     seed: int | None = None,
     extra: list[str] | None = None,
+    algo: str = "ppo",
 ) -> list[str]:
     """``python -m rl_zoo3.train`` arguments (without the interpreter) for ``setting``."""
-    args = ["-m", "rl_zoo3.train", "--algo", "ppo", "--env", ENV_ID, "--gym-packages",
-            "auv_gym", "-conf", str(zoo_path(setting)), "-f", log_folder,
-            "--eval-env-kwargs", *kwargs_args(eval_kwargs(setting))]  # fmt: skip
+    args = ["-m", "rl_zoo3.train", "--algo", algo, "--env", ENV_ID, "--gym-packages",
+            "auv_gym", "-conf", str(zoo_path(setting, algo=algo)), "-f", log_folder,
+            "--eval-env-kwargs", *kwargs_args(eval_kwargs(setting, algo=algo))]  # fmt: skip
     if n_timesteps is not None:
         args += ["-n", str(int(n_timesteps))]
     if seed is not None:
@@ -149,9 +176,13 @@ def train_command(
 
 
 def enjoy_command(
-    log_folder: str, n_timesteps: int = 1000, extra: list[str] | None = None
+    log_folder: str,
+    n_timesteps: int = 1000,
+    extra: list[str] | None = None,
+    algo: str = "ppo",
 ) -> list[str]:
     """``python -m rl_zoo3.enjoy`` arguments replaying the latest run in ``log_folder``."""
-    return ["-m", "rl_zoo3.enjoy", "--algo", "ppo", "--env", ENV_ID, "--gym-packages",
+    _check_algo(algo)
+    return ["-m", "rl_zoo3.enjoy", "--algo", algo, "--env", ENV_ID, "--gym-packages",
             "auv_gym", "-f", log_folder, "--no-render", "-n", str(int(n_timesteps)),
             *(extra or [])]  # fmt: skip

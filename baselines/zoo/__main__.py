@@ -1,4 +1,4 @@
-"""``python -m baselines.zoo [--write | --check | --command SETTING]``."""
+"""``python -m baselines.zoo [--write | --check | --command SETTING [--algo ALGO]]``."""
 
 from __future__ import annotations
 
@@ -15,9 +15,12 @@ def main(argv: list[str] | None = None) -> int:
         prog="python -m baselines.zoo", description=zoo.__doc__.split("\n\n")[0]
     )
     g = p.add_mutually_exclusive_group(required=True)
-    g.add_argument("--write", action="store_true", help="regenerate the zoo files from ppo.yml")
+    g.add_argument("--write", action="store_true", help="regenerate the zoo files from <algo>.yml")
     g.add_argument("--check", action="store_true", help="exit 1 if a zoo file is stale")
     g.add_argument("--command", metavar="SETTING", help="print the zoo train command of SETTING")
+    p.add_argument(
+        "--algo", default="ppo", help=f"algorithm of --command: one of {list(zoo.ALGOS)}"
+    )
     args = p.parse_args(argv)
     if args.write:
         for path in zoo.write_files():
@@ -28,13 +31,17 @@ def main(argv: list[str] | None = None) -> int:
         for path in stale:
             print(f"stale: {path} (run python -m baselines.zoo --write)", file=sys.stderr)
         return 1 if stale else 0
-    if args.command not in zoo.settings():
+    if args.algo not in zoo.ALGOS:
+        print(f"--algo: must be one of {list(zoo.ALGOS)}; got {args.algo!r}", file=sys.stderr)
+        return 2
+    if args.command not in zoo.settings(algo=args.algo):
         print(
-            f"--command: setting must be one of {zoo.settings()}; got {args.command!r}",
+            f"--command: setting must be one of {zoo.settings(algo=args.algo)}"
+            f" ({args.algo}.yml); got {args.command!r}",
             file=sys.stderr,
         )
         return 2
-    cmd = zoo.train_command(args.command, "logs/")
+    cmd = zoo.train_command(args.command, "logs/", algo=args.algo)
     cmd[cmd.index("-conf") + 1] = os.path.relpath(cmd[cmd.index("-conf") + 1])
     print(shlex.join(["python", *cmd]))
     return 0
