@@ -10,15 +10,14 @@
 #   time cost saturates at dt / (1 - gamma) = 5 within ~300 steps, so reaching the
 #   waypoint in 290 steps (-4.7) is barely better than circling to the time limit (-5).
 #   Getting lost costs 100 at any gamma.
-# - Budget: one process, torch_threads 1, on the shared 2-core machine, 12 off-policy
-#   runs (SAC, TD3 x paper, extended x 3 seeds) in ~40 minutes of one core = ~200 s a run.
-#   Measured (n_envs 4, gradient_steps 1, [64, 64], one thread): SAC ~570 env steps/s
-#   on paper and ~590 on extended, so n_timesteps = 100k: ~175 s of training plus the
-#   evaluations (with --eval-freq 25000 --n-eval-episodes 32 --eval-envs 32, 4 of ~5-15 s
-#   each: an evaluation of a policy that times out is 3000 steps at the default dt).
-#   A whole paper run took 146 s for 80k steps on a quiet machine, 307 s for 100k with
-#   10 evaluations while two other processes shared the two cores. Off-policy methods
-#   reuse every transition many times; they get 10-25x fewer env steps than PPO's 1M / 2.5M.
+# - Budget: one process, torch_threads 1, on the shared 2-core machine. Measured (n_envs 4,
+#   gradient_steps 1, [64, 64], one thread): SAC ~570 env steps/s on paper and ~590 on
+#   extended on a quiet core, 175-540 with other runs on the machine. A first sweep at
+#   100k steps (3 seeds) ended with the mean evaluation return still rising and near the
+#   level of circling to the time limit (paper -46, -33, -20, -23 at 25k-100k; extended
+#   -141 to -122), so n_timesteps = 300k: ~9-20 min a run, 12 off-policy runs (SAC, TD3 x
+#   paper, extended x 3 seeds) in about an hour on two cores. Off-policy methods reuse
+#   every transition many times; they get 3-10x fewer env steps than PPO's 1M / 2.5M / 3M.
 # - learning_rate 1e-3 and gamma 0.999, measured on paper, seed 0 (evaluation return of
 #   32 seeded episodes at the default dt every 20k steps; ~-60 = circling to the time
 #   limit; PPO's shipped paper model: -7.4 after 1M steps): lr 1e-3, gamma 0.999: -60,
@@ -45,7 +44,7 @@ paper:
     dt: 0.05
     random_mission_waypoints: 2
   n_envs: 4
-  n_timesteps: 1.0e5
+  n_timesteps: 3.0e5
   normalize_reward: false
   policy: MlpPolicy
   learning_rate: 1.0e-3
@@ -68,7 +67,7 @@ extended:
     dt: 0.05
     random_mission_waypoints: 3
   n_envs: 4
-  n_timesteps: 1.0e5
+  n_timesteps: 3.0e5
   normalize_reward: false
   policy: MlpPolicy
   learning_rate: 1.0e-3

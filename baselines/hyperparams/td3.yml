@@ -15,9 +15,10 @@
 #   so reaching the waypoint in 290 steps (-4.7) is barely better than circling (-5).
 # - Budget: TD3 ran at ~1200 env steps/s on paper and ~930 on extended (n_envs 4,
 #   gradient_steps 1, [64, 64], one thread; its actor is updated every second step and
-#   it has one critic pair and no entropy term, so it is ~2x faster than SAC):
-#   n_timesteps = 150k, ~125-160 s of training, the same ~200 s a run as SAC's 100k
-#   (a whole 120k-step paper run with 6 evaluations took 129 s on a quiet machine).
+#   it has one critic pair and no entropy term, so it is ~2x faster than SAC). A first
+#   sweep at 150k steps (3 seeds) ended with the mean evaluation return near the level of
+#   circling to the time limit (paper -80 to -38, extended -123 to -113), so n_timesteps =
+#   300k, as SAC's: the same samples for both off-policy methods.
 # - noise_std 0.1 on the action in [-1, 1] (the zoo's usual TD3 value): exploration
 #   around the deterministic feedback; the first learning_starts steps are uniform.
 # - policy_delay 2, target_policy_noise 0.2, target_noise_clip 0.5: TD3's defaults
@@ -34,7 +35,7 @@ paper:
     dt: 0.05
     random_mission_waypoints: 2
   n_envs: 4
-  n_timesteps: 1.5e5
+  n_timesteps: 3.0e5
   normalize_reward: false
   noise_type: normal
   noise_std: 0.1
@@ -61,7 +62,7 @@ extended:
     dt: 0.05
     random_mission_waypoints: 3
   n_envs: 4
-  n_timesteps: 1.5e5
+  n_timesteps: 3.0e5
   normalize_reward: false
   noise_type: normal
   noise_std: 0.1
