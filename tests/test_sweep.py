@@ -214,6 +214,49 @@ def test_a_killed_sweep_resumes_without_recomputing(tmp_path: Path) -> None:
     assert load_result(out, "roll-s15") == rollout(15, n_steps=4000)
 
 
+def _group_alive(pgid: int) -> bool:
+    try:
+        os.killpg(pgid, 0)
+    except ProcessLookupError:
+        return False
+    return True
+
+
+def test_sigterm_to_the_driver_stops_its_workers_too(tmp_path: Path) -> None:
+    """SIGTERM to the driver alone (as ``kill PID`` or a job scheduler sends it): the
+    driver exits 143 and takes its pool workers with it; before, they ran on as orphans,
+    writing into run folders a resumed sweep would also write into."""
+    tasks = rollouts(list(range(16)), n_steps=4000)
+    spec = tmp_path / "spec.json"
+    spec.write_text(json.dumps({"tasks": [t.spec() for t in tasks]}))
+    out = tmp_path / "out"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "baselines.sweep", str(out), "--spec", str(spec),
+         "--backend", "process", "--workers", "2"],
+        cwd=ROOT, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+    )  # fmt: skip
+    try:
+        deadline = time.monotonic() + 120
+        while len(list(out.glob("roll-*.json"))) < 2 and time.monotonic() < deadline:
+            time.sleep(0.02)
+        assert list(out.glob("roll-*.json")), "the sweep never got going"
+        proc.send_signal(signal.SIGTERM)  # the driver only, not its process group
+        assert proc.wait(timeout=60) == 143
+        deadline = time.monotonic() + 20
+        while _group_alive(proc.pid) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert not _group_alive(proc.pid), "a pool worker outlived the driver"
+    finally:
+        if _group_alive(proc.pid):
+            os.killpg(proc.pid, signal.SIGKILL)
+    finished = sorted(p.stem for p in out.glob("roll-*.json"))
+    assert len(finished) < len(tasks)
+    for k in finished:  # complete files with the right results
+        assert load_result(out, k) == rollout(int(k.removeprefix("roll-s")), n_steps=4000)
+    report = run_sweep(tasks, out, backend="process", workers=2, log=None)
+    assert sorted(report.skipped) == finished and not report.failed
+
+
 def test_cli_bad_input_is_one_line_and_status_2(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:

@@ -9,6 +9,7 @@ files.
 
 from __future__ import annotations
 
+import contextlib
 import multiprocessing
 import os
 from collections import deque
@@ -129,6 +130,18 @@ class ProcessBackend:
     def close(self) -> None:
         self._pool.shutdown(wait=True, cancel_futures=True)
 
+    def abort(self) -> None:
+        """Stop now: terminate the workers (their running attempts are lost, and rerun by
+        the next sweep) instead of waiting for them, so none outlives the driver."""
+        procs = list((getattr(self._pool, "_processes", None) or {}).values())
+        for proc in procs:
+            proc.terminate()
+        for proc in procs:
+            proc.join(timeout=10)
+            if proc.is_alive():
+                proc.kill()
+        self._pool.shutdown(wait=False, cancel_futures=True)
+
 
 class RayBackend:
     """Ray tasks, ``cpus_per_task`` CPUs each, on ``ray.init(address)``.
@@ -157,14 +170,18 @@ class RayBackend:
             ray.init(address=address or "local", **init)
         self._remote = ray.remote(num_cpus=cpus_per_task, max_retries=0)(execute)
         self.name = f"ray ({address or 'local'})"
+        self._refs: set[Any] = set()  # submitted, not yet handed back
 
     def submit(self, fn: str, kwargs: Mapping[str, Any]) -> Hashable:
-        return self._remote.remote(fn, dict(kwargs))
+        ref = self._remote.remote(fn, dict(kwargs))
+        self._refs.add(ref)
+        return ref
 
     def wait(self, handles: Sequence[Hashable]) -> list[tuple[Hashable, dict[str, Any]]]:
         ready, _ = self._ray.wait(list(handles), num_returns=1)
         out: list[tuple[Hashable, dict[str, Any]]] = []
         for ref in ready:
+            self._refs.discard(ref)
             try:
                 outcome = self._ray.get(ref)
             except Exception as exc:  # noqa: BLE001  (a lost worker or node)
@@ -175,6 +192,14 @@ class RayBackend:
     def close(self) -> None:
         if self._owns:
             self._ray.shutdown()
+
+    def abort(self) -> None:
+        """Stop now: cancel the submitted tasks (force-killing their workers), then
+        :meth:`close`."""
+        for ref in list(self._refs):
+            with contextlib.suppress(Exception):
+                self._ray.cancel(ref, force=True)
+        self.close()
 
 
 def make_backend(

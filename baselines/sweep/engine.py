@@ -19,7 +19,9 @@ from __future__ import annotations
 import contextlib
 import json
 import os
+import signal
 import sys
+import threading
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -159,10 +161,36 @@ def run_sweep(
         _say(log, f"sweep: {len(tasks)} tasks, {len(report.skipped)} already done, "
                   f"{len(pending)} to run on {runner.name}")  # fmt: skip
         try:
-            _loop(runner, pending, out, retries, report, log, n_total=len(tasks))
-        finally:
-            runner.close()
+            with _sigterm_raises():
+                _loop(runner, pending, out, retries, report, log, n_total=len(tasks))
+        except BaseException:  # Ctrl-C, SIGTERM, a bug: no worker may outlive the driver
+            runner.abort()
+            raise
+        runner.close()
     return report
+
+
+@contextlib.contextmanager
+def _sigterm_raises() -> Iterator[None]:
+    """While the sweep runs, SIGTERM raises ``SystemExit(143)`` in the main thread (where
+    its default would kill the driver at once and leave the pool's workers running as
+    orphans, still writing into their run folders); a handler the caller installed is
+    kept. Elsewhere (not the main thread) nothing changes."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    if signal.getsignal(signal.SIGTERM) is not signal.SIG_DFL:
+        yield
+        return
+
+    def _raise(signum: int, frame: Any) -> None:
+        raise SystemExit(128 + signum)
+
+    signal.signal(signal.SIGTERM, _raise)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
 
 def _loop(
