@@ -236,3 +236,18 @@ def test_the_oracle_agent_acts_with_the_legs_handed_over_feedback() -> None:
 def test_bad_handover_is_named(kwargs: dict, match: str) -> None:
     with pytest.raises(ValueError, match=match):
         solve_leg(NOISY, START, TARGET, h=0.05, n_theta=16, **kwargs)
+
+
+@pytest.mark.parametrize("handover", [2.0, 3.5, True])
+def test_a_leg_file_with_a_handover_a_solve_cannot_make_is_refused(
+    handover: object, tmp_path: Path
+) -> None:
+    """The same range as a solve's argument, [delta, r_max / 2], for a loaded table (it
+    was [delta, r_max] before, so a damaged field in (r_max / 2, r_max] loaded)."""
+    import dataclasses
+
+    sol = solve_leg(PAPER, START, (0.5, 0.0), h=0.05, n_theta=16, margin=0.5)
+    with pytest.raises(ValueError, match="handover must be"):
+        dataclasses.replace(sol, handover=handover)
+    ok = dataclasses.replace(sol, handover=0.5 * PAPER.r_max)  # the top of the range
+    assert ok.handover == 0.5 * PAPER.r_max

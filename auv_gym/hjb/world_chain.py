@@ -100,6 +100,20 @@ def _point(name: str, p: Any) -> np.ndarray:
     return arr
 
 
+def check_handover(config: HJBConfig, handover: float) -> None:
+    """``handover`` must be a finite number in ``[delta, r_max / 2]``: a solve's argument
+    and a loaded leg file's field alike (the ball must lie well inside the disc)."""
+    if isinstance(handover, bool) or not (
+        isinstance(handover, (int, float)) and math.isfinite(handover)
+    ):
+        raise ValueError(f"handover must be None or a finite number; got {handover!r}")
+    hi = 0.5 * config.r_max
+    if not config.delta <= handover <= hi:
+        raise ValueError(
+            f"handover must be in [delta = {config.delta:g}, r_max / 2 = {hi:g}]; got {handover!r}"
+        )
+
+
 def _check_resolution(
     config: HJBConfig, margin: float, h: float, n_theta: int, handover: float | None = None
 ) -> None:
@@ -107,14 +121,7 @@ def _check_resolution(
         raise ValueError(f"h must be a finite number in (0, delta = {config.delta}]; got {h!r}")
     ball = config.delta
     if handover is not None:
-        hi = 0.5 * config.r_max
-        if not (isinstance(handover, (int, float)) and math.isfinite(handover)):
-            raise ValueError(f"handover must be None or a finite number; got {handover!r}")
-        if not config.delta <= handover <= hi:
-            raise ValueError(
-                f"handover must be in [delta = {config.delta:g}, r_max / 2 = {hi:g}]; "
-                f"got {handover!r}"
-            )
+        check_handover(config, handover)
         ball = float(handover)
     if not (isinstance(margin, (int, float)) and math.isfinite(margin)):
         raise ValueError(f"margin must be a finite number; got {margin!r}")

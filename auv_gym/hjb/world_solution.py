@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from auv_gym.hjb.config import HJBConfig
+from auv_gym.hjb.world_chain import check_handover
 from auv_gym.io import ArchiveError, NpzArchive, npz_checksum, write_atomic
 
 LEG_FORMAT_VERSION = 2
@@ -130,11 +131,8 @@ class LegSolution:
         if np.any(np.abs(self.control) > 1.0):
             raise ValueError("control holds entries outside [-1, 1]")
         cfg = self.config
-        if self.handover is not None and not cfg.delta <= self.handover <= cfg.r_max:
-            raise ValueError(
-                f"handover must be in [delta = {cfg.delta:g}, r_max = {cfg.r_max:g}]; "
-                f"got {self.handover!r}"
-            )
+        if self.handover is not None:
+            check_handover(cfg, self.handover)
         for name in ("start", "target"):
             if np.shape(getattr(self, name)) != (2,):
                 raise ValueError(
