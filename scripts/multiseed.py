@@ -7,8 +7,7 @@ a cluster):
     # 1. train: one run folder <algo>-<setting>-s<seed>/model.zip per run
     auv-gym sweep runs/sweep-ppo --seeds 0 1 2 3 4 --algos ppo \\
         --settings paper extended patch --runs-dir runs/multiseed
-    auv-gym sweep runs/sweep-offpolicy --seeds 0 1 2 --algos sac td3 \\
-        --settings paper extended --runs-dir runs/multiseed   # needs the trainer's SAC/TD3
+    auv-gym sweep runs/sweep-offpolicy300k --spec results/multiseed/offpolicy_sweep.yml
     # 2. evaluate each seed beside the blind HJB and the oracle (common random numbers),
     #    then aggregate: IQM, profiles, P(X > HJB) per setting
     python scripts/multiseed.py runs/multiseed --out reports/multiseed --max-sa 3 \\

@@ -106,3 +106,39 @@ def test_bad_input_is_one_line_and_status_2(setup: str, fragment: str, tmp_path:
     )  # fmt: skip
     assert res.returncode == 2 and res.stderr.count("\n") == 1 and fragment in res.stderr
     assert not (tmp_path / "o").exists()
+
+
+def test_the_shipped_best_models_are_the_best_seeds_of_the_shipped_results() -> None:
+    """baselines/models/best holds one model per trained agent of results/multiseed, each
+    the seed with the highest mean score over the settings (recomputed here with numpy),
+    and each loads with its algorithm and acts on its setting's observation."""
+    import gymnasium as gym
+    from stable_baselines3 import PPO, SAC, TD3
+
+    import auv_gym  # noqa: F401  (registers AUVWaypoint-v0)
+
+    best = ROOT / "baselines" / "models" / "best"
+    table: dict[str, dict[int, dict[str, float]]] = {}
+    with open(ROOT / "results" / "multiseed" / "per_seed.csv", newline="") as fh:
+        for row in csv.DictReader(fh):
+            if "-" in row["agent"]:
+                seeds = table.setdefault(row["agent"], {})
+                seeds.setdefault(int(row["seed"]), {})[row["setting"]] = float(row["mean_score"])
+    assert sorted(p.stem for p in best.glob("*.zip")) == sorted(
+        a.replace("-", "_", 1) for a in table
+    )
+    classes = {"ppo": PPO, "sac": SAC, "td3": TD3}
+    for agent, seeds in table.items():
+        order = sorted(seeds)
+        means = np.array([np.mean(list(seeds[s].values())) for s in order])
+        want = order[int(np.argmax(means))]
+        algo, setting = agent.split("-", 1)
+        rec = json.loads((best / f"{algo}_{setting}.json").read_text())
+        assert rec["selection"]["seed"] == want and rec["seed"] == want, agent
+        assert rec["setting"] == setting and rec.get("algo", "ppo") == algo
+        model = classes[algo].load(best / f"{algo}_{setting}.zip", device="cpu")
+        env = gym.make("AUVWaypoint-v0", **rec["eval_env_kwargs"])
+        obs, _ = env.reset(seed=0)
+        assert model.observation_space.shape == obs.shape, agent
+        action, _ = model.predict(obs, deterministic=True)
+        assert env.action_space.contains(np.asarray(action, dtype=np.float32)), agent

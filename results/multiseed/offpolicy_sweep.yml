@@ -5,8 +5,8 @@ grid:
   setting: [paper, extended]
   seed: [0, 1, 2]
 kwargs:
-  runs_dir: runs/offpolicy
+  runs_dir: runs/offpolicy300k
   eval_freq: 25000
-  checkpoint_freq: 25000
+  checkpoint_freq: 50000
   n_eval_episodes: 32
   eval_envs: 32
