@@ -63,6 +63,12 @@ def _file(sb: Path) -> Mapping[str, str]:
     return {"file": str(sb / "afile.txt")}
 
 
+def _report(sb: Path) -> Mapping[str, str]:
+    (sb / "report").mkdir()
+    (sb / "report" / "summary.json").write_text("{}\n")
+    return {"report": str(sb / "report")}
+
+
 def _dirs(sb: Path) -> Mapping[str, str]:
     (sb / "empty").mkdir()
     (sb / "x.zip").mkdir()
@@ -135,6 +141,7 @@ def evaluate_cases(fixtures: Path) -> list[Case]:
         ("--out a file", {"--out": "{file}"}, ("--out",), _file), ("--out below a file", {"--out": "{file}/sub"}, ("--out",), _file),
         ("--out ''", {"--out": ""}, ("--out",), None), ("--out in shipped models", {"--out": "{pkg}/models"}, ("--out",), None),
         ("--out in shipped missions", {"--out": "{pkg}/missions/report"}, ("--out",), None),
+        ("--out holding a report without --force", {"--out": "{report}"}, ("--force",), _report),
     ]  # fmt: skip
     out += [cli(s, n, o, names, setup=st) for n, o, names, st in bad]
     out.append(cli(s, "valid tiny run", {}, (), ACCEPT))

@@ -344,6 +344,33 @@ def test_cli_evaluate_then_figures_writes_the_report(tmp_path: Path) -> None:
     assert all((out / f"fig6_{m}.png").is_file() for m in missions)
 
 
+def test_cli_evaluate_does_not_replace_a_report_without_force(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from baselines.cli import main
+
+    out = tmp_path / "rep"
+    argv = ["evaluate", "--agents", "HJB", "--max-sa", "0", "--random", "1", "--episodes", "1",
+            "--settings", "a", "--out", str(out)]  # fmt: skip
+    main(argv)
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    assert "summary.json" in before and "fig6_random_0.png" in before
+    (out / "fig6_old_mission.png").write_bytes(b"a figure of an earlier report")
+    capsys.readouterr()
+    with pytest.raises(SystemExit) as exc:  # refused before any work is done
+        main([*argv[:-4], "--episodes", "2", "--out", str(out)])
+    err = capsys.readouterr().err.strip()
+    assert exc.value.code == 2 and len(err.splitlines()) == 1 and "--force" in err
+    assert {p.name: p.read_bytes() for p in out.iterdir() if p.name != "fig6_old_mission.png"} == (
+        before
+    )
+    main([*argv, "--force"])  # replaced; the old report's extra figure is gone
+    names = sorted(p.name for p in out.iterdir())
+    assert "fig6_old_mission.png" not in names and "summary.json" in names
+    assert json.loads((out / "summary.json").read_text())["run"]["command"].endswith("--force")
+    main([*argv[:-2], "--out", str(out / "sub")])  # a fresh folder needs no flag
+
+
 def test_cli_rejects_a_negative_max_sa(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     from baselines.cli import main
 

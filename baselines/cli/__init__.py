@@ -105,6 +105,8 @@ def _add_evaluate_args(p: argparse.ArgumentParser) -> None:
                    help=f"episodes per mission (default {DEFAULT_EPISODES}, "
                    f"{FULL_EPISODES} with --full)")
     p.add_argument("--out", default=DEFAULT_REPORT_DIR, help="report folder")
+    p.add_argument("--force", action="store_true",
+                   help="replace the report an --out folder already holds")
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     p.add_argument("--full", action="store_true",
                    help="the oracle on every leg of every mission in every setting")

@@ -189,6 +189,28 @@ def oracle_note(options: dict[str, Any]) -> str:
     )
 
 
+#: The files of an evaluation report (:func:`baselines.evaluate.write_report`, which also
+#: writes one ``fig6_<mission>.png`` per mission).
+REPORT_FILES = ("table.md", "episodes.csv", "summary.json", "scores.csv", "trajectories.npz",
+                "costs.png")  # fmt: skip
+
+
+def existing_report(out: Path, force: bool) -> list[Path]:
+    """The report files ``out`` already holds. Without ``force`` there must be none (a
+    :class:`UsageError` naming the folder and the flag, before any work is done); with it
+    they are returned, to be removed just before the new report is written."""
+    if not out.is_dir():
+        return []
+    found = [out / n for n in REPORT_FILES if (out / n).exists()]
+    found += sorted(out.glob("fig6_*.png"))
+    if found and not force:
+        raise UsageError(
+            f"--out {str(out)!r} already holds an evaluation report ({found[0].name}); "
+            "pass --force to replace it, or choose another --out"
+        )
+    return found
+
+
 def cmd_evaluate(args: argparse.Namespace) -> None:
     from auv_gym.config import AUVConfig
     from auv_gym.fields import UncertaintyField
@@ -199,6 +221,7 @@ def cmd_evaluate(args: argparse.Namespace) -> None:
     settings = benchmark_settings(args.settings)
     base = AUVConfig() if args.dt is None else AUVConfig(dt=args.dt)
     out = check_out_dir(args.out)
+    old_report = existing_report(out, args.force)
     missions = _missions(args)
     paths = agent_paths(args.agents, args.models_dir)
     episodes = args.episodes or (FULL_EPISODES if args.full else DEFAULT_EPISODES)
@@ -227,6 +250,8 @@ def cmd_evaluate(args: argparse.Namespace) -> None:
     )  # fmt: skip
     extra = {"command": shlex.join(["auv-gym", *args.argv]), "models": _model_records(paths),
              "notes": notes, "wall_time_s": round(time.perf_counter() - t0, 1)}  # fmt: skip
+    for path in old_report:  # --force: no figure of the old report is left beside the new
+        path.unlink(missing_ok=True)
     write_report(
         ev, out, figures=not args.no_figures, background=UncertaintyField.default(), extra=extra
     )
