@@ -50,6 +50,9 @@ def test_every_setting_has_a_current_zoo_file(algo: str) -> None:
 
 
 def test_zoo_arguments_are_checked() -> None:
+    from baselines.training import ALGOS
+
+    assert zoo.ALGOS == ALGOS  # every algorithm the trainer has gets zoo files
     with pytest.raises(ValueError, match="algo must be one of"):
         zoo.zoo_path("paper", algo="a2c")
     with pytest.raises(ValueError, match="setting must be one of"):

@@ -47,7 +47,9 @@ import yaml
 ENV_ID = "AUVWaypoint-v0"
 #: Folder of the zoo files (beside the project's ``ppo.yml``).
 ZOO_DIR = Path(__file__).resolve().parent.parent / "hyperparams"
-#: The algorithms with a project hyperparameter file, hence zoo files.
+#: The algorithms with a project hyperparameter file, hence zoo files: the trainer's
+#: ``baselines.training.ALGOS`` (a test keeps them equal), spelled out here so that this
+#: module imports without stable-baselines3.
 ALGOS = ("ppo", "sac", "td3")
 
 _HEADER = """\
@@ -60,8 +62,9 @@ _HEADER = """\
 
 
 def _check_algo(algo: str) -> None:
-    if algo not in ALGOS:
-        raise ValueError(f"algo must be one of {list(ALGOS)}; got {algo!r}")
+    from auv_gym.validation import check_choice
+
+    check_choice("algo", algo, ALGOS)
 
 
 def settings(path: str | os.PathLike[str] | None = None, algo: str = "ppo") -> list[str]:
