@@ -189,20 +189,16 @@ def oracle_note(options: dict[str, Any]) -> str:
     )
 
 
-#: The files of an evaluation report (:func:`baselines.evaluate.write_report`, which also
-#: writes one ``fig6_<mission>.png`` per mission).
-REPORT_FILES = ("table.md", "episodes.csv", "summary.json", "scores.csv", "trajectories.npz",
-                "costs.png")  # fmt: skip
-
-
 def existing_report(out: Path, force: bool) -> list[Path]:
     """The report files ``out`` already holds. Without ``force`` there must be none (a
     :class:`UsageError` naming the folder and the flag, before any work is done); with it
     they are returned, to be removed just before the new report is written."""
+    from baselines.evaluation.report import REPORT_FIGURES, REPORT_FILES
+
     if not out.is_dir():
         return []
     found = [out / n for n in REPORT_FILES if (out / n).exists()]
-    found += sorted(out.glob("fig6_*.png"))
+    found += sorted(out.glob(REPORT_FIGURES))
     if found and not force:
         raise UsageError(
             f"--out {str(out)!r} already holds an evaluation report ({found[0].name}); "

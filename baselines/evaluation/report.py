@@ -143,6 +143,13 @@ def jsonable(obj: Any) -> Any:
     return obj
 
 
+#: The files :func:`write_report` writes, beside one ``fig6_<mission>.png`` per mission.
+REPORT_FILES = ("table.md", "episodes.csv", "summary.json", "scores.csv", "trajectories.npz",
+                "costs.png")  # fmt: skip
+#: The pattern of the per-mission figures.
+REPORT_FIGURES = "fig6_*.png"
+
+
 def write_report(
     ev: Evaluation,
     out_dir: str | Path,
