@@ -181,16 +181,22 @@ def test_a_dead_worker_is_charged_to_its_task_only(tmp_path: Path) -> None:
     assert retried.failed == ["dies"] and retried.retried == ["dies"]
 
 
-def test_a_killed_sweep_resumes_without_recomputing(tmp_path: Path) -> None:
-    tasks = rollouts(list(range(16)), n_steps=4000)
-    spec = tmp_path / "spec.json"
+def start_sweep(tasks: list[Task], out: Path, workers: int) -> subprocess.Popen[bytes]:
+    """``python -m baselines.sweep out`` on the process pool in a subprocess, the leader of
+    a new session (process group) holding the driver and its workers."""
+    spec = out.parent / "spec.json"
     spec.write_text(json.dumps({"tasks": [t.spec() for t in tasks]}))
-    out = tmp_path / "out"
-    proc = subprocess.Popen(
+    return subprocess.Popen(
         [sys.executable, "-m", "baselines.sweep", str(out), "--spec", str(spec),
-         "--backend", "process", "--workers", "1"],
+         "--backend", "process", "--workers", str(workers)],
         cwd=ROOT, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
     )  # fmt: skip
+
+
+def test_a_killed_sweep_resumes_without_recomputing(tmp_path: Path) -> None:
+    tasks = rollouts(list(range(16)), n_steps=4000)
+    out = tmp_path / "out"
+    proc = start_sweep(tasks, out, workers=1)
     deadline = time.monotonic() + 120
     while len(list(out.glob("roll-*.json"))) < 3 and time.monotonic() < deadline:
         time.sleep(0.02)
@@ -227,14 +233,8 @@ def test_sigterm_to_the_driver_stops_its_workers_too(tmp_path: Path) -> None:
     driver exits 143 and takes its pool workers with it; before, they ran on as orphans,
     writing into run folders a resumed sweep would also write into."""
     tasks = rollouts(list(range(16)), n_steps=4000)
-    spec = tmp_path / "spec.json"
-    spec.write_text(json.dumps({"tasks": [t.spec() for t in tasks]}))
     out = tmp_path / "out"
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "baselines.sweep", str(out), "--spec", str(spec),
-         "--backend", "process", "--workers", "2"],
-        cwd=ROOT, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-    )  # fmt: skip
+    proc = start_sweep(tasks, out, workers=2)
     try:
         deadline = time.monotonic() + 120
         while len(list(out.glob("roll-*.json"))) < 2 and time.monotonic() < deadline:
