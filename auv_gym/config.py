@@ -35,9 +35,23 @@ STRENGTH_UNITS: tuple[str, ...] = ("vehicle_speed", "absolute")
 OBS_MODES: tuple[str, ...] = ("paper", "extended", "patch")
 
 
-#: Memory the current bank's node currents may take, ``B (n + 1)^2`` complex64 values
-#: (8 bytes each): 4 GiB. The default bank (16 fields, 512 x 512) takes 34 MB.
+#: Memory sampling the current bank may take at its peak: its ``B (n + 1)^2`` complex64
+#: node currents (8 bytes each) plus the sampling buffers of one pair, 64 bytes per node
+#: (:func:`bank_peak_bytes`): 4 GiB. The default bank (16 fields,
+#: 512 x 512) takes 34 MB, 51 MB at its peak.
 MAX_BANK_BYTES = 4 * 2**30
+
+#: Bytes building a bank holds per grid node beyond the bank itself: the float64
+#: spectrum, one pair's complex weights and its two gradient FFTs, one float64 part.
+SAMPLING_BYTES_PER_NODE = 64
+
+
+def bank_peak_bytes(n: int, size: int) -> int:
+    """Peak memory of sampling a bank of ``size`` fields on an ``n x n`` grid, bytes: its
+    ``size (n + 1)^2`` complex64 nodes plus :data:`SAMPLING_BYTES_PER_NODE` per node
+    (measured with ``tracemalloc`` in ``tests/test_currents_strength.py``)."""
+    return 8 * size * (n + 1) ** 2 + SAMPLING_BYTES_PER_NODE * n * n
+
 
 #: Largest ``noise_chunk * n_substeps``: each (sub-)environment holds that many pairs of
 #: float64 normals, 16 MiB at the limit.
@@ -98,7 +112,10 @@ class AUVConfig:
       Fig. 6 (the vehicle stays on track). At 0.4 v the current's speed (Rayleigh
       distributed) exceeds the vehicle speed at only exp(-1/0.16) ~ 0.2 % of points.
     - ``current_length_scale`` -- SE kernel length scale l, Cov = A exp(-|d|^2 / (2 l^2));
-      the paper's exp(-50 |d|^2) is l = 0.1.
+      the paper's exp(-50 |d|^2) is l = 0.1. The bank's grid must resolve it and the
+      torus hold 8 of it: ``current_grid_spacing <= l / 2`` and ``current_grid_size *
+      current_grid_spacing >= 8 l`` (default grid: l in [0.05, 1.6]; a narrower torus
+      would lose RMS speed), checked when the bank is built.
     - ``current_grid_size``, ``current_grid_spacing`` -- each sampled field lives on a
       periodic ``size x size`` grid of this spacing (default 512 x 0.025 = 12.8 map units,
       covering the paper's 5 x 6 degree area with margin).
@@ -145,8 +162,10 @@ class AUVConfig:
     | ``patch_size`` | odd, [1, 15] | ``patch_spacing`` | [1e-6, 1e3] |
 
     ``random_mission_min_step`` is in ``[0, min(v_r, r_max - delta))``. Memory is checked
-    up front: the bank's ``current_bank_size (current_grid_size + 1)^2`` complex64 nodes
-    at most :data:`MAX_BANK_BYTES` (4 GiB), ``noise_chunk * n_substeps`` at most
+    up front: the peak of sampling the bank, its ``current_bank_size (current_grid_size +
+    1)^2`` complex64 nodes plus 64 bytes per node of one pair's sampling buffers, at most
+    :data:`MAX_BANK_BYTES` (4 GiB; a 4096 grid holds at most 23 fields, an 8192 grid
+    none), ``noise_chunk * n_substeps`` at most
     :data:`MAX_NOISE_DRAWS`. Mission coordinates are bounded by :data:`MAX_COORDINATE`.
     """
 
@@ -297,9 +316,10 @@ def _validate_auv_config(c: AUVConfig) -> None:
     n = c.current_grid_size
     check_memory(
         "current_grid_size, current_bank_size",
-        c.current_bank_size * (n + 1) ** 2 * 8,
+        bank_peak_bytes(n, c.current_bank_size),
         MAX_BANK_BYTES,
-        f"{c.current_bank_size} fields x ({n} + 1)^2 nodes x 8 bytes",
+        f"peak of sampling the bank: {c.current_bank_size} fields x ({n} + 1)^2 nodes x 8 "
+        f"bytes + {n}^2 nodes x {SAMPLING_BYTES_PER_NODE} bytes",
     )
     if c.noise_chunk * c.n_substeps > MAX_NOISE_DRAWS:
         raise ValueError(

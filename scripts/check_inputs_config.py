@@ -152,9 +152,65 @@ def _memory_cases() -> list[Case]:
     out = [
         Case("config-memory", n, REFUSE, (nm,), lambda c=c, kw=kw: c(**kw)) for n, c, kw, nm in mem
     ]
-    out.append(Case("config-memory", "grid 8192 x bank 7 (3.8 GiB, within the cap)", ACCEPT, (),
-                    lambda: AUVConfig(current_grid_size=8192, current_bank_size=7)))  # fmt: skip
+    peak = [  # the bank fits the cap, its sampling peak (bank + 64 bytes per node) does not
+        (
+            "grid 8192 x bank 7 (3.5 GiB bank, 7.5 GiB peak)",
+            {"current_grid_size": 8192, "current_bank_size": 7},
+        ),
+        (
+            "grid 5200 x bank 12 (2.4 GiB bank, 4.03 GiB peak)",
+            {"current_grid_size": 5200, "current_bank_size": 12},
+        ),
+        (
+            "grid 7000 x bank 4 (1.5 GiB bank, 4.4 GiB peak)",
+            {"current_grid_size": 7000, "current_bank_size": 4},
+        ),
+    ]
+    out += [
+        Case("config-memory", n, REFUSE, ("current_grid_size",), lambda kw=kw: AUVConfig(**kw))
+        for n, kw in peak
+    ]
+    out.append(Case("config-memory", "grid 4096 x bank 23 (4.0 GiB peak, within the cap)", ACCEPT, (),
+                    lambda: AUVConfig(current_grid_size=4096, current_bank_size=23)))  # fmt: skip
     return out
+
+
+def _strength_case(model: str, n: int, h: float, ell: float) -> Any:
+    """A bank of these settings must be refused naming the length scale, or sample the
+    configured RMS speed (Monte Carlo over 64 fields, 5 standard errors)."""
+
+    def run() -> None:
+        from auv_gym.currents import CurrentBank, clear_bank_cache
+
+        cfg = AUVConfig(
+            current_model=model,  # type: ignore[arg-type]
+            current_length_scale=ell,
+            current_grid_size=n,
+            current_grid_spacing=h,
+            current_bank_size=64,
+        )
+        bank = CurrentBank.from_config(cfg)
+        assert bank is not None
+        c = bank._data[:, :n, :n].astype(np.complex128)
+        per_field = (np.abs(c) ** 2).mean(axis=(1, 2)) / cfg.current_rms_speed**2
+        est, se = float(per_field.mean()), float(per_field.std(ddof=1) / 8.0)
+        clear_bank_cache()
+        if abs(est - 1.0) > 5.0 * se:
+            raise Wrong(f"mean square current {est:.3f} +- {se:.3f} x the configured one")
+
+    return run
+
+
+def _strength_cases() -> list[Case]:
+    """Length scales across and beyond what a bank's torus holds (``n h >= 8 l``)."""
+    ok = [("gradient", 48, 0.03, 0.18), ("stream", 40, 0.01, 0.05), ("gradient", 96, 0.02, 0.04)]
+    bad = [("stream", 48, 0.03, 0.3), ("gradient", 40, 0.05, 0.9), ("stream", 96, 0.02, 0.75)]
+    return [
+        Case("config-strength", f"{m} {n} x {h}, l={ell}", want, ("current_length_scale",),
+             _strength_case(m, n, h, ell))
+        for cases, want in ((ok, ACCEPT), (bad, REFUSE))
+        for m, n, h, ell in cases
+    ]  # fmt: skip
 
 
 def _misc_cases() -> list[Case]:
@@ -182,5 +238,6 @@ def config_cases() -> list[Case]:
         *_float_cases("config-hjb", HJBConfig, HJB_FLOATS),
         *_int_cases("config-hjb", HJBConfig, HJB_INTS),
         *_memory_cases(),
+        *_strength_cases(),
         *_misc_cases(),
     ]

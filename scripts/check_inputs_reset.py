@@ -51,6 +51,10 @@ def _bad_configs() -> list[tuple[str, Any, tuple[str, ...]]]:
         ("kernel not resolved", {"current_model": "gradient", "current_length_scale": 1e-6}, ("current_length_scale", "grid")),
         ("torus narrower than l", {"current_model": "gradient", "current_length_scale": 100.0}, ("current_length_scale", "grid")),
         ("r_max below delta", {"r_max": 0.05}, ("r_max",)),
+        ("torus under 8 l (l=2.2, default grid)", {"current_model": "gradient", "current_length_scale": 2.2}, ("current_length_scale",)),
+        ("torus under 8 l (stream, 128 x 0.1, l=1.7)", {"current_model": "stream", "current_grid_size": 128, "current_grid_spacing": 0.1, "current_length_scale": 1.7}, ("current_length_scale",)),
+        ("torus under 8 l (grid 16, l=0.06)", {"current_model": "gradient", "current_grid_size": 16, "current_length_scale": 0.06}, ("current_length_scale",)),
+        ("bank peak over 4 GiB (5200 x 12)", {"current_grid_size": 5200, "current_bank_size": 12}, ("current_grid_size",)),
     ]  # fmt: skip
 
 
@@ -76,6 +80,7 @@ GOOD: list[tuple[str, Any, Any]] = [
     ("config extremes v=1e3 r_max=1e4", 0, {"config": {"v": 1e3, "r_max": 1e4, "dt": 10.0}}),
     ("config strong current 1e3 absolute", 0, {"config": {**CURRENTS, "current_strength": 1e3, "current_strength_units": "absolute"}}),
     ("config epsilon=1e6 penalty=1e12", 0, {"config": {"epsilon": 1e6, "boundary_penalty": 1e12}}),
+    ("config l = torus / 8 (64 x 0.025, l=0.2)", 0, {"config": {**CURRENTS, "current_length_scale": 0.2}}),
     ("config {} restores", 0, {"config": {}}), ("options None", 0, None),
 ]  # fmt: skip
 

@@ -48,10 +48,10 @@ AUV_SPECS = {
     "n_substeps": Spec("int", 1, 2**20 // 256),  # noise_chunk * n_substeps <= 2^20
     "current_strength": Spec("real", 0.0, 1e3),
     "current_length_scale": Spec("real", 1e-6, 1e3),
-    # 16 fields x (n + 1)^2 x 8 bytes <= 4 GiB  <=>  n <= 5791
-    "current_grid_size": Spec("even", 8, 5790),
+    # sampling peak: 16 fields x (n + 1)^2 x 8 bytes + 64 n^2 bytes <= 4 GiB  <=>  n <= 4728
+    "current_grid_size": Spec("even", 8, 4728),
     "current_grid_spacing": Spec("real", 1e-6, 1e3),
-    "current_bank_size": Spec("int", 1, 2040),  # B x 513^2 x 8 bytes <= 4 GiB
+    "current_bank_size": Spec("int", 1, 2032),  # B x 513^2 x 8 + 64 x 512^2 bytes <= 4 GiB
     "current_bank_seed": Spec("int", 0, 2**128),
     "max_time": Spec("real", 0.0, 1e7, lo_open=True, none_ok=True),
     "time_per_leg": Spec("real", 0.0, 1e6, lo_open=True),

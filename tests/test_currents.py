@@ -331,7 +331,7 @@ def test_grid_potential_is_consistent_with_grid_velocity_for_every_symmetry(mode
 
 
 def test_draw_placement_uses_exactly_four_uniforms() -> None:
-    bank = small_bank("gradient", n=16, size=5)
+    bank = small_bank("gradient", n=32, size=5)
     r1, r2 = np.random.default_rng(21), np.random.default_rng(21)
     p = bank.draw_placement(r1)
     u = r2.random(PLACEMENT_DRAWS)
@@ -345,9 +345,9 @@ def test_draw_placement_uses_exactly_four_uniforms() -> None:
 
 # -- the bank: construction, determinism, cache ---------------------------------------------
 def test_bank_is_deterministic_by_seed_and_fields_do_not_depend_on_bank_size() -> None:
-    a = small_bank("gradient", n=16, size=3, seed=5)
-    b = small_bank("gradient", n=16, size=5, seed=5)
-    c = small_bank("gradient", n=16, size=3, seed=6)
+    a = small_bank("gradient", n=32, size=3, seed=5)
+    b = small_bank("gradient", n=32, size=5, seed=5)
+    c = small_bank("gradient", n=32, size=3, seed=6)
     for i in range(3):
         np.testing.assert_array_equal(a.node_currents(i), b.node_currents(i))
         np.testing.assert_array_equal(a.potential(i), b.potential(i))
@@ -375,7 +375,7 @@ def test_default_bank_memory_is_shared_not_per_environment() -> None:
 
 
 def test_bank_rejects_bad_input() -> None:
-    bank = small_bank("gradient", n=16, size=3)
+    bank = small_bank("gradient", n=32, size=3)
     one = np.zeros(4, dtype=np.int64)
     f = np.zeros(4)
     with pytest.raises(ValueError, match="symmetry"):

@@ -34,6 +34,9 @@ derivatives).
 So on any mission area of extent at most ``L - 7.6 l`` per axis (default: 12.8 - 0.76 =
 12.04 map units) the sampled field *is* the paper's GP to 1e-12; farther apart, points see
 the field repeat with period ``L`` (it stays smooth and continuous everywhere).
+A bank needs ``L >= 8 l``: on a narrower torus the images carry off the gradient variance
+(the RMS speed is 0.79x the configured one at ``L = 2.56 l``, 0.001x at ``L = l``); at
+``L >= 8 l`` it is exact to 1e-12 (:func:`~auv_gym.currents.torus.check_bank_grid`).
 
 Gradient and interpolation
 --------------------------

@@ -17,9 +17,11 @@ from auv_gym.currents.torus import (
     N_SYMMETRIES,
     PLACEMENT_DRAWS,
     SYMMETRIES,
+    SYMMETRY_TABLE,
     FieldModel,
     Placement,
     bilinear,
+    check_bank_grid,
     check_grid,
     check_rng,
     iter_fields,
@@ -61,6 +63,7 @@ class CurrentBank:
     ) -> None:
         model = check_choice("model", model, FIELD_MODELS)  # type: ignore[assignment]
         n, spacing, length_scale = check_grid(n, spacing, length_scale)
+        check_bank_grid(n, spacing, length_scale)
         amplitude = check_range("amplitude", amplitude, 0.0, None)
         size = check_int("size", size, 1)
         seed = check_int("seed", seed, 0)
@@ -91,6 +94,7 @@ class CurrentBank:
                 cx, cy = fy, -fx
             data[i, :n, :n].real = cx
             data[i, :n, :n].imag = cy
+            del fx, fy, cx, cy  # views of the pair's FFTs: free them before the next pair
         data[:, n, :n] = data[:, 0, :n]
         data[:, :, n] = data[:, :, 0]
         data.flags.writeable = False
@@ -98,12 +102,7 @@ class CurrentBank:
         self._flat = data.reshape(-1)
         # Corner offsets in the flat array: (iy, ix), (iy, ix+1), (iy+1, ix), (iy+1, ix+1).
         self._corners = np.array([0, 1, n + 1, n + 2], dtype=np.intp)[:, None]
-        # Columns per symmetry: rows g00, g10 | g01, g11 (for q = g p) then g00, g01 | g10, g11
-        # (for g^T c): each pair of rows is sliced as a (2, N) block.
-        tab = np.empty((8, N_SYMMETRIES))
-        for s, (g00, g01, g10, g11) in enumerate(SYMMETRIES):
-            tab[:, s] = (g00, g10, g01, g11, g00, g01, g10, g11)
-        self._table = tab
+        self._table = SYMMETRY_TABLE
 
     # -- construction ---------------------------------------------------------------------
     @classmethod
@@ -137,24 +136,17 @@ class CurrentBank:
         the current entirely (cheaper than evaluating zeros). Otherwise the bank is cached
         by ``(model, amplitude, length scale, grid size, spacing, bank size, seed)``, so
         every environment with the same current settings shares one bank (a few recently
-        used banks are kept). Raises ``ValueError`` if the grid does not resolve the kernel
-        (``current_grid_spacing > current_length_scale / 2``) or the torus is narrower than
-        one length scale (``current_grid_size * current_grid_spacing < current_length_scale``).
-        """
+        used banks are kept). Raises ``ValueError``, giving the allowed length scales, if
+        the grid does not resolve the kernel or the torus is narrower than 8 length scales
+        (:func:`~auv_gym.currents.torus.check_bank_grid`)."""
         if config.current_model == "none" or config.current_rms_speed == 0.0:
             return None
-        if config.current_grid_spacing > 0.5 * config.current_length_scale:
-            raise ValueError(
-                "current_grid_spacing must be in (0, current_length_scale / 2] = "
-                f"(0, {0.5 * config.current_length_scale}] to resolve the kernel; "
-                f"got {config.current_grid_spacing!r}"
-            )
-        side = config.current_grid_size * config.current_grid_spacing
-        if side < config.current_length_scale:
-            raise ValueError(
-                "current_grid_size * current_grid_spacing (the torus side) must be >= "
-                f"current_length_scale = {config.current_length_scale}; got {side}"
-            )
+        check_bank_grid(
+            config.current_grid_size,
+            config.current_grid_spacing,
+            config.current_length_scale,
+            ("current_grid_size", "current_grid_spacing", "current_length_scale"),
+        )
         return _cached_bank(
             config.current_model,
             config.current_amplitude,
@@ -164,6 +156,18 @@ class CurrentBank:
             config.current_bank_size,
             config.current_bank_seed,
         )
+
+    def __getstate__(self) -> dict[str, object]:
+        """The node currents once, without their flat view and the (unpicklable) cache."""
+        state = self.__dict__.copy()
+        del state["_flat"], state["_pair_potential"]
+        return state
+
+    def __setstate__(self, state: dict[str, object]) -> None:
+        self.__dict__.update(state)
+        self._data.flags.writeable = False
+        self._flat = self._data.reshape(-1)
+        self._pair_potential = functools.lru_cache(maxsize=2)(self._compute_pair_potential)
 
     def _pair_rng(self, pair: int) -> np.random.Generator:
         """The generator of pair ``pair`` (fields ``2 pair``, ``2 pair + 1``), fresh."""

@@ -29,6 +29,13 @@ IMAGE_REACH = 40.0
 #: Relative tolerance for negative round-off in the torus spectrum.
 SPECTRUM_NEGATIVE_TOL = 1e-12
 
+#: Smallest torus side a bank accepts, in length scales: ``n h >= 8 l``. On a narrower
+#: torus the wrapped kernel loses the SE kernel's gradient variance (the RMS speed falls
+#: to 0.99x at ``L = 4 l``, 0.79x at 2.56 l, 0.001x at ``L = l``); at ``L >= 8 l`` the
+#: sampled RMS speed is the configured one to 1e-12 and ``|k_L - k| <= 2 exp(-8) A``
+#: (3.4e-4 of the variance) at every separation on the torus.
+MIN_TORUS_LENGTH_SCALES = 8
+
 
 def _symmetry_matrix(s: int) -> tuple[int, int, int, int]:
     """Entries ``(g00, g01, g10, g11)`` of the D4 element number ``s`` (0..7).
@@ -52,6 +59,20 @@ SYMMETRIES: tuple[tuple[float, float, float, float], ...] = tuple(
     tuple(float(e) for e in _symmetry_matrix(s))  # type: ignore[misc]
     for s in range(N_SYMMETRIES)
 )
+
+
+def _symmetry_table() -> NDArray[np.float64]:
+    """``(8, 8)``, one column per symmetry: rows g00, g10 | g01, g11 (for ``q = g p``) then
+    g00, g01 | g10, g11 (for ``g^T c``); each pair of rows is sliced as a ``(2, N)`` block."""
+    tab = np.empty((8, N_SYMMETRIES))
+    for s, (g00, g01, g10, g11) in enumerate(SYMMETRIES):
+        tab[:, s] = (g00, g10, g01, g11, g00, g01, g10, g11)
+    tab.flags.writeable = False
+    return tab
+
+
+#: The bank's symmetry table (:func:`_symmetry_table`), read-only.
+SYMMETRY_TABLE = _symmetry_table()
 
 
 def symmetry_matrix(symmetry: int) -> NDArray[np.float64]:
@@ -97,6 +118,40 @@ def check_grid(n: int, spacing: float, length_scale: float) -> tuple[int, float,
             f"got {n} * {spacing} = {n * spacing}"
         )
     return n, spacing, length_scale
+
+
+def check_bank_grid(
+    n: int,
+    spacing: float,
+    length_scale: float,
+    names: tuple[str, str, str] = ("n", "spacing", "length_scale"),
+) -> None:
+    """Refuse a bank grid that does not resolve the kernel (``h > l / 2``) or a torus
+    narrower than :data:`MIN_TORUS_LENGTH_SCALES` length scales (``n h < 8 l``), on which
+    the sampled field would not have the configured RMS speed. ``names`` are the names of
+    ``n``, ``spacing`` and ``length_scale`` in the messages; each message gives the length
+    scales this grid allows."""
+    n_name, h_name, l_name = names
+    k = MIN_TORUS_LENGTH_SCALES
+    side = n * spacing
+    allowed = (
+        f"this grid allows {l_name} in [2 {h_name}, {n_name} * {h_name} / {k}] = "
+        f"[{2.0 * spacing}, {side / k}]"
+        if 2.0 * spacing <= side / k
+        else f"no {l_name} fits a grid of {n} < {2 * k} nodes per side"
+    )
+    if spacing > 0.5 * length_scale:
+        raise ValueError(
+            f"{h_name} must be in (0, {l_name} / 2] = (0, {0.5 * length_scale}] to resolve "
+            f"the kernel; got {spacing!r} ({allowed})"
+        )
+    if side < k * length_scale:
+        raise ValueError(
+            f"{n_name} * {h_name} (the torus side) must be >= {k} * {l_name} = "
+            f"{k * length_scale} for the sampled field to keep the squared-exponential "
+            f"kernel and its RMS speed; got {n} * {spacing} = {side} ({allowed}; got "
+            f"{l_name} = {length_scale!r})"
+        )
 
 
 def wrapped_kernel_1d(n: int, spacing: float, length_scale: float) -> NDArray[np.float64]:
@@ -243,8 +298,10 @@ def pair_ffts(
     out = [np.fft.fft2(w)] if potential else []
     if gradient:
         # d/dx of exp(-i kappa x) is -i kappa exp(-i kappa x); kappa_x varies along axis 1.
-        out.append(np.fft.fft2(w * (-1j * kappa[None, :])))
-        out.append(np.fft.fft2(w * (-1j * kappa[:, None])))
+        # In place: no second (n, n) complex buffer per derivative.
+        for k in (kappa[None, :], kappa[:, None]):
+            d = w * (-1j * k)
+            out.append(np.fft.fft2(d, out=d))
     return out
 
 
@@ -265,6 +322,7 @@ def iter_fields(
         for j, part in ((0, np.real), (1, np.imag)):
             if 2 * p + j < n_fields:
                 yield 2 * p + j, [part(y) for y in ys]
+        del ys  # before the next pair's FFTs: one pair in memory at a time
 
 
 def _sample(
