@@ -29,6 +29,7 @@ from auv_gym.hjb.world import (
 )
 from auv_gym.hjb.world_rollout import leg_noise, paired_difference, rollout_leg
 from auv_gym.hjb.world_solution import LegSolution
+from auv_gym.npz_archive import npz_checksum
 from baselines.classical import compensating_heading
 
 PAPER = HJBConfig()
@@ -150,7 +151,8 @@ def test_handover_roundtrips_and_version_1_files_still_read(
     meta["format_version"] = 1
     del meta["handover"]
     data["meta_json"] = np.array(json.dumps(meta, sort_keys=True))
-    data["checksum"] = np.array(LegSolution._checksum(data))
+    names = ("config_json", "meta_json", "xs", "ys", "thetas", "value", "control", "history")
+    data["checksum"] = np.array(npz_checksum(data, names))  # version 1's checksum
     old = tmp_path / "v1.npz"
     np.savez(old, **data)
     loaded = LegSolution.load(old)

@@ -1,7 +1,8 @@
 """The solved feedback: tables, interpolating queries, save and load.
 
 A solution file is a ``.npz`` archive readable with ``allow_pickle=False``: the arrays, the
-config as canonical JSON, a format version and a SHA-256 checksum over all of it, so that a
+config as canonical JSON, a format version and a SHA-256 checksum over all of it (each
+member's dtype, shape and bytes: :func:`auv_gym.npz_archive.npz_member_checksum`), so that a
 damaged file or one made for another config is refused with a clear ``ValueError``.
 Queries that need a linear solve (:meth:`HJBSolution.hitting_time`,
 :meth:`HJBSolution.feedback_cost`) are thin calls into :mod:`auv_gym.hjb.policy`; this
@@ -22,9 +23,18 @@ import numpy as np
 from auv_gym.hjb.chain import phi_grid, r_grid
 from auv_gym.hjb.config import HJBConfig
 from auv_gym.hjb.policy import evaluate_policy, expected_exit_time
-from auv_gym.io import ArchiveError, NpzArchive, npz_checksum, write_atomic
+from auv_gym.io import write_atomic
+from auv_gym.npz_archive import (
+    ArchiveAccessError,
+    ArchiveError,
+    NpyHeader,
+    NpzArchive,
+    npz_member_checksum,
+)
 
-FORMAT_VERSION = 1
+#: Version 2: the checksum covers each member's dtype and shape, and ``error_bound`` is a
+#: proven bound. Version-1 files are refused (the cache re-solves them).
+FORMAT_VERSION = 2
 _ARRAYS = ("r", "phi", "value", "control", "history")
 
 
@@ -165,8 +175,8 @@ class HJBSolution:
         return data
 
     @staticmethod
-    def _checksum(data: dict[str, np.ndarray]) -> str:
-        return npz_checksum(data, ("config_json", "meta_json", *_ARRAYS))
+    def _checksum(data: dict[str, np.ndarray], headers: dict[str, NpyHeader] | None = None) -> str:
+        return npz_member_checksum(data, ("config_json", "meta_json", *_ARRAYS), headers)
 
     def save(self, path: str | os.PathLike[str]) -> Path:
         """Write the solution to ``path`` (``.npz``) atomically; returns the path."""
@@ -181,21 +191,26 @@ class HJBSolution:
         """Read a solution written by :meth:`save`.
 
         Raises ``FileNotFoundError`` if ``path`` does not exist and one ``ValueError``
-        naming the file -- never another exception -- whatever the damage: not a readable
-        ``.npz`` (bad zip structure, corrupt compressed data, truncated, a non-``.npy``
-        member), a member missing, ``meta_json``/``config_json`` not a JSON object, a
-        metadata field missing or of the wrong type, arrays of the wrong shape or dtype
-        (checked on each member's header before its data are read), a checksum mismatch,
-        non-finite tables or controls outside ``[-1, 1]``; also for another format version
-        or (when ``config`` is given) a file made for a different config (the differing
-        fields are named).
+        naming the file -- never another exception -- for anything else: a path that
+        cannot be read (a folder, a FIFO or other special file, permission denied, a name
+        too long: the OS reason is given; nothing is opened that could block), not a
+        readable ``.npz`` (bad zip structure, corrupt compressed data, truncated, a
+        non-``.npy`` member), a member missing, ``meta_json``/``config_json`` not a JSON
+        object, a metadata field missing or of the wrong type, arrays of the wrong shape
+        or dtype (checked on each member's header before its data are read), a checksum
+        mismatch (it covers each member's dtype, byte order, Fortran order, shape and
+        bytes), non-finite tables or controls outside ``[-1, 1]``; also for another format
+        version or (when ``config`` is given) a file made for a different config (the
+        differing fields are named).
         """
         path = Path(path)
-        if not path.is_file():
-            raise FileNotFoundError(f"no HJB solution file at {path}")
         try:
             with NpzArchive(path) as archive:
                 return cls._from_archive(path, archive, config)
+        except FileNotFoundError:
+            raise FileNotFoundError(f"no HJB solution file at {path}") from None
+        except ArchiveAccessError as exc:
+            raise ValueError(f"cannot read the HJB solution file {path}: {exc}") from None
         except ArchiveError as exc:
             raise ValueError(
                 f"{path} is not a readable HJB solution file (damaged or not written by "
@@ -224,7 +239,8 @@ class HJBSolution:
         if meta.get("format_version") != FORMAT_VERSION:
             raise ValueError(
                 f"{path} has format version {meta.get('format_version')!r}; "
-                f"this auv_gym reads version {FORMAT_VERSION}"
+                f"this auv_gym reads version {FORMAT_VERSION} (solve again: "
+                "auv_gym.hjb.load_or_solve replaces an older cache file)"
             )
         try:
             file_config = HJBConfig.from_dict(stored)
@@ -232,7 +248,7 @@ class HJBSolution:
             raise _DamagedError(f"config_json is not a valid HJBConfig: {exc}") from None
         data = _read_arrays(archive, file_config)
         data.update({k: np.array(v) for k, v in texts.items()})
-        if checksum != cls._checksum(data):
+        if checksum != cls._checksum(data, archive.headers):
             raise _DamagedError("its checksum does not match its contents")
         _check_meta(meta)
         if config is not None and file_config != config:

@@ -2,8 +2,12 @@
 
 A leg file is a ``.npz`` archive readable with ``allow_pickle=False``: the grid, the tables,
 the convergence history, a JSON header (config, leg, resolution, current identity,
-convergence data, format version) and a SHA-256 checksum over all of it, so that a damaged
-file is refused with one ``ValueError`` naming it.
+convergence data, format version) and a SHA-256 checksum over all of it (each member's
+dtype, shape and bytes: :func:`auv_gym.npz_archive.npz_member_checksum`), so that a damaged file is
+refused with one ``ValueError`` naming it. Files of versions 1 and 2 (whose checksum left
+the dtype out) are still read, verified the old way, if every member's header is exactly
+what their writer produced (little-endian float64 or text, C order); their
+``error_bound`` was an estimate, not a bound, and is read as NaN.
 """
 
 from __future__ import annotations
@@ -19,11 +23,20 @@ import numpy as np
 
 from auv_gym.hjb.config import HJBConfig
 from auv_gym.hjb.world_chain import check_handover
-from auv_gym.io import ArchiveError, NpzArchive, npz_checksum, write_atomic
+from auv_gym.io import write_atomic
+from auv_gym.npz_archive import (
+    ArchiveAccessError,
+    ArchiveError,
+    NpyHeader,
+    NpzArchive,
+    npz_checksum,
+    npz_member_checksum,
+)
 
-LEG_FORMAT_VERSION = 2
+#: Version 3: the checksum covers each member's dtype and shape; ``error_bound`` is a bound.
+LEG_FORMAT_VERSION = 3
 #: Older versions still read (version 1 had no handover: the target ball, ``delta``).
-_READS_VERSIONS = (1, 2)
+_READS_VERSIONS = (1, 2, 3)
 _ARRAYS = ("xs", "ys", "thetas", "value", "control", "history")
 _META_FLOATS = ("margin", "h", "tol", "residual", "change", "error_bound", "wall_time")
 _META_INTS = ("n_theta", "sweeps", "total_sweeps", "levels")
@@ -196,8 +209,8 @@ class LegSolution:
         return data
 
     @staticmethod
-    def _checksum(data: dict[str, np.ndarray]) -> str:
-        return npz_checksum(data, ("config_json", "meta_json", *_ARRAYS))
+    def _checksum(data: dict[str, np.ndarray], headers: dict[str, NpyHeader] | None = None) -> str:
+        return npz_member_checksum(data, ("config_json", "meta_json", *_ARRAYS), headers)
 
     def save(self, path: str | os.PathLike[str]) -> Path:
         """Write the leg to ``path`` (``.npz``) atomically; returns the path."""
@@ -212,17 +225,22 @@ class LegSolution:
         """Read a leg written by :meth:`save`.
 
         ``FileNotFoundError`` if there is no file; otherwise one ``ValueError`` naming the
-        file for anything wrong with it (not a readable ``.npz``, members missing or of the
-        wrong kind or shape -- checked on each member's header before its data are read --,
-        checksum mismatch, another format version, bad metadata, non-finite tables or
-        controls outside ``[-1, 1]``).
+        file for anything wrong with it (a path that cannot be read -- a folder, a FIFO or
+        other special file, permission denied, a name too long: the OS reason is given,
+        nothing is opened that could block --, not a readable ``.npz``, members missing or
+        of the wrong kind or shape -- checked on each member's header before its data are
+        read --, checksum mismatch -- it covers each member's dtype, byte order, Fortran
+        order, shape and bytes --, another format version, bad metadata, non-finite tables
+        or controls outside ``[-1, 1]``).
         """
         path = Path(path)
-        if not path.is_file():
-            raise FileNotFoundError(f"no world-frame leg file at {path}")
         try:
             with NpzArchive(path) as archive:
                 return cls._from_archive(archive)
+        except FileNotFoundError:
+            raise FileNotFoundError(f"no world-frame leg file at {path}") from None
+        except ArchiveAccessError as exc:
+            raise ValueError(f"cannot read the world-frame leg file {path}: {exc}") from None
         except (ArchiveError, ValueError, KeyError, TypeError, OverflowError) as exc:
             raise ValueError(f"{path} is not a valid world-frame leg file: {exc}") from None
 
@@ -244,7 +262,8 @@ class LegSolution:
             )
         data = _read_arrays(archive)
         data.update({k: np.array(v) for k, v in texts.items()})
-        if checksum != cls._checksum(data):
+        version = meta["format_version"]
+        if checksum != _version_checksum(version, data, archive.headers):
             raise ValueError("its checksum does not match its contents")
         config = json.loads(texts["config_json"])
         if not isinstance(config, dict):
@@ -260,7 +279,27 @@ class LegSolution:
         fields.update({k: data[k] for k in _ARRAYS})
         if "handover" in meta:
             fields["handover"] = float(meta["handover"])
+        if version < 3:  # an estimate, not a bound
+            fields["error_bound"] = math.nan
         return cls(**fields)
+
+
+def _version_checksum(
+    version: int, data: dict[str, np.ndarray], headers: dict[str, NpyHeader]
+) -> str:
+    """The checksum a file of ``version`` must hold for ``data`` read with ``headers``.
+
+    Before version 3 it left out the dtype: such a file is read only if every member's
+    header is what its writer produced (``'<f8'`` or ``'<U'``, C order).
+    """
+    names = ("config_json", "meta_json", *_ARRAYS)
+    if version >= 3:
+        return npz_member_checksum(data, names, headers)
+    for name in names:
+        descr, fortran, _ = headers[name].fields()
+        if fortran or not (descr == "<f8" or descr.startswith("<U")):
+            raise ValueError(f"{name} has header ({descr!r}, fortran_order={fortran})")
+    return npz_checksum(data, names)
 
 
 #: Most nodes along one axis, and most sweeps in a history, read from a file.
