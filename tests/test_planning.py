@@ -169,6 +169,25 @@ def test_random_mission_raises_when_no_sea_point_is_reachable():
         )
 
 
+@pytest.mark.parametrize("method", ["greedy", "paper", "adaptive", "random"])
+@pytest.mark.parametrize("n", [3, 5])
+def test_no_method_puts_points_on_land_when_only_land_is_reachable(method, n):
+    """A land strip x in [0.8, 3.3] between start (0.3) and end (3.6): with V_R = 2 no
+    sea point is admissible (the old greedy planner put its fallback step on land)."""
+    lon, lat = np.linspace(0, 4, 41), np.linspace(0, 4, 41)
+    land = np.zeros((41, 41), bool)
+    land[:, 8:34] = True
+    field = UncertaintyField(lon, lat, np.ones((41, 41)), land)
+    kw = dict(n=n, method=method, allow_land=False, seed=1, restarts=5, schedule=SHORT, chains=2)
+    with pytest.raises(ValueError, match="land|admissible"):
+        plan_waypoints(field, [0.3, 1.7], [3.6, 2.2], **kw)
+    with pytest.raises(ValueError, match="allow_land=False"):
+        greedy_waypoints(field, [0.3, 1.7], [3.6, 2.2], n, allow_land=False)
+    # with land allowed every method plans the same problem
+    m = plan_waypoints(field, [0.3, 1.7], [3.6, 2.2], **dict(kw, allow_land=True))
+    assert is_feasible(m.waypoints, [0.3, 1.7], [3.6, 2.2], 2.0)
+
+
 def test_default_paper_call_with_allow_land_false_repairs_the_straight_guess(default_field):
     """The straight start-end segment of the default field crosses land (2 of its 13
     interior points); the default call repairs them instead of raising."""

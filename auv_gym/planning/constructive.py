@@ -187,6 +187,8 @@ def greedy_waypoints(
     the evenly spaced step towards the end. With ``rng`` and ``alpha`` in (0, 1] it picks
     uniformly among the reachable candidates of gain ``>= (1 - alpha) max gain`` instead
     (randomised greedy, GRASP-style: diverse good initial guesses for the annealing chains).
+    Where no candidate is reachable, the evenly spaced step is taken; with ``allow_land=False``
+    a ``ValueError`` is raised instead if that step is on land.
     """
     s, e = check_problem(start, end, n, d_r, v_r)
     check_range("alpha", alpha, 0.0, 1.0)
@@ -205,6 +207,12 @@ def greedy_waypoints(
         ok = (np.hypot(*(cand - prev).T) < reach) & (np.hypot(*(cand - e).T) < (n - 1 - i) * reach)
         target = prev + (e - prev) / (n - i)
         if not ok.any():
+            if not allow_land and bool(field.land_at(target[None, :])[0]):
+                raise ValueError(
+                    f"greedy_waypoints: no grid node off land within V_R = {v_r:g} of point "
+                    f"{i} from which the end stays reachable, and the evenly spaced point "
+                    f"{i + 1} of {n} is on land (allow_land=False)"
+                )
             p[i] = target
         else:
             idx = np.flatnonzero(ok)

@@ -99,6 +99,8 @@ class _Problem:
         """The :class:`Mission` of a planned ``path``, with the time since ``t_start``
         (``perf_counter``) and ``c_start`` (``process_time``) in its info."""
         bad = constraint_violations(path, self.start, self.end, self.v_r)
+        if not self.allow_land and self.field.land_at(path[1:-1]).any():
+            bad.append("interior points on land (allow_land=False)")  # pragma: no cover
         if bad:  # pragma: no cover - the planners construct feasible paths
             raise RuntimeError(f"planner {self.method!r} produced an infeasible path: {bad}")
         info = dict(
