@@ -12,9 +12,11 @@ scalar (``np.integer``, ``np.floating``, and 0-d arrays of those kinds); ``bool`
 
 from __future__ import annotations
 
+import importlib
 import math
 import numbers
 from collections.abc import Sequence
+from types import ModuleType
 from typing import Any
 
 import numpy as np
@@ -28,6 +30,8 @@ __all__ = [
     "check_memory",
     "check_range",
     "describe",
+    "missing_extra",
+    "require_extra",
 ]
 
 
@@ -167,3 +171,26 @@ def check_memory(name: str, nbytes: float, cap: float, what: str) -> None:
         raise ValueError(
             f"{name} ask for {nbytes / 2**30:.3g} GiB ({what}); the limit is {cap / 2**30:.3g} GiB"
         )
+
+
+def missing_extra(module: str, extra: str, purpose: str, exc: ImportError) -> ImportError:
+    """The ``ImportError`` for ``module`` (needed for ``purpose``) failing to import with
+    ``exc``: it names the install extra that brings it, e.g. ``rendering needs matplotlib:
+    pip install "auv_gym[plot]"``."""
+    top = module.split(".")[0]
+    return ImportError(
+        f'{purpose} needs {top}: pip install "auv_gym[{extra}]" (import failed: {exc})'
+    )
+
+
+def require_extra(module: str, extra: str, purpose: str) -> ModuleType:
+    """Import ``module`` (dotted) for ``purpose``, or raise :func:`missing_extra`'s error.
+
+    The core install (gymnasium, numpy, scipy) runs the env, the HJB solver, the planner
+    and the benchmark suite; everything heavier is optional and imported through this (or
+    under ``try``/``except ImportError`` raising :func:`missing_extra`).
+    """
+    try:
+        return importlib.import_module(module)
+    except ImportError as exc:
+        raise missing_extra(module, extra, purpose, exc) from exc

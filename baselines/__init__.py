@@ -6,7 +6,8 @@ deterministic=...) -> (action, state)``, so one evaluation harness serves all of
 The benchmark's reference agents are re-exported here, imported on first use (so that
 ``import baselines`` stays light): :class:`HJBOracleAgent` (:mod:`baselines.oracle`, the
 world-frame HJB feedback in the episode's true current), :class:`HeadingLawAgent` and
-:class:`CurrentCompensatingAgent` (:mod:`baselines.classical`).
+:class:`CurrentCompensatingAgent` (:mod:`baselines.classical`); the shipped trained models,
+:data:`SHIPPED_MODELS` and :func:`load_shipped` (:mod:`baselines.shipped`).
 """
 
 from __future__ import annotations
@@ -17,15 +18,26 @@ from typing import TYPE_CHECKING, Any
 if TYPE_CHECKING:
     from baselines.classical import CurrentCompensatingAgent, HeadingLawAgent
     from baselines.oracle import HJBOracleAgent
+    from baselines.shipped import SHIPPED_MODELS, ShippedModel, load_shipped
 
 #: Lazily re-exported names and the modules that define them.
 _LAZY = {
     "HJBOracleAgent": "baselines.oracle",
     "HeadingLawAgent": "baselines.classical",
     "CurrentCompensatingAgent": "baselines.classical",
+    "SHIPPED_MODELS": "baselines.shipped",
+    "ShippedModel": "baselines.shipped",
+    "load_shipped": "baselines.shipped",
 }
 
-__all__ = ["CurrentCompensatingAgent", "HJBOracleAgent", "HeadingLawAgent"]
+__all__ = [
+    "SHIPPED_MODELS",
+    "CurrentCompensatingAgent",
+    "HJBOracleAgent",
+    "HeadingLawAgent",
+    "ShippedModel",
+    "load_shipped",
+]
 
 
 def __getattr__(name: str) -> Any:

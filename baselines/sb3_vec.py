@@ -16,14 +16,19 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
-from stable_baselines3.common.vec_env.base_vec_env import (
-    VecEnv,
-    VecEnvIndices,
-    VecEnvObs,
-    VecEnvStepReturn,
-)
 
 import auv_gym  # noqa: F401  (registers AUVWaypoint-v0 for NativeVecEnv.make)
+from auv_gym.validation import missing_extra
+
+try:
+    from stable_baselines3.common.vec_env.base_vec_env import (
+        VecEnv,
+        VecEnvIndices,
+        VecEnvObs,
+        VecEnvStepReturn,
+    )
+except ImportError as _exc:
+    raise missing_extra("stable_baselines3", "learn", "baselines.sb3_vec", _exc) from _exc
 
 _INFO_KEYS = ("reason", "waypoints_reached", "time")
 

@@ -6,6 +6,8 @@ from typing import Any
 
 import numpy as np
 
+from auv_gym.validation import require_extra
+
 
 def draw_mission(
     ax: Any,
@@ -20,7 +22,7 @@ def draw_mission(
 ) -> None:
     """Draw currents (quiver), waypoints as dashed circles of radius ``delta`` and the
     trajectories (``{label: (T, 2) array}``) on ``ax``."""
-    import matplotlib.patches as mpatches
+    mpatches = require_extra("matplotlib.patches", "plot", "drawing a mission")
 
     pts = [np.asarray(waypoints)]
     for tr in (trajectories or {}).values():
@@ -56,8 +58,9 @@ class MissionRenderer:
     """Renders an :class:`~auv_gym.envs.waypoint.AUVWaypointEnv` to RGB or a window."""
 
     def __init__(self, human: bool = False) -> None:
-        import matplotlib
-
+        matplotlib = require_extra(
+            "matplotlib", "plot", "rendering (render_mode 'rgb_array' or 'human')"
+        )
         if not human:
             matplotlib.use("Agg", force=False)
         import matplotlib.pyplot as plt

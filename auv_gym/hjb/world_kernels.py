@@ -23,8 +23,13 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
+
+from auv_gym.validation import require_extra
+
+numba = require_extra(
+    "numba", "oracle", "the world-frame HJB oracle solver (auv_gym.hjb.solve_leg)"
+)
 
 FREE, TARGET, EDGE = 0, 1, 2
 

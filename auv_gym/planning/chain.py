@@ -19,6 +19,7 @@ from numpy.typing import NDArray
 from auv_gym.fields import UncertaintyField
 from auv_gym.planning.mission import AnnealingHistory, AnnealingSchedule
 from auv_gym.planning.objective import FloatArray
+from auv_gym.validation import require_extra
 
 #: Acceptance rate the ``"adaptive"`` method steers each chain's step size towards.
 ADAPTIVE_TARGET_ACCEPTANCE = 0.3
@@ -248,8 +249,6 @@ class Cooling:
         progress: bool = False,
         desc: str = "annealing",
     ) -> None:
-        from tqdm.auto import tqdm
-
         self.schedule = schedule
         self.t_min = schedule.t_min
         self.max_attempts = schedule.max_attempts
@@ -266,9 +265,10 @@ class Cooling:
         self.frozen = False
         self._cold_levels = 0
         self.history = AnnealingHistory([], [], [], [], [])
-        self._bar = tqdm(
-            total=schedule.n_levels, desc=desc, disable=not progress, mininterval=0.5, leave=False
-        )
+        self._bar: Any = None
+        if progress:
+            tqdm = require_extra("tqdm.auto", "learn", "the planner's progress bar").tqdm
+            self._bar = tqdm(total=schedule.n_levels, desc=desc, mininterval=0.5, leave=False)
 
     def begin_attempt(self, energy: float) -> int:
         """Count the next attempt, first ending the level if it is full; ``energy`` is the
@@ -298,7 +298,8 @@ class Cooling:
         """Record the last level (unless frozen, where it is recorded) and return the history."""
         if not self.frozen:
             self._record(energy)
-        self._bar.close()
+        if self._bar is not None:
+            self._bar.close()
         return self.history
 
     def _record(self, energy: float) -> None:
@@ -323,7 +324,8 @@ class Cooling:
         self.tau *= self.schedule.cooling
         self.n_attempts = self.n_success = 1
         self.level_attempts = self.level_accepted = 0
-        self._bar.update(1)
+        if self._bar is not None:
+            self._bar.update(1)
 
 
 @dataclass

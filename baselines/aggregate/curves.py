@@ -40,6 +40,8 @@ from typing import Any
 
 import numpy as np
 
+from auv_gym.validation import require_extra
+
 #: A checkpoint sidecar ``<algo>_<n>_steps.json``.
 SIDECAR = re.compile(r"^(?P<algo>[a-z0-9]+)_(?P<steps>[0-9]+)_steps\.json$")
 #: The band kinds of :func:`combine`.
@@ -355,8 +357,7 @@ def write_curves(
     """Load, group and combine ``runs``; write one PNG per setting and one CSV per group
     (:func:`output_paths`) into ``out_dir``, each atomically. Every check comes first:
     a ``ValueError`` names a bad run file, or the first output that exists unless ``force``."""
-    import matplotlib
-
+    matplotlib = require_extra("matplotlib", "plot", "learning-curve figures")
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 

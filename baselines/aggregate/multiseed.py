@@ -26,6 +26,7 @@ from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import IO, Any
 
+from auv_gym.validation import require_extra
 from baselines.aggregate.table import SEED_SUFFIX, ScoreTable, merge, read_report, split_agent
 from baselines.evaluation.agents import ORACLE_AGENT, REFERENCE_AGENT
 
@@ -64,8 +65,7 @@ def _record(model: Path) -> dict[str, Any]:
 def model_agent(name: str, model: str | os.PathLike[str]) -> Any:
     """An :class:`~baselines.evaluation.Agent` of a saved SB3 PPO / SAC / TD3 model; the
     algorithm and observation from its record ``model.json`` (else the name, the space)."""
-    import stable_baselines3 as sb3
-
+    sb3 = require_extra("stable_baselines3", "learn", "a saved SB3 model")
     from baselines.evaluation.agents import Agent
 
     path = Path(model)

@@ -24,6 +24,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from auv_gym.config import AUVConfig
+from auv_gym.validation import require_extra
 
 #: Name of the agent the paired differences are taken against by default (the blind HJB).
 REFERENCE_AGENT = "HJB"
@@ -141,9 +142,8 @@ class Agent:
         (:data:`OBS_FIELDS_PREFIXES`); without a record it is inferred from the model's
         observation space.
         """
-        from stable_baselines3 import PPO
-
-        model = PPO.load(str(path), device="cpu")
+        sb3 = require_extra("stable_baselines3", "learn", "a saved PPO model")
+        model = sb3.PPO.load(str(path), device="cpu")
         obs_mode, obs_config = _recorded_observation(Path(path))
         agent = cls.fixed(name, model, obs_mode)
         return cls(agent.name, agent.obs_mode, agent.build, f"PPO {Path(path).name}", obs_config)

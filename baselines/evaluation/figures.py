@@ -12,13 +12,13 @@ from typing import Any
 import numpy as np
 
 from auv_gym.io import write_atomic
+from auv_gym.validation import require_extra
 from baselines.evaluation.agents import REFERENCE_AGENT
 from baselines.evaluation.records import Evaluation
 
 
 def _pyplot() -> Any:
-    import matplotlib
-
+    matplotlib = require_extra("matplotlib", "plot", "evaluation figures")
     matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
 

@@ -32,7 +32,7 @@ import numpy as np
 import auv_gym  # noqa: F401  (registers AUVWaypoint-v0)
 from auv_gym.config import AUVConfig
 from auv_gym.envs.common import coerce_mission
-from auv_gym.validation import check_int
+from auv_gym.validation import check_int, require_extra
 from baselines.evaluation.agents import FIG6_SETTINGS, Agent, Predictor, Setting, as_agent
 from baselines.evaluation.missions import mission_kind
 from baselines.evaluation.records import (
@@ -403,6 +403,5 @@ def evaluate(
 
 
 def _progress_bar(total: int) -> Any:
-    from tqdm.auto import tqdm
-
+    tqdm = require_extra("tqdm.auto", "learn", "the evaluation progress bar").tqdm
     return tqdm(total=total, desc="evaluate", unit="run")

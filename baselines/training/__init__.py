@@ -13,6 +13,15 @@
 
 from __future__ import annotations
 
+from auv_gym.validation import missing_extra
+
+try:  # one clear message for every training module
+    import stable_baselines3  # noqa: F401
+    import torch  # noqa: F401
+    import yaml  # noqa: F401
+except ImportError as _exc:
+    raise missing_extra(_exc.name or "stable_baselines3", "learn", "training", _exc) from _exc
+
 from baselines.training.args import TrainArgs, TrainResult, args_parser
 from baselines.training.artifacts import (
     MODELS_DIR,

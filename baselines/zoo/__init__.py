@@ -41,7 +41,12 @@ import os
 from pathlib import Path
 from typing import Any
 
-import yaml
+from auv_gym.validation import missing_extra
+
+try:
+    import yaml
+except ImportError as _exc:
+    raise missing_extra("yaml", "learn", "the zoo files (baselines.zoo)", _exc) from _exc
 
 #: The env id the zoo files are keyed by.
 ENV_ID = "AUVWaypoint-v0"
