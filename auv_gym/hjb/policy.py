@@ -9,7 +9,8 @@ Under a fixed feedback ``u(x)`` the chain's cost-to-go solves the sparse linear 
 - :class:`PolicyEvaluator` -- successive solves for policy iteration that reuse one LU as
   a GMRES preconditioner (:func:`gmres`) while few controls change;
 - :func:`evaluate_policy` -- the cost-to-go of a feedback table (eq. 9 on the chain) and
-  :func:`expected_exit_time` -- ``E[T]`` by the backward Kolmogorov equation (Fig. 5).
+  :func:`expected_exit_time` -- ``E[T]`` by the backward Kolmogorov equation (Fig. 5);
+- :func:`value_error_bound` -- a proven bound on ``max |V - V*|`` for a value table.
 
 Nothing here depends on the solution or the solvers modules (import order
 ``config -> chain -> policy -> solution -> solvers -> cache``).
@@ -23,7 +24,16 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from auv_gym.hjb.chain import boundary_values, pad_rows, policy_system
+from auv_gym.hjb.chain import (
+    boundary_values,
+    pad_rows,
+    phi_grid,
+    policy_system,
+    r_grid,
+    residual_excess,
+    sup_error_bound,
+    transitions,
+)
 from auv_gym.hjb.config import HJBConfig
 
 __all__ = [
@@ -36,6 +46,8 @@ __all__ = [
     "evaluate_policy",
     "expected_exit_time",
     "gmres",
+    "min_step_cost",
+    "value_error_bound",
     "nested_dissection_order",
     "policy_system",
 ]
@@ -272,3 +284,57 @@ def expected_exit_time(config: HJBConfig, control: np.ndarray) -> np.ndarray:
     there); returns an ``(n_r + 1, n_phi)`` table (Fig. 5 under the optimal feedback).
     """
     return evaluate_policy(config, control, running_cost=1.0, boundary=(0.0, 0.0))
+
+
+def min_step_cost(config: HJBConfig) -> float:
+    """Least cost of one chain step at an interior node, over every ``|u| <= 1``:
+    ``min (1 + eps u^2) dt(x, u) >= min_x min(dt(x, +1), dt(x, -1))`` (``Q`` is convex in
+    ``u``, so ``dt`` is smallest at ``|u| = 1``)."""
+    r = r_grid(config)[1:-1, None]
+    phi = phi_grid(config)[None, :]
+    return float(min(np.min(transitions(config, r, phi, u).dt) for u in (-1.0, 1.0)))
+
+
+def _step_gap(config: HJBConfig, control: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, ...]:
+    """``(T_u W - W, A, rhs)`` at the interior nodes (flattened) for a control table."""
+    a, rhs = policy_system(config, control)
+    return (rhs - a @ w) / a.diagonal(), a, rhs
+
+
+def value_error_bound(
+    config: HJBConfig,
+    value: np.ndarray,
+    control: np.ndarray,
+    greedy: np.ndarray | None = None,
+    exact: bool = False,
+) -> float:
+    """A proven bound on ``max |V - V*|``, ``V*`` the chain's fixed point (eq. 20).
+
+    ``value`` and ``control`` are ``(n_r + 1, n_phi)`` tables: ``control`` is a policy
+    ``mu`` (its values in the control set), ``greedy`` the greedy policy of ``value``
+    (default: ``control``). With ``exact=False`` (value iteration) ``mu``'s value
+    ``J_mu`` is computed by one sparse LU solve and ``V* <= J_mu`` bounds the error from
+    above (tight: value iteration from ``V = 0`` stays below ``V*``); with ``exact=True``
+    (policy iteration) ``value`` is ``mu``'s own value and only its round-off enters. The
+    round-off of ``J_mu`` and the side ``V - V*`` are bounded through the residuals and
+    the least step cost (:func:`auv_gym.hjb.chain.residual_excess`,
+    :func:`auv_gym.hjb.chain.sup_error_bound`); ``inf`` where ``mu`` may be improper.
+    """
+    v = np.asarray(value, dtype=np.float64)[1:-1].ravel()
+    ctl = np.asarray(control, dtype=np.float64)[1:-1]
+    c_min = min_step_cost(config)
+    gap, a, rhs = _step_gap(config, ctl, v)
+    g_gap = gap if greedy is None else _step_gap(config, np.asarray(greedy)[1:-1], v)[0]
+    rho_minus = float(np.max(-g_gap))
+    if exact:
+        w, w_gap = v, gap
+    else:
+        try:
+            w = PolicyLU(a, (config.n_r - 1, config.n_phi)).solve(rhs)
+        except RuntimeError:  # a singular matrix: mu is improper
+            return float("inf")
+        w_gap = (rhs - a @ w) / a.diagonal()
+    if not np.all(np.isfinite(w)):
+        return float("inf")
+    upper = (w - v) + residual_excess(w, float(np.max(w_gap)), c_min)
+    return sup_error_bound(v, upper, rho_minus, c_min)

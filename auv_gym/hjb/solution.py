@@ -58,8 +58,10 @@ class HJBSolution:
     - ``control`` -- ``(n_r + 1, n_phi)``: minimising control of eq. 20 in ``[-1, 1]``
       (absorbing rows copy their interior neighbour).
     - ``method``, ``iterations`` (sweeps or policies), ``residual`` (final sup-norm Bellman
-      residual ``max |min_u T_u V - V|``), ``error_bound`` (value iteration's a posteriori
-      error estimate, 0 for policy iteration), ``wall_time`` (s), ``history`` (per
+      residual ``max |min_u T_u V - V|``), ``error_bound`` (a proven bound on the iteration
+      error ``max |V - V*|`` to the chain's fixed point, from the greedy policy's value and
+      the residuals: :func:`auv_gym.hjb.policy.value_error_bound`; round-off for policy
+      iteration), ``wall_time`` (s), ``history`` (per
       iteration: the change for value iteration, the Bellman residual for policy iteration).
     """
 

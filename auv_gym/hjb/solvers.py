@@ -22,15 +22,15 @@ cached entry.
   stops changing is then evaluated exactly and checked once more, so every grid ends at
   the exact fixed point (Bellman residual at round-off, ~1e-13).
 
-Value iteration's stopping rule bounds the change, not the error: near the fixed point the
-error is about ``change / (1 - lambda)``, where ``lambda`` is the contraction factor of a
-sweep (estimated from the ratio of successive changes and reported as
-``HJBSolution.error_bound``).
+Value iteration's stopping rule bounds the change, not the error: with an absorbing
+boundary a sweep contracts by a factor close to 1, and at ``tol=0.01`` the value is ~20
+off while the change is 0.01. ``HJBSolution.error_bound`` is a proven bound instead
+(:func:`auv_gym.hjb.policy.value_error_bound`): the greedy policy's value, one sparse LU
+solve, bounds ``V*`` from above, and the residuals with the least step cost bound the rest.
 """
 
 from __future__ import annotations
 
-import math
 import sys
 import time
 from collections.abc import Callable
@@ -61,6 +61,7 @@ from auv_gym.hjb.policy import (
     evaluate_policy,
     expected_exit_time,
     nested_dissection_order,
+    value_error_bound,
 )
 from auv_gym.hjb.solution import HJBSolution
 
@@ -232,16 +233,6 @@ def _initial_value(config: HJBConfig) -> np.ndarray:
     return pad_rows(config, np.zeros((config.n_r - 1, config.n_phi)))
 
 
-def _contraction_bound(history: list[float]) -> float:
-    """A posteriori error estimate ``change * lambda / (1 - lambda)`` from the last changes."""
-    if len(history) < 20 or history[-1] == 0.0:
-        return history[-1] if history else 0.0
-    lam = (history[-1] / history[-11]) ** 0.1
-    if not lam < 1.0:
-        return math.inf
-    return history[-1] * lam / (1.0 - lam)
-
-
 # -- policy iteration -------------------------------------------------------------------------
 def _coarse(config: HJBConfig) -> HJBConfig:
     return config.replace(n_r=max(2, config.n_r // 2), n_phi=max(4, 2 * (config.n_phi // 4)))
@@ -333,9 +324,9 @@ def _value_iteration(
     split: ControlSplit,
     report: ProgressFn | None,
     max_iterations: int,
-) -> tuple[np.ndarray, np.ndarray, int, list[float], float, float]:
+) -> tuple[np.ndarray, np.ndarray, int, list[float], float]:
     """Jacobi or red-black sweeps from :func:`_initial_value`; returns ``(V, control index,
-    sweeps, history, residual, error bound)``."""
+    sweeps, history, residual)``."""
     value = _initial_value(config)
     sweep = _jacobi_sweep(split) if method == "value_iteration" else _red_black_sweep(config, split)
     iterations, history = _value_iteration_loop(
@@ -343,7 +334,7 @@ def _value_iteration(
     )
     index = greedy_control_index(config, value, split)
     residual = float(np.max(np.abs(bellman_candidates(split, value).min(axis=0) - value[1:-1])))
-    return value, index, iterations, history, residual, _contraction_bound(history)
+    return value, index, iterations, history, residual
 
 
 # -- entry point ------------------------------------------------------------------------------
@@ -376,12 +367,14 @@ def solve_hjb(
         value, index, iterations, history, residual = _policy_iteration(
             config, report, max_iterations or 200, split
         )
-        error_bound = 0.0
         index = np.concatenate([index[:1], index, index[-1:]])  # absorbing rows: neighbour's
+        greedy = control_set(config)[greedy_control_index(config, value, split)]
+        error_bound = value_error_bound(config, value, control_set(config)[index], greedy, True)
     else:
-        value, index, iterations, history, residual, error_bound = _value_iteration(
+        value, index, iterations, history, residual = _value_iteration(
             config, str(method), split, report, max_iterations or 10_000_000
         )
+        error_bound = value_error_bound(config, value, control_set(config)[index])
     return HJBSolution(
         config=config,
         r=r_grid(config),

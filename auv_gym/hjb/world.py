@@ -42,8 +42,11 @@ Solver: Gauss–Seidel sweeps in the order of the characteristics (per heading, 
 vehicle's velocity; headings alternately forward and backward), coarse to fine (the leg is
 first solved with ``2 h`` and ``n_theta / 2``, recursively down to ``h >= COARSE_H``, and
 each solution interpolated as the next grid's start). The finest grid stops when a
-sweep's sup-norm change is below ``tol``; its error is about ``change * lam / (1 - lam)``
-with ``lam`` the contraction factor per sweep, reported as ``error_bound``.
+sweep's sup-norm change is below ``tol``. ``error_bound`` is a proven bound on the
+iteration error ``max |V - V*|`` from the final Bellman residual
+(:func:`auv_gym.hjb.world_chain.leg_error_bound`: about ``residual * V / c_min``, ``c_min``
+the least cost of a chain step); the change itself bounds nothing (a sweep contracts by a
+factor close to 1).
 
 Defaults, chosen:
 
@@ -69,9 +72,9 @@ Defaults, chosen:
   relative one 1.1 % at zero current with 32 headings and 1.3 % in a GP current with 64,
   in a few long episodes); the relative chain resolves it exactly.
 - ``h = 0.05`` where ``sigma^2 / v > 0.1`` (``sigma = 0.25``): see :func:`default_h`.
-- ``tol = 1e-6``: the measured contraction factor of a sweep near convergence is about
-  0.85-0.9, so the iteration error (``error_bound``) is about 1e-5 (1e-6 of ``V``), far
-  below the discretisation error (1-3 %, mostly the delta-ball resolved by nodes).
+- ``tol = 1e-6``: the proven iteration error bound (``error_bound``) is then of the order
+  1e-3 (1e-4 of ``V``), below the discretisation error (1-3 %, mostly the delta-ball
+  resolved by nodes).
 """
 
 from __future__ import annotations
@@ -96,6 +99,7 @@ from auv_gym.hjb.world_chain import (
     handover_values,
     initial_value,
     kernel_args,
+    leg_error_bound,
     leg_grid,
     world_transitions,
 )
@@ -160,16 +164,6 @@ def _blind_for(config: HJBConfig, blind: Any) -> Any:
     if any(getattr(blind.config, f) != getattr(config, f) for f in physics):
         raise ValueError(f"blind must be the HJBSolution of the leg's physics ({physics})")
     return blind
-
-
-def contraction_bound(history: list[float]) -> float:
-    """``change * lam / (1 - lam)`` with ``lam`` from the last ten changes (inf if >= 1)."""
-    if not history:
-        return math.nan
-    if len(history) < 12 or history[-1] == 0.0:
-        return history[-1]
-    lam = (history[-1] / history[-11]) ** 0.1
-    return history[-1] * lam / (1.0 - lam) if lam < 1.0 else math.inf
 
 
 def _iterate(
@@ -307,7 +301,7 @@ def _solve_level(
         levels=1 if previous is None else previous.levels + 1,
         change=history[-1],
         residual=float(residual),
-        error_bound=contraction_bound(history),
+        error_bound=leg_error_bound(value, args, float(residual)),
         wall_time=time.perf_counter() - t0,
         history=np.asarray(history, dtype=np.float64),
         handover=handover,

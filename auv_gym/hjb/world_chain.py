@@ -15,6 +15,7 @@ import numpy as np
 
 from auv_gym.dynamics import relative_coordinates
 from auv_gym.hjb import world_kernels as kern
+from auv_gym.hjb.chain import residual_excess, sup_error_bound
 from auv_gym.hjb.config import HJBConfig
 
 CurrentFn = Callable[[np.ndarray, np.ndarray], tuple[Any, Any]]
@@ -218,6 +219,29 @@ def kernel_args(config: HJBConfig, grid: LegGrid, h: float) -> tuple[Any, ...]:
         1.0 / (config.rho_min * h_t),
         float(config.epsilon),
     )
+
+
+def leg_error_bound(value: np.ndarray, args: tuple[Any, ...], residual: float) -> float:
+    """A proven bound on ``max |V - V*|`` over the free nodes of a leg's table, from its
+    Bellman residual ``max |min_u T_u V - V|`` (:func:`world_kernels.residual_and_control`).
+
+    A step costs ``(1 + eps u^2) / D(u) >= 1 / max (Q0 + a)`` (the time step of the chain,
+    running cost at least 1); :func:`auv_gym.hjb.chain.residual_excess` and
+    :func:`auv_gym.hjb.chain.sup_error_bound` turn the residual into the bound (about
+    ``residual * V / c_min``, ``V / c_min`` bounding the expected steps to absorption).
+    """
+    fixed, cx, cy, cos_t, sin_t, v, d, inv_h, a = args[:9]
+    free = fixed == kern.FREE
+    if not np.any(free):
+        return 0.0
+    q_max = max(
+        float(np.max(np.abs(v * c + cx[free]) + np.abs(v * s + cy[free])))
+        for c, s in zip(cos_t, sin_t, strict=True)
+    )
+    c_min = 1.0 / (4.0 * d + q_max * inv_h + a)
+    free_values = value[:, free]
+    upper = residual_excess(free_values, residual, c_min)
+    return sup_error_bound(free_values, upper, residual, c_min)
 
 
 def initial_value(

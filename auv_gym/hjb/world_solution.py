@@ -96,8 +96,8 @@ class LegSolution:
     - Convergence: ``sweeps`` (Gauss–Seidel sweeps on the finest grid), ``total_sweeps``
       (all levels), ``levels`` (grids solved, coarse to fine), ``tol`` (stopping change),
       ``change`` (last sweep's sup-norm change), ``residual`` (``max |min_u T_u V - V|``),
-      ``error_bound`` (``change * lam / (1 - lam)``, ``lam`` the measured contraction
-      factor of a sweep), ``wall_time`` (s), ``history`` (finest-grid changes per sweep).
+      ``error_bound`` (a proven bound on ``max |V - V*|`` from the residual:
+      :func:`auv_gym.hjb.world_chain.leg_error_bound`; NaN for files before version 3), ``wall_time`` (s), ``history`` (finest-grid changes per sweep).
     """
 
     config: HJBConfig
