@@ -41,3 +41,18 @@ if "AUVWaypoint-v0" not in registry:
         entry_point="auv_gym.envs.waypoint:AUVWaypointEnv",
         vector_entry_point="auv_gym.envs.vector:AUVWaypointVectorEnv",
     )
+
+# AUVInformative-v0 and its budget tiers (docs/MODEL.md §6); the budgets live in
+# auv_gym.envs.informative_config.BUDGET_TIERS (kept in step by tests/test_informative_env.py).
+for _id, _budget in (
+    ("AUVInformative-Short-v0", 40.0),
+    ("AUVInformative-v0", 80.0),
+    ("AUVInformative-Long-v0", 120.0),
+):
+    if _id not in registry:
+        register(
+            id=_id,
+            entry_point="auv_gym.envs.informative:AUVInformativeEnv",
+            vector_entry_point="auv_gym.envs.informative_vector:AUVInformativeVectorEnv",
+            kwargs={"time_budget": _budget},
+        )

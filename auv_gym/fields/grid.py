@@ -88,20 +88,24 @@ def vector_lookup(
     nearest: bool,
     fill: Any,
     assume_inside: bool = False,
-) -> Callable[[FloatArray, FloatArray], NDArray[Any]]:
+) -> Callable[..., NDArray[Any]]:
     """The rule for coordinate arrays ``x, y`` (any equal shapes): ``f(x, y)`` is ``table``
     (``(ny, nx)``) interpolated bilinearly in each point's cell, or at the cell's nearest
     node when ``nearest``, and ``fill`` outside; NaN raises ``ValueError``.
 
     ``assume_inside=True``: the caller guarantees every point is inside (so none is NaN);
     the inside test and the clipping of ``tx, ty`` are skipped.
+
+    ``table`` may also be a stack ``(F, ny, nx)`` of tables on the same axes; then
+    ``f(x, y, offset)`` reads table ``f`` where ``offset = f * ny * nx`` (an integer array
+    of the points' shape), by the same arithmetic as a single table.
     """
     nx, flat = lon_axis.size, table.ravel()
     bounds = (float(lon_axis[0]), float(lon_axis[-1]), float(lat_axis[0]), float(lat_axis[-1]))
     cell_x, cell_y = _cell_finder(lon_axis), _cell_finder(lat_axis)
     lon, lat = lon_axis, lat_axis
 
-    def lookup(x: FloatArray, y: FloatArray) -> NDArray[Any]:
+    def lookup(x: FloatArray, y: FloatArray, offset: Any = None) -> NDArray[Any]:
         inside = None if assume_inside else inside_box(bounds, x, y)
         i, j = cell_x(x), cell_y(y)
         tx = np.asarray((x - lon[i]) / (lon[i + 1] - lon[i]))
@@ -111,6 +115,8 @@ def vector_lookup(
                 np.maximum(t, 0.0, out=t)
                 np.minimum(t, 1.0, out=t)
         k = j * nx + i
+        if offset is not None:
+            k = k + offset
         if nearest:
             out = flat[k + (tx >= 0.5) + nx * (ty >= 0.5)]
         else:

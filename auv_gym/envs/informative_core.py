@@ -1,0 +1,207 @@
+"""The batched state and step of ``AUVInformative-v0`` (MODEL.md §6), shared by the single
+and the vector env (the single env is this core with one vehicle, so the two agree by
+construction).
+
+Measurement sites are kept in a ``(n, capacity, 2)`` array with a count per vehicle; a
+step tests every vehicle against its last site and only the few farther than ``D_R`` from
+it against all their sites, in one array operation (no Python loop over vehicles).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from auv_gym.currents import PLACEMENT_DRAWS
+from auv_gym.dynamics import (
+    NUMPY,
+    euler_maruyama_step,
+    relative_coordinates,
+    world_to_vehicle_frame,
+    wrap_angle,
+)
+from auv_gym.envs.common import bank_for
+from auv_gym.envs.informative_config import InformativeConfig
+from auv_gym.envs.informative_fields import FieldBank, draw_endpoints
+from auv_gym.envs.informative_obs import Observer
+
+RUNNING, REACHED, LAND, OUT, BUDGET = 0, 1, 2, 3, 4
+REASONS = np.array(["", "reached", "land", "out_of_bounds", "budget"], dtype=object)
+#: Coordinates of unused site slots: far from every position, so never the nearest.
+_FAR = 1e30
+
+
+class InformativeCore:
+    """``n`` vehicles' state; ``reset_one`` starts an episode, ``step`` advances all."""
+
+    def __init__(
+        self, n: int, config: InformativeConfig, fields: FieldBank, endpoints: Any
+    ) -> None:
+        self.n, self.config, self.fields = n, config, fields
+        self.phys = phys = config.physics
+        self.currents = bank_for(phys)
+        self.fixed = (
+            None if endpoints is None else (np.asarray(endpoints[0]), np.asarray(endpoints[1]))
+        )
+        self.observer = Observer(n, config, fields)
+        self.rngs: list[np.random.Generator] = [np.random.default_rng() for _ in range(n)]
+        self.noise_states: list[Any] = [None] * n
+        z = np.zeros
+        self.x, self.y, self.theta, self.cx, self.cy = z(n), z(n), z(n), z(n), z(n)
+        self.start, self.end = z((n, 2)), z((n, 2))
+        self.field = z(n, dtype=np.intp)
+        self.placement = (z(n, dtype=np.int64), z(n), z(n), z(n, dtype=np.int64))
+        self.steps = z(n, dtype=np.int64)
+        self.reason = z(n, dtype=np.int64)
+        self.total, self.pending, self.count = z(n), z(n), z(n, dtype=np.int64)
+        self.sites = np.full((n, 16, 2), _FAR)
+        self.ar = np.arange(n)
+        c = phys.noise_chunk
+        self.noise = z((n, c, phys.n_substeps, 2))
+        self.noise_pos = np.full(n, c, dtype=np.int64)
+
+    # -- reset ----------------------------------------------------------------------------
+    def reset_one(self, i: int, heading: float | None = None) -> None:
+        """Start sub-environment ``i``'s next episode (see :meth:`reset_many`)."""
+        self.reset_many(np.array([i]), None if heading is None else [heading])
+
+    def reset_many(self, idx: NDArray[np.intp], headings: Any = None) -> None:
+        """Start the next episode of each sub-environment in ``idx`` from its own generator
+        (MODEL.md §6 order: field and endpoints, heading, current placement; then the
+        noise); ``headings`` (one per entry, or ``None``) replace the drawn headings."""
+        for m, i in enumerate(idx):
+            rng = self.rngs[i]
+            index, s, e = draw_endpoints(rng, self.fields, self.config)
+            drawn = float(rng.uniform(-math.pi, math.pi))
+            if self.currents is not None:
+                for arr, val in zip(self.placement, self.currents.draw_placement(rng), strict=True):
+                    arr[i] = val
+            else:
+                rng.random(PLACEMENT_DRAWS)
+            self.noise_states[i] = rng.bit_generator.state
+            self.field[i] = index
+            self.start[i], self.end[i] = (s, e) if self.fixed is None else self.fixed
+            self.theta[i] = drawn if headings is None else headings[m]
+        self.theta[idx] = wrap_angle(self.theta[idx])
+        self.x[idx], self.y[idx] = self.start[idx, 0], self.start[idx, 1]
+        self.steps[idx] = 0
+        self.reason[idx] = RUNNING
+        self.noise_pos[idx] = self.phys.noise_chunk
+        self.sites[idx] = _FAR
+        self.sites[idx, 0] = self.start[idx]
+        self.count[idx] = 1
+        gain = self.fields.value(self.field[idx], self.x[idx], self.y[idx])
+        self.total[idx] = self.pending[idx] = gain
+        self.cx[idx], self.cy[idx] = self._current(idx)
+        self.observer.reset_many(idx, self.field[idx], self.x[idx], self.y[idx])
+
+    def _current(self, idx: Any) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        if self.currents is None:
+            return np.zeros(np.size(idx)), np.zeros(np.size(idx))
+        pi, sx, sy, sym = (a[idx] for a in self.placement)
+        return self.currents.velocity(pi, sx, sy, sym, self.x[idx], self.y[idx], check=False)
+
+    # -- step -----------------------------------------------------------------------------
+    def step(self, u: NDArray[np.float64], active: NDArray[np.bool_]) -> tuple[Any, Any]:
+        """Advance every vehicle (inactive ones too: the caller resets them); returns
+        ``(reward, gain)`` per vehicle and sets ``reason``."""
+        phys = self.phys
+        noise = self._next_noise(active)
+        x, y, th = self.x, self.y, self.theta
+        for s in range(phys.n_substeps):
+            x, y, th = euler_maruyama_step(
+                x, y, th, u, self.cx, self.cy, noise[:, s, 0], noise[:, s, 1],
+                v=phys.v, sigma=phys.sigma, rho_min=phys.rho_min, dt=phys.substep_dt, xp=NUMPY,
+            )  # fmt: skip
+            if self.currents is not None:
+                pi, sx, sy, sym = self.placement
+                self.cx, self.cy = self.currents.velocity(pi, sx, sy, sym, x, y, check=False)
+        self.x, self.y, self.theta = x, y, wrap_angle(th)
+        self.steps += 1
+        failed = self._check_failures()
+        gain = self._measure(~failed)
+        reached = ~failed & (np.hypot(self.end[:, 0] - x, self.end[:, 1] - y) <= phys.delta)
+        self.reason[reached] = REACHED
+        budget = ~failed & ~reached & (self.steps >= self.config.max_steps)
+        self.reason[budget] = BUDGET
+        failed |= budget
+        reward = gain + self.pending
+        self.pending[:] = 0.0
+        reward[failed] -= self.total[failed]
+        lam = self.config.energy_weight
+        if lam:
+            reward -= lam * (1.0 + phys.epsilon * u * u) * phys.dt
+        return reward, gain
+
+    def _check_failures(self) -> NDArray[np.bool_]:
+        x, y = self.x, self.y
+        out = ~self.fields.inside(x, y)
+        self.reason[out] = OUT
+        land = self.fields.land(self.field, x, y) & ~out
+        if land.any():
+            r = self.config.harbour_radius
+            near = (np.hypot(x - self.start[:, 0], y - self.start[:, 1]) <= r) | (
+                np.hypot(x - self.end[:, 0], y - self.end[:, 1]) <= r
+            )
+            land &= ~near
+            self.reason[land] = LAND
+        return out | land
+
+    def _measure(self, ok: NDArray[np.bool_]) -> NDArray[np.float64]:
+        """Add a site where the new position is farther than ``d_r`` from every site."""
+        d_r = self.config.d_r
+        last = self.sites[self.ar, self.count - 1]
+        far = ok & (np.hypot(self.x - last[:, 0], self.y - last[:, 1]) > d_r)
+        gain = np.zeros(self.n)
+        if not far.any():
+            return gain
+        idx = np.flatnonzero(far)
+        used = int(self.count[idx].max())
+        s = self.sites[idx, :used]
+        d = np.hypot(s[..., 0] - self.x[idx, None], s[..., 1] - self.y[idx, None])
+        new = idx[d.min(axis=1) > d_r]
+        if new.size == 0:
+            return gain
+        if int(self.count[new].max()) >= self.sites.shape[1]:
+            grown = np.full((self.n, 2 * self.sites.shape[1], 2), _FAR)
+            grown[:, : self.sites.shape[1]] = self.sites
+            self.sites = grown
+        self.sites[new, self.count[new], 0] = self.x[new]
+        self.sites[new, self.count[new], 1] = self.y[new]
+        self.count[new] += 1
+        gain[new] = self.fields.value(self.field[new], self.x[new], self.y[new])
+        self.total[new] += gain[new]
+        self.observer.add_sites(new, self.x[new], self.y[new])
+        return gain
+
+    def _next_noise(self, active: NDArray[np.bool_]) -> NDArray[np.float64]:
+        phys = self.phys
+        c = phys.noise_chunk
+        exhausted = (self.noise_pos >= c) & active
+        if exhausted.any():
+            shape = (c, phys.n_substeps, 2)
+            for i in np.flatnonzero(exhausted):
+                self.noise[i] = self.rngs[i].standard_normal(c * phys.n_substeps * 2).reshape(shape)
+            self.noise_pos[exhausted] = 0
+        rows = self.ar * c + np.minimum(self.noise_pos, c - 1)
+        self.noise_pos += 1
+        return self.noise.reshape(self.n * c, phys.n_substeps, 2).take(rows, axis=0)
+
+    # -- observation ----------------------------------------------------------------------
+    def state_features(self) -> NDArray[np.float64]:
+        """``(n, 9)``: r, phi, time left, current (forward, left) / v, position in the box,
+        cos and sin of the heading (MODEL.md §6)."""
+        r, phi = relative_coordinates(self.x, self.y, self.theta, self.end[:, 0], self.end[:, 1])
+        cf, cl = world_to_vehicle_frame(self.cx, self.cy, self.theta)
+        x0, x1, y0, y1 = self.fields.bounds
+        left = 1.0 - self.steps / self.config.max_steps
+        v = self.phys.v
+        cols = (r, phi, left, cf / v, cl / v, (self.x - x0) / (x1 - x0), (self.y - y0) / (y1 - y0),
+                np.cos(self.theta), np.sin(self.theta))  # fmt: skip
+        return np.stack(cols, axis=1)
+
+    def observe(self, copy: bool = True) -> Any:
+        return self.observer.observe(self.state_features(), self.x, self.y, self.theta, copy)
