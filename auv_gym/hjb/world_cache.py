@@ -1,8 +1,10 @@
 """World-frame legs cached on disk by (config, leg, current identity, resolution).
 
 The folder is :func:`auv_gym.hjb.cache.default_cache_dir` (``$AUV_GYM_CACHE/hjb`` or
-``~/.cache/auv_gym/hjb``), files ``leg-<hash>.npz`` written atomically; a damaged file is
-reported on stderr and replaced by a fresh solve.
+``~/.cache/auv_gym/hjb``), files ``leg-<hash>.npz`` written atomically. A file that
+cannot be used -- damaged, or a valid leg of another request (config, start, target,
+current key or resolution: a file copied or renamed into place) -- is reported in one line
+on stderr and replaced by a fresh solve.
 """
 
 from __future__ import annotations
@@ -92,7 +94,9 @@ def load_or_solve_leg(
     ``current_key``, a string that identifies the field (e.g.
     ``"bank:<hash>:placement:<i,sx,sy,sym>"``); without one the key is ``"none"``. The
     folder is :func:`auv_gym.hjb.default_cache_dir` (``$AUV_GYM_CACHE/hjb``); files are
-    written atomically; a damaged file is reported on stderr and replaced.
+    written atomically. A cached file is used only if it holds this very leg (config,
+    start, target, current key, margin, ``h``, ``n_theta``, tol, handover); a damaged
+    file, or one of another leg, is reported in one line on stderr and replaced.
     """
     if current is None:
         if current_key not in (None, "none"):
@@ -108,11 +112,23 @@ def load_or_solve_leg(
         "margin": margin, "h": h, "n_theta": n_theta, "tol": tol, "handover": handover,
     }  # fmt: skip
     path = leg_cache_path(config, start, target, current_key, cache_dir=cache_dir, **res)
-    if path.is_file():
-        try:
-            return LegSolution.load(path)
-        except ValueError as exc:
-            print(f"auv_gym.hjb: ignoring cached {path}: {exc}", file=sys.stderr)
+    try:
+        cached = LegSolution.load(path)
+    except FileNotFoundError:
+        cached = None
+    except ValueError as exc:
+        print(f"auv_gym.hjb: ignoring cached {path}: {exc}", file=sys.stderr)
+        cached = None
+    if cached is not None:
+        wanted = _request(config, start, target, current_key, res)
+        diff = {k: (got, wanted[k]) for k, got in _identity(cached).items() if got != wanted[k]}
+        if not diff:
+            return cached
+        print(
+            f"auv_gym.hjb: ignoring cached {path}: it holds another leg; differing fields "
+            f"(file, requested): {diff}",
+            file=sys.stderr,
+        )
     solution = solve_leg(
         config, start, target, current, current_key=current_key, progress=progress, **res
     )
@@ -121,3 +137,37 @@ def load_or_solve_leg(
     except OSError as exc:
         print(f"auv_gym.hjb: could not cache the leg at {path}: {exc}", file=sys.stderr)
     return solution
+
+
+def _identity(leg: LegSolution) -> dict[str, Any]:
+    """What a leg was solved for, in the terms of :func:`_request`."""
+    handover = leg.config.delta if leg.handover is None else leg.handover
+    return {
+        "config": leg.config.to_dict(),
+        "start": [float(c) for c in leg.start],
+        "target": [float(c) for c in leg.target],
+        "current_key": leg.current_key,
+        "margin": float(leg.margin),
+        "h": float(leg.h),
+        "n_theta": int(leg.n_theta),
+        "tol": float(leg.tol),
+        "handover": float(handover),
+    }
+
+
+def _request(
+    config: HJBConfig, start: Any, target: Any, current_key: str, res: dict[str, Any]
+) -> dict[str, Any]:
+    """The inputs of a :func:`load_or_solve_leg` call, defaults resolved as the solver does."""
+    margin, h, handover = res["margin"], res["h"], res["handover"]
+    return {
+        "config": config.to_dict(),
+        "start": [float(c) for c in _point("start", start)],
+        "target": [float(c) for c in _point("target", target)],
+        "current_key": current_key,
+        "margin": float(default_margin(config) if margin is None else margin),
+        "h": float(default_h(config) if h is None else h),
+        "n_theta": int(res["n_theta"]),
+        "tol": float(res["tol"]),
+        "handover": float(default_handover(config) if handover is None else handover),
+    }
