@@ -255,6 +255,8 @@ def _open_regular(path: Path) -> IO[bytes]:
         raise FileNotFoundError(f"no file at {path}") from None
     except OSError as exc:
         raise ArchiveAccessError(f"cannot open it: {exc.strerror or exc}") from None
+    except ValueError as exc:  # a NUL byte in the path
+        raise ArchiveAccessError(f"cannot open it: {exc}") from None
     try:
         mode = os.fstat(fd).st_mode
         if not stat.S_ISREG(mode):

@@ -360,4 +360,9 @@ def _netcdf_files(fx: Fixtures, good: Path) -> list[Case]:
 
 
 def loader_cases(fx: Fixtures) -> list[Case]:
-    return [*hjb_cases(fx), *field_cases(fx), *leg_cases(fx), *mission_cases(fx), *netcdf_cases(fx)]
+    from check_inputs_npz import npz_integrity_cases
+
+    return [
+        *hjb_cases(fx), *field_cases(fx), *leg_cases(fx), *mission_cases(fx), *netcdf_cases(fx),
+        *npz_integrity_cases(fx),
+    ]  # fmt: skip
