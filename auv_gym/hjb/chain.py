@@ -243,6 +243,8 @@ def sup_error_bound(value: np.ndarray, upper: np.ndarray, rho_minus: float, c_mi
     (``inf`` if either is not finite).
     """
     upper = np.asarray(upper, dtype=np.float64)
+    if not (np.all(np.isfinite(upper)) and math.isfinite(rho_minus)):
+        return math.inf
     lower = max(rho_minus, 0.0) * (np.asarray(value) + np.maximum(upper, 0.0)) / c_min
     out = max(float(np.max(upper, initial=0.0)), float(np.max(lower, initial=0.0)))
     return out if math.isfinite(out) else math.inf

@@ -10,7 +10,8 @@ Under a fixed feedback ``u(x)`` the chain's cost-to-go solves the sparse linear 
   a GMRES preconditioner (:func:`gmres`) while few controls change;
 - :func:`evaluate_policy` -- the cost-to-go of a feedback table (eq. 9 on the chain) and
   :func:`expected_exit_time` -- ``E[T]`` by the backward Kolmogorov equation (Fig. 5);
-- :func:`value_error_bound` -- a proven bound on ``max |V - V*|`` for a value table.
+- :func:`value_error_bound`, :func:`residual_error_bound` -- proven bounds on
+  ``max |V - V*|`` for a value table.
 
 Nothing here depends on the solution or the solvers modules (import order
 ``config -> chain -> policy -> solution -> solvers -> cache``).
@@ -47,6 +48,7 @@ __all__ = [
     "expected_exit_time",
     "gmres",
     "min_step_cost",
+    "residual_error_bound",
     "value_error_bound",
     "nested_dissection_order",
     "policy_system",
@@ -301,40 +303,44 @@ def _step_gap(config: HJBConfig, control: np.ndarray, w: np.ndarray) -> tuple[np
     return (rhs - a @ w) / a.diagonal(), a, rhs
 
 
-def value_error_bound(
+def residual_error_bound(
     config: HJBConfig,
     value: np.ndarray,
-    control: np.ndarray,
-    greedy: np.ndarray | None = None,
-    exact: bool = False,
+    rho_plus: float,
+    rho_minus: float,
+    c_min: float | None = None,
 ) -> float:
+    """A proven bound on ``max |V - V*|`` from residuals alone: ``rho_plus >= max (T_mu V
+    - V)`` for some policy ``mu`` and ``rho_minus >= max (V - T V)`` (policy iteration:
+    ``mu`` its final policy, whose value ``V`` is to round-off). See
+    :func:`auv_gym.hjb.chain.residual_excess` and :func:`auv_gym.hjb.chain.sup_error_bound`;
+    ``c_min``: a lower bound on the cost of a step (default :func:`min_step_cost`).
+    """
+    v = np.asarray(value, dtype=np.float64)[1:-1]
+    c_min = min_step_cost(config) if c_min is None else c_min
+    return sup_error_bound(v, residual_excess(v, rho_plus, c_min), rho_minus, c_min)
+
+
+def value_error_bound(config: HJBConfig, value: np.ndarray, control: np.ndarray) -> float:
     """A proven bound on ``max |V - V*|``, ``V*`` the chain's fixed point (eq. 20).
 
-    ``value`` and ``control`` are ``(n_r + 1, n_phi)`` tables: ``control`` is a policy
-    ``mu`` (its values in the control set), ``greedy`` the greedy policy of ``value``
-    (default: ``control``). With ``exact=False`` (value iteration) ``mu``'s value
-    ``J_mu`` is computed by one sparse LU solve and ``V* <= J_mu`` bounds the error from
-    above (tight: value iteration from ``V = 0`` stays below ``V*``); with ``exact=True``
-    (policy iteration) ``value`` is ``mu``'s own value and only its round-off enters. The
-    round-off of ``J_mu`` and the side ``V - V*`` are bounded through the residuals and
-    the least step cost (:func:`auv_gym.hjb.chain.residual_excess`,
+    ``value`` and ``control`` are ``(n_r + 1, n_phi)`` tables, ``control`` the greedy
+    policy ``mu`` of ``value`` (value iteration). ``mu``'s value ``J_mu`` (one sparse LU
+    solve) bounds ``V*`` from above (tight: value iteration from ``V = 0`` stays below
+    ``V*``); the round-off of ``J_mu`` and the side ``V - V*`` are bounded through the
+    residuals and the least step cost (:func:`auv_gym.hjb.chain.residual_excess`,
     :func:`auv_gym.hjb.chain.sup_error_bound`); ``inf`` where ``mu`` may be improper.
     """
     v = np.asarray(value, dtype=np.float64)[1:-1].ravel()
     ctl = np.asarray(control, dtype=np.float64)[1:-1]
     c_min = min_step_cost(config)
     gap, a, rhs = _step_gap(config, ctl, v)
-    g_gap = gap if greedy is None else _step_gap(config, np.asarray(greedy)[1:-1], v)[0]
-    rho_minus = float(np.max(-g_gap))
-    if exact:
-        w, w_gap = v, gap
-    else:
-        try:
-            w = PolicyLU(a, (config.n_r - 1, config.n_phi)).solve(rhs)
-        except RuntimeError:  # a singular matrix: mu is improper
-            return float("inf")
-        w_gap = (rhs - a @ w) / a.diagonal()
+    try:
+        w = PolicyLU(a, (config.n_r - 1, config.n_phi)).solve(rhs)
+    except RuntimeError:  # a singular matrix: mu is improper
+        return float("inf")
     if not np.all(np.isfinite(w)):
         return float("inf")
+    w_gap = (rhs - a @ w) / a.diagonal()
     upper = (w - v) + residual_excess(w, float(np.max(w_gap)), c_min)
-    return sup_error_bound(v, upper, rho_minus, c_min)
+    return sup_error_bound(v, upper, float(np.max(-gap)), c_min)

@@ -61,6 +61,7 @@ from auv_gym.hjb.policy import (
     evaluate_policy,
     expected_exit_time,
     nested_dissection_order,
+    residual_error_bound,
     value_error_bound,
 )
 from auv_gym.hjb.solution import HJBSolution
@@ -266,15 +267,18 @@ def _initial_guess(config: HJBConfig, report: ProgressFn | None, max_iterations:
 
 def _improvement(
     split: ControlSplit, value: np.ndarray, policy: np.ndarray
-) -> tuple[np.ndarray, np.ndarray, float]:
-    """``(improve, greedy, residual)``: nodes whose control another beats by more than
-    :data:`IMPROVEMENT_TOL`, the greedy control index, and the Bellman residual of ``V``."""
+) -> tuple[np.ndarray, np.ndarray, tuple[float, float, float]]:
+    """``(improve, greedy, (residual, rho_plus, rho_minus))``: nodes whose control another
+    beats by more than :data:`IMPROVEMENT_TOL`, the greedy control index, the Bellman
+    residual of ``V``, ``max (T_policy V - V)`` and ``max (V - T V)``."""
     cand = bellman_candidates(split, value)
     best = cand.min(axis=0)
     current = np.take_along_axis(cand, policy[None], axis=0)[0]
     improve = current - best > IMPROVEMENT_TOL * np.maximum(1.0, np.abs(best))
-    residual = float(np.max(np.abs(best - value[1:-1])))
-    return improve, np.argmin(cand, axis=0), residual
+    gap = best - value[1:-1]
+    rho_plus = float(np.max(current - value[1:-1]))
+    residuals = (float(np.max(np.abs(gap))), rho_plus, float(np.max(-gap)))
+    return improve, np.argmin(cand, axis=0), residuals
 
 
 def _policy_iteration(
@@ -282,8 +286,9 @@ def _policy_iteration(
     report: ProgressFn | None,
     max_iterations: int,
     split: ControlSplit | None = None,
-) -> tuple[np.ndarray, np.ndarray, int, list[float], float]:
-    """Howard's policy iteration; returns ``(V, policy index, iterations, history, residual)``."""
+) -> tuple[np.ndarray, np.ndarray, int, list[float], tuple[float, float, float]]:
+    """Howard's policy iteration; returns ``(V, policy index, iterations, history,
+    (residual, rho_plus, rho_minus))`` (see :func:`_improvement`)."""
     split = control_split(config) if split is None else split
     u_set = control_set(config)
     large = (config.n_r - 1) * config.n_phi > COARSE_START_NODES
@@ -299,7 +304,8 @@ def _policy_iteration(
         x, exact = evaluator.solve(a, rhs, x0, changed, exact=exact_request)
         inexact_in_a_row = 0 if exact else inexact_in_a_row + 1
         value = pad_rows(config, x.reshape(policy.shape))
-        improve, greedy, residual = _improvement(split, value, policy)
+        improve, greedy, residuals = _improvement(split, value, policy)
+        residual = residuals[0]
         n_changed = int(np.count_nonzero(improve))
         history.append(residual)
         if report is not None:
@@ -310,7 +316,7 @@ def _policy_iteration(
                 f"{evaluator.factorizations} LU, {time.perf_counter() - t0:.1f} s"
             )
         if n_changed == 0 and exact:
-            return value, policy, it, history, residual
+            return value, policy, it, history, residuals
         # A policy stable on an approximate value is checked by an exact evaluation.
         want_exact = n_changed == 0
         policy = np.where(improve, greedy, policy)
@@ -364,12 +370,13 @@ def solve_hjb(
     t0 = time.perf_counter()
     split = control_split(config)
     if method == "policy_iteration":
-        value, index, iterations, history, residual = _policy_iteration(
+        value, index, iterations, history, (residual, rho_plus, rho_minus) = _policy_iteration(
             config, report, max_iterations or 200, split
         )
         index = np.concatenate([index[:1], index, index[-1:]])  # absorbing rows: neighbour's
-        greedy = control_set(config)[greedy_control_index(config, value, split)]
-        error_bound = value_error_bound(config, value, control_set(config)[index], greedy, True)
+        # dt is least at |u| = 1, the first and last controls (the running cost is >= 1)
+        c_min = float(min(np.min(split.inv_q[0]), np.min(split.inv_q[-1])))
+        error_bound = residual_error_bound(config, value, rho_plus, rho_minus, c_min)
     else:
         value, index, iterations, history, residual = _value_iteration(
             config, str(method), split, report, max_iterations or 10_000_000
