@@ -240,6 +240,17 @@ class NpzArchive:
         return str(self.read(name, shape=(), kinds="U").item())
 
 
+def as_path(path: Any) -> Path:
+    """``path`` as a :class:`~pathlib.Path`; ``TypeError`` naming the argument unless it is
+    a ``str`` or an ``os.PathLike`` of ``str``."""
+    if isinstance(path, str) or (isinstance(path, os.PathLike) and not isinstance(path, bytes)):
+        try:
+            return Path(path)
+        except TypeError:
+            pass
+    raise TypeError(f"path must be a str or os.PathLike; got {type(path).__name__}")
+
+
 def _open_regular(path: Path) -> IO[bytes]:
     """``path`` opened for reading if it is a regular file (checked on the descriptor).
 

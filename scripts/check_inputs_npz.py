@@ -193,6 +193,17 @@ def path_cases(fx: Fixtures) -> list[Case]:
             name = path.name.split("\0")[0][:60]
             out.append(Case(f"file-{kind}-path", label, REFUSE, (name,),
                             lambda k=kind, p=path: _no_hang(lambda: _loader(k)(p), p), errors=errors))  # fmt: skip
+        for label, bad in (("path None", None), ("path 3.5", 3.5), ("path as bytes", b"x.npz")):
+            out.append(Case(f"file-{kind}-path", label, REFUSE, ("path",),
+                            lambda k=kind, b=bad: _loader(k)(b)))  # fmt: skip
+
+    def with_config(cfg: Any) -> Any:
+        from auv_gym.hjb import HJBSolution
+
+        return HJBSolution.load(fx.valid("hjb"), config=cfg)
+
+    for label, bad in (("config a dict", {"n_r": 8}), ("config a str", "HJBConfig()")):
+        out.append(Case("file-hjb-path", label, REFUSE, ("config",), lambda b=bad: with_config(b)))
     return out
 
 

@@ -222,3 +222,20 @@ def test_permission_denied_is_a_value_error_with_the_path_and_the_reason(
             LOADERS[kind](files[kind])
         monkeypatch.setattr(os, "open", real_open)
     LOADERS[kind](files[kind])
+
+
+@pytest.mark.parametrize("kind", ["hjb", "leg"])
+def test_a_path_of_the_wrong_type_is_a_type_error_naming_the_argument(
+    files: dict[str, Path], kind: str
+) -> None:
+    for bad in (None, 3, os.fsencode(files[kind])):
+        with pytest.raises(TypeError, match="path must be a str or os.PathLike"):
+            LOADERS[kind](bad)  # type: ignore[arg-type]
+    LOADERS[kind](str(files[kind]))
+
+
+def test_a_config_of_the_wrong_type_is_a_type_error_naming_it(files: dict[str, Path]) -> None:
+    """It was an AttributeError from deep inside the config comparison."""
+    for bad in ("SMALL", SMALL.to_dict()):
+        with pytest.raises(TypeError, match="config must be None or an HJBConfig"):
+            HJBSolution.load(files["hjb"], config=bad)  # type: ignore[arg-type]

@@ -29,6 +29,7 @@ from auv_gym.npz_archive import (
     ArchiveError,
     NpyHeader,
     NpzArchive,
+    as_path,
     npz_member_checksum,
 )
 
@@ -203,9 +204,12 @@ class HJBSolution:
         mismatch (it covers each member's dtype, byte order, Fortran order, shape and
         bytes), non-finite tables or controls outside ``[-1, 1]``; also for another format
         version or (when ``config`` is given) a file made for a different config (the
-        differing fields are named).
+        differing fields are named). A ``TypeError`` if ``path`` is not a ``str`` or
+        ``os.PathLike`` or ``config`` not ``None`` or an :class:`HJBConfig`.
         """
-        path = Path(path)
+        path = as_path(path)
+        if config is not None and not isinstance(config, HJBConfig):
+            raise TypeError(f"config must be None or an HJBConfig; got {type(config).__name__}")
         try:
             with NpzArchive(path) as archive:
                 return cls._from_archive(path, archive, config)

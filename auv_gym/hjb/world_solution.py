@@ -29,6 +29,7 @@ from auv_gym.npz_archive import (
     ArchiveError,
     NpyHeader,
     NpzArchive,
+    as_path,
     npz_checksum,
     npz_member_checksum,
 )
@@ -231,9 +232,10 @@ class LegSolution:
         of the wrong kind or shape -- checked on each member's header before its data are
         read --, checksum mismatch -- it covers each member's dtype, byte order, Fortran
         order, shape and bytes --, another format version, bad metadata, non-finite tables
-        or controls outside ``[-1, 1]``).
+        or controls outside ``[-1, 1]``); a ``TypeError`` if ``path`` is not a ``str`` or
+        ``os.PathLike``.
         """
-        path = Path(path)
+        path = as_path(path)
         try:
             with NpzArchive(path) as archive:
                 return cls._from_archive(archive)
