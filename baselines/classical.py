@@ -15,13 +15,13 @@ before rolling out, and ``predict`` then reads the world state from it
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import numpy as np
 
 from auv_gym.config import AUVConfig
 from auv_gym.dynamics import wrap_angle
+from auv_gym.validation import check_range
 
 
 def _unwrap(env: Any) -> Any:
@@ -136,9 +136,7 @@ def _action(u: np.ndarray, single: bool) -> np.ndarray:
 
 
 def _check_gain(k: float) -> float:
-    if not (isinstance(k, (int, float)) and math.isfinite(k) and k > 0):
-        raise ValueError(f"k must be a finite number > 0; got {k!r}")
-    return float(k)
+    return check_range("k", k, 0.0, None, lo_open=True)
 
 
 class HeadingLawAgent:

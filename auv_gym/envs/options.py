@@ -206,6 +206,8 @@ class VectorResetPlan(NamedTuple):
     """One start heading per sub-environment (``num_envs``), or ``None`` to draw."""
     placements: list[Placement] | None = None
     """One current placement per sub-environment (``num_envs``), or ``None`` to draw."""
+    width: int = 2
+    """Most waypoints of a mission this reset starts (the vector env's buffer width)."""
 
 
 def check_reset_mask(mask: Any, num_envs: int) -> np.ndarray | None:
@@ -352,14 +354,33 @@ def plan_vector_reset(
                 "reset_mask): the running sub-environments share it"
             )
         check_vector_noise(num_envs, plan.config)
+    indices = np.arange(num_envs) if index is None else index
+    missions = check_missions(opts, num_envs, plan.config)
+    width = mission_width(plan, missions, indices)
+    check_memory(
+        "num_envs, mission", 16 * num_envs * width, MAX_VECTOR_NOISE_BYTES,
+        f"{num_envs} envs x {width} waypoints x 2 float64",
+    )  # fmt: skip
     return VectorResetPlan(
         config=plan,
-        indices=np.arange(num_envs) if index is None else index,
+        indices=indices,
         seeds=check_vector_seeds(seed, num_envs),
-        missions=check_missions(opts, num_envs, plan.config),
+        missions=missions,
         headings=check_headings(opts.get("heading"), num_envs),
         placements=check_placements(opts.get("current_placements"), num_envs, plan.bank),
+        width=width,
     )
+
+
+def mission_width(plan: ConfigPlan, missions: list[np.ndarray] | None, indices: np.ndarray) -> int:
+    """Most waypoints of a mission a reset of ``indices`` or a later autoreset starts: the
+    given ones, and the make-time mission, else ``random_mission_waypoints`` random ones."""
+    default = plan.config.random_mission_waypoints
+    if plan.default_mission is not None:
+        default = len(plan.default_mission)
+    if missions is None:
+        return default
+    return max(default, *(len(missions[i]) for i in indices))
 
 
 class SingleResetPlan(NamedTuple):

@@ -122,12 +122,19 @@ class AUVWaypointVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
             self.config, self._mission, self._plan, n,
             first=self._needs_reset, seed=seed, options=options,
         )  # fmt: skip
+        # Allocate before the first state change, so that a MemoryError changes nothing.
+        noise = None if plan.config is self._plan else self._new_noise(plan.config.config)
+        wp = self._wp
+        if plan.width > wp.shape[1]:
+            wp = np.zeros((n, plan.width, 2))
+            wp[:, : self._wp.shape[1]] = self._wp
         # Everything is checked: from here on nothing raises, so a failed reset changed nothing.
-        if plan.config is not self._plan:
+        self._wp = wp
+        if noise is not None:
             self._plan = plan.config
             self._cfg = plan.config.config
             self._bank = plan.config.bank
-            self._alloc_noise()
+            self._noise, self._noise_pos = noise
         idx = plan.indices
         if plan.seeds is not None:
             for i in idx:
@@ -146,9 +153,12 @@ class AUVWaypointVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         return self._obs(), self._info(np.zeros(n), np.zeros(n), np.zeros(n))
 
     def _alloc_noise(self) -> None:
-        cfg = self._cfg
-        self._noise = np.zeros((self.num_envs, cfg.noise_chunk, cfg.n_substeps, 2))
-        self._noise_pos = np.full(self.num_envs, cfg.noise_chunk, dtype=np.int64)
+        self._noise, self._noise_pos = self._new_noise(self._cfg)
+
+    def _new_noise(self, cfg: AUVConfig) -> tuple[np.ndarray, np.ndarray]:
+        """A fresh noise buffer and its (exhausted) read positions for ``cfg``."""
+        pos = np.full(self.num_envs, cfg.noise_chunk, dtype=np.int64)
+        return np.zeros((self.num_envs, cfg.noise_chunk, cfg.n_substeps, 2)), pos
 
     def _reset_one(
         self,
@@ -169,11 +179,7 @@ class AUVWaypointVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
             placement = fixed
         if placement is not None:
             self._p_index[i], self._p_sx[i], self._p_sy[i], self._p_sym[i] = placement
-        m = len(mission)
-        if m > self._wp.shape[1]:
-            grown = np.zeros((self.num_envs, m, 2))
-            grown[:, : self._wp.shape[1]] = self._wp
-            self._wp = grown
+        m = len(mission)  # <= the buffer's width, grown by reset
         self._wp[i, :m] = mission
         self._n_wp[i] = m
         self._x[i], self._y[i] = mission[0]

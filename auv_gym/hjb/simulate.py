@@ -15,6 +15,7 @@ import numpy as np
 
 from auv_gym.dynamics import euler_maruyama_step, relative_coordinates
 from auv_gym.hjb.solution import HJBSolution
+from auv_gym.validation import check_int, check_range
 
 
 class FeedbackRollouts(NamedTuple):
@@ -62,11 +63,8 @@ def simulate_feedback(
     """
     cfg = solution.config
     sig = cfg.sigma if sigma is None else sigma
-    if not dt > 0.0:
-        raise ValueError(f"dt must be > 0; got {dt!r}")
-    if not (isinstance(n_episodes, int) and n_episodes >= 1):
-        raise ValueError(f"n_episodes must be an integer >= 1; got {n_episodes!r}")
-    n = n_episodes
+    dt = check_range("dt", dt, 0.0, None, lo_open=True)
+    n = n_episodes = check_int("n_episodes", n_episodes, 1)
     x = np.zeros(n)
     y = np.zeros(n)
     theta = np.full(n, -float(phi0))

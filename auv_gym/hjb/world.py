@@ -79,7 +79,6 @@ Defaults, chosen:
 
 from __future__ import annotations
 
-import math
 import sys
 import time
 from collections.abc import Callable
@@ -94,8 +93,8 @@ from auv_gym.hjb.world_chain import (
     CurrentFn,
     LegGrid,
     WorldTransitions,
-    _check_resolution,
     _point,
+    check_resolution,
     handover_values,
     initial_value,
     kernel_args,
@@ -104,6 +103,7 @@ from auv_gym.hjb.world_chain import (
     world_transitions,
 )
 from auv_gym.hjb.world_solution import LegSolution, trilinear
+from auv_gym.validation import check_int, check_range
 
 kern: Any = world_kernels  # numba dispatchers: untyped for mypy
 
@@ -233,10 +233,11 @@ def solve_leg(
     margin = default_margin(config) if margin is None else margin
     handover = default_handover(config) if handover is None else handover
     h = default_h(config) if h is None else h
-    _check_resolution(config, margin, h, n_theta, handover)
+    margin, h, n_theta, handover = check_resolution(config, margin, h, n_theta, handover)
+    assert handover is not None
     blind = _blind_for(config, blind) if handover > config.delta else None
-    if not (isinstance(tol, (int, float)) and math.isfinite(tol) and tol > 0.0):
-        raise ValueError(f"tol must be a finite number > 0; got {tol!r}")
+    tol = check_range("tol", tol, 0.0, None, lo_open=True)
+    max_sweeps = check_int("max_sweeps", max_sweeps, 1)
     report = (
         (progress if callable(progress) else (lambda m: print(m, file=sys.stderr, flush=True)))
         if progress
@@ -350,7 +351,7 @@ def reference_solve(
     coarse grids. Returns ``(value, sweeps, wall seconds)``; the value table is
     ``(n_theta, nx, ny)``.
     """
-    _check_resolution(config, margin, h, n_theta)
+    margin, h, n_theta, _ = check_resolution(config, margin, h, n_theta)
     grid = leg_grid(config, start, target, current, margin, h, n_theta)
     value = initial_value(config, grid)
     args = kernel_args(config, grid, h)

@@ -17,6 +17,7 @@ from auv_gym.dynamics import relative_coordinates
 from auv_gym.hjb import world_kernels as kern
 from auv_gym.hjb.chain import residual_excess, sup_error_bound
 from auv_gym.hjb.config import HJBConfig
+from auv_gym.validation import as_real, check_int, check_range, describe
 
 CurrentFn = Callable[[np.ndarray, np.ndarray], tuple[Any, Any]]
 
@@ -101,40 +102,43 @@ def _point(name: str, p: Any) -> np.ndarray:
     return arr
 
 
-def check_handover(config: HJBConfig, handover: float) -> None:
-    """``handover`` must be a finite number in ``[delta, r_max / 2]``: a solve's argument
-    and a loaded leg file's field alike (the ball must lie well inside the disc)."""
-    if isinstance(handover, bool) or not (
-        isinstance(handover, (int, float)) and math.isfinite(handover)
-    ):
-        raise ValueError(f"handover must be None or a finite number; got {handover!r}")
+def check_handover(config: HJBConfig, handover: Any) -> float:
+    """``handover`` as a float, a finite number in ``[delta, r_max / 2]``: a solve's
+    argument and a loaded leg file's field alike (the ball must lie well inside the disc).
+    NumPy scalars are accepted (:func:`auv_gym.validation.as_real`)."""
+    try:
+        x = as_real("handover", handover)
+    except ValueError:
+        x = math.nan
+    if not math.isfinite(x):
+        raise ValueError(f"handover must be None or a finite number; got {describe(handover)}")
     hi = 0.5 * config.r_max
-    if not config.delta <= handover <= hi:
+    if not config.delta <= x <= hi:
         raise ValueError(
-            f"handover must be in [delta = {config.delta:g}, r_max / 2 = {hi:g}]; got {handover!r}"
+            f"handover must be in [delta = {config.delta:g}, r_max / 2 = {hi:g}]; "
+            f"got {describe(handover)}"
         )
+    return x
 
 
-def _check_resolution(
-    config: HJBConfig, margin: float, h: float, n_theta: int, handover: float | None = None
-) -> None:
-    if not (isinstance(h, (int, float)) and math.isfinite(h) and 0.0 < h <= config.delta):
-        raise ValueError(f"h must be a finite number in (0, delta = {config.delta}]; got {h!r}")
+def check_resolution(
+    config: HJBConfig, margin: Any, h: Any, n_theta: Any, handover: Any = None
+) -> tuple[float, float, int, float | None]:
+    """``(margin, h, n_theta, handover)`` checked and coerced to Python numbers (NumPy
+    scalars accepted): ``h`` in ``(0, delta]``, ``margin >= handover (or delta) + 2 h``,
+    ``n_theta`` even ``>= 8``, ``handover`` as :func:`check_handover` (``None`` kept)."""
+    h = check_range("h", h, 0.0, config.delta, lo_open=True, hi_label="delta")
     ball = config.delta
     if handover is not None:
-        check_handover(config, handover)
-        ball = float(handover)
-    if not (isinstance(margin, (int, float)) and math.isfinite(margin)):
-        raise ValueError(f"margin must be a finite number; got {margin!r}")
+        handover = ball = check_handover(config, handover)
+    margin = check_range("margin", margin)
     if margin < ball + 2.0 * h:
         raise ValueError(
             f"margin must be >= {'handover' if ball > config.delta else 'delta'} + 2 h = "
             f"{ball + 2.0 * h:g} (the target ball inside the box); got {margin!r}"
         )
-    if not (isinstance(n_theta, int) and not isinstance(n_theta, bool)):
-        raise ValueError(f"n_theta must be an even integer >= 8; got {n_theta!r}")
-    if n_theta < 8 or n_theta % 2:
-        raise ValueError(f"n_theta must be an even integer >= 8; got {n_theta!r}")
+    n_theta = check_int("n_theta", n_theta, 8, even=True)
+    return margin, h, n_theta, handover
 
 
 def leg_grid(
@@ -157,15 +161,20 @@ def leg_grid(
     # the target (the env's own edge: a vehicle at r >= r_max is lost), plus one node.
     lo = np.maximum(np.minimum(s, t) - margin, t - config.r_max - h)
     hi = np.minimum(np.maximum(s, t) + margin, t + config.r_max + h)
-    axes = []
-    for ax in range(2):
-        i_lo = math.floor((lo[ax] - t[ax]) / h + 1e-9)
-        i_hi = math.ceil((hi[ax] - t[ax]) / h - 1e-9)
-        axes.append(t[ax] + h * np.arange(i_lo, i_hi + 1, dtype=np.float64))
-    xs, ys = axes
-    nodes = xs.size * ys.size * n_theta
+    if float(np.max(hi - lo)) / h > MAX_NODES:  # also an overflow to inf below
+        raise ValueError(
+            f"the grid would have over {MAX_NODES} nodes ({float(np.max(hi - lo)) / h:.3g} "
+            "along one axis); increase h"
+        )
+    ends = [
+        (math.floor((lo[ax] - t[ax]) / h + 1e-9), math.ceil((hi[ax] - t[ax]) / h - 1e-9))
+        for ax in range(2)
+    ]
+    # The node count from the index ranges, before any axis is built.
+    nodes = math.prod(i_hi - i_lo + 1 for i_lo, i_hi in ends) * n_theta
     if nodes > MAX_NODES:
         raise ValueError(f"the grid would have {nodes} nodes (> {MAX_NODES}); increase h")
+    xs, ys = (t[ax] + h * np.arange(a, b + 1, dtype=np.float64) for ax, (a, b) in enumerate(ends))
     gx, gy = np.meshgrid(xs, ys, indexing="ij")
     fixed = np.zeros(gx.shape, dtype=np.int8)
     dist = np.hypot(gx - t[0], gy - t[1])
