@@ -26,7 +26,8 @@ from baselines.sweep import (
     sweep_main,
     tasks_from_spec,
 )
-from baselines.sweep.tasks import flaky, load_spec, rollout, train_run
+from baselines.sweep.spec import load_spec
+from baselines.sweep.tasks import flaky, rollout, train_run
 
 ROLLOUT = "baselines.sweep.tasks:rollout"
 FLAKY = "baselines.sweep.tasks:flaky"
@@ -220,6 +221,23 @@ def test_a_killed_sweep_resumes_without_recomputing(tmp_path: Path) -> None:
     assert load_result(out, "roll-s15") == rollout(15, n_steps=4000)
 
 
+def _stat(pid: int) -> list[str] | None:
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    except OSError:
+        return None
+
+
+def _alive(pid: int) -> bool:
+    fields = _stat(pid)
+    return fields is not None and fields[0] != "Z"  # a zombie is dead
+
+
+def _children(pid: int) -> list[int]:
+    found = [(int(d.name), _stat(int(d.name))) for d in Path("/proc").iterdir() if d.name.isdigit()]
+    return [p for p, f in found if f is not None and int(f[1]) == pid and f[0] != "Z"]
+
+
 def _group_alive(pgid: int) -> bool:
     try:
         os.killpg(pgid, 0)
@@ -240,12 +258,15 @@ def test_sigterm_to_the_driver_stops_its_workers_too(tmp_path: Path) -> None:
         while len(list(out.glob("roll-*.json"))) < 2 and time.monotonic() < deadline:
             time.sleep(0.02)
         assert list(out.glob("roll-*.json")), "the sweep never got going"
+        workers = _children(proc.pid)  # each leads its own process group
+        assert workers, "no pool worker found"
         proc.send_signal(signal.SIGTERM)  # the driver only, not its process group
         assert proc.wait(timeout=60) == 143
         deadline = time.monotonic() + 20
-        while _group_alive(proc.pid) and time.monotonic() < deadline:
+        while (_group_alive(proc.pid) or any(map(_alive, workers))) and time.monotonic() < deadline:
             time.sleep(0.05)
-        assert not _group_alive(proc.pid), "a pool worker outlived the driver"
+        assert not _group_alive(proc.pid), "a process of the driver's group outlived it"
+        assert not any(map(_alive, workers)), "a pool worker outlived the driver"
     finally:
         if _group_alive(proc.pid):
             os.killpg(proc.pid, signal.SIGKILL)

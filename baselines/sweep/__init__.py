@@ -24,19 +24,13 @@ from baselines.sweep.backends import (
 )
 from baselines.sweep.cli import add_sweep_arguments, cmd_sweep, sweep_main, sweep_tasks
 from baselines.sweep.engine import FAILURES, SweepReport, load_result, result_path, run_sweep
-from baselines.sweep.tasks import (
-    Task,
-    execute,
-    grid_tasks,
-    load_spec,
-    resolve,
-    tasks_from_spec,
-    train_tasks,
-)
+from baselines.sweep.spec import grid_tasks, load_spec, tasks_from_spec, train_tasks
+from baselines.sweep.tasks import MAX_TASKS, Task, execute, resolve
 
 __all__ = [
     "BACKENDS",
     "FAILURES",
+    "MAX_TASKS",
     "ProcessBackend",
     "RayBackend",
     "SweepReport",

@@ -1,23 +1,24 @@
 """Where sweep tasks run: a local process pool or a Ray cluster.
 
-Both backends take a task's ``(fn, kwargs)``, run :func:`baselines.sweep.tasks.execute` in
-a worker and hand back its outcome dict; an attempt whose worker died (a crashed process, a
-lost Ray node) comes back as ``{"ok": False, "error": ...}`` like a task's own exception, so
-the engine retries both the same way. Results travel back to the driver, which alone writes
-files.
+Both backends take a task's ``(fn, kwargs, timeout)``, run
+:func:`baselines.sweep.tasks.execute` in a worker and hand back its outcome dict; an
+attempt whose worker died (a crashed process, a lost Ray node) or that ran past its
+``timeout`` (killed: the pool kills the worker's process group, Ray cancels the task with
+``force``) comes back as ``{"ok": False, "error": ...}`` like a task's own exception, so
+the engine retries them all the same way. Results travel back to the driver, which alone
+writes files. The process pool lives in :mod:`baselines.sweep.pool`.
 """
 
 from __future__ import annotations
 
 import contextlib
-import multiprocessing
 import os
+import time
 from collections import deque
 from collections.abc import Hashable, Mapping, Sequence
-from concurrent import futures
-from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
+from baselines.sweep.pool import Job, ProcessBackend
 from baselines.sweep.tasks import execute
 
 BACKENDS = ("auto", "process", "ray")
@@ -32,117 +33,6 @@ def ray_available() -> bool:
     return True
 
 
-def _error(fut: futures.Future[Any]) -> BaseException | None:
-    """The future's exception; a future cancelled by a broken pool's shutdown counts as broken."""
-    if fut.cancelled():
-        return BrokenProcessPool("cancelled when its pool broke")
-    return fut.exception()
-
-
-class _Job:
-    """One submitted attempt (the process backend's handle)."""
-
-    __slots__ = ("fn", "kwargs")
-
-    def __init__(self, fn: str, kwargs: Mapping[str, Any]) -> None:
-        self.fn, self.kwargs = fn, dict(kwargs)
-
-
-class ProcessBackend:
-    """``concurrent.futures.ProcessPoolExecutor`` with ``workers`` spawned processes.
-
-    At most ``workers`` attempts are in the pool at once, so each has a process. A worker
-    that dies breaks the pool and every attempt in it: when only one was running, it is
-    the culprit and comes back as a failure; otherwise they are rerun one at a time, alone
-    in a fresh pool, so that only the one that kills its worker is charged the failure.
-    """
-
-    name = "process pool"
-
-    def __init__(self, workers: int) -> None:
-        self.workers = workers
-        self._ctx = multiprocessing.get_context("spawn")
-        self._pool = self._new_pool()
-        self._queue: deque[_Job] = deque()  # waiting for a free worker
-        self._alone: deque[_Job] = deque()  # from a broken pool: to run one at a time
-        self._running: dict[futures.Future[Any], _Job] = {}
-
-    def _new_pool(self) -> futures.ProcessPoolExecutor:
-        return futures.ProcessPoolExecutor(max_workers=self.workers, mp_context=self._ctx)
-
-    def submit(self, fn: str, kwargs: Mapping[str, Any]) -> Hashable:
-        job = _Job(fn, kwargs)
-        self._queue.append(job)
-        return job
-
-    def _start(self, job: _Job, origin: deque[_Job]) -> bool:
-        """Submit ``job`` to the pool; if the pool is already broken (a worker died while
-        jobs were being submitted), put ``job`` back at the front of ``origin`` and return
-        ``False`` (a pool with nothing running is replaced; otherwise :meth:`wait` sees
-        the broken futures and replaces it)."""
-        try:
-            self._running[self._pool.submit(execute, job.fn, job.kwargs)] = job
-        except BrokenProcessPool:
-            origin.appendleft(job)
-            if not self._running:
-                self._pool.shutdown(wait=True, cancel_futures=True)
-                self._pool = self._new_pool()
-            return False
-        return True
-
-    def _pump(self) -> None:
-        if self._alone:  # isolation: one job, nothing beside it
-            if not self._running:
-                self._start(self._alone.popleft(), self._alone)
-            return
-        while self._queue and len(self._running) < self.workers:
-            if not self._start(self._queue.popleft(), self._queue):
-                return
-
-    def wait(self, handles: Sequence[Hashable]) -> list[tuple[Hashable, dict[str, Any]]]:
-        """Block until at least one submitted attempt is done; their ``(handle, outcome)``."""
-        out: list[tuple[Hashable, dict[str, Any]]] = []
-        while not out and (self._queue or self._alone or self._running):
-            self._pump()
-            done, _ = futures.wait(list(self._running), return_when=futures.FIRST_COMPLETED)
-            if any(isinstance(_error(f), BrokenProcessPool) for f in done):
-                self._pool.shutdown(wait=True, cancel_futures=True)  # settles all its futures
-                self._pool = self._new_pool()
-                done = set(self._running)
-            broken: list[tuple[_Job, BaseException]] = []
-            for fut in done:
-                job = self._running.pop(fut)
-                err = _error(fut)
-                if err is None:
-                    out.append((job, fut.result()))
-                elif isinstance(err, BrokenProcessPool):
-                    broken.append((job, err))
-                else:  # cannot happen (execute catches); keep it a failed attempt
-                    out.append((job, {"ok": False, "error": repr(err), "wall_s": None}))
-            if len(broken) == 1:  # it ran alone in its pool: the culprit
-                job, err = broken[0]
-                error = f"worker process died: {err!r}"
-                out.append((job, {"ok": False, "error": error, "wall_s": None}))
-            else:
-                self._alone.extend(job for job, _ in broken)
-        return out
-
-    def close(self) -> None:
-        self._pool.shutdown(wait=True, cancel_futures=True)
-
-    def abort(self) -> None:
-        """Stop now: terminate the workers (their running attempts are lost, and rerun by
-        the next sweep) instead of waiting for them, so none outlives the driver."""
-        procs = list((getattr(self._pool, "_processes", None) or {}).values())
-        for proc in procs:
-            proc.terminate()
-        for proc in procs:
-            proc.join(timeout=10)
-            if proc.is_alive():
-                proc.kill()
-        self._pool.shutdown(wait=False, cancel_futures=True)
-
-
 class RayBackend:
     """Ray tasks, ``cpus_per_task`` CPUs each, on ``ray.init(address)``.
 
@@ -150,6 +40,10 @@ class RayBackend:
     (and shut down by :meth:`close`); with an address (``"auto"``, ``"ray://host:10001"``,
     ``"host:6379"``) an existing cluster is joined and left running. The cluster's nodes
     must have ``auv_gym`` (and whatever the tasks' functions import) installed.
+
+    At most as many tasks as the cluster's CPUs hold (at the start) are submitted at once,
+    so that a task's time limit counts from its start, not from its wait in Ray's queue; a
+    task past it is cancelled with ``force`` (its worker process is killed).
     """
 
     name = "ray"
@@ -170,23 +64,46 @@ class RayBackend:
             ray.init(address=address or "local", **init)
         self._remote = ray.remote(num_cpus=cpus_per_task, max_retries=0)(execute)
         self.name = f"ray ({address or 'local'})"
-        self._refs: set[Any] = set()  # submitted, not yet handed back
+        cpus = workers if address is None else ray.cluster_resources().get("CPU", workers)
+        self.capacity = max(1, int(cpus / cpus_per_task + 1e-9))
+        self._queue: deque[Job] = deque()
+        self._running: dict[Any, Job] = {}  # submitted to Ray, not yet handed back
 
-    def submit(self, fn: str, kwargs: Mapping[str, Any]) -> Hashable:
-        ref = self._remote.remote(fn, dict(kwargs))
-        self._refs.add(ref)
-        return ref
+    def submit(self, fn: str, kwargs: Mapping[str, Any], timeout: float | None = None) -> Hashable:
+        job = Job(fn, kwargs, timeout)
+        self._queue.append(job)
+        return job
+
+    def _pump(self) -> None:
+        while self._queue and len(self._running) < self.capacity:
+            job = self._queue.popleft()
+            self._running[self._remote.remote(job.fn, job.kwargs)] = job
+            job.start()
+
+    def _expire(self, out: list[tuple[Hashable, dict[str, Any]]]) -> None:
+        now = time.monotonic()
+        for ref, job in list(self._running.items()):
+            if job.expired(now):
+                with contextlib.suppress(Exception):
+                    self._ray.cancel(ref, force=True)
+                del self._running[ref]
+                out.append((job, job.timed_out()))
 
     def wait(self, handles: Sequence[Hashable]) -> list[tuple[Hashable, dict[str, Any]]]:
-        ready, _ = self._ray.wait(list(handles), num_returns=1)
         out: list[tuple[Hashable, dict[str, Any]]] = []
-        for ref in ready:
-            self._refs.discard(ref)
-            try:
-                outcome = self._ray.get(ref)
-            except Exception as exc:  # noqa: BLE001  (a lost worker or node)
-                outcome = {"ok": False, "error": f"ray task failed: {exc!r}", "wall_s": None}
-            out.append((ref, outcome))
+        while not out and (self._queue or self._running):
+            self._pump()
+            deadlines = [j.deadline for j in self._running.values() if j.deadline is not None]
+            timeout = max(0.0, min(deadlines) - time.monotonic()) if deadlines else None
+            ready, _ = self._ray.wait(list(self._running), num_returns=1, timeout=timeout)
+            for ref in ready:
+                job = self._running.pop(ref)
+                try:
+                    outcome = self._ray.get(ref)
+                except Exception as exc:  # noqa: BLE001  (a lost worker or node)
+                    outcome = {"ok": False, "error": f"ray task failed: {exc!r}", "wall_s": None}
+                out.append((job, outcome))
+            self._expire(out)
         return out
 
     def close(self) -> None:
@@ -196,9 +113,10 @@ class RayBackend:
     def abort(self) -> None:
         """Stop now: cancel the submitted tasks (force-killing their workers), then
         :meth:`close`."""
-        for ref in list(self._refs):
+        for ref in list(self._running):
             with contextlib.suppress(Exception):
                 self._ray.cancel(ref, force=True)
+        self._running.clear()
         self.close()
 
 

@@ -13,7 +13,8 @@ from collections.abc import Sequence
 
 from baselines.sweep.backends import BACKENDS
 from baselines.sweep.engine import run_sweep
-from baselines.sweep.tasks import Task, load_spec, train_tasks
+from baselines.sweep.spec import load_spec, train_tasks
+from baselines.sweep.tasks import Task
 
 
 def add_sweep_arguments(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
@@ -61,6 +62,14 @@ def add_sweep_arguments(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
     p.add_argument("--cpus-per-task", type=float, default=1.0, help="Ray CPUs reserved per task")
     p.add_argument("--retries", type=int, default=2, help="retries of a failed task")
     p.add_argument(
+        "--task-timeout",
+        type=float,
+        default=None,
+        metavar="SECONDS",
+        help="kill an attempt (and its process group) after SECONDS; it counts as failed "
+        "and is retried (default: no limit; a spec's own timeout wins)",
+    )
+    p.add_argument(
         "--overwrite",
         action="store_true",
         help="replace results in out that another task wrote under the same key",
@@ -84,6 +93,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     report = run_sweep(
         sweep_tasks(args), args.out, backend=args.backend, workers=args.workers,
         address=args.address, cpus_per_task=args.cpus_per_task, retries=args.retries,
+        task_timeout=args.task_timeout,
         overwrite=args.overwrite, log=None if args.quiet else sys.stderr,
     )  # fmt: skip
     return 0 if report.ok else 1

@@ -29,7 +29,7 @@ from typing import IO, Any
 
 from auv_gym.io import write_json_atomic
 from baselines.sweep.backends import check_backend_args, make_backend
-from baselines.sweep.tasks import Task
+from baselines.sweep.tasks import Task, check_tasks, check_timeout
 
 FAILURES = "failures.json"
 
@@ -78,8 +78,17 @@ def _locked(out: Path) -> Iterator[None]:
             fcntl.flock(fh.fileno(), fcntl.LOCK_UN)
 
 
+def _check_file(path: Path, what: str) -> None:
+    """``path`` is absent or a regular file (a folder or FIFO there would break its write)."""
+    if path.exists() and not path.is_file():
+        raise ValueError(
+            f"out: {path} exists and is not a regular file (it is {what}); move it away"
+        )
+
+
 def _finished(out: Path, task: Task, overwrite: bool) -> bool:
     path = result_path(out, task.key)
+    _check_file(path, f"the result file of task {task.key!r}")
     if not path.is_file():
         return False
     try:
@@ -96,9 +105,11 @@ def _finished(out: Path, task: Task, overwrite: bool) -> bool:
     return same
 
 
-def _check_tasks(tasks: Sequence[Task], retries: int) -> None:
+def _check_tasks(tasks: Sequence[Task], retries: int, task_timeout: float | None) -> None:
     if isinstance(retries, bool) or not isinstance(retries, int) or retries < 0:
         raise ValueError(f"retries must be an integer >= 0; got {retries!r}")
+    if task_timeout is not None:
+        check_timeout("task_timeout (seconds)", task_timeout)
     seen: set[str] = set()
     for t in tasks:
         if not isinstance(t, Task):
@@ -108,6 +119,7 @@ def _check_tasks(tasks: Sequence[Task], retries: int) -> None:
         if t.key in seen:
             raise ValueError(f"task keys must be unique; {t.key!r} appears twice")
         seen.add(t.key)
+    check_tasks(tasks)  # the built-in task functions' keywords, before anything is submitted
 
 
 def _say(log: IO[str] | None, text: str) -> None:
@@ -126,15 +138,18 @@ def run_sweep(
     retries: int = 2,
     overwrite: bool = False,
     log: IO[str] | None = sys.stderr,
+    task_timeout: float | None = None,
 ) -> SweepReport:
     """Run every task not yet finished in ``out``; a line per finished attempt on ``log``.
 
     A failed attempt (the task raised, or its worker died) is retried up to ``retries``
     times; a task that fails every attempt goes to ``<out>/failures.json`` and the others
-    go on. Backends: :func:`baselines.sweep.backends.make_backend`.
+    go on. An attempt that runs longer than its task's ``timeout`` (else ``task_timeout``
+    seconds) is killed with its process group and counts as failed. Backends:
+    :func:`baselines.sweep.backends.make_backend`.
     """
     # Every argument is checked before the folder (and its lock) is created.
-    _check_tasks(tasks, retries)
+    _check_tasks(tasks, retries, task_timeout)
     check_backend_args(backend, workers, address, cpus_per_task)
     out = Path(out)
     base = out.absolute()
@@ -142,7 +157,11 @@ def run_sweep(
         base = base.parent
     if not base.is_dir():
         raise ValueError(f"out {str(out)!r}: {base} exists and is not a folder")
+    if not os.access(base, os.W_OK):
+        raise ValueError(f"out {str(out)!r}: {base} is not writable")
     if out.is_dir():  # a clash with another task's result, before the lock file is made
+        _check_file(out / FAILURES, "the sweep's failure list")
+        _check_file(out / ".sweep.lock", "the sweep's lock file")
         for t in tasks:
             _finished(out, t, overwrite)
     out.mkdir(parents=True, exist_ok=True)
@@ -162,7 +181,7 @@ def run_sweep(
                   f"{len(pending)} to run on {runner.name}")  # fmt: skip
         try:
             with _sigterm_raises():
-                _loop(runner, pending, out, retries, report, log, n_total=len(tasks))
+                _loop(runner, pending, out, retries, report, log, len(tasks), task_timeout)
         except BaseException:  # Ctrl-C, SIGTERM, a bug: no worker may outlive the driver
             runner.abort()
             raise
@@ -201,11 +220,16 @@ def _loop(
     report: SweepReport,
     log: IO[str] | None,
     n_total: int,
+    task_timeout: float | None,
 ) -> None:
     attempts = {t.key: 0 for t in pending}
     failures: list[dict[str, Any]] = []
     write_json_atomic(out / FAILURES, failures)
-    inflight = {runner.submit(t.fn, t.kwargs): t for t in pending}
+
+    def submit(t: Task) -> Any:
+        return runner.submit(t.fn, t.kwargs, task_timeout if t.timeout is None else t.timeout)
+
+    inflight = {submit(t): t for t in pending}
     n_done = len(report.skipped)
     while inflight:
         for handle, outcome in runner.wait(list(inflight)):
@@ -227,7 +251,7 @@ def _loop(
             if n <= retries:
                 report.retried.append(task.key)
                 _say(log, f"  {task.key}: attempt {n} failed ({last}); retrying")
-                inflight[runner.submit(task.fn, task.kwargs)] = task
+                inflight[submit(task)] = task
                 continue
             failures.append({**task.spec(), "attempts": n, "error": error})
             write_json_atomic(out / FAILURES, failures)

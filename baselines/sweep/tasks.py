@@ -16,7 +16,6 @@ Built-in task functions (the sweep's own; others plug in theirs by name):
 from __future__ import annotations
 
 import importlib
-import itertools
 import json
 import re
 import time
@@ -26,17 +25,30 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from auv_gym.validation import check_range
+
 #: Keys name result files ``<key>.json``: letters, digits, ``. _ = + -``, no leading dot.
 KEY_PATTERN = re.compile(r"[A-Za-z0-9_=+\-][A-Za-z0-9._=+\-]{0,199}")
+#: The most tasks one sweep may hold (a spec's grid is refused by its size before it is built).
+MAX_TASKS = 100_000
+#: The most JSON values (containers and scalars, counted expanded) a spec may describe.
+MAX_SPEC_VALUES = 5_000_000
+#: The longest per-attempt time limit, in seconds (about 116 days).
+MAX_TIMEOUT = 1e7
 
 
 @dataclass(frozen=True)
 class Task:
-    """One unit of work: ``resolve(fn)(**kwargs)`` whose JSON result goes to ``<key>.json``."""
+    """One unit of work: ``resolve(fn)(**kwargs)`` whose JSON result goes to ``<key>.json``.
+
+    ``timeout``: seconds one attempt may run before its worker (with its process group)
+    is killed and the attempt counts as failed; ``None``: the sweep's ``task_timeout``.
+    """
 
     key: str
     fn: str
     kwargs: dict[str, Any] = field(default_factory=dict)
+    timeout: float | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.key, str) or not KEY_PATTERN.fullmatch(self.key):
@@ -49,13 +61,22 @@ class Task:
             raise TypeError(f"task {self.key}: kwargs must be a mapping; got {self.kwargs!r}")
         try:
             plain = json.loads(json.dumps(dict(self.kwargs)))
-        except (TypeError, ValueError) as exc:
+        except (TypeError, ValueError, RecursionError) as exc:
             raise TypeError(f"task {self.key}: kwargs must be JSON-able ({exc})") from None
         object.__setattr__(self, "kwargs", plain)
+        if self.timeout is not None:
+            object.__setattr__(
+                self, "timeout", check_timeout(f"task {self.key}: timeout", self.timeout)
+            )
 
     def spec(self) -> dict[str, Any]:
         """The task as JSON: ``{"key", "fn", "kwargs"}``."""
         return {"key": self.key, "fn": self.fn, "kwargs": self.kwargs}
+
+
+def check_timeout(name: str, value: Any) -> float:
+    """A per-attempt time limit: a finite number of seconds in ``(0, MAX_TIMEOUT]``."""
+    return check_range(name, value, 0.0, MAX_TIMEOUT, lo_open=True)
 
 
 def resolve(fn: str) -> Callable[..., Any]:
@@ -80,102 +101,6 @@ def execute(fn: str, kwargs: Mapping[str, Any]) -> dict[str, Any]:
     except Exception:  # noqa: BLE001  (the task's failure is data for the driver)
         return {"ok": False, "error": traceback.format_exc(), "wall_s": time.perf_counter() - t0}
     return {"ok": True, "result": result, "wall_s": time.perf_counter() - t0}
-
-
-def grid_tasks(
-    fn: str,
-    grid: Mapping[str, Iterable[Any]],
-    key: str,
-    kwargs: Mapping[str, Any] | None = None,
-) -> list[Task]:
-    """The Cartesian product of ``grid`` (name -> values), each point merged into ``kwargs``.
-
-    ``key`` is a ``str.format`` template over the grid names, e.g. ``"{algo}-{setting}-s{seed}"``.
-    """
-    if not isinstance(grid, Mapping):
-        raise ValueError(f"grid must map names to lists of values; got {type(grid).__name__}")
-    if kwargs is not None and not isinstance(kwargs, Mapping):
-        raise ValueError(f"kwargs must be a mapping of argument names; got {kwargs!r}")
-    names = list(grid)
-    bad = [n for n in names if isinstance(grid[n], (str, bytes, Mapping))
-           or not isinstance(grid[n], Iterable)]  # fmt: skip
-    if bad:
-        raise ValueError(f"grid: {bad[0]!r} must be a list of values; got {grid[bad[0]]!r}")
-    values = [list(grid[n]) for n in names]
-    tasks = []
-    for point in itertools.product(*values):
-        combo = dict(zip(names, point, strict=True))
-        try:
-            name = key.format(**combo)
-        except (KeyError, IndexError) as exc:
-            raise ValueError(f"key template {key!r} names {exc} which is not in the grid") from None
-        tasks.append(Task(name, fn, {**dict(kwargs or {}), **combo}))
-    return tasks
-
-
-def tasks_from_spec(spec: Mapping[str, Any]) -> list[Task]:
-    """Tasks from a spec mapping (a sweep file's contents).
-
-    ``{"tasks": [{"key", "fn", "kwargs"}, ...]}`` lists tasks; ``{"fn", "grid", "key",
-    "kwargs"}`` adds the grid's (:func:`grid_tasks`). Both may be present.
-    """
-    if not isinstance(spec, Mapping):
-        raise ValueError(f"a sweep spec must be a mapping; got {type(spec).__name__}")
-    unknown = set(spec) - {"tasks", "fn", "grid", "key", "kwargs"}
-    if unknown:
-        raise ValueError(f"sweep spec: unknown fields {sorted(unknown)}; allowed: "
-                         "tasks, fn, grid, key, kwargs")  # fmt: skip
-    tasks = []
-    for i, item in enumerate(spec.get("tasks") or []):
-        if not isinstance(item, Mapping) or not {"key", "fn"} <= set(item):
-            raise ValueError(f"sweep spec: tasks[{i}] must have 'key' and 'fn'; got {item!r}")
-        kwargs = item.get("kwargs") or {}
-        if not isinstance(kwargs, Mapping):
-            raise ValueError(
-                f"sweep spec: tasks[{i}] ({item['key']!r}): kwargs must be a mapping of "
-                f"argument names to values; got {kwargs!r}"
-            )
-        tasks.append(Task(item["key"], item["fn"], dict(kwargs)))
-    if "grid" in spec:
-        if "fn" not in spec or "key" not in spec:
-            raise ValueError("sweep spec: a 'grid' needs 'fn' and a 'key' template")
-        try:
-            tasks += grid_tasks(spec["fn"], spec["grid"], spec["key"], spec.get("kwargs"))
-        except (ValueError, TypeError) as exc:
-            raise ValueError(f"sweep spec: {exc}") from None
-    if not tasks:
-        raise ValueError("sweep spec: no tasks (give 'tasks' or 'fn' + 'grid' + 'key')")
-    return tasks
-
-
-def load_spec(path: str | Path) -> list[Task]:
-    """Tasks from a JSON or YAML sweep file (:func:`tasks_from_spec`)."""
-    import yaml
-
-    path = Path(path)
-    if not path.is_file():
-        raise ValueError(f"spec must be an existing JSON/YAML file; got {str(path)!r}")
-    try:
-        with open(path, encoding="utf-8") as fh:
-            data = json.load(fh) if path.suffix == ".json" else yaml.safe_load(fh)
-        return tasks_from_spec(data)
-    except (ValueError, TypeError, yaml.YAMLError) as exc:
-        raise ValueError(f"spec {str(path)!r}: {' '.join(str(exc).split())}") from None
-
-
-def train_tasks(
-    seeds: Iterable[int],
-    algos: Iterable[str],
-    settings: Iterable[str],
-    **options: Any,
-) -> list[Task]:
-    """Seeds x algorithms x settings runs of :func:`train_run`, keyed ``<algo>-<setting>-s<seed>``."""
-    grid: dict[str, list[Any]] = {
-        "algo": list(algos),
-        "setting": list(settings),
-        "seed": [int(s) for s in seeds],
-    }
-    return grid_tasks(f"{__name__}:train_run", grid, "{algo}-{setting}-s{seed}", options)
 
 
 # --------------------------------------------------------------------------- task functions
@@ -220,6 +145,59 @@ def rollout(
     }
 
 
+def _train_args(named: Mapping[str, Any], options: Mapping[str, Any]) -> Any:
+    """The :class:`baselines.train.TrainArgs` of a :func:`train_run` task (checked):
+    ``named`` holds its named parameters, ``options`` the further ``TrainArgs`` fields."""
+    import dataclasses
+
+    from baselines.training.args import TrainArgs
+    from baselines.training.hyperparams import ALGOS
+
+    algo, setting, seed = named["algo"], named["setting"], named["seed"]
+    if algo not in ALGOS:
+        raise ValueError(f"algo must be one of {ALGOS}; got {algo!r}")
+    unknown = set(options) - {f.name for f in dataclasses.fields(TrainArgs)}
+    if unknown:
+        raise ValueError(f"train_run: unknown TrainArgs fields {sorted(unknown)}")
+    values = {"progress_bar": False, **options, **named}
+    return TrainArgs(**{**values, "run_name": named["run_name"] or f"{algo}-{setting}-s{seed}"})
+
+
+def check_train_run(kwargs: Mapping[str, Any]) -> None:
+    """Check a :func:`train_run` task's keywords in the driver, before it is submitted:
+    the :class:`~baselines.train.TrainArgs` fields and ranges, the hyperparameter entry
+    (the setting exists for the algorithm) and the runs folder."""
+    import inspect
+
+    from baselines.training.hyperparams import load_hyperparams
+    from baselines.training.run import check_out_folder
+
+    bound = inspect.signature(train_run).bind(**kwargs)
+    bound.apply_defaults()
+    named = dict(bound.arguments)
+    args = _train_args(named, named.pop("options"))
+    load_hyperparams(args.setting, args.hyperparams_file, algo=args.algo)
+    check_out_folder(Path(args.runs_dir), "runs_dir")
+
+
+def check_tasks(tasks: Iterable[Any]) -> None:
+    """Check, before anything is submitted, the keywords of the tasks whose function is one
+    of this module's (a missing or unknown keyword, and :func:`check_train_run` for
+    training runs); other functions are checked by their own call in the worker."""
+    import inspect
+
+    for t in tasks:
+        module, _, name = t.fn.partition(":")
+        if module != __name__ or name not in _BUILTINS:
+            continue
+        try:
+            inspect.signature(_BUILTINS[name]).bind(**t.kwargs)
+            if name == "train_run":
+                check_train_run(t.kwargs)
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"task {t.key}: {exc}") from None
+
+
 def train_run(
     setting: str,
     seed: int,
@@ -237,21 +215,11 @@ def train_run(
     """
     import dataclasses
 
-    from baselines.train import TrainArgs, train
-    from baselines.training.hyperparams import ALGOS
+    from baselines.train import train
 
-    if algo not in ALGOS:
-        raise ValueError(f"algo must be one of {ALGOS}; got {algo!r}")
-    fields = {f.name for f in dataclasses.fields(TrainArgs)}
-    options["algo"] = algo
-    unknown = set(options) - fields
-    if unknown:
-        raise ValueError(f"train_run: unknown TrainArgs fields {sorted(unknown)}")
-    options.setdefault("progress_bar", False)
-    args = TrainArgs(
-        setting=setting, seed=int(seed), total_timesteps=int(total_timesteps),
-        runs_dir=runs_dir, run_name=run_name or f"{algo}-{setting}-s{seed}", **options,
-    )  # fmt: skip
+    named = {"setting": setting, "seed": seed, "algo": algo, "total_timesteps": total_timesteps,
+             "runs_dir": runs_dir, "run_name": run_name}  # fmt: skip
+    args = _train_args(named, options)
     res = train(args, command=f"sweep train_run {json.dumps(dataclasses.asdict(args))}")
     record = json.loads(json.dumps(res.record, default=str))
     return {"run_dir": str(res.run_dir), "model_path": str(res.model_path), **record}
@@ -271,3 +239,10 @@ def flaky(state_dir: str, key: str, fail_times: int, value: Any = None) -> Any:
     if calls <= int(fail_times):
         raise RuntimeError(f"flaky task {key}: planned failure {calls} of {fail_times}")
     return value
+
+
+_BUILTINS: dict[str, Callable[..., Any]] = {
+    "rollout": rollout,
+    "train_run": train_run,
+    "flaky": flaky,
+}
