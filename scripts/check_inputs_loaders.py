@@ -101,6 +101,8 @@ def _hjb_specific() -> list[tuple[str, Damage]]:
         ("value wrong shape (resealed)", _reseal(HJB_CLS, _set("value", lambda a: a[:-1]))),
         ("config_json sigma=-1 (resealed)", _reseal(HJB_CLS, _cfg_edit("sigma", -1.0))),
         ("config_json unknown field (resealed)", _reseal(HJB_CLS, _cfg_edit("bogus", 1))),
+        ("r reversed (resealed)", _reseal(HJB_CLS, _set("r", lambda a: a[::-1].copy()))),
+        ("phi + pi (resealed)", _reseal(HJB_CLS, _set("phi", lambda a: a + np.pi))),
     ]
 
 
@@ -219,6 +221,8 @@ def leg_cases(fx: Fixtures) -> list[Case]:
         ("NaN in control (resealed)", _reseal(LEG_CLS, _set("control", _nan_at))),
         ("value wrong shape (resealed)", _reseal(LEG_CLS, _set("value", lambda a: a[:-1]))),
         ("config_json sigma=-1 (resealed)", _reseal(LEG_CLS, _cfg_edit("sigma", -1.0))),
+        ("ys doubled (resealed)", _reseal(LEG_CLS, _set("ys", lambda a: 2.0 * a))),
+        ("thetas reversed (resealed)", _reseal(LEG_CLS, _set("thetas", lambda a: a[::-1].copy()))),
     ]  # fmt: skip
     return npz_cases(fx, "file-leg", "leg", "value.npy", leg_load, spec)
 

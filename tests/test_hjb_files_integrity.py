@@ -239,3 +239,36 @@ def test_a_config_of_the_wrong_type_is_a_type_error_naming_it(files: dict[str, P
     for bad in ("SMALL", SMALL.to_dict()):
         with pytest.raises(TypeError, match="config must be None or an HJBConfig"):
             HJBSolution.load(files["hjb"], config=bad)  # type: ignore[arg-type]
+
+
+def _resealed(src: Path, dst: Path, cls: Any, **arrays: np.ndarray) -> Path:
+    """``src`` with some arrays replaced and a valid checksum (a file a writer could make)."""
+    with np.load(src, allow_pickle=False) as npz:
+        data = {k: npz[k] for k in npz.files if k != "checksum"}
+    data.update(arrays)
+    data["checksum"] = np.array(cls._checksum(data))
+    np.savez_compressed(dst, **data)  # type: ignore[arg-type]
+    return dst
+
+
+def test_axes_that_are_not_the_grid_are_refused_behind_a_valid_checksum(
+    tmp_path: Path, files: dict[str, Path]
+) -> None:
+    """Before, only their shapes were checked: a file whose r, phi, xs or thetas had been
+    rewritten loaded with those axes."""
+    sol = HJBSolution.load(files["hjb"])
+    leg = LegSolution.load(files["leg"])
+    xs = leg.xs.copy()
+    xs[2] += 0.3 * leg.h
+    cases = [
+        (HJBSolution, files["hjb"], {"r": sol.r * 1.01}, "r is not the grid"),
+        (HJBSolution, files["hjb"], {"phi": sol.phi + 0.01}, "phi is not the grid"),
+        (LegSolution, files["leg"], {"xs": xs}, "xs is not an axis"),
+        (LegSolution, files["leg"], {"thetas": leg.thetas + 0.05}, "thetas are not"),
+    ]
+    for k, (cls, src, arrays, match) in enumerate(cases):
+        bad = _resealed(src, tmp_path / f"axes{k}.npz", cls, **arrays)
+        with pytest.raises(ValueError, match=f"axes{k}.npz.*{match}"):
+            cls.load(bad)
+    same = _resealed(files["leg"], tmp_path / "same.npz", LegSolution)  # the check passes
+    np.testing.assert_array_equal(LegSolution.load(same).xs, leg.xs)

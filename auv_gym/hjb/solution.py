@@ -256,6 +256,9 @@ class HJBSolution:
         data.update({k: np.array(v) for k, v in texts.items()})
         if checksum != cls._checksum(data, archive.headers):
             raise _DamagedError("its checksum does not match its contents")
+        for name, grid in (("r", r_grid(file_config)), ("phi", phi_grid(file_config))):
+            if not np.allclose(data[name], grid, rtol=0.0, atol=1e-12):
+                raise _DamagedError(f"{name} is not the grid of its config")
         _check_meta(meta)
         if config is not None and file_config != config:
             diff = {

@@ -283,7 +283,24 @@ class LegSolution:
             fields["handover"] = float(meta["handover"])
         if version < 3:  # an estimate, not a bound
             fields["error_bound"] = math.nan
+        _check_axes(fields)
         return cls(**fields)
+
+
+def _check_axes(fields: dict[str, Any]) -> None:
+    """``xs``, ``ys`` evenly spaced by ``h`` and ``thetas`` the ``n_theta`` headings, as the
+    solver makes them (the queries interpolate on ``xs[0]``, ``ys[0]``, ``h``)."""
+    h, n = fields["h"], fields["n_theta"]
+    for name in ("xs", "ys"):
+        a = fields[name]
+        want = a[0] + h * np.arange(a.size) if a.size else a
+        if not (a.size >= 2 and np.allclose(a, want, rtol=0.0, atol=1e-9 * max(1.0, abs(h)))):
+            raise ValueError(f"{name} is not an axis evenly spaced by h = {h}")
+    if fields["thetas"].shape != (n,) or n < 1:
+        raise ValueError(f"thetas must have shape ({n},); got {fields['thetas'].shape}")
+    thetas = -math.pi + (2.0 * math.pi / n) * np.arange(n)
+    if not np.allclose(fields["thetas"], thetas, rtol=0.0, atol=1e-12):
+        raise ValueError(f"thetas are not the {n} headings -pi + k 2 pi / n_theta")
 
 
 def _version_checksum(
