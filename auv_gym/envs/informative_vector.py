@@ -154,6 +154,13 @@ class AUVInformativeVectorEnv(VectorEnv[Any, np.ndarray, np.ndarray]):
 
         return episode_bound(self.core, check_int("i", i, 0, self.num_envs - 1))
 
+    def remaining_information(self) -> np.ndarray:
+        """``(num_envs, H, W)``: the remaining-information raster the observation reads
+        (MODEL.md §6; cell centres in ``fields.centres``), a copy."""
+        o = self.core.observer
+        h, w = self.fields.shape
+        return o.remaining[:, o.pad : o.pad + h, o.pad : o.pad + w].copy()
+
     def world_state(self) -> WorldState:
         """Every vehicle's ``x, y, heading`` ``(num_envs,)`` and ``target`` zeros."""
         c = self.core

@@ -1,0 +1,134 @@
+"""Rollouts of the ``AUVInformative-v0`` baselines on fixed missions, on common noise
+(episode ``j`` of every agent is seeded ``seed + j``), with the per-episode bound."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from auv_gym.envs.informative_config import InformativeConfig
+from auv_gym.envs.informative_fields import draw_endpoints, make_bank
+from auv_gym.envs.informative_vector import AUVInformativeVectorEnv
+from auv_gym.fields import UncertaintyField
+from baselines.informative.agents import WaypointTracker
+from baselines.informative.paths import FloatArray, LegModel, information_along, sample_polyline
+from baselines.informative.planner import plan_budgeted
+
+
+@dataclass(frozen=True)
+class Mission:
+    """A fixed mission: a field and its start and end."""
+
+    name: str
+    field: UncertaintyField
+    start: FloatArray
+    end: FloatArray
+
+
+def suite_missions(config: InformativeConfig, n_random: int = 2, seed: int = 2012) -> list[Mission]:
+    """The default coastal mission and ``n_random`` missions on random fields (the bank's
+    fields ``0..``, endpoints drawn from ``seed``)."""
+    from auv_gym.planning import default_endpoints
+
+    f = UncertaintyField.default()
+    s, e = default_endpoints(f)
+    out = [Mission("default", f, s, e)]
+    bank = make_bank("random", config)
+    rng = np.random.default_rng(seed)
+    for j in range(n_random):
+        _, s, e = draw_endpoints(rng, bank, config)
+        out.append(Mission(f"random-{j}", bank.fields[j % bank.size], s, e))
+    return out
+
+
+def straight_reference(mission: Mission, config: InformativeConfig) -> float:
+    """The information of the straight segment start -> end under the env's rule, sampled
+    at the vehicle's step ``v dt`` (deterministic; land on the way is ignored)."""
+    pts = np.stack([mission.start, mission.end])
+    spacing = config.physics.v * config.physics.dt
+    return information_along(mission.field, sample_polyline(pts, spacing), config.d_r)[0]
+
+
+def rollout(
+    mission: Mission, config: InformativeConfig, agent: Any, seeds: list[int]
+) -> dict[str, Any]:
+    """Run ``agent`` for one episode per seed (one vector env of ``len(seeds)``); returns
+    per-episode arrays ``delivered``, ``information``, ``reached``, ``reason``,
+    ``measurements``, ``bound``, ``time`` and the first episode's ``path``."""
+    n = len(seeds)
+    env = AUVInformativeVectorEnv(
+        n, config=config, field=mission.field, start=mission.start, end=mission.end
+    )
+    obs, _ = env.reset(seed=list(seeds))
+    bound = np.array([env.upper_bound(i) for i in range(n)])
+    done = np.zeros(n, dtype=bool)
+    rec: dict[str, Any] = {
+        k: np.zeros(n) for k in ("delivered", "information", "measurements", "time")
+    }
+    rec["reason"] = np.empty(n, dtype=object)
+    path = [(float(env.core.x[0]), float(env.core.y[0]))]
+    while not done.all():
+        obs, _, term, _, info = env.step(agent.act(env, obs))
+        if not done[0]:
+            path.append((float(info["x"][0]), float(info["y"][0])))
+        new = term & ~done
+        for k in ("delivered", "information", "measurements", "time"):
+            rec[k][new] = info[k][new]
+        rec["reason"][new] = info["reason"][new]
+        done |= term
+    rec["reached"] = rec["reason"] == "reached"
+    rec["bound"] = bound
+    rec["path"] = np.array(path)
+    return rec
+
+
+#: Seeds of the calibration rollouts: disjoint from the evaluation seeds (0, 1, ...).
+CALIBRATION_SEED = 10_000
+
+
+def calibrated_plan(
+    mission: Mission,
+    config: InformativeConfig,
+    model: LegModel,
+    *,
+    rounds: int = 4,
+    episodes: int = 16,
+    iterations: int = 2000,
+    reserve: float = 3.0,
+) -> tuple[FloatArray, list[dict[str, float]]]:
+    """The budget-aware plan with an empirical margin: plan for an effective budget, fly
+    it ``episodes`` times on calibration seeds (:data:`CALIBRATION_SEED` ..., never the
+    evaluation's), and shrink the effective budget by ``(T - reserve) / slowest`` until
+    every calibration flight reaches the end ``reserve`` before the budget (at most
+    ``rounds`` plans; the last is returned). Returns the plan and one record per round."""
+    budget, log = config.time_budget, []
+    seeds = [CALIBRATION_SEED + j for j in range(episodes)]
+    plan = None
+    for r in range(rounds):
+        plan = plan_budgeted(
+            mission.field, mission.start, mission.end, config, model,
+            seed=r, iterations=iterations, budget=budget,
+        )  # fmt: skip
+        tracker = budget_tracker(model, plan, episodes, config)
+        rec = rollout(mission, config, tracker, seeds)
+        slowest = float(np.max(np.where(rec["reached"], rec["time"], 1.1 * config.time_budget)))
+        log.append({"budget": budget, "slowest": slowest, "reach": float(rec["reached"].mean())})
+        if rec["reached"].all() and slowest <= config.time_budget - reserve:
+            break
+        budget *= (config.time_budget - reserve) / slowest
+    assert plan is not None
+    return plan, log
+
+
+#: The budget-aware tracker's guard ``(factor, reserve)``: calibration flights took up to
+#: 1.25x the plan's summed ``E[T]``.
+GUARD = (1.25, 3.0)
+
+
+def budget_tracker(
+    model: LegModel, plan: FloatArray, n: int, config: InformativeConfig
+) -> WaypointTracker:
+    """The budget-aware plan tracked by HJB, with the late-skip guard :data:`GUARD`."""
+    return WaypointTracker(model, [plan] * n, config.physics.delta, guard=GUARD)

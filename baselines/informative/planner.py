@@ -1,0 +1,151 @@
+"""Plans for the ``AUVInformative-v0`` baselines (MODEL.md §6).
+
+- :func:`paper_plan` -- the paper's decoupled plan, ``plan_waypoints(method="paper")``
+  (off land, as the env fails on land).
+- :func:`plan_budgeted` -- the budget-aware planner: simulated annealing over waypoint
+  polylines that maximises *this env's* objective, the information measured along the
+  straight segments (:func:`~baselines.informative.paths.information_along`), subject to
+  the time budget with a margin on the expected flight time (``E[T]`` per leg from the HJB
+  feedback, :class:`~baselines.informative.paths.LegModel`), no land between the harbours
+  and staying in the box. Moves: shift a waypoint, insert one, delete one.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from auv_gym.envs.informative_config import InformativeConfig
+from auv_gym.planning import plan_waypoints
+from baselines.informative.paths import (
+    CLEARANCE,
+    FloatArray,
+    LegModel,
+    crosses_land,
+    information_along,
+    sample_polyline,
+)
+
+#: Samples along a candidate path in the planner (coarser than the env: speed).
+PLAN_SPACING = 0.02
+#: Shortest leg of a budget-aware plan (map units): the feedback hands over inside the
+#: delta-ball, so legs much shorter than ``D_R`` only add turns.
+MIN_LEG = 0.3
+#: Most waypoints of a budget-aware plan.
+MAX_WAYPOINTS = 60
+
+
+def paper_plan(field: Any, start: FloatArray, end: FloatArray, seed: int = 0) -> FloatArray:
+    """The paper's 15 waypoints (Algorithm 1, D_R = 0.3, V_R = 2), interior points off land."""
+    return plan_waypoints(field, start, end, method="paper", seed=seed, allow_land=False).waypoints
+
+
+def land_free_detour(field: Any, start: FloatArray, end: FloatArray, harbour: float) -> FloatArray:
+    """``[start, m, end]`` with ``m`` the midpoint moved sideways by the least offset (0.05
+    steps, either side) that keeps both legs off land; ``[start, end]`` if that already is."""
+    straight = np.stack([start, end])
+    ends = np.stack([start, end])
+    if not crosses_land(field, sample_polyline(straight, PLAN_SPACING), ends, harbour, CLEARANCE):
+        return straight
+    d = end - start
+    normal = np.array([-d[1], d[0]]) / max(float(np.hypot(*d)), 1e-12)
+    for off in np.arange(0.05, 3.0, 0.05):
+        for sign in (1.0, -1.0):
+            p = np.stack([start, 0.5 * (start + end) + sign * off * normal, end])
+            if not crosses_land(field, sample_polyline(p, PLAN_SPACING), ends, harbour, CLEARANCE):
+                return p
+    raise ValueError("no land-free detour with one waypoint between start and end")
+
+
+class _Objective:
+    """Information along a path if it is feasible, else ``-inf``."""
+
+    def __init__(
+        self,
+        field: Any,
+        config: InformativeConfig,
+        model: LegModel,
+        slack: tuple[float, float],
+        budget: float,
+    ) -> None:
+        self.field, self.config, self.model = field, config, model
+        self.fraction, self.reserve = slack
+        self.budget = budget
+
+    def time(self, p: FloatArray) -> float:
+        return self.model.path_time(p) * (1.0 + self.fraction) + self.reserve
+
+    def __call__(self, p: FloatArray) -> float:
+        if len(p) > MAX_WAYPOINTS or (
+            len(p) > 2 and np.hypot(*np.diff(p, axis=0).T).min() < MIN_LEG
+        ):
+            return -math.inf
+        if self.time(p) > self.budget:
+            return -math.inf
+        samples = sample_polyline(p, PLAN_SPACING)
+        harbour = self.config.harbour_radius
+        if crosses_land(self.field, samples, p[[0, -1]], harbour, CLEARANCE):
+            return -math.inf
+        return information_along(self.field, samples, self.config.d_r)[0]
+
+
+def _propose(p: FloatArray, rng: np.random.Generator, step: float) -> FloatArray:
+    """Shift an interior waypoint, insert one on a random leg, or delete one."""
+    move = rng.random()
+    n = len(p)
+    if move < 0.5 and n > 2:
+        q = p.copy()
+        q[rng.integers(1, n - 1)] += rng.normal(0.0, step, 2)
+        return q
+    if move < 0.8 or n <= 2:
+        i = int(rng.integers(0, n - 1))
+        mid = 0.5 * (p[i] + p[i + 1]) + rng.normal(0.0, 2 * step, 2)
+        return np.insert(p, i + 1, mid, axis=0)
+    return np.delete(p, int(rng.integers(1, n - 1)), axis=0)
+
+
+def plan_budgeted(
+    field: Any,
+    start: FloatArray,
+    end: FloatArray,
+    config: InformativeConfig,
+    model: LegModel,
+    *,
+    seed: int = 0,
+    iterations: int = 3000,
+    slack: tuple[float, float] = (0.1, 3.0),
+    initial: FloatArray | None = None,
+    budget: float | None = None,
+) -> FloatArray:
+    """The budget-aware plan: waypoints ``(m, 2)`` from ``start`` to ``end``.
+
+    ``slack = (fraction, reserve)``: a path is feasible when ``E[T] (1 + fraction) +
+    reserve <= budget`` (default ``config.time_budget``; a calibration passes a smaller
+    one, :func:`baselines.informative.evaluate.calibrated_plan`). Annealing from ``initial`` (default
+    :func:`land_free_detour`; the paper's plan is a good one when it fits) with the
+    temperature falling geometrically from 0.3 to 1e-3 and the step from 0.3 to 0.03;
+    the best feasible path seen is returned.
+    """
+    rng = np.random.default_rng(seed)
+    f = _Objective(field, config, model, slack, config.time_budget if budget is None else budget)
+    p = land_free_detour(field, start, end, config.harbour_radius) if initial is None else initial
+    cur = f(p)
+    if not math.isfinite(cur):
+        raise ValueError(
+            f"the initial path does not fit the budget: E[T] with margin {f.time(p):.4g} > "
+            f"the budget {f.budget:g} (or it crosses land)"
+        )
+    best, best_val = p, cur
+    for it in range(iterations):
+        frac = it / max(iterations - 1, 1)
+        temp = 0.3 * (1e-3 / 0.3) ** frac
+        step = 0.3 * (0.1) ** frac
+        q = _propose(p, rng, step)
+        val = f(q)
+        if val >= cur or (math.isfinite(val) and rng.random() < math.exp((val - cur) / temp)):
+            p, cur = q, val
+            if cur > best_val:
+                best, best_val = p, cur
+    return best

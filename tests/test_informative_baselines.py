@@ -1,0 +1,114 @@
+"""Baselines of AUVInformative-v0 (baselines.informative): every baseline reaches the end
+on fixed missions, the certified bound is above every agent, plans respect their budget
+and stay off land."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from auv_gym.envs.informative_config import InformativeConfig
+from auv_gym.fields import UncertaintyField
+from auv_gym.planning import default_endpoints
+from baselines.informative.agents import GreedyAgent, WaypointTracker
+from baselines.informative.evaluate import (
+    GUARD,
+    Mission,
+    budget_tracker,
+    calibrated_plan,
+    rollout,
+    straight_reference,
+    suite_missions,
+)
+from baselines.informative.paths import (
+    CLEARANCE,
+    LegModel,
+    crosses_land,
+    information_along,
+    sample_polyline,
+)
+from baselines.informative.planner import land_free_detour, paper_plan, plan_budgeted
+
+SEEDS = [0, 1, 2, 3]
+
+
+@pytest.fixture(scope="module")
+def setting():
+    """A random-field mission whose budget fits the paper's plan (1.4 E[T] + 5)."""
+    base = InformativeConfig()
+    mission = suite_missions(base, n_random=1)[1]
+    model = LegModel.for_physics(base.physics)
+    pp = paper_plan(mission.field, mission.start, mission.end)
+    cfg = base.replace(time_budget=round(1.4 * model.path_time(pp) + 5.0))
+    return cfg, mission, model, pp
+
+
+@pytest.fixture(scope="module")
+def results(setting):
+    cfg, m, model, pp = setting
+    plan, _ = calibrated_plan(m, cfg, model, rounds=3, episodes=4, iterations=400)
+    agents = {
+        "paper": WaypointTracker(model, [pp] * len(SEEDS), cfg.physics.delta),
+        "budget": budget_tracker(model, plan, len(SEEDS), cfg),
+        "greedy": GreedyAgent(model),
+    }
+    return {name: rollout(m, cfg, agent, SEEDS) for name, agent in agents.items()}
+
+
+def test_every_baseline_reaches_the_end(results):
+    for name, rec in results.items():
+        assert rec["reached"].all(), (name, rec["reason"])
+        assert np.all(rec["delivered"] == rec["information"])
+
+
+def test_bound_is_above_every_agent(results):
+    for name, rec in results.items():
+        assert np.all(rec["information"] <= rec["bound"]), name
+    bounds = [rec["bound"] for rec in results.values()]
+    assert all(np.array_equal(bounds[0], b) for b in bounds)  # common noise: one bound
+
+
+def test_detours_pay_off(setting, results):
+    cfg, m, _, _ = setting
+    straight = straight_reference(m, cfg)
+    assert max(rec["delivered"].mean() for rec in results.values()) >= 1.5 * straight
+
+
+def test_budget_plan_respects_its_estimate_and_stays_off_land():
+    cfg = InformativeConfig(time_budget=40.0)
+    model = LegModel.for_physics(cfg.physics)
+    field = UncertaintyField.default()
+    s, e = default_endpoints(field)
+    assert crosses_land(field, sample_polyline(np.stack([s, e]), 0.02), np.stack([s, e]), 0.2)
+    detour = land_free_detour(field, s, e, cfg.harbour_radius)
+    plan = plan_budgeted(field, s, e, cfg, model, iterations=300, slack=(0.1, 3.0))
+    assert model.path_time(plan) * 1.1 + 3.0 <= 40.0
+    ends = plan[[0, -1]]
+    assert not crosses_land(field, sample_polyline(plan, 0.02), ends, 0.2, CLEARANCE)
+    samples = sample_polyline(detour, 0.02)
+    assert (
+        information_along(field, sample_polyline(plan, 0.02), 0.3)[0]
+        > information_along(field, samples, 0.3)[0]
+    )
+
+
+def test_guard_skips_waypoints_when_late(setting):
+    """A plan far too long for the budget: the plain tracker runs out of time, the guarded
+    one skips waypoints and comes home."""
+    cfg, m, model, _ = setting
+    budget = round(1.3 * model.path_time(np.stack([m.start, m.end])) + 5.0)
+    loop = np.clip(m.start + np.array([(0, 0), (0, 1.5), (1.5, 1.5), (1.5, 0)]), 0.3, 4.7)
+    far = np.concatenate([loop, m.end[None]])
+    assert model.path_time(far) > budget
+    short = cfg.replace(time_budget=float(budget))
+    guarded = WaypointTracker(model, [far] * 2, cfg.physics.delta, guard=GUARD)
+    plain = WaypointTracker(model, [far] * 2, cfg.physics.delta)
+    assert rollout(m, short, guarded, [0, 1])["reached"].all()
+    assert not rollout(m, short, plain, [0, 1])["reached"].any()
+
+
+def test_mission_is_a_plain_record():
+    f = UncertaintyField.default()
+    s, e = default_endpoints(f)
+    m = Mission("x", f, s, e)
+    assert m.name == "x" and np.array_equal(m.start, s)
