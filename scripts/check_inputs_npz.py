@@ -1,6 +1,6 @@
 """Catalogue, the package's own ``.npz`` files beyond byte damage: edited ``.npy`` headers
 (byte order, Fortran order, shape, a dtype of the same byte count) in every member of an
-HJB solution and a leg file, paths that are not regular files, and cache files that are
+HJB solution, a leg and a field file (as ``write_field_npz`` writes it, with a checksum), paths that are not regular files, and cache files that are
 valid but hold another request (another leg, or not the solver's output for the config).
 
 A header edit must be one ``ValueError`` naming the file; a special path one
@@ -50,7 +50,9 @@ def _rewrite(npy: bytes, edit: HeaderEdit, version: tuple[int, int] = (1, 0)) ->
 
 def _byte_order(h: dict[str, Any]) -> bool:
     d = h["descr"]
-    h["descr"] = {"<": ">", ">": "<"}.get(d[0], "<") + d[1:]
+    if d[0] not in "<>":  # one-byte items have no byte order
+        return False
+    h["descr"] = {"<": ">", ">": "<"}[d[0]] + d[1:]
     return True
 
 
@@ -86,9 +88,11 @@ EDITS: dict[str, HeaderEdit] = {"byte order swapped": _byte_order, "fortran flag
 
 
 def _loader(kind: str) -> Callable[[Path], Any]:
+    from auv_gym.fields import UncertaintyField
     from auv_gym.hjb import HJBSolution, LegSolution
 
-    return HJBSolution.load if kind == "hjb" else LegSolution.load
+    loaders = {"hjb": HJBSolution.load, "leg": LegSolution.load, "field": UncertaintyField.from_npz}
+    return loaders[kind]  # type: ignore[return-value]
 
 
 def _rezip(
@@ -112,7 +116,7 @@ def _rezip(
 
 def header_cases(fx: Fixtures) -> list[Case]:
     out = []
-    for kind in ("hjb", "leg"):
+    for kind in ("hjb", "leg", "field"):
         area = f"file-{kind}-header"
         raw = fx.valid(kind).read_bytes()
         with zipfile.ZipFile(io.BytesIO(raw)) as zf:

@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 import pytest
 
+from auv_gym.fields import UncertaintyField
 from auv_gym.hjb import HJBConfig, HJBSolution, LegSolution, solve_hjb
 from auv_gym.hjb.world import solve_leg
 from auv_gym.npz_archive import npz_checksum
@@ -32,13 +33,22 @@ SMALL = HJBConfig(n_r=8, n_phi=8, n_controls=5)
 def files(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
     root = tmp_path_factory.mktemp("valid")
     leg = solve_leg(HJBConfig(), (0.0, 0.0), (0.2, 0.0), h=0.05, n_theta=8, margin=0.25)
+    lon, lat = np.linspace(-125.0, -122.0, 7), np.linspace(35.0, 38.0, 5)
+    land = np.zeros((5, 7), bool)
+    land[:, -1] = True
+    UncertaintyField(lon, lat, np.add.outer(lat, lon) ** 2, land).to_npz(root / "field.npz")
     return {
         "hjb": solve_hjb(SMALL).save(root / "hjb.npz"),
         "leg": leg.save(root / "leg.npz"),
+        "field": root / "field.npz",
     }
 
 
-LOADERS: dict[str, Callable[[Path], Any]] = {"hjb": HJBSolution.load, "leg": LegSolution.load}
+LOADERS: dict[str, Callable[[Path], Any]] = {
+    "hjb": HJBSolution.load,
+    "leg": LegSolution.load,
+    "field": UncertaintyField.from_npz,
+}
 
 
 def _members(raw: bytes) -> dict[str, bytes]:
@@ -63,6 +73,8 @@ def _edit_header(npy: bytes, edit: Callable[[dict[str, Any]], None]) -> bytes:
     header = ast.literal_eval(fp.read(int(hlen)).decode("latin1"))
     data = fp.read()
     edit(header)
+    if header.pop("skip", False):
+        return npy
     out = io.BytesIO()
     np.lib.format.write_array_header_1_0(out, header)
     return out.getvalue() + data
@@ -71,6 +83,7 @@ def _edit_header(npy: bytes, edit: Callable[[dict[str, Any]], None]) -> bytes:
 def _flip_order(h: dict[str, Any]) -> None:
     descr = h["descr"]
     h["descr"] = (">" if descr[0] == "<" else "<") + descr[1:]
+    h["skip"] = descr[0] == "|"  # one-byte items have no byte order
 
 
 def _set_fortran(h: dict[str, Any]) -> None:
@@ -90,15 +103,19 @@ def _member_names(path: Path) -> list[str]:
     return sorted(_members(path.read_bytes()))
 
 
-@pytest.mark.parametrize("kind", ["hjb", "leg"])
+@pytest.mark.parametrize("kind", ["hjb", "leg", "field"])
 @pytest.mark.parametrize("edit", sorted(HEADER_EDITS))
 def test_an_edited_header_of_any_member_is_one_value_error_naming_the_file(
     tmp_path: Path, files: dict[str, Path], kind: str, edit: str
 ) -> None:
+    """Field files too, since write_field_npz stores the same checksum."""
     raw = files[kind].read_bytes()
     for member in _member_names(files[kind]):
         m = _members(raw)
-        m[member] = _edit_header(m[member], HEADER_EDITS[edit])
+        edited = _edit_header(m[member], HEADER_EDITS[edit])
+        if edited == m[member]:
+            continue
+        m[member] = edited
         bad = tmp_path / f"{kind}_{member.replace('.', '_')}.npz"
         bad.write_bytes(_zip(m))
         with pytest.raises(ValueError, match=bad.name) as info:
@@ -106,13 +123,28 @@ def test_an_edited_header_of_any_member_is_one_value_error_naming_the_file(
         assert "Traceback" not in str(info.value), member
 
 
-@pytest.mark.parametrize("kind", ["hjb", "leg"])
+@pytest.mark.parametrize("kind", ["hjb", "leg", "field"])
 def test_an_unedited_rezip_still_loads(tmp_path: Path, files: dict[str, Path], kind: str) -> None:
     """The header edit above is what is refused: the same members re-zipped load."""
     same = tmp_path / "same.npz"
     same.write_bytes(_zip(_members(files[kind].read_bytes())))
     a, b = LOADERS[kind](files[kind]), LOADERS[kind](same)
-    np.testing.assert_array_equal(a.value, b.value)
+    name = "values" if kind == "field" else "value"
+    np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
+
+
+def test_a_field_file_without_checksum_still_loads_in_either_byte_order(tmp_path: Path) -> None:
+    """Field files of other tools (and the shipped default) have no checksum: they are
+    read as before, big-endian data included."""
+    lon, lat = np.linspace(-125.0, -122.0, 7), np.linspace(35.0, 38.0, 5)
+    vals = np.add.outer(lat, lon) ** 2
+    meta = np.array(json.dumps({"name": "other tool"}))
+    np.savez(
+        tmp_path / "big.npz", lon=lon.astype(">f8"), lat=lat, values=vals.astype(">f8"), meta=meta
+    )
+    f = UncertaintyField.from_npz(tmp_path / "big.npz")
+    np.testing.assert_array_equal(f.values, vals)
+    assert UncertaintyField.default().values.shape == (241, 201)
 
 
 def test_an_old_leg_file_with_a_flipped_header_is_refused_and_an_intact_one_reads(

@@ -20,6 +20,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from auv_gym.io import ArchiveError, NpzArchive, write_atomic
+from auv_gym.npz_archive import npz_member_checksum
 
 FloatArray = NDArray[np.float64]
 
@@ -79,12 +80,16 @@ def write_field_npz(
     land: np.ndarray,
     meta: dict[str, Any],
 ) -> None:
-    """Write the arrays and the JSON object ``meta`` atomically as a compressed ``.npz``."""
+    """Write the arrays and the JSON object ``meta`` atomically as a compressed ``.npz``,
+    with a ``checksum`` member over each member's dtype, shape and bytes
+    (:func:`auv_gym.npz_archive.npz_member_checksum`; checked on reading when present)."""
+    data = {"lon": lon, "lat": lat, "values": values, "land": land,
+            "meta": np.array(json.dumps(meta))}  # fmt: skip
+    data = {k: np.asarray(v) for k, v in data.items()}
+    data["checksum"] = np.array(npz_member_checksum(data, _CHECKED))
 
     def write(fh: Any) -> None:
-        np.savez_compressed(
-            fh, lon=lon, lat=lat, values=values, land=land, meta=np.array(json.dumps(meta))
-        )
+        np.savez_compressed(fh, **data)  # type: ignore[arg-type]
 
     write_atomic(path, write)
 
@@ -199,6 +204,9 @@ def _rectilinear_axes(
     raise ValueError(f"{p}: {lon_name} and {lat_name} must both be 1-D or both 2-D")
 
 
+#: Members covered by the checksum of a field file, in this order.
+_CHECKED = ("lon", "lat", "values", "land", "meta")
+
 #: Longest coordinate axis read from a field file.
 _MAX_AXIS = 10_000_000
 
@@ -239,4 +247,13 @@ def _read_field_archive(archive: NpzArchive) -> tuple[dict[str, np.ndarray], dic
         if not isinstance(parsed, dict):
             raise ValueError(f"meta must be a JSON object; got {type(parsed).__name__}")
         meta = parsed
+    if "checksum" in archive.names:  # written by write_field_npz (files of others have none)
+        data = dict(arrays)
+        if "meta" in archive.names:
+            data["meta"] = np.array(archive.read_text("meta"))
+        names = [k for k in _CHECKED if k in archive.names]
+        if archive.read_text("checksum", max_chars=64) != npz_member_checksum(
+            data, names, archive.headers
+        ):
+            raise ValueError("its checksum does not match its contents")
     return arrays, meta
