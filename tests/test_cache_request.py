@@ -198,3 +198,15 @@ def test_every_solvers_output_is_a_silent_cache_hit(
     again = load_or_solve(cfg, cache_dir=tmp_path)
     assert capsys.readouterr().err == "" and again.method == method
     np.testing.assert_array_equal(again.value, first.value)
+
+
+def test_a_cache_folder_name_too_long_still_solves_and_says_why_it_cannot_cache(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Before, ``path.is_file()`` raised the OSError (ENAMETOOLONG) out of both caches."""
+    folder = tmp_path / ("c" * 300)
+    sol = load_or_solve(SMALL, cache_dir=folder)
+    np.testing.assert_array_equal(sol.value, solve_hjb(SMALL).value)
+    assert "could not cache" in capsys.readouterr().err
+    leg = load_or_solve_leg(PHYS, START, TARGET, cache_dir=folder, **RES)
+    assert leg.n_theta == RES["n_theta"] and "could not cache" in capsys.readouterr().err
