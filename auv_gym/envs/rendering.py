@@ -19,9 +19,11 @@ def draw_mission(
     trajectories: dict[str, np.ndarray] | None = None,
     margin: float = 0.4,
     n_quiver: int = 25,
+    colors: dict[str, str] | None = None,
 ) -> None:
     """Draw currents (quiver), waypoints as dashed circles of radius ``delta`` and the
-    trajectories (``{label: (T, 2) array}``) on ``ax``."""
+    trajectories (``{label: (T, 2) array}``, coloured by ``colors[label]`` where given) on
+    ``ax``."""
     mpatches = require_extra("matplotlib.patches", "plot", "drawing a mission")
 
     pts = [np.asarray(waypoints)]
@@ -46,7 +48,7 @@ def draw_mission(
     for label, tr in (trajectories or {}).items():
         tr = np.asarray(tr)
         if len(tr):
-            ax.plot(tr[:, 0], tr[:, 1], lw=1.2, label=label)
+            ax.plot(tr[:, 0], tr[:, 1], lw=1.2, label=label, color=(colors or {}).get(label))
     ax.set_xlim(lo[0], hi[0])
     ax.set_ylim(lo[1], hi[1])
     ax.set_aspect("equal")
