@@ -7,7 +7,8 @@ check returns: ``np.float32(0.02)`` becomes ``0.019999999552965164`` (its exact 
 scalar (``np.integer``, ``np.floating``, and 0-d arrays of those kinds); ``bool`` and
 ``np.bool_`` are refused where a number is expected, strings always.
 
-:func:`as_real` and :func:`as_int` are the one numeric coercion every check uses.
+:func:`as_real` and :func:`as_int` are the one numeric coercion every check uses;
+:func:`as_real_array` applies the same rule to arrays.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ from __future__ import annotations
 import importlib
 import math
 import numbers
+import os
 from collections.abc import Sequence
 from types import ModuleType
 from typing import Any
@@ -22,8 +24,10 @@ from typing import Any
 import numpy as np
 
 __all__ = [
+    "NOT_NUMBERS",
     "as_int",
     "as_real",
+    "as_real_array",
     "check_bool",
     "check_choice",
     "check_int",
@@ -62,6 +66,45 @@ def as_real(name: str, value: Any) -> float:
         return float(value)
     except (OverflowError, TypeError, ValueError) as exc:  # e.g. a huge Fraction
         raise ValueError(f"{name} must be a real number; got {describe(value)}") from exc
+
+
+#: Types that are never numbers, nor sequences of numbers, though NumPy would read them.
+NOT_NUMBERS: tuple[type, ...] = (str, bytes, bytearray, memoryview)
+
+
+def as_real_array(name: str, value: Any, what: str = "an array of real numbers") -> np.ndarray:
+    """``value`` as a float64 array if every element is a real number by the rule of
+    :func:`as_real`, else ``ValueError`` ``"{name} must be {what}; got ..."``.
+
+    The one array coercion of the package (actions, missions, observations): NumPy arrays
+    of integer or floating dtype are cast (``longdouble`` rounded to float64; beyond its
+    range the value becomes +-inf, for the caller's finite check, without a warning; a
+    float64 array is returned as it is); an object array is read element by element with
+    :func:`as_real`; other array-likes go through ``np.asarray`` first. Refused: ``None``,
+    ``str``, ``bytes``, ``bytearray``, ``memoryview``, bools and bool arrays, complex
+    numbers, and object arrays holding anything but real numbers.
+    """
+    arr = value
+    if not isinstance(arr, np.ndarray):
+        arr = None
+        if value is not None and not isinstance(value, NOT_NUMBERS) and not _is_bool(value):
+            try:
+                arr = np.asarray(value)
+            except (TypeError, ValueError, OverflowError):
+                arr = None
+    if arr is not None and arr.dtype.kind in "iuf":
+        if arr.dtype == np.float64:
+            return arr
+        with np.errstate(over="ignore"):
+            return arr.astype(np.float64)
+    if arr is not None and arr.dtype.kind == "O":
+        try:
+            items = [as_real(name, v) for v in arr.ravel().tolist()]
+        except ValueError:
+            pass
+        else:
+            return np.array(items, dtype=np.float64).reshape(arr.shape)
+    raise ValueError(f"{name} must be {what}; got {describe(value)}")
 
 
 def as_int(name: str, value: Any) -> int:
@@ -159,6 +202,17 @@ def check_bool(name: str, value: Any) -> bool:
     if not isinstance(value, (bool, np.bool_)):
         raise ValueError(f"{name} must be a bool; got {describe(value)}")
     return bool(value)
+
+
+#: Values of an environment variable that turn a flag on (case and spaces ignored).
+TRUE_STRINGS = ("1", "true", "yes", "on")
+
+
+def env_flag(name: str) -> bool:
+    """Whether the environment variable ``name`` is set to a true value (``1``, ``true``,
+    ``yes``, ``on``); unset, empty, ``0``, ``false``, ``no``, ``off`` and anything else
+    are false (``AUV_GYM_DEBUG=0`` must not turn debugging on)."""
+    return os.environ.get(name, "").strip().lower() in TRUE_STRINGS
 
 
 def check_memory(name: str, nbytes: float, cap: float, what: str) -> None:

@@ -21,7 +21,7 @@ import numpy as np
 
 from auv_gym.config import AUVConfig
 from auv_gym.dynamics import wrap_angle
-from auv_gym.validation import check_range
+from auv_gym.validation import as_real_array, check_range
 
 
 def _unwrap(env: Any) -> Any:
@@ -124,10 +124,10 @@ class WorldView:
 
 
 def _batch(observation: Any) -> tuple[np.ndarray, bool]:
-    obs = np.asarray(observation)
+    obs = as_real_array("observation", observation)
     if obs.ndim not in (1, 2) or obs.shape[-1] < 2:
         raise ValueError(f"observation must have shape (d,) or (N, d) with d >= 2; got {obs.shape}")
-    return np.atleast_2d(obs).astype(np.float64, copy=False), obs.ndim == 1
+    return np.atleast_2d(obs), obs.ndim == 1
 
 
 def _action(u: np.ndarray, single: bool) -> np.ndarray:

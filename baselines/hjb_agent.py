@@ -22,6 +22,7 @@ import numpy as np
 
 from auv_gym.config import AUVConfig
 from auv_gym.hjb import HJBConfig, HJBSolution, load_or_solve, solve_hjb
+from auv_gym.validation import as_real_array
 
 
 class HJBAgent:
@@ -92,14 +93,15 @@ class HJBAgent:
         Returns ``(action, state)`` with ``action`` of shape ``(1,)`` or ``(N, 1)``,
         ``float32`` in ``[-1, 1]``; the feedback is memoryless and deterministic, so
         ``state`` is passed through and ``deterministic`` and ``episode_start`` are ignored.
+        ``observation`` holds real numbers (:func:`auv_gym.validation.as_real_array`:
+        strings, bools and complex numbers are refused).
         """
-        obs = np.asarray(observation)
+        obs = as_real_array("observation", observation)
         if obs.ndim not in (1, 2) or obs.shape[-1] < 2:
             raise ValueError(
                 f"observation must have shape (d,) or (N, d) with d >= 2 (r, phi first); "
                 f"got {obs.shape}"
             )
-        obs = obs.astype(np.float64, copy=False)
         u = self.solution.control_at(obs[..., 0], obs[..., 1])
         action = np.clip(u, -1.0, 1.0).astype(np.float32)[..., None]
         return action, state

@@ -20,7 +20,7 @@ from gymnasium import spaces
 
 from auv_gym.config import MAX_COORDINATE, AUVConfig, replace_config
 from auv_gym.dynamics import NUMPY, world_to_vehicle_frame
-from auv_gym.validation import as_real, describe
+from auv_gym.validation import as_real, as_real_array, describe
 
 #: ``info["reason"]`` values: why an episode ended ("" while it runs).
 REASON_RUNNING = ""
@@ -96,15 +96,8 @@ def coerce_mission(mission: Any, config: AUVConfig) -> np.ndarray:
     """
     if hasattr(mission, "waypoints"):
         mission = mission.waypoints
-    try:
-        wp = None if isinstance(mission, (str, bytes)) else np.asarray(mission)
-    except (TypeError, ValueError):
-        wp = None
-    if wp is None or wp.dtype.kind not in "iuf":
-        raise ValueError(
-            f"mission must be an (n, 2) array of real waypoint coordinates; got {describe(mission)}"
-        )
-    wp = wp.astype(np.float64)
+    wp = as_real_array("mission", mission, "an (n, 2) array of real waypoint coordinates")
+    wp = wp.astype(np.float64)  # a copy: the env keeps it
     if wp.ndim != 2 or wp.shape[1] != 2 or wp.shape[0] < 2:
         raise ValueError(f"mission must have shape (n, 2) with n >= 2; got shape {wp.shape}")
     if not np.all(np.isfinite(wp)):

@@ -27,7 +27,14 @@ from auv_gym.envs.common import (
     check_heading,
     episode_config,
 )
-from auv_gym.validation import as_real, check_int, check_memory, describe
+from auv_gym.validation import (
+    NOT_NUMBERS,
+    as_real,
+    as_real_array,
+    check_int,
+    check_memory,
+    describe,
+)
 
 __all__ = [
     "MAKE_ONLY_FIELDS",
@@ -58,8 +65,6 @@ __all__ = [
 #: Memory the vector env's noise buffer may take (``num_envs noise_chunk n_substeps``
 #: pairs of float64): 2 GiB; the default (1024 envs) takes 4 MiB.
 MAX_VECTOR_NOISE_BYTES = 2 * 2**30
-
-_REAL_KINDS = "fiu"
 
 #: A checked current placement ``(field, shift_x, shift_y, symmetry)``.
 Placement = tuple[int, float, float, int]
@@ -133,21 +138,9 @@ def check_vector_noise(num_envs: int, config: AUVConfig) -> None:
 
 # -- actions ------------------------------------------------------------------------------
 def _real_array(action: Any, expected: str) -> np.ndarray:
-    """``action`` as an array of real numbers, else ``ValueError`` naming ``action``."""
-    arr = action
-    if type(arr) is not np.ndarray:
-        if arr is None or isinstance(arr, (str, bytes, bool, np.bool_)):
-            arr = None
-        else:
-            try:
-                arr = np.asarray(action)
-            except (TypeError, ValueError):
-                arr = None
-    if arr is None or arr.dtype.kind not in _REAL_KINDS:
-        raise ValueError(
-            f"action must be an array of real numbers of shape {expected}; got {describe(action)}"
-        )
-    return arr
+    """``action`` as a float64 array of real numbers (:func:`~auv_gym.validation.as_real_array`),
+    else ``ValueError`` naming ``action``."""
+    return as_real_array("action", action, f"an array of real numbers of shape {expected}")
 
 
 def single_action(action: Any) -> float:
@@ -175,7 +168,7 @@ def vector_actions(actions: Any, num_envs: int) -> np.ndarray:
     to ``[-1, 1]``."""
     expected = f"({num_envs}, 1)"
     arr = actions
-    if type(arr) is not np.ndarray or arr.dtype.kind != "f":
+    if type(arr) is not np.ndarray or arr.dtype.char not in "fd":  # float32 / float64 fast
         arr = _real_array(actions, expected)
     if arr.shape == (num_envs, 1):
         u = arr[:, 0].astype(np.float64)
@@ -275,7 +268,7 @@ def _is_sequence(value: Any) -> bool:
     """A list-like (a sequence or an array of at least one dimension), not a string."""
     if isinstance(value, np.ndarray):
         return value.ndim > 0
-    return isinstance(value, Sequence) and not isinstance(value, (str, bytes))
+    return isinstance(value, Sequence) and not isinstance(value, NOT_NUMBERS)
 
 
 def check_headings(heading: Any, num_envs: int) -> list[float] | None:

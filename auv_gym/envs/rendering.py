@@ -99,12 +99,15 @@ class MissionRenderer:
 
 def render_env(env: Any) -> np.ndarray | None:
     """The single env's ``render()``: a frame (``"rgb_array"``), a window (``"human"``) or,
-    without a render mode, a warning and ``None``. The renderer is made on first use."""
+    without a render mode, a warning and ``None``. The renderer is made on first use;
+    before the first ``reset()`` a ``RuntimeError`` says to call it."""
     if env.render_mode is None:
         import gymnasium as gym
 
         gym.logger.warn("render() called without a render_mode; pass render_mode to make")
         return None
+    if not env.trajectory:
+        raise RuntimeError("render() called before reset(); call reset() first")
     if env._renderer is None:
         env._renderer = MissionRenderer(human=env.render_mode == "human")
     frame: np.ndarray | None = env._renderer.draw(env)

@@ -16,7 +16,8 @@ exceptions that count as such user errors are :data:`USER_ERRORS`: :class:`Usage
 range, a damaged file, an unknown name), and the ``OSError`` kinds that name a path
 (``FileNotFoundError``, ``FileExistsError``, ``IsADirectoryError``, ``NotADirectoryError``,
 ``PermissionError``). Every other exception is a bug and keeps its traceback; so does a
-user error when the environment variable ``AUV_GYM_DEBUG`` is set. ``sweep`` exits 1 when
+user error when the environment variable ``AUV_GYM_DEBUG`` is true (``1``, ``true``,
+``yes``, ``on``). ``sweep`` exits 1 when
 some task failed (listed in ``<out>/failures.json``).
 
 Nothing shipped in the package (``baselines/missions``, ``baselines/models``) is written
@@ -27,10 +28,10 @@ of ``plan`` or an existing training run is not overwritten without ``--force``.
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 from collections.abc import Sequence
 
+from auv_gym.validation import env_flag
 from baselines.cli.args import (
     HYPERPARAMS_FILE,
     PACKAGE_DIR,
@@ -285,7 +286,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     try:
         status = args.func(args)
     except USER_ERRORS as exc:
-        if os.environ.get("AUV_GYM_DEBUG"):
+        if env_flag("AUV_GYM_DEBUG"):
             raise
         parser.exit(2, f"auv-gym {args.command}: error: {one_line(exc)}\n")
     if isinstance(status, int) and status:
