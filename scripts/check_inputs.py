@@ -53,6 +53,7 @@ COMMAND = "python scripts/check_inputs.py"
 
 
 def in_process_cases(work: Path) -> list[Case]:
+    from check_inputs_api import api_cases
     from check_inputs_config import config_cases
     from check_inputs_env import action_cases
     from check_inputs_files import Fixtures
@@ -64,6 +65,7 @@ def in_process_cases(work: Path) -> list[Case]:
         *reset_cases(),
         *config_cases(),
         *loader_cases(Fixtures(work / "files")),
+        *api_cases(),
     ]
 
 
