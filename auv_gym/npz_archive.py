@@ -310,10 +310,10 @@ def npz_member_checksum(
 
 
 def npz_checksum(data: Mapping[str, np.ndarray], names: Iterable[str]) -> str:
-    """Format-1 checksum (kept to verify older files; new files use
-    :func:`npz_member_checksum`): SHA-256 over the members ``names`` of ``data`` in that order: each one's name, shape
-    and content (the text of a 0-d string, else its bytes). Stored beside the members, it
-    lets a loader tell a damaged file from a good one."""
+    """The checksum of older files (HJB format 1, leg formats 1-2; new files use
+    :func:`npz_member_checksum`): SHA-256 over the members ``names`` of ``data`` in that
+    order, each one's name, shape and content (the text of a 0-d string, else its bytes);
+    it leaves out the dtype."""
     digest = hashlib.sha256()
     for name in names:
         arr = data[name]

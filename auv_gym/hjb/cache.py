@@ -84,9 +84,10 @@ CHECK_RTOL = 1e-9
 def not_a_solution(solution: HJBSolution) -> str | None:
     """Why ``solution`` is not the solver's output for its config, or ``None``.
 
-    It must name one of the solver's methods and record an error bound, its value table must have the Bellman
-    residual it records, and its control table must hold controls of the control set
-    that minimise eq. 20 given its value (to :data:`CHECK_RTOL`). One Bellman evaluation.
+    It must name one of the solver's methods and record an error bound, its value table
+    must have the Bellman residual it records, and its control table must hold controls
+    of the control set that minimise eq. 20 given its value (to :data:`CHECK_RTOL`). One
+    Bellman evaluation.
     """
     if solution.method not in METHODS:
         return f"method {solution.method!r} is not one of the solver's {METHODS}"

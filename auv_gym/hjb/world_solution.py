@@ -3,11 +3,11 @@
 A leg file is a ``.npz`` archive readable with ``allow_pickle=False``: the grid, the tables,
 the convergence history, a JSON header (config, leg, resolution, current identity,
 convergence data, format version) and a SHA-256 checksum over all of it (each member's
-dtype, shape and bytes: :func:`auv_gym.npz_archive.npz_member_checksum`), so that a damaged file is
-refused with one ``ValueError`` naming it. Files of versions 1 and 2 (whose checksum left
-the dtype out) are still read, verified the old way, if every member's header is exactly
-what their writer produced (little-endian float64 or text, C order); their
-``error_bound`` was an estimate, not a bound, and is read as NaN.
+dtype, shape and bytes: :func:`auv_gym.npz_archive.npz_member_checksum`), so that a
+damaged file is refused with one ``ValueError`` naming it. Files of versions 1 and 2
+(whose checksum left the dtype out) are still read, verified the old way, if every
+member's header is exactly what their writer produced (little-endian float64 or text, C
+order); their ``error_bound`` was an estimate, not a bound, and is read as NaN.
 """
 
 from __future__ import annotations
@@ -98,7 +98,8 @@ class LegSolution:
       (all levels), ``levels`` (grids solved, coarse to fine), ``tol`` (stopping change),
       ``change`` (last sweep's sup-norm change), ``residual`` (``max |min_u T_u V - V|``),
       ``error_bound`` (a proven bound on ``max |V - V*|`` from the residual:
-      :func:`auv_gym.hjb.world_chain.leg_error_bound`; NaN for files before version 3), ``wall_time`` (s), ``history`` (finest-grid changes per sweep).
+      :func:`auv_gym.hjb.world_chain.leg_error_bound`; NaN for files before version 3),
+      ``wall_time`` (s), ``history`` (finest-grid changes per sweep).
     """
 
     config: HJBConfig
@@ -293,8 +294,9 @@ def _check_axes(fields: dict[str, Any]) -> None:
     h, n = fields["h"], fields["n_theta"]
     for name in ("xs", "ys"):
         a = fields[name]
-        want = a[0] + h * np.arange(a.size) if a.size else a
-        if not (a.size >= 2 and np.allclose(a, want, rtol=0.0, atol=1e-9 * max(1.0, abs(h)))):
+        if a.size < 2 or not np.allclose(
+            a, a[0] + h * np.arange(a.size), rtol=0.0, atol=1e-9 * max(1.0, abs(h))
+        ):
             raise ValueError(f"{name} is not an axis evenly spaced by h = {h}")
     if fields["thetas"].shape != (n,) or n < 1:
         raise ValueError(f"thetas must have shape ({n},); got {fields['thetas'].shape}")
