@@ -7,7 +7,9 @@ package's public surface and classify each outcome.
 
 Areas: ``env-single`` / ``env-vector`` (actions, reset options, seeds, make arguments;
 each failed reset is checked against a twin env), ``config-*`` (AUVConfig, HJBConfig,
-memory caps), ``file-*`` (damaged HJB solutions and the cache over them, fields, legs,
+memory caps, current strength), ``api-*`` (planning, world-frame HJB arguments, the
+array coercion of actions and observations, pickling, render, ``AUV_GYM_DEBUG``),
+``file-*`` (damaged HJB solutions and the cache over them, fields, legs,
 missions, NetCDF), ``cli-*`` (every ``auv-gym`` subcommand in a subprocess, in an empty
 sandbox folder, with the package copied to a temporary folder so that shipped data can
 never be hurt; the real ``baselines/missions`` and ``baselines/models`` are also hashed

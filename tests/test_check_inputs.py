@@ -149,7 +149,7 @@ def test_the_catalogue_is_large_and_its_names_unique(tmp_path: Path) -> None:
     assert len(cases) >= 330
     keys = [(c.area, c.name) for c in cases]
     assert len(set(keys)) == len(keys)
-    assert {c.area.split("-")[0] for c in cases} == {"env", "config", "file", "cli"}
+    assert {c.area.split("-")[0] for c in cases} == {"env", "config", "file", "cli", "api"}
 
 
 def test_a_subset_runs_and_writes_its_report(tmp_path: Path, capsys) -> None:
