@@ -13,13 +13,13 @@ import io
 import json
 import os
 import threading
-import zipfile
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pytest
+from test_loaders_leg import _members, _zip
 
 from auv_gym.fields import UncertaintyField
 from auv_gym.hjb import HJBConfig, HJBSolution, LegSolution, solve_hjb
@@ -49,19 +49,6 @@ LOADERS: dict[str, Callable[[Path], Any]] = {
     "leg": LegSolution.load,
     "field": UncertaintyField.from_npz,
 }
-
-
-def _members(raw: bytes) -> dict[str, bytes]:
-    with zipfile.ZipFile(io.BytesIO(raw)) as zf:
-        return {i.filename: zf.read(i) for i in zf.infolist()}
-
-
-def _zip(members: dict[str, bytes]) -> bytes:
-    buf = io.BytesIO()
-    with zipfile.ZipFile(buf, "w", compression=zipfile.ZIP_DEFLATED) as zf:
-        for name, data in members.items():
-            zf.writestr(name, data)
-    return buf.getvalue()
 
 
 def _edit_header(npy: bytes, edit: Callable[[dict[str, Any]], None]) -> bytes:
