@@ -212,14 +212,25 @@ def train_run(
     ``options`` are further :class:`baselines.train.TrainArgs` fields. The run is written
     under ``<runs_dir>/<run_name or algo-setting-s<seed>>/`` on the worker's machine; the
     task's result is the run's record (steps, wall time, evaluation summary, paths).
+    A rerun after an interrupted attempt resumes the run from its newest checkpoint,
+    restarts it in a clean folder, or returns it when it is complete
+    (:func:`baselines.training.resume.rerun_args`).
     """
     import dataclasses
 
     from baselines.train import train
+    from baselines.training.artifacts import ship_run
+    from baselines.training.resume import rerun_args
 
     named = {"setting": setting, "seed": seed, "algo": algo, "total_timesteps": total_timesteps,
              "runs_dir": runs_dir, "run_name": run_name}  # fmt: skip
-    args = _train_args(named, options)
+    args, record = rerun_args(_train_args(named, options))
+    run_dir = Path(args.runs_dir) / args.name
+    if record is not None:  # completed by an attempt whose result never reached the driver
+        if args.ship:
+            ship_run(run_dir, args.setting, record, best=args.ship_best,
+                     models_dir=args.models_dir, algo=args.algo)  # fmt: skip
+        return {"run_dir": str(run_dir), "model_path": str(run_dir / "model.zip"), **record}
     res = train(args, command=f"sweep train_run {json.dumps(dataclasses.asdict(args))}")
     record = json.loads(json.dumps(res.record, default=str))
     return {"run_dir": str(res.run_dir), "model_path": str(res.model_path), **record}
