@@ -154,7 +154,7 @@ def _bad_actions(vector: bool) -> list[tuple[str, Any]]:
             ("shape (2N,)", np.zeros(2 * N)), ("shape (N,1,1)", np.zeros((N, 1, 1))),
             ("shape (N-1,1)", np.zeros((N - 1, 1))), ("shape (0,1)", np.zeros((0, 1))),
             ("scalar 0.5", 0.5), ("0-d array", np.array(0.5)), ("bool array", np.ones((N, 1), bool)),
-            ("complex array", np.zeros((N, 1), complex)), ("object array", np.zeros((N, 1), object)),
+            ("complex array", np.zeros((N, 1), complex)), ("object array of str", np.full((N, 1), "0.5", object)),
             ("str array", np.full((N, 1), "0.1")), ("NaN in one entry", np.array([[0.0], [NAN], [0.0]])),
             ("inf in one entry", np.array([[0.0], [0.0], [math.inf]], np.float32)),
             ("float16 NaN", np.full((N, 1), NAN, np.float16)),
@@ -162,7 +162,7 @@ def _bad_actions(vector: bool) -> list[tuple[str, Any]]:
     return common + [
         ("shape (2,)", np.array([0.5, 0.5])), ("shape (2,2)", np.zeros((2, 2))),
         ("shape (0,)", np.zeros(0)), ("bool array", np.array([True])),
-        ("complex array", np.array([0.5 + 0j])), ("object array", np.array([0.5], dtype=object)),
+        ("complex array", np.array([0.5 + 0j])), ("object array of a bool", np.array([True], dtype=object)),
         ("str array", np.array(["0.5"])), ("float32 NaN", np.array([NAN], np.float32)),
         ("float16 inf", np.array([math.inf], np.float16)), ("list of two", [0.1, 0.2]),
         ("Fraction", Fraction(1, 2)),
@@ -181,6 +181,7 @@ def _good_actions(vector: bool) -> list[tuple[str, Any, Any]]:
             ("5.0 clipped", np.full((N, 1), 5.0), one), ("-1e30 clipped", np.full((N, 1), -1e30), mone),
             ("1e308 clipped", np.full((N, 1), 1e308), one), ("uint8 200 clipped", np.full((N, 1), 200, np.uint8), one),
             ("mixed clip", np.array([[2.0], [-3.0], [0.5]]), np.array([[1.0], [-1.0], [0.5]])),
+            ("object array (as_real_array's rule)", np.full((N, 1), 0.5, object), ref),
         ]  # fmt: skip
     ref = np.array([0.5], np.float32)
     one, mone = np.array([1.0]), np.array([-1.0])
@@ -192,6 +193,7 @@ def _good_actions(vector: bool) -> list[tuple[str, Any, Any]]:
         ("5.0 clipped", 5.0, one), ("-7 clipped", np.array([-7.0]), mone),
         ("1e308 clipped", np.array([1e308]), one), ("float32 max clipped", np.float32(3.4e38), one),
         ("int8 array clipped", np.array([-100], np.int8), mone),
+        ("object array (as_real_array's rule)", np.array([0.5], dtype=object), ref),
     ]  # fmt: skip
 
 
@@ -200,7 +202,7 @@ def action_cases() -> list[Case]:
     for vector in (False, True):
         area = "env-vector" if vector else "env-single"
         for name, act in _bad_actions(vector):
-            either = name == "Fraction" or (name == "object array" and not vector)
+            either = name == "Fraction"
             ref = np.array([0.5], np.float32) if either else None
             out.append(
                 Case(
