@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import math
 import tracemalloc
+from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -65,3 +67,22 @@ def test_numpy_scalars_are_accepted_as_their_values() -> None:
                   tol=float(np.float32(1e-4)), max_sweeps=5000, **kw)  # fmt: skip
     assert type(a.h) is float and type(a.n_theta) is int
     np.testing.assert_array_equal(a.value, b.value)
+
+
+def test_the_leg_cache_checks_the_resolution_before_hashing_the_path(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The old code hashed int(n_theta): n_theta = 8.5 (or np.float64(8.0)) found and
+    returned the cached n_theta = 8 leg instead of refusing."""
+    from auv_gym.hjb.world_cache import load_or_solve_leg
+
+    monkeypatch.setenv("AUV_GYM_CACHE", str(tmp_path))
+    kw: dict[str, Any] = {"margin": 0.3, "h": 0.05, "handover": 0.1, "tol": 1e-3}
+    first = load_or_solve_leg(CFG, [0.0, 0.0], [0.3, 0.1], n_theta=8, **kw)
+    again = load_or_solve_leg(CFG, [0.0, 0.0], [0.3, 0.1], n_theta=np.int64(8), **kw)
+    np.testing.assert_array_equal(again.value, first.value)
+    for bad in (8.5, np.float64(8.0), np.int64(9)):
+        with pytest.raises(ValueError, match="n_theta"):
+            load_or_solve_leg(CFG, [0.0, 0.0], [0.3, 0.1], n_theta=bad, **kw)
+    with pytest.raises(ValueError, match="h"):
+        load_or_solve_leg(CFG, [0.0, 0.0], [0.3, 0.1], n_theta=8, **dict(kw, h=np.float32(-1)))

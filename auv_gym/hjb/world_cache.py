@@ -27,8 +27,9 @@ from auv_gym.hjb.world import (
     default_margin,
     solve_leg,
 )
-from auv_gym.hjb.world_chain import CurrentFn, _point
+from auv_gym.hjb.world_chain import CurrentFn, _point, check_resolution
 from auv_gym.hjb.world_solution import LEG_FORMAT_VERSION, LegSolution
+from auv_gym.validation import check_range
 
 
 def leg_cache_path(
@@ -108,6 +109,17 @@ def load_or_solve_leg(
         raise ValueError(
             "current_key must be a non-empty string identifying the current field (not 'none')"
         )
+    if not isinstance(config, HJBConfig):
+        raise TypeError(f"config must be an HJBConfig; got {type(config).__name__}")
+    # Checked before hashing the path: int(8.5) must not find the file of n_theta = 8.
+    margin, h, n_theta, handover = check_resolution(
+        config,
+        default_margin(config) if margin is None else margin,
+        default_h(config) if h is None else h,
+        n_theta,
+        default_handover(config) if handover is None else handover,
+    )
+    tol = check_range("tol", tol, 0.0, None, lo_open=True)
     res: dict[str, Any] = {
         "margin": margin, "h": h, "n_theta": n_theta, "tol": tol, "handover": handover,
     }  # fmt: skip
