@@ -61,6 +61,7 @@ def in_process_cases(work: Path) -> list[Case]:
     from check_inputs_files import Fixtures
     from check_inputs_loaders import loader_cases
     from check_inputs_reset import reset_cases
+    from check_inputs_sweep import sweep_process_cases
 
     return [
         *action_cases(),
@@ -68,6 +69,7 @@ def in_process_cases(work: Path) -> list[Case]:
         *config_cases(),
         *loader_cases(Fixtures(work / "files")),
         *api_cases(),
+        *sweep_process_cases(),
     ]
 
 

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import stat
 import subprocess
 import time
 import traceback
@@ -131,7 +132,12 @@ def tree_state(root: Path) -> dict[str, str]:
             out[str(rel / d)] = "dir"
         for f in filenames:
             p = Path(dirpath) / f
-            out[str(rel / f)] = hashlib.sha256(p.read_bytes()).hexdigest()
+            try:  # a FIFO or socket fixture is never opened
+                mode = p.stat().st_mode
+            except OSError:
+                mode = p.lstat().st_mode
+            out[str(rel / f)] = (hashlib.sha256(p.read_bytes()).hexdigest()
+                                 if stat.S_ISREG(mode) else f"special {mode:o}")  # fmt: skip
     return out
 
 

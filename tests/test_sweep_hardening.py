@@ -22,7 +22,7 @@ import pytest
 
 from baselines.sweep import FAILURES, MAX_TASKS, Task, grid_tasks, load_result, ray_available
 from baselines.sweep.spec import tasks_from_spec
-from baselines.sweep.tasks import rollout
+from baselines.sweep.tasks import check_tasks, rollout
 
 REPO = Path(__file__).resolve().parents[1]
 ROLLOUT = "baselines.sweep.tasks:rollout"
@@ -282,6 +282,9 @@ def test_a_spec_task_of_a_builtin_with_bad_keywords_is_refused_up_front(tmp_path
     spec.write_text(f"tasks: [{{key: r, fn: '{ROLLOUT}', kwargs: {{seed: 0, n_stpes: 5}}}}]\n")
     res = cli(["sweep", str(tmp_path / "out"), "--spec", str(spec)], tmp_path, timeout=60)
     assert res.returncode == 2 and "n_stpes" in res.stderr and "task r" in res.stderr
+    # A misspelt required keyword is named as unknown, not only as the missing one.
+    with pytest.raises(ValueError, match=r"unknown keywords \['sed'\]"):
+        check_tasks([Task("r", ROLLOUT, {"sed": 1})])
 
 
 @pytest.mark.parametrize("name", ["r1.json", FAILURES, ".sweep.lock"])

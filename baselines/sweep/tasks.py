@@ -191,7 +191,13 @@ def check_tasks(tasks: Iterable[Any]) -> None:
         if module != __name__ or name not in _BUILTINS:
             continue
         try:
-            inspect.signature(_BUILTINS[name]).bind(**t.kwargs)
+            sig = inspect.signature(_BUILTINS[name])
+            if all(p.kind is not p.VAR_KEYWORD for p in sig.parameters.values()):
+                unknown = sorted(set(t.kwargs) - set(sig.parameters))
+                if unknown:
+                    raise ValueError(f"{name}: unknown keywords {unknown}; allowed: "
+                                     f"{list(sig.parameters)}")  # fmt: skip
+            sig.bind(**t.kwargs)
             if name == "train_run":
                 check_train_run(t.kwargs)
         except (TypeError, ValueError) as exc:
