@@ -109,20 +109,7 @@ def load_or_solve_leg(
         raise ValueError(
             "current_key must be a non-empty string identifying the current field (not 'none')"
         )
-    if not isinstance(config, HJBConfig):
-        raise TypeError(f"config must be an HJBConfig; got {type(config).__name__}")
-    # Checked before hashing the path: int(8.5) must not find the file of n_theta = 8.
-    margin, h, n_theta, handover = check_resolution(
-        config,
-        default_margin(config) if margin is None else margin,
-        default_h(config) if h is None else h,
-        n_theta,
-        default_handover(config) if handover is None else handover,
-    )
-    tol = check_range("tol", tol, 0.0, None, lo_open=True)
-    res: dict[str, Any] = {
-        "margin": margin, "h": h, "n_theta": n_theta, "tol": tol, "handover": handover,
-    }  # fmt: skip
+    res = _resolution(config, margin, h, n_theta, tol, handover)
     path = leg_cache_path(config, start, target, current_key, cache_dir=cache_dir, **res)
     try:
         cached = LegSolution.load(path)
@@ -149,6 +136,24 @@ def load_or_solve_leg(
     except OSError as exc:
         print(f"auv_gym.hjb: could not cache the leg at {path}: {exc}", file=sys.stderr)
     return solution
+
+
+def _resolution(
+    config: HJBConfig, margin: Any, h: Any, n_theta: Any, tol: Any, handover: Any
+) -> dict[str, Any]:
+    """The resolution of a leg, checked and coerced (defaults resolved) before the cache
+    path is hashed from it: ``int(8.5)`` must not find the file of ``n_theta = 8``."""
+    if not isinstance(config, HJBConfig):
+        raise TypeError(f"config must be an HJBConfig; got {type(config).__name__}")
+    margin, h, n_theta, handover = check_resolution(
+        config,
+        default_margin(config) if margin is None else margin,
+        default_h(config) if h is None else h,
+        n_theta,
+        default_handover(config) if handover is None else handover,
+    )
+    tol = check_range("tol", tol, 0.0, None, lo_open=True)
+    return {"margin": margin, "h": h, "n_theta": n_theta, "tol": tol, "handover": handover}
 
 
 def _identity(leg: LegSolution) -> dict[str, Any]:
