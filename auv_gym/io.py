@@ -10,6 +10,10 @@ files therefore cannot accumulate.
 
 Reading: guarded ``.npz`` reading and the file checksums live in :mod:`auv_gym.npz_archive`
 (:class:`NpzArchive`, :class:`ArchiveError`, :func:`npz_member_checksum`), re-exported here.
+
+Regular files only, exclusive locks and folder replacement: :mod:`auv_gym.files`
+(:func:`open_regular`, :func:`read_bytes`, :func:`read_text`, :func:`exclusive_lock`,
+:func:`replace_dir`, :func:`set_aside`), re-exported here.
 """
 
 from __future__ import annotations
@@ -17,12 +21,25 @@ from __future__ import annotations
 import json
 import os
 import re
-import socket
 import tempfile
 import time
 from collections.abc import Callable
 from pathlib import Path
 from typing import IO, Any
+
+# re-exported: loaders and commands import these from here
+from auv_gym.files import LockedError as LockedError
+from auv_gym.files import SpecialFileError as SpecialFileError
+from auv_gym.files import check_regular as check_regular
+from auv_gym.files import exclusive_lock as exclusive_lock
+from auv_gym.files import host_tag as _host_tag
+from auv_gym.files import lock_path as lock_path
+from auv_gym.files import open_regular as open_regular
+from auv_gym.files import pid_alive as _pid_alive
+from auv_gym.files import read_bytes as read_bytes
+from auv_gym.files import read_text as read_text
+from auv_gym.files import replace_dir as replace_dir
+from auv_gym.files import set_aside as set_aside
 
 # re-exported: the loaders import these from here
 from auv_gym.npz_archive import ArchiveAccessError as ArchiveAccessError
@@ -37,25 +54,7 @@ from auv_gym.npz_archive import npz_member_checksum as npz_member_checksum
 STALE_TEMP_SECONDS = 3600.0
 
 
-def _host_tag() -> str:
-    """This host's name reduced to ``[A-Za-z0-9]`` (at most 24 characters)."""
-    return re.sub(r"[^A-Za-z0-9]", "", socket.gethostname())[:24] or "host"
-
-
 _TEMP_RE = re.compile(r"^\..+\.(?P<host>[A-Za-z0-9]+)-(?P<pid>[0-9]+)\.[A-Za-z0-9_]{8}\.tmp$")
-
-
-def _pid_alive(pid: int) -> bool:
-    """Whether a process ``pid`` exists on this host (POSIX; elsewhere always ``True``)."""
-    if os.name != "posix":
-        return True
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except OSError:  # e.g. EPERM: it exists, owned by someone else
-        return True
-    return True
 
 
 def remove_stale_temp_files(folder: str | os.PathLike[str], now: float | None = None) -> list[Path]:
@@ -111,9 +110,12 @@ def write_atomic(path: str | os.PathLike[str], write: Callable[[IO[bytes]], Any]
         os.umask(umask)
         os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; give the file the usual mode
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as exc:
         if os.path.exists(tmp):
             os.unlink(tmp)
+        if isinstance(exc, OSError) and exc.filename is None and exc.errno is not None:
+            # e.g. ENOSPC or EFBIG from a write: name the file it was for
+            raise OSError(exc.errno, exc.strerror, os.fspath(path)) from exc
         raise
     return path
 

@@ -187,6 +187,7 @@ def test_hjb_imports_run_one_way() -> None:
 #: The package's layers, lowest first (docs/ARCHITECTURE.md): a module may import only
 #: from its own layer's unit or from lower layers.
 LAYERS: tuple[tuple[str, ...], ...] = (
+    ("files",),
     ("npz_archive",),
     ("validation", "io"),
     ("config",),

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import zipfile
 from pathlib import Path
 
 import pytest
@@ -24,8 +25,9 @@ def test_agent_names_cover_the_builtins_and_every_shipped_model(tmp_path: Path) 
     ppo = {k: v for k, v in got.items() if k.startswith("PPO-")}
     assert list(ppo)[:2] == ["PPO-paper", "PPO-extended"]
     assert sorted(p for p in ppo.values() if p is not None) == shipped  # each once
-    (tmp_path / "ppo_zeta.zip").write_bytes(b"x")
-    (tmp_path / "ppo_extended.zip").write_bytes(b"x")
+    for name in ("ppo_zeta.zip", "ppo_extended.zip"):  # zip archives (the names are listed)
+        with zipfile.ZipFile(tmp_path / name, "w") as zf:
+            zf.writestr("data", "x")
     assert list(agent_paths("PPO-*", str(tmp_path))) == ["PPO-extended", "PPO-zeta"]
     for bad, match in (("HJB,hjb", "given twice"), ("PPO-*,PPO-zeta", "given twice"),
                        ("robot", "is not one of"), ("PPO-nope", "no model file")):  # fmt: skip

@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from auv_gym.io import ArchiveError, NpzArchive, write_atomic
+from auv_gym.io import ArchiveError, NpzArchive, open_regular, write_atomic
 from auv_gym.npz_archive import npz_member_checksum
 
 FloatArray = NDArray[np.float64]
@@ -31,10 +31,10 @@ def read_field_npz(p: Path) -> dict[str, Any]:
     Non-finite ``values`` on land nodes are read as 0 (finite ones are kept).
     """
     try:
-        with open(p, "rb") as fh:
+        with open_regular(p) as fh:
             magic = fh.read(4)
     except OSError as exc:
-        if isinstance(exc, FileNotFoundError):
+        if isinstance(exc, (FileNotFoundError, IsADirectoryError)):
             raise
         raise ValueError(f"{p}: cannot read the field file: {exc}") from exc
     if magic[:2] != b"PK":

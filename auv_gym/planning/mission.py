@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 
 from auv_gym.config import MAX_COORDINATE
-from auv_gym.io import write_text_atomic
+from auv_gym.io import read_bytes, write_text_atomic
 from auv_gym.planning.objective import PAPER_D_R, PAPER_V_R, FloatArray
 from auv_gym.validation import check_int, check_range
 
@@ -210,10 +210,10 @@ class Mission:
     def from_json(cls, path: str | os.PathLike[str]) -> Mission:
         """Load a mission file; a damaged one raises one ``ValueError`` naming ``path``.
 
-        A missing or unreadable file raises the ``OSError`` of ``open``.
+        A missing or unreadable file raises the ``OSError`` of ``open``; a folder
+        ``IsADirectoryError``; a FIFO, device or socket a ``ValueError`` (never read).
         """
-        with open(path, "rb") as fh:
-            raw = fh.read()
+        raw = read_bytes(path)
         try:
             return cls.from_dict(json.loads(raw.decode("utf-8")))
         except (ValueError, RecursionError) as exc:  # JSONDecodeError, UnicodeDecodeError too

@@ -13,47 +13,8 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from baselines.aggregate.table import ScoreTable
+from baselines.cli.aggregate import add_aggregate_arguments as add_aggregate_arguments
 from baselines.evaluation.agents import ORACLE_AGENT, REFERENCE_AGENT
-
-
-def add_aggregate_arguments(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
-    """The aggregate's arguments, on ``p`` (a sub-command parser or a fresh one)."""
-    p.add_argument(
-        "reports",
-        nargs="*",
-        default=[],
-        help="evaluation report folders (summary.json + scores.csv), or multi-seed "
-        "output folders (their reports/ subfolder)",
-    )
-    p.add_argument(
-        "--table",
-        action="append",
-        default=[],
-        metavar="CSV",
-        help="a score table CSV (setting, agent, seed, mission, score); repeatable",
-    )
-    p.add_argument(
-        "--out", default=None, help="output folder (default: the one report folder given)"
-    )
-    p.add_argument(
-        "--blind",
-        default=REFERENCE_AGENT,
-        help="the agent scoring 0, reference of P(X > blind) (default: %(default)s)",
-    )
-    p.add_argument("--oracle", default=ORACLE_AGENT, help="the agent scoring 1 (recorded)")
-    p.add_argument("--settings", nargs="+", default=None, help="only these settings")
-    p.add_argument("--reps", type=int, default=10_000, help="bootstrap resamples of intervals")
-    p.add_argument(
-        "--profile-reps",
-        type=int,
-        default=2_000,
-        help="bootstrap resamples of the performance profiles",
-    )
-    p.add_argument("--confidence", type=float, default=0.95, help="interval coverage")
-    p.add_argument("--seed", type=int, default=0, help="seed of every bootstrap")
-    p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
-    p.add_argument("--force", action="store_true", help="replace existing aggregate files")
-    return p  # fmt: skip
 
 
 def _table(args: argparse.Namespace) -> ScoreTable:
@@ -72,36 +33,53 @@ def _table(args: argparse.Namespace) -> ScoreTable:
     return merge(parts)
 
 
+def _check_out(args: argparse.Namespace) -> Path:
+    """The output folder, checked before any work: a folder (or creatable), and holding
+    no aggregate files unless ``--force``."""
+    from baselines.aggregate.report import FILES
+    from baselines.cli.args import UsageError, check_out_dir
+
+    if args.out is None:
+        if len(args.reports) != 1 or args.table:
+            raise UsageError("--out is needed unless exactly one report folder is given")
+        out = check_out_dir(args.reports[0], "report folder (the default --out)")
+    else:
+        out = check_out_dir(args.out, "--out")
+    existing = [out / f for f in FILES if (out / f).exists()]
+    if existing and not args.force:
+        raise UsageError(f"--out: {existing[0]} exists; pass --force to replace it")
+    return out
+
+
 def cmd_aggregate(args: argparse.Namespace) -> int:
-    """Compute and write the aggregate ``args`` describe; prints the Markdown table."""
+    """Compute and write the aggregate ``args`` describe; prints the Markdown table. The
+    output folder is checked first, the input tables are read and checked next, and the
+    folder is claimed (:func:`baselines.cli.args.claim`) while the aggregate is computed
+    and written."""
     from baselines.aggregate.compute import aggregate
     from baselines.aggregate.report import markdown, write_aggregate
+    from baselines.cli.args import claim
 
-    out = args.out
-    if out is None:
-        if len(args.reports) != 1 or args.table:
-            raise ValueError("--out is needed unless exactly one report folder is given")
-        out = args.reports[0]
-    if args.seed < 0:
-        raise ValueError(f"--seed must be >= 0; got {args.seed}")
+    out = _check_out(args)
     table = _table(args)
-    result = aggregate(table, args.seed, blind=args.blind, oracle=args.oracle, reps=args.reps,
-                       profile_reps=args.profile_reps, confidence=args.confidence,
-                       settings=args.settings)  # fmt: skip
-    write_aggregate(result, table, out, force=args.force, plots=not args.no_plots)
+    blind = args.blind or REFERENCE_AGENT
+    with claim(out / "aggregate.json", f"--out {str(out)!r}"):
+        result = aggregate(table, args.seed, blind=blind, oracle=args.oracle or ORACLE_AGENT,
+                           reps=args.reps, profile_reps=args.profile_reps,
+                           confidence=args.confidence, settings=args.settings)  # fmt: skip
+        write_aggregate(result, table, out, force=args.force, plots=not args.no_plots)
     print(markdown(result, table))
     print(f"aggregate written to {out}/")
     return 0
 
 
 def aggregate_main(argv: Sequence[str] | None = None) -> int:
-    """``auv-gym aggregate`` / ``python scripts/aggregate.py``; bad input: one line, status 2."""
-    parser = add_aggregate_arguments(argparse.ArgumentParser(
-        prog="auv-gym aggregate", description=(__doc__ or "").split("\n\n")[0],
-    ))  # fmt: skip
-    args = parser.parse_args(argv)
+    """``auv-gym aggregate`` / ``python scripts/aggregate.py``: the status ``auv-gym
+    aggregate ARGV`` exits with (bad input: one line, status 2)."""
+    from baselines.cli import main
+
     try:
-        return cmd_aggregate(args)
-    except (ValueError, TypeError, ImportError) as exc:
-        print(f"auv-gym aggregate: error: {str(exc).splitlines()[0]}", file=sys.stderr)
-        return 2
+        main(["aggregate", *(sys.argv[1:] if argv is None else argv)])
+    except SystemExit as exc:
+        return exc.code if isinstance(exc.code, int) else 1
+    return 0

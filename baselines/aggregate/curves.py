@@ -40,6 +40,7 @@ from typing import Any
 
 import numpy as np
 
+from auv_gym.io import open_regular, read_text
 from auv_gym.validation import require_extra
 
 #: A checkpoint sidecar ``<algo>_<n>_steps.json``.
@@ -51,10 +52,10 @@ BAND_LABELS = {"minmax": "min-max over seeds", "se": "± 1 SE over seeds"}
 
 def read_json(path: Path) -> dict[str, Any]:
     """A JSON object; a missing or unreadable file is a ``ValueError`` naming it."""
-    if not path.is_file():
+    if not path.exists():
         raise ValueError(f"{path}: no such file")
     try:
-        obj = json.loads(path.read_text(encoding="utf-8"))
+        obj = json.loads(read_text(path))
     except (ValueError, UnicodeDecodeError) as exc:
         raise ValueError(f"{path}: not readable JSON ({exc})") from None
     if not isinstance(obj, dict):
@@ -68,7 +69,7 @@ def load_curve(run: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     if not path.is_file():
         raise ValueError(f"{path}: no such file (the run has no evaluations)")
     try:
-        with np.load(path) as data:
+        with open_regular(path) as fh, np.load(fh) as data:
             steps = np.asarray(data["timesteps"], dtype=np.float64).reshape(-1)
             results = np.asarray(data["results"], dtype=np.float64)
     except (OSError, KeyError, ValueError) as exc:
@@ -172,7 +173,7 @@ def load_run(run: str | Path) -> RunCurve:
         raise ValueError(f"{run}: not a run folder")
     algo, setting, seed = run_info(run)
     steps, mean, se = load_curve(run)
-    with np.load(run / "eval" / "evaluations.npz") as data:
+    with open_regular(run / "eval" / "evaluations.npz") as fh, np.load(fh) as data:
         n = int(np.asarray(data["results"]).reshape(steps.size, -1).shape[1])
     return RunCurve(run, algo, setting, seed, steps, mean, se, n, wall_clock(run, algo))
 

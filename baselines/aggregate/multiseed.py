@@ -26,6 +26,7 @@ from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import IO, Any
 
+from auv_gym.io import open_regular, read_text
 from auv_gym.validation import require_extra
 from baselines.aggregate.table import SEED_SUFFIX, ScoreTable, merge, read_report, split_agent
 from baselines.evaluation.agents import ORACLE_AGENT, REFERENCE_AGENT
@@ -56,7 +57,7 @@ def _record(model: Path) -> dict[str, Any]:
     if not path.is_file():
         return {}
     try:
-        rec = json.loads(path.read_text(encoding="utf-8"))
+        rec = json.loads(read_text(path))
     except ValueError as exc:
         raise ValueError(f"{path}: not a readable training record ({exc})") from None
     return rec if isinstance(rec, dict) else {}
@@ -77,7 +78,8 @@ def model_agent(name: str, model: str | os.PathLike[str]) -> Any:
         if algo == "ppo":  # the evaluation's own loader (observation fields from the record)
             return Agent.ppo(name, path)
         cls: Any = {"sac": sb3.SAC, "td3": sb3.TD3}[algo]
-        loaded = cls.load(str(path), device="cpu")
+        with open_regular(path) as fh:
+            loaded = cls.load(fh, device="cpu")
     except (ValueError, OSError, EOFError, KeyError, AttributeError, RuntimeError) as exc:
         raise ValueError(f"{path}: cannot load an SB3 {algo.upper()} model ({exc})") from None
     obs_mode = (record.get("env_kwargs") or {}).get("obs_mode")

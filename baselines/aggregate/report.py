@@ -17,7 +17,9 @@ In the output folder:
 - per setting ``<setting>_intervals.png``, ``<setting>_profiles.png``,
   ``<setting>_improvement.png`` (rliable's ``plot_utils``).
 
-Existing files are replaced only with ``force``.
+Existing files are replaced only with ``force``; the files are written into a staging
+folder and swapped in once complete (:func:`auv_gym.io.replace_dir`), so a failed write
+leaves the earlier aggregate as it was.
 """
 
 from __future__ import annotations
@@ -32,7 +34,7 @@ from typing import Any
 
 import numpy as np
 
-from auv_gym.io import write_atomic, write_json_atomic, write_text_atomic
+from auv_gym.io import replace_dir, write_atomic, write_json_atomic, write_text_atomic
 from baselines.aggregate import _rliable
 from baselines.aggregate.compute import METRICS, Aggregate, Estimate, SettingAggregate
 from baselines.aggregate.table import ScoreTable
@@ -262,20 +264,30 @@ def write_aggregate(
     if existing and not force:
         raise ValueError(f"out: {existing[0]} exists; pass force (--force) to replace it")
     seeds = per_seed_rows(result, table)  # before anything is written: it checks the table
-    out.mkdir(parents=True, exist_ok=True)
     info = {**result.params, "skipped": dict(result.skipped), "settings": {
         s.setting: {"agents": s.agents, "missions": s.missions, "excluded": s.excluded}
         for s in result.settings}}  # fmt: skip
-    paths = {
-        "scores": write_text_atomic(out / "aggregate_scores.csv", table.to_csv()),
-        "per_seed": write_text_atomic(out / "per_seed.csv", per_seed_csv(seeds)),
-        "csv": write_text_atomic(out / "aggregate.csv", estimates_csv(result)),
-        "profiles": write_text_atomic(out / "profiles.csv", profiles_csv(result)),
-        "json": write_json_atomic(out / "aggregate.json", info),
-        "table": write_text_atomic(out / "aggregate.md", markdown(result, table)),
-    }
-    if plots:
-        for s in result.settings:
-            for kind, path in plot_setting(s, out, result.params["blind"]).items():
-                paths[f"{s.setting}_{kind}"] = path
-    return paths
+
+    def build(stage: Path) -> dict[str, Path]:
+        paths = {
+            "scores": write_text_atomic(stage / "aggregate_scores.csv", table.to_csv()),
+            "per_seed": write_text_atomic(stage / "per_seed.csv", per_seed_csv(seeds)),
+            "csv": write_text_atomic(stage / "aggregate.csv", estimates_csv(result)),
+            "profiles": write_text_atomic(stage / "profiles.csv", profiles_csv(result)),
+            "json": write_json_atomic(stage / "aggregate.json", info),
+            "table": write_text_atomic(stage / "aggregate.md", markdown(result, table)),
+        }
+        if plots:
+            for s in result.settings:
+                for kind, path in plot_setting(s, stage, result.params["blind"]).items():
+                    paths[f"{s.setting}_{kind}"] = path
+        return paths
+
+    # staged, then swapped in: a failed write leaves the folder's earlier aggregate whole
+    staged = replace_dir(out, build, owned=is_aggregate_file)
+    return {kind: out / path.name for kind, path in staged.items()}
+
+
+def is_aggregate_file(name: str) -> bool:
+    """Whether a file name in an output folder is one :func:`write_aggregate` writes."""
+    return name in FILES or name.endswith(tuple(f"_{kind}.png" for kind in PLOTS))

@@ -27,11 +27,14 @@ import io
 import json
 import math
 import re
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
+
+from auv_gym.io import read_text
 
 #: Columns of a score table CSV (input and ``aggregate_scores.csv``).
 TABLE_COLUMNS = ("setting", "agent", "seed", "mission", "score")
@@ -136,11 +139,28 @@ def _float(text: str, where: str) -> float:
     return value
 
 
+def _whole(row: dict[Any, Any], header: Sequence[str], where: str) -> Mapping[str, str]:
+    """``row`` if it has exactly one field per column (a short row: its first missing
+    column named; a long one: its field count)."""
+    missing = [c for c in header if row.get(c) is None]
+    if missing:
+        raise ValueError(
+            f"{where}: too few fields ({len(header) - len(missing)} of {len(header)}); "
+            f"column {missing[0]!r} is missing"
+        )
+    if None in row:
+        raise ValueError(
+            f"{where}: too many fields ({len(header) + len(row[None])}; the header has "
+            f"{len(header)} columns)"
+        )
+    return row
+
+
 def _rows(path: Path, columns: Iterable[str]) -> list[tuple[int, Mapping[str, str]]]:
-    if not path.is_file():
+    if not path.exists():  # a folder or a FIFO: refused by read_text, naming its kind
         raise ValueError(f"{path}: no such file")
     try:
-        with open(path, encoding="utf-8", newline="") as fh:
+        with io.StringIO(read_text(path), newline="") as fh:
             reader = csv.DictReader(fh)
             header = reader.fieldnames or []
             missing = [c for c in columns if c not in header]
@@ -149,7 +169,8 @@ def _rows(path: Path, columns: Iterable[str]) -> list[tuple[int, Mapping[str, st
                     f"{path}: missing column(s) {missing}; it has {list(header)}, needs "
                     f"{list(columns)}"
                 )
-            return [(i + 2, row) for i, row in enumerate(reader)]
+            return [(i + 2, _whole(row, header, f"{path} line {i + 2}"))
+                    for i, row in enumerate(reader)]  # fmt: skip
     except (UnicodeDecodeError, csv.Error) as exc:
         raise ValueError(f"{path}: not a readable CSV file ({exc})") from None
 
@@ -187,10 +208,10 @@ def _cost(text: str | None, where: str) -> float | None:
 
 def _report_missions(folder: Path) -> list[str]:
     path = folder / "summary.json"
-    if not path.is_file():
+    if not path.exists():
         raise ValueError(f"{folder}: no summary.json (not an evaluation report folder)")
     try:
-        summary = json.loads(path.read_text(encoding="utf-8"))
+        summary = json.loads(read_text(path))
         missions = list(summary["missions"])
     except (ValueError, KeyError, TypeError) as exc:
         raise ValueError(f"{path}: not a report summary (no 'missions' mapping: {exc})") from None

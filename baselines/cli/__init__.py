@@ -10,15 +10,22 @@ auv-gym demo                     # one episode of each agent on one mission, as 
 auv-gym sweep runs/sweep --seeds 0 1 2   # resumable sweeps on Ray or a process pool
 
 Errors. A mistake in the command line, or in a file it names, is reported argparse style:
-one line ``auv-gym <command>: error: <message>`` on stderr and exit status 2. The
-exceptions that count as such user errors are :data:`USER_ERRORS`: :class:`UsageError`
-(raised here), ``ValueError`` (the library's convention for bad input: a field out of
-range, a damaged file, an unknown name), and the ``OSError`` kinds that name a path
-(``FileNotFoundError``, ``FileExistsError``, ``IsADirectoryError``, ``NotADirectoryError``,
-``PermissionError``). Every other exception is a bug and keeps its traceback; so does a
-user error when the environment variable ``AUV_GYM_DEBUG`` is true (``1``, ``true``,
-``yes``, ``on``). ``sweep`` exits 1 when
-some task failed (listed in ``<out>/failures.json``).
+one line ``auv-gym <command>: error: <message>`` on stderr and exit status 2 (``aggregate``
+included: it goes through the same parser and handler). The exceptions that count as
+such user errors are :data:`USER_ERRORS`: :class:`UsageError` (raised here),
+``ValueError`` (the library's convention for bad input: a field out of range, a damaged
+file, an unknown name, a FIFO or device where a file belongs), and every ``OSError`` (a
+missing or unreadable path, a name too long, a read-only or full disk, a file-size limit),
+printed as ``<path>: <OS reason> [<ERRNO>]``. Every other exception is a bug and keeps its
+traceback; so does a user error when the environment variable ``AUV_GYM_DEBUG`` is
+true (``1``, ``true``, ``yes``, ``on``). ``sweep`` exits 1 when some task failed (listed
+in ``<out>/failures.json``).
+
+Concurrent commands: ``evaluate`` and ``aggregate`` claim their output folder with an
+exclusive lock for the whole run (a second command into the same folder is refused at
+once), and ``plan`` writes each mission and its manifest entry under the manifest's lock
+(read, changed and written there). A report that ``evaluate --force`` replaces is kept
+until the new one is complete (:func:`auv_gym.io.replace_dir`).
 
 Nothing shipped in the package (``baselines/missions``, ``baselines/models``) is written
 without an explicit flag (``plan --force``, ``train --ship``), and an existing output file
@@ -32,6 +39,7 @@ import sys
 from collections.abc import Sequence
 
 from auv_gym.validation import env_flag
+from baselines.cli.aggregate import add_aggregate_arguments, cmd_aggregate
 from baselines.cli.args import (
     HYPERPARAMS_FILE,
     PACKAGE_DIR,
@@ -239,9 +247,9 @@ def build_parser() -> argparse.ArgumentParser:
     add_sweep_arguments(p)
     p.set_defaults(func=cmd_sweep)
 
-    # Listed here for --help; main() hands its arguments to baselines.aggregate's own parser.
-    sub.add_parser("aggregate", help="rliable IQM, profiles and P(improvement) of reports",
-                   add_help=False)
+    p = sub.add_parser("aggregate", help="rliable IQM, profiles and P(improvement) of reports")
+    add_aggregate_arguments(p)
+    p.set_defaults(func=cmd_aggregate)
     return parser
 # fmt: on
 
@@ -273,13 +281,6 @@ def main(argv: Sequence[str] | None = None) -> None:
     """Run one subcommand; a user error (:data:`USER_ERRORS`) exits 2 with one line; a
     subcommand that returns a nonzero status (``sweep`` with failed tasks) exits with it."""
     argv = list(sys.argv[1:] if argv is None else argv)
-    if argv[:1] == ["aggregate"]:
-        from baselines.aggregate.cli import aggregate_main
-
-        status = aggregate_main(argv[1:])
-        if status:
-            sys.exit(status)
-        return
     parser = build_parser()
     args = parser.parse_args(argv)
     args.argv = argv
@@ -315,6 +316,7 @@ __all__ = [
     "build_parser",
     "check_out_dir",
     "check_out_file",
+    "cmd_aggregate",
     "cmd_demo",
     "cmd_evaluate",
     "cmd_figures",

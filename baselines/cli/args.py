@@ -8,9 +8,11 @@ look the same, see :class:`ArgumentParser`).
 from __future__ import annotations
 
 import argparse
+import contextlib
+import errno
 import math
 import os
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -24,16 +26,11 @@ class UsageError(Exception):
     """A mistake in the command line or in a file it names (one line, exit status 2)."""
 
 
-#: Exceptions that mean "the user's input is wrong", reported in one line with exit 2.
-USER_ERRORS: tuple[type[BaseException], ...] = (
-    UsageError,
-    ValueError,
-    FileNotFoundError,
-    FileExistsError,
-    IsADirectoryError,
-    NotADirectoryError,
-    PermissionError,
-)
+#: Exceptions that mean "the user's input or the system refused", reported in one line
+#: with exit 2: a :class:`UsageError`, a ``ValueError`` (bad input, a damaged file) and
+#: every ``OSError`` (a missing or unreadable path, a path too long, a read-only or full
+#: disk, a file-size limit, a folder locked by another command), named with its path.
+USER_ERRORS: tuple[type[BaseException], ...] = (UsageError, ValueError, OSError)
 
 
 # ------------------------------------------------------------------ argument types
@@ -132,6 +129,24 @@ def check_out_file(path: str | os.PathLike[str], suffix: str, flag: str = "--out
     return p
 
 
+@contextlib.contextmanager
+def claim(path: str | os.PathLike[str], what: str) -> Iterator[None]:
+    """Hold the exclusive lock of ``path`` (:func:`auv_gym.io.exclusive_lock`) for the
+    block; if another command holds it, a :class:`UsageError` naming ``what`` at once."""
+    from auv_gym.io import LockedError, exclusive_lock
+
+    stack = contextlib.ExitStack()
+    try:
+        stack.enter_context(exclusive_lock(path, wait=False))
+    except LockedError as exc:
+        raise UsageError(
+            f"{what}: another auv-gym command is writing there ({exc.holder}; lock file "
+            f"{exc.lock}); wait for it to finish or choose another"
+        ) from None
+    with stack:
+        yield
+
+
 def in_package(path: str | os.PathLike[str]) -> bool:
     """Whether ``path`` lies in the installed package folder (shipped data)."""
     return Path(path).resolve().is_relative_to(PACKAGE_DIR)
@@ -144,6 +159,19 @@ class ArgumentParser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
+def os_reason(exc: OSError) -> str:
+    """``<path>: <OS reason> [<ERRNO>]`` of an ``OSError`` that carries its errno and
+    path (both paths of a rename); else its own message."""
+    if exc.strerror is None or exc.errno is None:
+        return str(exc)
+    code = errno.errorcode.get(exc.errno, str(exc.errno))
+    paths = [os.fsdecode(p) for p in (exc.filename, exc.filename2) if p is not None]
+    where = " -> ".join(paths) + ": " if paths else ""
+    return f"{where}{exc.strerror} [{code}]"
+
+
 def one_line(exc: BaseException) -> str:
-    text = " ".join(str(exc).split())
+    """The message of a user error on one line (an ``OSError``: :func:`os_reason`)."""
+    text = os_reason(exc) if isinstance(exc, OSError) else str(exc)
+    text = " ".join(text.split())
     return text or type(exc).__name__

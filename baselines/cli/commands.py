@@ -62,11 +62,13 @@ def _base_config(dt: float | None) -> Any:
 def _model_records(paths: dict[str, Path | None]) -> dict[str, Any]:
     import json
 
+    from auv_gym.io import read_text
+
     out = {}
     for name, path in paths.items():
         sidecar = None if path is None else path.with_suffix(".json")
         if sidecar is not None and sidecar.is_file():
-            out[name] = json.loads(sidecar.read_text(encoding="utf-8"))
+            out[name] = json.loads(read_text(sidecar))
     return out
 
 
@@ -75,13 +77,14 @@ def _old_manifest(out: Path) -> tuple[dict[str, Any], list[Any]]:
     read before anything is written, so that a damaged manifest stops ``plan`` at once."""
     import json
 
+    from auv_gym.io import read_text
     from baselines.evaluate import MANIFEST
 
     path = out / MANIFEST
     if not path.exists():
         return {}, []
     try:
-        old = json.loads(path.read_text(encoding="utf-8"))
+        old = json.loads(read_text(path))
         old_missions = list(old["missions"])
         params = {k: v for k, v in old.items() if k != "missions"}
     except (ValueError, KeyError, TypeError, AttributeError, OSError) as exc:
@@ -101,17 +104,8 @@ def _plan_manifest(
     return {**entry, "missions": kept + made}
 
 
-def cmd_plan(args: argparse.Namespace) -> None:
-    import dataclasses
-
-    from auv_gym.fields import UncertaintyField
-    from auv_gym.io import write_json_atomic
-    from auv_gym.planning import plan_waypoints
-    from baselines.evaluate import MANIFEST
-
-    out = check_out_dir(args.out, shipped_ok=True)
-    if in_package(out) and not args.force:
-        raise UsageError(f"--out {out} is shipped package data; pass --force to write into it")
+def _plan_names(args: argparse.Namespace, out: Path) -> list[str]:
+    """The missions' names; none of them may exist already without ``--force``."""
     names = [f"sa_{args.method}_s{args.seed + k}" for k in range(args.count)]
     clash = [f"{n}.json" for n in names if (out / f"{n}.json").exists()]
     if clash and not args.force:
@@ -119,11 +113,40 @@ def cmd_plan(args: argparse.Namespace) -> None:
     odd = [f"{n}.json" for n in names if (out / f"{n}.json").is_dir()]
     if odd:
         raise UsageError(f"{out}: {', '.join(odd)} exists and is a folder, not a mission file")
-    old = _old_manifest(out)  # checked before anything is written
+    return names
+
+
+def _save_mission(
+    args: argparse.Namespace, out: Path, name: str, mission: Any, made: dict[str, Any]
+) -> None:
+    """Write one mission and add it to the folder's manifest, both under the manifest's
+    lock (the manifest read, changed and written there), so that concurrent ``plan``
+    calls into one folder neither replace each other's missions nor lose entries."""
+    from auv_gym.io import exclusive_lock, write_json_atomic
+    from baselines.evaluate import MANIFEST
+
+    with exclusive_lock(out / MANIFEST):
+        if (out / f"{name}.json").exists() and not args.force:  # written since the check
+            raise UsageError(f"{out} already holds {name}.json; pass --force to replace")
+        old = _old_manifest(out)
+        mission.to_json(out / f"{name}.json")
+        entry = {"command": shlex.join(["auv-gym", *args.argv]), "method": args.method,
+                 "n": args.n, "d_r": args.d_r, "v_r": args.v_r}  # fmt: skip
+        write_json_atomic(out / MANIFEST, _plan_manifest(old, entry, [made]))
+
+
+def cmd_plan(args: argparse.Namespace) -> None:
+    import dataclasses
+
+    from auv_gym.fields import UncertaintyField
+    from auv_gym.planning import plan_waypoints
+
+    out = check_out_dir(args.out, shipped_ok=True)
+    if in_package(out) and not args.force:
+        raise UsageError(f"--out {out} is shipped package data; pass --force to write into it")
+    names = _plan_names(args, out)
+    _old_manifest(out)  # checked before anything is written
     field = UncertaintyField.default()
-    entry = {"command": shlex.join(["auv-gym", *args.argv]), "method": args.method,
-             "n": args.n, "d_r": args.d_r, "v_r": args.v_r}  # fmt: skip
-    made = []
     for k, name in enumerate(names):
         seed = args.seed + k
         t0 = time.perf_counter()
@@ -134,12 +157,11 @@ def cmd_plan(args: argparse.Namespace) -> None:
         if not args.keep_history:  # the annealing record is ~150 kB per mission
             levels = 0 if m.history is None else len(m.history)
             m = dataclasses.replace(m, history=None, info={**m.info, "history_levels": levels})
-        m.to_json(out / f"{name}.json")
         dt = time.perf_counter() - t0
-        made.append({"name": name, "seed": seed, "seconds": round(dt, 1),
-                     "total_reduction": m.total_reduction})  # fmt: skip
+        made = {"name": name, "seed": seed, "seconds": round(dt, 1),
+                "total_reduction": m.total_reduction}  # fmt: skip
+        _save_mission(args, out, name, m, made)
         print(f"{name}: R_tot = {m.total_reduction:.4g} in {dt:.0f} s -> {out / name}.json")
-    write_json_atomic(out / MANIFEST, _plan_manifest(old, entry, made))
 
 
 def cmd_solve(args: argparse.Namespace) -> None:
@@ -188,7 +210,7 @@ def cmd_figures(args: argparse.Namespace) -> None:
 
     out = Path(args.report)
     for name in ("summary.json", "episodes.csv", "trajectories.npz"):
-        if not (out / name).is_file():
+        if not (out / name).exists():  # a FIFO or a folder: load_evaluation names it
             raise UsageError(
                 f"no report in {str(out)!r} ({name} missing); write one with "
                 f"auv-gym evaluate --out {shlex.quote(str(out))}"

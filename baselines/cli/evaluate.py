@@ -31,7 +31,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from baselines.cli.args import PACKAGE_DIR, UsageError, check_out_dir
+from baselines.cli.args import PACKAGE_DIR, UsageError, check_out_dir, claim
 
 #: Defaults of ``auv-gym evaluate`` (the README's main command).
 DEFAULT_EPISODES = 16
@@ -91,6 +91,8 @@ def agent_paths(names: str, models_dir: str | None) -> dict[str, Path | None]:
             found = {Path(n).stem: Path(n)}
         elif n in ("PPO-*", "ppo-*"):
             found = dict(shipped_ppo(models))
+            if not found:
+                _no_models(n, models, models_dir)
         elif n.startswith(("PPO-", "ppo-")):
             name = n[4:]
             found = {f"PPO-{name}": models / f"ppo_{name}.zip"}
@@ -100,12 +102,41 @@ def agent_paths(names: str, models_dir: str | None) -> dict[str, Path | None]:
                 f"PPO-<name> (a shipped ppo_<name>.zip), PPO-* or a .zip"
             )
         for name, path in found.items():
-            if path is not None and not path.is_file():
-                raise UsageError(f"--agents: {n}: no model file at {path}")
+            if path is not None:
+                check_model_file(n, path)
             if name in out:
                 raise UsageError(f"--agents: {name} given twice in {names!r}")
             out[name] = path
     return out
+
+
+def _no_models(item: str, models: Path, models_dir: str | None) -> None:
+    flag = f"--models-dir {models_dir!r}" if models_dir is not None else "the shipped models"
+    if not models.is_dir():
+        raise UsageError(f"--agents {item}: {flag}: {models} is not a folder")
+    raise UsageError(f"--agents {item}: no models match in {models} (no ppo_*.zip files)")
+
+
+def check_model_file(item: str, path: Path) -> None:
+    """``path`` must be a regular, non-empty zip file (a saved stable-baselines3 model),
+    else a :class:`UsageError` naming the ``--agents`` item and the file."""
+    import zipfile
+
+    from auv_gym.io import check_regular
+
+    try:
+        st = path.stat()
+        check_regular(path, st.st_mode)
+    except FileNotFoundError:
+        raise UsageError(f"--agents: {item}: no model file at {path}") from None
+    except (IsADirectoryError, ValueError) as exc:
+        raise UsageError(f"--agents: cannot load {path}: {exc}") from None
+    if st.st_size == 0:
+        raise UsageError(f"--agents: cannot load {path}: it is empty (0 bytes), not a model")
+    if not zipfile.is_zipfile(path):
+        raise UsageError(
+            f"--agents: cannot load {path}: not a zip archive (a model saved by stable-baselines3)"
+        )
 
 
 def build_agents(paths: dict[str, Path | None], oracle: dict[str, Any]) -> dict[str, Any]:
@@ -192,7 +223,8 @@ def oracle_note(options: dict[str, Any]) -> str:
 def existing_report(out: Path, force: bool) -> list[Path]:
     """The report files ``out`` already holds. Without ``force`` there must be none (a
     :class:`UsageError` naming the folder and the flag, before any work is done); with it
-    they are returned, to be removed just before the new report is written."""
+    they are returned (:func:`~baselines.evaluation.write_report` replaces them once the
+    new report is complete)."""
     from baselines.evaluation.report import REPORT_FIGURES, REPORT_FILES
 
     if not out.is_dir():
@@ -207,17 +239,36 @@ def existing_report(out: Path, force: bool) -> list[Path]:
     return found
 
 
+def _evaluate(
+    args: argparse.Namespace, agents: dict[str, Any], missions: dict[str, Any],
+    settings: list[Any], episodes: int, base: Any, notes: list[str],
+    agent_missions: dict[str, list[str]], agent_settings: dict[str, list[str]],
+) -> Any:  # fmt: skip
+    from baselines.evaluate import evaluate
+
+    print(
+        f"evaluating {list(agents)} on {len(missions)} missions x {len(settings)} settings x "
+        f"{episodes} episodes (dt = {base.dt}, seed {args.seed})"
+        + ("; " + " ".join(notes) if notes else "")
+    )
+    return evaluate(
+        agents, missions, settings, episodes, args.seed, base_config=base,
+        progress=not args.quiet, fixed_current="oracle" in agents,
+        agent_missions=agent_missions, agent_settings=agent_settings,
+    )  # fmt: skip
+
+
 def cmd_evaluate(args: argparse.Namespace) -> None:
     from auv_gym.config import AUVConfig
     from auv_gym.fields import UncertaintyField
     from baselines.cli.commands import _missions, _model_records, _torch_threads
-    from baselines.evaluate import evaluate, write_report
+    from baselines.evaluate import write_report
 
     t0 = time.perf_counter()
     settings = benchmark_settings(args.settings)
     base = AUVConfig() if args.dt is None else AUVConfig(dt=args.dt)
     out = check_out_dir(args.out)
-    old_report = existing_report(out, args.force)
+    existing_report(out, args.force)
     missions = _missions(args)
     paths = agent_paths(args.agents, args.models_dir)
     episodes = args.episodes or (FULL_EPISODES if args.full else DEFAULT_EPISODES)
@@ -234,21 +285,14 @@ def cmd_evaluate(args: argparse.Namespace) -> None:
             notes.append("Only the oracle's missions were evaluated (--oracle-missions-only).")
     _torch_threads(args.torch_threads)
     agents = build_agents(paths, options)
-    print(
-        f"evaluating {list(agents)} on {len(missions)} missions x {len(settings)} settings x "
-        f"{episodes} episodes (dt = {base.dt}, seed {args.seed})"
-        + ("; " + " ".join(notes) if notes else "")
-    )
-    ev = evaluate(
-        agents, missions, settings, episodes, args.seed, base_config=base,
-        progress=not args.quiet, fixed_current="oracle" in agents,
-        agent_missions=agent_missions, agent_settings=agent_settings,
-    )  # fmt: skip
-    extra = {"command": shlex.join(["auv-gym", *args.argv]), "models": _model_records(paths),
-             "notes": notes, "wall_time_s": round(time.perf_counter() - t0, 1)}  # fmt: skip
-    for path in old_report:  # --force: no figure of the old report is left beside the new
-        path.unlink(missing_ok=True)
-    write_report(
-        ev, out, figures=not args.no_figures, background=UncertaintyField.default(), extra=extra
-    )
+    with claim(out / "summary.json", f"--out {str(out)!r}"):  # two runs never share a folder
+        existing_report(out, args.force)  # again: a run that just ended may have written one
+        ev = _evaluate(args, agents, missions, settings, episodes, base, notes,
+                       agent_missions, agent_settings)  # fmt: skip
+        extra = {"command": shlex.join(["auv-gym", *args.argv]),
+                 "models": _model_records(paths), "notes": notes,
+                 "wall_time_s": round(time.perf_counter() - t0, 1)}  # fmt: skip
+        # --force: staged, then swapped in; the old report goes once the new one is complete
+        write_report(ev, out, figures=not args.no_figures,
+                     background=UncertaintyField.default(), extra=extra)  # fmt: skip
     print(f"total {time.perf_counter() - t0:.0f} s")

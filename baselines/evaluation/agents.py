@@ -143,7 +143,10 @@ class Agent:
         observation space.
         """
         sb3 = require_extra("stable_baselines3", "learn", "a saved PPO model")
-        model = sb3.PPO.load(str(path), device="cpu")
+        from auv_gym.io import open_regular
+
+        with open_regular(path) as fh:
+            model = sb3.PPO.load(fh, device="cpu")
         obs_mode, obs_config = _recorded_observation(Path(path))
         agent = cls.fixed(name, model, obs_mode)
         return cls(agent.name, agent.obs_mode, agent.build, f"PPO {Path(path).name}", obs_config)
@@ -194,7 +197,9 @@ def _recorded_observation(path: Path) -> tuple[str | None, dict[str, Any]]:
     if not record.is_file():
         return None, {}
     try:
-        kwargs = json.loads(record.read_text(encoding="utf-8")).get("env_kwargs") or {}
+        from auv_gym.io import read_text
+
+        kwargs = json.loads(read_text(record)).get("env_kwargs") or {}
     except (ValueError, AttributeError) as exc:
         raise ValueError(f"{record}: not a readable training record ({exc})") from exc
     mode = kwargs.get("obs_mode")

@@ -9,6 +9,7 @@ atomically; :func:`load_evaluation` reads a report folder back into an
 from __future__ import annotations
 
 import csv
+import fnmatch
 import io
 import json
 import math
@@ -20,7 +21,15 @@ from typing import Any
 import numpy as np
 
 from auv_gym.config import AUVConfig
-from auv_gym.io import ArchiveError, NpzArchive, write_atomic, write_json_atomic, write_text_atomic
+from auv_gym.io import (
+    ArchiveError,
+    NpzArchive,
+    read_text,
+    replace_dir,
+    write_atomic,
+    write_json_atomic,
+    write_text_atomic,
+)
 from baselines.evaluation.agents import ORACLE_AGENT, REFERENCE_AGENT, Setting
 from baselines.evaluation.missions import UNSPECIFIED
 from baselines.evaluation.records import EpisodeRecord, Evaluation, PlacementTuple
@@ -150,6 +159,11 @@ REPORT_FILES = ("table.md", "episodes.csv", "summary.json", "scores.csv", "traje
 REPORT_FIGURES = "fig6_*.png"
 
 
+def is_report_file(name: str) -> bool:
+    """Whether a file name in a report folder is one :func:`write_report` writes."""
+    return name in REPORT_FILES or fnmatch.fnmatchcase(name, REPORT_FIGURES)
+
+
 def write_report(
     ev: Evaluation,
     out_dir: str | Path,
@@ -167,14 +181,34 @@ def write_report(
     Returns the paths by kind. ``extra`` is stored under ``"run"`` in the summary (e.g. the
     command line and the models' records); its ``"notes"`` (a list of sentences) are also
     stated in the table's preamble.
-    """
-    from baselines.evaluation.figures import cost_figure, fig6
 
+    The report is written into a staging folder first and swapped in only once complete
+    (:func:`auv_gym.io.replace_dir`): a failed write (a full disk, a file-size limit)
+    leaves the folder's earlier report as it was. The earlier report's files
+    (:func:`is_report_file`) that the new one lacks, such as the figure of a mission no
+    longer evaluated, are removed; other files in the folder are kept.
+    """
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
     summary = summarize(ev, reference, oracle)
     if extra:
         summary.run = dict(extra)
+
+    def build(stage: Path) -> dict[str, Path]:
+        return _write_files(ev, stage, summary, reference, figures, background)
+
+    staged = replace_dir(out, build, owned=is_report_file)
+    paths = {kind: out / path.name for kind, path in staged.items()}
+    if echo:
+        print(markdown_table(summary, per_mission=False))
+        print(f"report written to {out}/")
+    return paths
+
+
+def _write_files(
+    ev: Evaluation, out: Path, summary: Summary, reference: str, figures: bool, background: Any
+) -> dict[str, Path]:
+    from baselines.evaluation.figures import cost_figure, fig6
+
     table = markdown_table(summary)
     paths = {
         "table": write_text_atomic(out / "table.md", "# AUVWaypoint-v0 evaluation\n\n" + table),
@@ -190,9 +224,6 @@ def write_report(
             fig6(ev, m, paths[f"fig6_{m}"], background=background)
         paths["costs"] = out / "costs.png"
         cost_figure(ev, paths["costs"], reference)
-    if echo:
-        print(markdown_table(summary, per_mission=False))
-        print(f"report written to {out}/")
     return paths
 
 
@@ -279,9 +310,9 @@ def load_evaluation(out_dir: str | Path) -> Evaluation:
     out = Path(out_dir)
     path = out / "summary.json"
     try:
-        summary = json.loads(path.read_text(encoding="utf-8"))
+        summary = json.loads(read_text(path))
         path = out / "episodes.csv"
-        with open(path, encoding="utf-8", newline="") as fh:
+        with io.StringIO(read_text(path), newline="") as fh:
             records = [_record_from_row(row) for row in csv.DictReader(fh)]
     except (KeyError, TypeError, IndexError, AttributeError, ValueError) as exc:
         raise ValueError(

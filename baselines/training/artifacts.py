@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 from stable_baselines3.common.vec_env import VecNormalize
 
-from auv_gym.io import write_atomic, write_json_atomic
+from auv_gym.io import open_regular, read_bytes, read_text, write_atomic, write_json_atomic
 from auv_gym.validation import check_choice
 from baselines.training.hyperparams import ALGO_CLASSES, ALGOS, SETTINGS
 
@@ -123,14 +123,18 @@ def checkpoint_wall_time(checkpoint: str | os.PathLike[str]) -> float | None:
     meta = Path(checkpoint).with_suffix(".json")
     if not meta.is_file():
         return None
-    value = json.loads(meta.read_text(encoding="utf-8")).get("wall_time_s")
+    value = json.loads(read_text(meta)).get("wall_time_s")
     return None if value is None else float(value)
 
 
 def load_vecnormalize(path: str | os.PathLike[str] | None, venv: Any) -> VecNormalize:
     """``VecNormalize.load(path, venv)``; a damaged file is a ``ValueError`` naming it."""
     try:
-        return VecNormalize.load(str(path), venv)
+        stats = pickle.loads(read_bytes(str(path)))  # what VecNormalize.load does
+        if not isinstance(stats, VecNormalize):
+            raise TypeError(f"it holds a {type(stats).__name__}, not VecNormalize statistics")
+        stats.set_venv(venv)
+        return stats
     except Exception as exc:  # unpickling a damaged file can raise almost anything
         raise ValueError(f"{path} is not readable VecNormalize statistics: {exc!r}") from exc
 
@@ -142,7 +146,8 @@ def load_checkpoint(
     mismatching file (another algorithm's included) is a ``ValueError``."""
     check_choice("algo", algo, ALGOS)
     try:
-        return ALGO_CLASSES[algo].load(str(path), env=env, device="cpu", **kwargs)
+        with open_regular(path) as fh:
+            return ALGO_CLASSES[algo].load(fh, env=env, device="cpu", **kwargs)
     except Exception as exc:  # a damaged zip or pickle can raise almost anything
         raise ValueError(f"{path} is not a loadable {algo.upper()} checkpoint: {exc!r}") from exc
 
@@ -153,10 +158,11 @@ def load_model(path: str | os.PathLike[str], algo: str | None = None) -> Any:
     path = Path(path)
     if algo is None:
         meta = path.with_suffix(".json")
-        record = json.loads(meta.read_text(encoding="utf-8")) if meta.is_file() else {}
+        record = json.loads(read_text(meta)) if meta.is_file() else {}
         algo = str(record.get("algo") or "ppo") if isinstance(record, dict) else "ppo"
     check_choice("algo", algo, ALGOS)
-    return ALGO_CLASSES[algo].load(str(path), device="cpu")
+    with open_regular(path) as fh:
+        return ALGO_CLASSES[algo].load(fh, device="cpu")
 
 
 def eval_record(run_dir: Path) -> dict[str, Any]:
@@ -165,7 +171,7 @@ def eval_record(run_dir: Path) -> dict[str, Any]:
     if not path.is_file():
         return {"last_eval_mean_return": None, "best_eval_mean_return": None,
                 "best_eval_timesteps": None}  # fmt: skip
-    with np.load(path) as data:
+    with open_regular(path) as fh, np.load(fh) as data:
         means = data["results"].mean(axis=1)
         steps = data["timesteps"]
     best = int(np.argmax(means))
@@ -184,7 +190,7 @@ def check_best_is_this_runs(best: Path, record: Mapping[str, Any]) -> None:
     steps = record.get("best_eval_timesteps")
     found = None
     if best.is_file() and meta.is_file():
-        found = json.loads(meta.read_text(encoding="utf-8")).get("num_timesteps")
+        found = json.loads(read_text(meta)).get("num_timesteps")
     if steps is None or found != steps:
         raise ValueError(
             f"ship_best: {best} is not the best evaluation of this run (evaluations best at "
@@ -218,7 +224,7 @@ def ship_model(
     check_ship_setting(setting, folder)
     check_choice("algo", algo, ALGOS)
     dest = folder / f"{algo}_{setting}.zip"
-    data = Path(model_path).read_bytes()
+    data = read_bytes(model_path)
     write_json_atomic(dest.with_suffix(".json"), dict(record))
     write_atomic(dest, lambda fh: fh.write(data))
     return dest
@@ -266,4 +272,5 @@ def load_shipped_model(
     path = shipped_model_path(setting, models_dir, algo)
     if not path.is_file():
         raise FileNotFoundError(f"no shipped model at {path}; train one with auv-gym train")
-    return ALGO_CLASSES[algo].load(str(path), device="cpu")
+    with open_regular(path) as fh:
+        return ALGO_CLASSES[algo].load(fh, device="cpu")

@@ -19,6 +19,7 @@ from stable_baselines3.common.callbacks import (
     EvalCallback,
 )
 
+from auv_gym.io import open_regular, read_text
 from baselines.training.artifacts import (
     WallClock,
     checkpoint_meta,
@@ -100,7 +101,7 @@ class SeededEvalCallback(EvalCallback):
         path = self.npz_path
         if path is None or not path.is_file():
             return
-        with np.load(path) as data:
+        with open_regular(path) as fh, np.load(fh) as data:
             keep = np.asarray(data["timesteps"]) <= timesteps
             self.evaluations_timesteps = [int(t) for t in np.asarray(data["timesteps"])[keep]]
             self.evaluations_results = [list(r) for r in np.asarray(data["results"])[keep]]
@@ -143,7 +144,7 @@ def _set_aside_later_best(best_dir: Path, timesteps: int) -> None:
     meta = best_dir / "best_model.json"
     if not meta.is_file():
         return
-    best_steps = int(json.loads(meta.read_text(encoding="utf-8")).get("num_timesteps", -1))
+    best_steps = int(json.loads(read_text(meta)).get("num_timesteps", -1))
     if best_steps <= timesteps:
         return
     for name in ("best_model.zip", "best_model.json", "vecnormalize.pkl"):

@@ -25,6 +25,7 @@ from stable_baselines3.common.noise import NormalActionNoise
 from stable_baselines3.common.utils import LinearSchedule
 
 from auv_gym.config import AUVConfig
+from auv_gym.io import read_text
 from auv_gym.validation import check_choice, check_int
 
 #: The folder of the versioned hyperparameter files ``<algo>.yml``.
@@ -81,11 +82,10 @@ class Hyperparams:
 
 
 def _read_entry(setting: str, path: Path) -> dict[str, Any]:
-    with open(path, encoding="utf-8") as fh:
-        try:
-            data = yaml.safe_load(fh)
-        except yaml.YAMLError as exc:
-            raise ValueError(f"{path} is not valid YAML: {' '.join(str(exc).split())}") from exc
+    try:
+        data = yaml.safe_load(read_text(path))
+    except yaml.YAMLError as exc:
+        raise ValueError(f"{path} is not valid YAML: {' '.join(str(exc).split())}") from exc
     if not isinstance(data, dict) or setting not in data:
         allowed = sorted(map(str, data)) if isinstance(data, dict) else []
         raise ValueError(f"setting must be one of {allowed} (entries of {path}); got {setting!r}")

@@ -9,6 +9,7 @@ A run folder never mixes two runs (:func:`check_run_dir`).
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import os
 import platform
@@ -26,7 +27,7 @@ import torch
 
 import auv_gym  # noqa: F401  (registers AUVWaypoint-v0)
 from auv_gym.config import AUVConfig
-from auv_gym.io import write_json_atomic
+from auv_gym.io import exclusive_lock, set_aside, write_json_atomic
 from baselines.training.args import TrainArgs, TrainResult
 from baselines.training.artifacts import (
     MODELS_DIR,
@@ -69,7 +70,7 @@ def train(args: TrainArgs, command: str | None = None) -> TrainResult:
     total = args.total_timesteps or hp.n_timesteps
     run_dir = Path(args.runs_dir) / args.name
     resume = _check_inputs(args, hp, total)
-    clear = check_run_dir(run_dir, resume=resume, force=args.force)
+    check_run_dir(run_dir, resume=resume, force=args.force)  # early; again under the lock
     command = command or command_line()
 
     # 2. Environments: training at the entry's dt, evaluation at the env's default dt.
@@ -78,7 +79,9 @@ def train(args: TrainArgs, command: str | None = None) -> TrainResult:
     eval_seed = args.seed + EVAL_SEED_OFFSET
     eval_env = make_eval_env(hp.env_kwargs, args.eval_envs, eval_seed,
                              wrap_normalize=hp.normalize_reward)  # fmt: skip
-    try:
+    with contextlib.ExitStack() as stack:
+        stack.callback(eval_env.close)
+        stack.callback(env.close)
         # 3. The model: fresh, or the checkpoint's (and its statistics and wall time).
         tb = str(run_dir / "tb") if args.tensorboard else None
         previous_wall: float | None
@@ -88,9 +91,11 @@ def train(args: TrainArgs, command: str | None = None) -> TrainResult:
             model, previous_wall = _resume(resume, hp, env, tb, total, run_dir, args.algo)
         remaining = total - (0 if resume is None else int(model.num_timesteps))
 
-        # 4. The run folder, then training with checkpoints and seeded evaluations.
-        if clear:
-            clear_run_dir(run_dir)
+        # 4. The run folder (claimed: one run at a time; with force the old run is set aside
+        # and deleted only once the new one is saved), then training.
+        stack.enter_context(exclusive_lock(run_dir, wait=False))
+        if check_run_dir(run_dir, resume=resume, force=args.force):
+            stack.enter_context(set_aside(run_dir, lambda name: True))
         run_dir.mkdir(parents=True, exist_ok=True)
         write_json_atomic(run_dir / "args.json", {"args": dataclasses.asdict(args),
                           "hyperparams_file": args.hyperparams_file,
@@ -114,9 +119,6 @@ def train(args: TrainArgs, command: str | None = None) -> TrainResult:
                             wall_time_this_run=wall)  # fmt: skip
         model_path = run_dir / "model.zip"
         save_checkpoint(model, model_path, run_dir / "vecnormalize.pkl", {**meta, **record})
-    finally:
-        env.close()
-        eval_env.close()
     if args.ship:
         ship_run(run_dir, args.setting, record, best=args.ship_best, models_dir=args.models_dir,
                  algo=args.algo)  # fmt: skip
@@ -202,11 +204,13 @@ def check_out_folder(folder: Path, field: str) -> None:
 
 def check_run_dir(run_dir: Path, *, resume: Path | None, force: bool) -> bool:
     """Make sure a run never mixes with another run's files in ``run_dir``; ``True`` if
-    the folder must be cleared (:func:`clear_run_dir`) before training.
+    the folder's old run must be replaced: :func:`train` sets it aside
+    (:func:`auv_gym.io.set_aside`) and deletes it only once the new run is saved (a failed
+    or interrupted run puts it back).
 
     A missing or empty folder is fine. A folder holding files is accepted only to resume
     one of its own checkpoints (``resume`` inside it), or with ``force``: its contents are
-    then deleted (only in a folder that looks like a run: it has ``args.json``).
+    then replaced (only in a folder that looks like a run: it has ``args.json``).
     """
     if not run_dir.exists() or (run_dir.is_dir() and not any(run_dir.iterdir())):
         return False

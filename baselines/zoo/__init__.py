@@ -77,8 +77,9 @@ def settings(path: str | os.PathLike[str] | None = None, algo: str = "ppo") -> l
     from baselines.training.hyperparams import hyperparams_path
 
     _check_algo(algo)
-    with open(path or hyperparams_path(algo), encoding="utf-8") as fh:
-        return list(yaml.safe_load(fh))
+    from auv_gym.io import read_text
+
+    return list(yaml.safe_load(read_text(path or hyperparams_path(algo))))
 
 
 def zoo_path(setting: str, folder: str | os.PathLike[str] | None = None, algo: str = "ppo") -> Path:
@@ -155,10 +156,12 @@ def write_files(folder: str | os.PathLike[str] | None = None) -> list[Path]:
 
 def stale_files(folder: str | os.PathLike[str] | None = None) -> list[Path]:
     """The zoo files that are missing or differ from :func:`render_file`."""
+    from auv_gym.io import read_text
+
     out = []
     for algo, s in _all():
         p = zoo_path(s, folder, algo)
-        if not p.is_file() or p.read_text(encoding="utf-8") != render_file(s, algo=algo):
+        if not p.is_file() or read_text(p) != render_file(s, algo=algo):
             out.append(p)
     return out
 
