@@ -20,6 +20,7 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
+from auv_gym.io import read_text
 from auv_gym.validation import require_extra
 
 #: The folder of the shipped model files.
@@ -41,7 +42,7 @@ class ShippedModel:
     @property
     def record(self) -> dict[str, Any]:
         """The training record beside the zip (command, seed, steps, wall time, curve)."""
-        data: dict[str, Any] = json.loads(self.path.with_suffix(".json").read_text("utf-8"))
+        data: dict[str, Any] = json.loads(read_text(self.path.with_suffix(".json")))
         return data
 
 

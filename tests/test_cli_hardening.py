@@ -239,11 +239,12 @@ def test_a_path_component_too_long_is_one_line_naming_it(tmp_path: Path) -> None
     lines = [ln for ln in res.stderr.splitlines() if ln.strip()]
     assert res.returncode == 2 and len(lines) == 1, res.stderr[-800:]
     assert "File name too long" in lines[0] and long in lines[0], lines[0]
-    res = _cli(["solve", "--n-r", "8", "--n-phi", "8", "--n-controls", "5"], tmp_path,
-               AUV_GYM_CACHE=str(tmp_path / long))  # fmt: skip
+    res = _cli(["plan", "--method", "greedy", "--n", "3", "--count", "1", "--out",
+                str(tmp_path / "m" / long)], tmp_path)  # fmt: skip
     lines = [ln for ln in res.stderr.splitlines() if ln.strip()]
     assert res.returncode == 2 and len(lines) == 1, res.stderr[-800:]
     assert "File name too long" in lines[0] and "ENAMETOOLONG" in lines[0], lines[0]
+    assert not (tmp_path / "m").exists()
 
 
 def test_a_full_disk_under_demo_is_one_line_naming_the_file(

@@ -115,7 +115,20 @@ def check_out_dir(
         raise UsageError(f"{flag} {str(path)!r}: {base} exists and is not a folder")
     if not os.access(base, os.W_OK):
         raise UsageError(f"{flag} {str(path)!r}: {base} is not writable")
+    _check_name_lengths(p, base)
     return p
+
+
+def _check_name_lengths(path: Path, base: Path) -> None:
+    """The folders still to be made below ``base`` must have names the file system takes
+    (else ``ENAMETOOLONG`` now, before any of them is created)."""
+    try:
+        limit = os.pathconf(base, "PC_NAME_MAX")
+    except (OSError, ValueError):
+        return
+    for part in path.absolute().relative_to(base).parts:
+        if len(os.fsencode(part)) > limit:
+            raise OSError(errno.ENAMETOOLONG, os.strerror(errno.ENAMETOOLONG), str(path))
 
 
 def check_out_file(path: str | os.PathLike[str], suffix: str, flag: str = "--out") -> Path:
