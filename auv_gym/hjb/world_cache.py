@@ -111,23 +111,9 @@ def load_or_solve_leg(
         )
     res = _resolution(config, margin, h, n_theta, tol, handover)
     path = leg_cache_path(config, start, target, current_key, cache_dir=cache_dir, **res)
-    try:
-        cached = LegSolution.load(path)
-    except FileNotFoundError:
-        cached = None
-    except ValueError as exc:
-        print(f"auv_gym.hjb: ignoring cached {path}: {exc}", file=sys.stderr)
-        cached = None
+    cached = _cached(path, _request(config, start, target, current_key, res))
     if cached is not None:
-        wanted = _request(config, start, target, current_key, res)
-        diff = {k: (got, wanted[k]) for k, got in _identity(cached).items() if got != wanted[k]}
-        if not diff:
-            return cached
-        print(
-            f"auv_gym.hjb: ignoring cached {path}: it holds another leg; differing fields "
-            f"(file, requested): {diff}",
-            file=sys.stderr,
-        )
+        return cached
     solution = solve_leg(
         config, start, target, current, current_key=current_key, progress=progress, **res
     )
@@ -154,6 +140,27 @@ def _resolution(
     )
     tol = check_range("tol", tol, 0.0, None, lo_open=True)
     return {"margin": margin, "h": h, "n_theta": n_theta, "tol": tol, "handover": handover}
+
+
+def _cached(path: Path, wanted: dict[str, Any]) -> LegSolution | None:
+    """The leg in ``path`` if it is the ``wanted`` one (:func:`_request`); ``None`` if there
+    is no file, or (said in one line on stderr) a damaged one or one of another leg."""
+    try:
+        cached = LegSolution.load(path)
+    except FileNotFoundError:
+        return None
+    except ValueError as exc:
+        print(f"auv_gym.hjb: ignoring cached {path}: {exc}", file=sys.stderr)
+        return None
+    diff = {k: (got, wanted[k]) for k, got in _identity(cached).items() if got != wanted[k]}
+    if not diff:
+        return cached
+    print(
+        f"auv_gym.hjb: ignoring cached {path}: it holds another leg; differing fields "
+        f"(file, requested): {diff}",
+        file=sys.stderr,
+    )
+    return None
 
 
 def _identity(leg: LegSolution) -> dict[str, Any]:
