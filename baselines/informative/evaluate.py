@@ -56,7 +56,7 @@ def rollout(
 ) -> dict[str, Any]:
     """Run ``agent`` for one episode per seed (one vector env of ``len(seeds)``); returns
     per-episode arrays ``delivered``, ``information``, ``reached``, ``reason``,
-    ``measurements``, ``bound``, ``time`` and the first episode's ``path``."""
+    ``measurements``, ``bound``, ``time`` and the first episode's ``path`` and ``sites``."""
     n = len(seeds)
     env = AUVInformativeVectorEnv(
         n, config=config, field=mission.field, start=mission.start, end=mission.end
@@ -74,6 +74,8 @@ def rollout(
         if not done[0]:
             path.append((float(info["x"][0]), float(info["y"][0])))
         new = term & ~done
+        if new[0]:
+            rec["sites"] = env.core.sites[0, : env.core.count[0]].copy()
         for k in ("delivered", "information", "measurements", "time"):
             rec[k][new] = info[k][new]
         rec["reason"][new] = info["reason"][new]

@@ -2,6 +2,7 @@
 
 - :func:`paper_plan` -- the paper's decoupled plan, ``plan_waypoints(method="paper")``
   (off land, as the env fails on land).
+- :func:`adaptive_plan` -- the decoupled method with the stronger ``"adaptive"`` planner.
 - :func:`plan_budgeted` -- the budget-aware planner: simulated annealing over waypoint
   polylines that maximises *this env's* objective, the information measured along the
   straight segments (:func:`~baselines.informative.paths.information_along`), subject to
@@ -40,6 +41,14 @@ MAX_WAYPOINTS = 60
 def paper_plan(field: Any, start: FloatArray, end: FloatArray, seed: int = 0) -> FloatArray:
     """The paper's 15 waypoints (Algorithm 1, D_R = 0.3, V_R = 2), interior points off land."""
     return plan_waypoints(field, start, end, method="paper", seed=seed, allow_land=False).waypoints
+
+
+def adaptive_plan(field: Any, start: FloatArray, end: FloatArray, seed: int = 0) -> FloatArray:
+    """The stronger decoupled plan: ``plan_waypoints(method="adaptive")`` (8 adaptive-step
+    chains, best kept), 15 waypoints, interior points off land."""
+    return plan_waypoints(
+        field, start, end, method="adaptive", seed=seed, allow_land=False
+    ).waypoints
 
 
 def land_free_detour(field: Any, start: FloatArray, end: FloatArray, harbour: float) -> FloatArray:
