@@ -23,13 +23,14 @@ import hashlib
 import json
 import math
 import os
-import stat
 import zipfile
 from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
 from typing import IO, Any, NamedTuple, ParamSpec, TypeVar
 
 import numpy as np
+
+from auv_gym.files import open_regular
 
 
 class ArchiveError(Exception):
@@ -252,32 +253,21 @@ def as_path(path: Any) -> Path:
 
 
 def _open_regular(path: Path) -> IO[bytes]:
-    """``path`` opened for reading if it is a regular file (checked on the descriptor).
+    """``path`` opened for reading if it is a regular file (:func:`auv_gym.files.open_regular`:
+    non-blocking, checked on the descriptor).
 
     ``FileNotFoundError`` if it does not exist (or a parent is not a folder);
     :class:`ArchiveAccessError` with the OS reason for anything else that stops it being
-    read (a folder, a FIFO or device, permission denied, a name too long, ...). Opened
-    non-blocking, so that a FIFO returns at once instead of waiting for a writer.
+    read (a folder, a FIFO or device, permission denied, a name too long, a NUL byte, ...).
     """
-    flags = os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0)
     try:
-        fd = os.open(path, flags)
+        return open_regular(path)
     except (FileNotFoundError, NotADirectoryError):
         raise FileNotFoundError(f"no file at {path}") from None
     except OSError as exc:
         raise ArchiveAccessError(f"cannot open it: {exc.strerror or exc}") from None
-    except ValueError as exc:  # a NUL byte in the path
+    except ValueError as exc:  # SpecialFileError (FIFO, device, socket), a NUL byte
         raise ArchiveAccessError(f"cannot open it: {exc}") from None
-    try:
-        mode = os.fstat(fd).st_mode
-        if not stat.S_ISREG(mode):
-            kind = "a folder" if stat.S_ISDIR(mode) else "not a regular file"
-            kind = "a FIFO" if stat.S_ISFIFO(mode) else kind
-            raise ArchiveAccessError(f"it is {kind}, not a regular file")
-        return os.fdopen(fd, "rb")
-    except BaseException:
-        os.close(fd)
-        raise
 
 
 def npz_member_checksum(
