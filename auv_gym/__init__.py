@@ -1,8 +1,10 @@
 """auv_gym: a Gymnasium benchmark over the AUV waypoint-navigation model of
 Anderson et al. (ASME DSCC 2012).
 
-Importing the package registers ``AUVWaypoint-v0`` (string entry points, so nothing heavy
-is imported here). The main names are importable from the package and load lazily:
+Importing the package registers ``AUVWaypoint-v0`` and the benchmark's tier ids
+``AUVWaypoint-Calm-v0``, ``-Currents-v0``, ``-Noisy-v0`` and ``-Strong-v0`` (each with its
+tier's config, :mod:`auv_gym.benchmark.tiers`; string entry points, so nothing heavy is
+imported here). The main names are importable from the package and load lazily:
 ``AUVConfig``, ``HJBConfig``, ``solve_hjb``, ``UncertaintyField``, ``plan_waypoints``,
 ``Mission``, ``CurrentBank``.
 """
@@ -14,6 +16,7 @@ from typing import Any
 
 from gymnasium.envs.registration import register, registry
 
+from auv_gym.benchmark.tiers import TIER_IDS, tier_overrides
 from auv_gym.config import AUVConfig
 
 __version__ = "0.1.0"
@@ -55,4 +58,14 @@ for _id, _budget in (
             entry_point="auv_gym.envs.informative:AUVInformativeEnv",
             vector_entry_point="auv_gym.envs.informative_vector:AUVInformativeVectorEnv",
             kwargs={"time_budget": _budget},
+        )
+
+# The waypoint benchmark's tiers (auv_gym.benchmark.tiers), each with its config.
+for _tier, _id in TIER_IDS.items():
+    if _id not in registry:
+        register(
+            id=_id,
+            entry_point="auv_gym.envs.waypoint:AUVWaypointEnv",
+            vector_entry_point="auv_gym.envs.vector:AUVWaypointVectorEnv",
+            kwargs=tier_overrides(_tier),
         )

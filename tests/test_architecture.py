@@ -197,6 +197,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("hjb",),
     ("planning",),
     ("envs",),
+    ("benchmark",),
 )
 
 

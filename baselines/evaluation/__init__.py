@@ -17,6 +17,13 @@ eq. 9 summed over the legs (``cost_time`` + ``cost_control``) plus ``cost_bounda
 (eq. 23's penalty when lost), waypoints reached, lost, truncated, and the time of each leg.
 """
 
+from auv_gym.benchmark.rollout import (
+    FIXED_PLACEMENT_OPTION,
+    TRAJECTORY_STRIDE,
+    BatchMetrics,
+    BatchRun,
+    run_batch,
+)
 from baselines.evaluation.agents import (
     BENCHMARK_SETTINGS,
     FIG6_SETTINGS,
@@ -28,14 +35,7 @@ from baselines.evaluation.agents import (
     Setting,
 )
 from baselines.evaluation.figures import cost_figure, fig6
-from baselines.evaluation.harness import (
-    FIXED_PLACEMENT_OPTION,
-    TRAJECTORY_STRIDE,
-    BatchRun,
-    episode0_placements,
-    evaluate,
-    run_batch,
-)
+from baselines.evaluation.harness import episode0_placements, evaluate
 from baselines.evaluation.missions import (
     MANIFEST,
     MISSIONS_DIR,
@@ -48,7 +48,7 @@ from baselines.evaluation.missions import (
     random_missions,
     shipped_missions,
 )
-from baselines.evaluation.records import BatchMetrics, EpisodeRecord, Evaluation
+from baselines.evaluation.records import EpisodeRecord, Evaluation
 from baselines.evaluation.report import (
     episodes_csv,
     load_evaluation,

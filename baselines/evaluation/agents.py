@@ -9,7 +9,7 @@ sub-environments (an ``(N,)`` bool mask) are still in the episode that counts; i
 act for the others (their actions are ignored), so an oracle solves nothing for the
 episodes that autoresets start.
 
-The benchmark's agents (:func:`benchmark_agent`): the blind HJB feedback (``"HJB"``), the
+The benchmark's agents (the :class:`Agent` constructors): the blind HJB feedback (``"HJB"``), the
 heading law ``clip(3 phi)`` (``"heading-law"``), the current-compensating law
 (``"compensating"``), the shipped PPO models and the world-frame HJB oracle (``"oracle"``).
 """
@@ -19,10 +19,12 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Protocol
+from typing import Any
 
 import numpy as np
 
+from auv_gym.benchmark.rollout import Predictor
+from auv_gym.benchmark.tiers import TIER_LABELS, check_tier, tier_overrides
 from auv_gym.config import AUVConfig
 from auv_gym.validation import require_extra
 
@@ -33,18 +35,6 @@ ORACLE_AGENT = "oracle"
 #: Names of the classical guidance laws (:mod:`baselines.classical`).
 HEADING_LAW_AGENT = "heading-law"
 COMPENSATING_AGENT = "compensating"
-
-
-class Predictor(Protocol):
-    """SB3's ``predict`` protocol (``stable_baselines3.PPO`` and ``HJBAgent`` both have it)."""
-
-    def predict(
-        self,
-        observation: np.ndarray,
-        state: Any = None,
-        episode_start: Any = None,
-        deterministic: bool = False,
-    ) -> tuple[np.ndarray, Any]: ...
 
 
 @dataclass(frozen=True)
@@ -63,25 +53,25 @@ class Setting:
         return base.replace(**self.overrides)
 
 
-#: The paper's three Fig. 6 cases. (c) keeps the GP currents of (b) ("a more variable
-#: ocean current (sigma = 0.25)", Results) with the HJB control computed for sigma = 0.25.
-FIG6_SETTINGS: tuple[Setting, ...] = (
-    Setting("a_no_current", "(a) no currents, σ = 0.05", {"current_model": "none", "sigma": 0.05}),
-    Setting(
-        "b_gp_current", "(b) GP currents, σ = 0.05", {"current_model": "gradient", "sigma": 0.05}
-    ),
-    Setting(
-        "c_gp_sigma025", "(c) GP currents, σ = 0.25", {"current_model": "gradient", "sigma": 0.25}
-    ),
-)
+#: Each benchmark tier's setting name (the report's), by tier (:data:`auv_gym.benchmark.TIERS`).
+TIER_SETTING_NAMES = {"calm": "a_no_current", "currents": "b_gp_current",
+                      "noisy": "c_gp_sigma025", "strong": "d_strong_currents"}  # fmt: skip
+
+
+def tier_setting(tier: str) -> Setting:
+    """The :class:`Setting` of a benchmark tier: its overrides and label are the tier's
+    (:mod:`auv_gym.benchmark.tiers`), so the registered ids and the report agree."""
+    tier = check_tier(tier)
+    return Setting(TIER_SETTING_NAMES[tier], TIER_LABELS[tier], tier_overrides(tier))
+
+
+#: The paper's three Fig. 6 cases (tiers ``calm``, ``currents``, ``noisy``). (c) keeps the
+#: GP currents of (b) ("a more variable ocean current (sigma = 0.25)", Results) with the
+#: HJB control computed for sigma = 0.25.
+FIG6_SETTINGS: tuple[Setting, ...] = tuple(tier_setting(t) for t in ("calm", "currents", "noisy"))
 
 #: The strong-current tier: GP currents of RMS speed 0.8 v (twice the default 0.4 v).
-STRONG_CURRENTS = Setting(
-    "d_strong_currents",
-    "(d) strong GP currents (RMS 0.8 v), σ = 0.05",
-    {"current_model": "gradient", "sigma": 0.05, "current_strength": 0.8,
-     "current_strength_units": "vehicle_speed"},
-)  # fmt: skip
+STRONG_CURRENTS = tier_setting("strong")
 
 #: The benchmark's settings: the three Fig. 6 cases and the strong-current tier.
 BENCHMARK_SETTINGS: tuple[Setting, ...] = (*FIG6_SETTINGS, STRONG_CURRENTS)

@@ -30,160 +30,18 @@ from typing import Any, NamedTuple
 import numpy as np
 
 import auv_gym  # noqa: F401  (registers AUVWaypoint-v0)
+from auv_gym.benchmark.rollout import (
+    BatchRun,
+    placement_of,
+    run_batch,
+)
 from auv_gym.config import AUVConfig
 from auv_gym.envs.common import coerce_mission
 from auv_gym.validation import check_int, require_extra
 from baselines.evaluation.agents import FIG6_SETTINGS, Agent, Predictor, Setting, as_agent
 from baselines.evaluation.missions import mission_kind
-from baselines.evaluation.records import (
-    BatchMetrics,
-    EpisodeRecord,
-    Evaluation,
-    PlacementTuple,
-    failure_cost,
-)
+from baselines.evaluation.records import EpisodeRecord, Evaluation, PlacementTuple, failure_cost
 from baselines.evaluation.seeds import episode_seeds
-
-#: Trajectories kept for the figures: every ``TRAJECTORY_STRIDE``-th step of episode 0.
-TRAJECTORY_STRIDE = 10
-
-Placements = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
-
-
-class BatchRun(NamedTuple):
-    """:func:`run_batch`'s result: per-episode metrics, tracked trajectories, placements.
-
-    ``tracks[i]``: ``(T, 3)`` ``x, y, heading`` of sub-environment ``i``; ``placements``:
-    the four ``(N,)`` arrays ``(index, shift_x, shift_y, symmetry)``, ``None`` without
-    currents.
-    """
-
-    metrics: BatchMetrics
-    tracks: dict[int, np.ndarray]
-    placements: Placements | None
-
-
-class _Rollout:
-    """Bookkeeping of one batch: first-episode metrics, leg ends and tracked trajectories."""
-
-    def __init__(self, info: Mapping[str, Any], n_legs: np.ndarray, track: Sequence[int]):
-        n = len(n_legs)
-        self.out = BatchMetrics.zeros(n, int(n_legs.max()))
-        self.prev = np.asarray(info["waypoints_reached"]).copy()
-        for i in np.flatnonzero(self.prev > 0).tolist():
-            self.out.leg_end[i, : self.prev[i]] = 0.0  # targets inside the start ball: 0 time
-        self.done = np.zeros(n, dtype=bool)
-        self.tracks = {i: [_pose(info, i)] for i in track}
-        self.step = 0
-
-    def update(self, info: Mapping[str, Any], ended: np.ndarray, stride: int) -> None:
-        out, active = self.out, ~self.done
-        self.step += 1
-        out.cost_time[active] -= info["reward_time"][active]
-        out.cost_control[active] -= info["reward_control"][active]
-        out.cost_boundary[active] -= info["reward_boundary"][active]
-        reached = np.asarray(info["waypoints_reached"])
-        for i in np.flatnonzero(active & (reached > self.prev)).tolist():
-            out.leg_end[i, self.prev[i] : reached[i]] = info["time"][i]
-        self.prev = np.where(active, reached, self.prev)
-        for i, tr in self.tracks.items():
-            if active[i] and (self.step % stride == 0 or ended[i]):
-                tr.append(_pose(info, i))
-        fin = active & ended
-        if fin.any():
-            out.time[fin] = info["time"][fin]
-            out.reached[fin] = reached[fin]
-            out.lost[fin] = info["reason"][fin] == "lost"
-            out.truncated[fin] = info["reason"][fin] == "time_limit"
-            self.done |= fin
-
-
-def _pose(info: Mapping[str, Any], i: int) -> tuple[float, float, float]:
-    return float(info["x"][i]), float(info["y"][i]), float(info["heading"][i])
-
-
-#: The vector env's reset option that fixes the sub-environments' current placements.
-FIXED_PLACEMENT_OPTION = "current_placements"
-
-
-def run_batch(
-    predictor: Predictor,
-    config: AUVConfig,
-    missions: Sequence[np.ndarray],
-    seeds: Sequence[int],
-    *,
-    track: Sequence[int] = (),
-    stride: int = TRAJECTORY_STRIDE,
-    placements: Sequence[PlacementTuple] | None = None,
-) -> BatchRun:
-    """Run one first episode per sub-environment: ``missions[i]`` with ``seeds[i]``.
-
-    Returns a :class:`BatchRun` (a ``(metrics, tracks, placements)`` tuple): the
-    per-episode :class:`BatchMetrics`, the trajectories of the sub-environments in
-    ``track`` (``(T, 3)`` arrays of ``x, y, heading`` at the start, every ``stride``-th
-    step and the last step) and the sub-environments' current placements. ``placements``
-    (one ``(field, shift_x, shift_y, symmetry)`` per sub-environment) fixes the current
-    placements through the env's ``"current_placements"`` reset option; the episodes'
-    other draws (heading, noise) still follow their seeds. A predictor with ``bind`` is
-    bound to the env (``predictor.bind(env)``) after the reset; a predictor with
-    ``set_active`` is given the mask of the sub-environments still running their first
-    episode before each ``predict``.
-    """
-    from auv_gym.envs.vector import AUVWaypointVectorEnv
-
-    n = len(missions)
-    if len(seeds) != n:
-        raise ValueError(f"seeds must hold one seed per mission ({n}); got {len(seeds)}")
-    venv = AUVWaypointVectorEnv(num_envs=n, config=config)
-    obs, info = _reset(venv, seeds, missions, placements)
-    current = venv.current_placements
-    place = None if current is None else _copy_placements(current)
-    bind = getattr(predictor, "bind", None)
-    if callable(bind):
-        bind(venv)
-    set_active = getattr(predictor, "set_active", None)
-    roll = _Rollout(info, np.array([len(m) - 1 for m in missions]), track)
-    while not roll.done.all():
-        if callable(set_active):
-            set_active(~roll.done)
-        action, _ = predictor.predict(obs, deterministic=True)
-        action = np.asarray(action, dtype=np.float32).reshape(n, 1)
-        action[roll.done] = 0.0
-        obs, _, terminated, truncated, info = venv.step(action)
-        roll.update(info, terminated | truncated, stride)
-    venv.close()
-    tracks = {i: np.asarray(t) for i, t in roll.tracks.items()}
-    return BatchRun(roll.out, tracks, place)
-
-
-def _reset(
-    venv: Any,
-    seeds: Sequence[int],
-    missions: Sequence[np.ndarray],
-    placements: Sequence[PlacementTuple] | None,
-) -> tuple[np.ndarray, dict[str, Any]]:
-    options: dict[str, Any] = {"missions": list(missions)}
-    if placements is not None:
-        if len(placements) != len(missions):
-            raise ValueError(
-                f"placements must hold one placement per mission ({len(missions)}); "
-                f"got {len(placements)}"
-            )
-        options[FIXED_PLACEMENT_OPTION] = [tuple(p) for p in placements]
-    try:
-        obs, info = venv.reset(seed=list(seeds), options=options)
-    except ValueError as exc:
-        if placements is not None and FIXED_PLACEMENT_OPTION in str(exc) and "unknown" in str(exc):
-            raise ValueError(
-                f"fixed current placements need the vector env's reset option "
-                f"{FIXED_PLACEMENT_OPTION!r}, which this env does not accept ({exc})"
-            ) from exc
-        raise
-    if placements is not None:
-        got = venv.current_placements
-        if got is None or any(_placement_of(got, i) != tuple(p) for i, p in enumerate(placements)):
-            raise ValueError("the env did not apply the fixed current placements")
-    return obs, info
 
 
 def episode0_placements(
@@ -203,18 +61,7 @@ def episode0_placements(
     venv.reset(seed=seeds, options={"missions": [missions[m] for m in names]})
     place = venv.current_placements
     venv.close()
-    return {m: _placement_of(place, i) for i, m in enumerate(names)}
-
-
-def _copy_placements(current: Sequence[np.ndarray]) -> Placements:
-    a, b, c, d = (np.array(p, copy=True) for p in current)
-    return a, b, c, d
-
-
-def _placement_of(place: Sequence[np.ndarray] | None, i: int) -> PlacementTuple | None:
-    if place is None:
-        return None
-    return int(place[0][i]), float(place[1][i]), float(place[2][i]), int(place[3][i])
+    return {m: placement_of(place, i) for i, m in enumerate(names)}
 
 
 def _episode_records(
@@ -234,7 +81,7 @@ def _episode_records(
     for e, i in enumerate(rows):
         legs = np.diff(np.concatenate([[0.0], out.leg_end[i, :n_legs]]))
         ct, cc, cb = out.cost_time[i], out.cost_control[i], out.cost_boundary[i]
-        p = _placement_of(run.placements, i) or (None, None, None, None)
+        p = placement_of(run.placements, i) or (None, None, None, None)
         records.append(
             EpisodeRecord(
                 agent=agent, setting=setting, mission=mission, episode=e, seed=seeds[i],
@@ -337,7 +184,7 @@ def _run_job(ev: Evaluation, agent: Agent, setting: Setting, fixed: Any) -> None
     for j, mname in enumerate(batch.names):
         i0 = first[j]
         ev.trajectories[(agent.name, setting.name, mname)] = run.tracks[i0]
-        ev.placements[(setting.name, mname)] = _placement_of(run.placements, i0)
+        ev.placements[(setting.name, mname)] = placement_of(run.placements, i0)
         rows = range(i0, i0 + ev.n_episodes)
         n_legs = len(ev.missions[mname]) - 1
         failure = failure_cost(cfg, n_legs + 1)

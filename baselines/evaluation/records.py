@@ -13,12 +13,12 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from auv_gym.benchmark.costs import failure_cost, mission_cost
+from auv_gym.benchmark.rollout import PlacementTuple
+
 if TYPE_CHECKING:
     from auv_gym.config import AUVConfig
     from baselines.evaluation.agents import Setting
-
-#: A current placement ``(field index, shift_x, shift_y, symmetry)`` (``None`` without currents).
-PlacementTuple = tuple[int, float, float, int]
 
 
 class Keyed:
@@ -38,24 +38,6 @@ class Keyed:
 
     def get(self, key: str, default: Any = None) -> Any:
         return self[key] if key in self else default
-
-
-def failure_cost(config: AUVConfig, n_waypoints: int) -> float:
-    """The benchmark's charge for a failed mission: ``(1 + eps) T_max + boundary_penalty``.
-
-    ``T_max = config.mission_time_limit(n_waypoints)`` (``n_waypoints`` counts the start).
-    A completed mission ends before ``T_max`` and pays at most ``1 + eps u^2 <= 1 + eps``
-    per unit time (eq. 9, ``|u| <= 1``) and no boundary penalty, so its cost is at most
-    ``(1 + eps) T_max``: the charge exceeds it by ``boundary_penalty`` (docs/MODEL.md).
-    """
-    t_max = config.mission_time_limit(int(n_waypoints))
-    return float((1.0 + config.epsilon) * t_max + config.boundary_penalty)
-
-
-def mission_cost(cost: float, reached_all: bool, failure: float) -> float:
-    """The benchmark's mission cost: the eq.-9 ``cost`` of a completed mission (every
-    waypoint reached), ``failure`` otherwise (lost, or stopped by the time limit)."""
-    return float(cost) if reached_all else float(failure)
 
 
 @dataclass
@@ -105,42 +87,6 @@ class EpisodeRecord(Keyed):
         p = (self.placement_field, self.placement_shift_x, self.placement_shift_y,
              self.placement_symmetry)  # fmt: skip
         return None if any(v is None for v in p) else p  # type: ignore[return-value]
-
-
-@dataclass
-class BatchMetrics(Keyed):
-    """Per-episode arrays of one batch (each ``(N,)``; ``leg_end`` is ``(N, max legs)``).
-
-    ``leg_end[i, k]``: the time leg ``k`` was completed, 0 for targets already reached at
-    reset, NaN if not reached.
-    """
-
-    time: np.ndarray
-    cost_time: np.ndarray
-    cost_control: np.ndarray
-    cost_boundary: np.ndarray
-    reached: np.ndarray
-    lost: np.ndarray
-    truncated: np.ndarray
-    leg_end: np.ndarray
-
-    @property
-    def cost(self) -> np.ndarray:
-        """Mission cost per episode, ``cost_time + cost_control + cost_boundary``."""
-        return self.cost_time + self.cost_control + self.cost_boundary
-
-    @classmethod
-    def zeros(cls, n: int, max_legs: int) -> BatchMetrics:
-        return cls(
-            time=np.zeros(n),
-            cost_time=np.zeros(n),
-            cost_control=np.zeros(n),
-            cost_boundary=np.zeros(n),
-            reached=np.zeros(n, dtype=np.int64),
-            lost=np.zeros(n, dtype=bool),
-            truncated=np.zeros(n, dtype=bool),
-            leg_end=np.full((n, max_legs), np.nan),
-        )
 
 
 @dataclass

@@ -35,6 +35,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from auv_gym.benchmark.stats import ratio_ci
 from baselines.evaluation.agents import ORACLE_AGENT, REFERENCE_AGENT
 from baselines.evaluation.records import Evaluation, Keyed
 from baselines.evaluation.stats import (
@@ -83,28 +84,6 @@ class NormalisedScore(Keyed):
 
     def to_dict(self) -> dict[str, object]:
         return asdict(self)
-
-
-def ratio_ci(
-    numer: Sequence[Sequence[float] | np.ndarray],
-    denom: Sequence[Sequence[float] | np.ndarray],
-    confidence: float = CONFIDENCE,
-) -> tuple[float, float]:
-    """``(N / D, half-width)`` of the paired ratio of stratified means (module docstring).
-
-    ``numer[m]`` and ``denom[m]`` hold stratum ``m``'s per-episode values, paired.
-    """
-    n = [np.asarray(x, dtype=np.float64) for x in numer]
-    d = [np.asarray(x, dtype=np.float64) for x in denom]
-    if len(n) != len(d) or any(a.shape != b.shape for a, b in zip(n, d, strict=True)):
-        raise ValueError("numer and denom must hold paired arrays of the same shapes")
-    big_n = float(np.mean([a.mean() for a in n]))
-    big_d = float(np.mean([b.mean() for b in d]))
-    if big_d == 0.0:
-        return math.nan, math.nan
-    r = big_n / big_d
-    z = [a - r * b for a, b in zip(n, d, strict=True)]
-    return r, stratified_mean_ci(z, confidence).half_width / abs(big_d)
 
 
 def score_of(

@@ -25,17 +25,9 @@ from typing import Any
 
 import numpy as np
 
+from auv_gym.benchmark.stats import CONFIDENCE, mean_halfwidth, stratified_halfwidth
 from baselines.evaluation.missions import is_cut_kind, mission_groups
 from baselines.evaluation.records import EpisodeRecord, Evaluation, Keyed
-
-#: Two-sided confidence level of every interval.
-CONFIDENCE = 0.95
-
-
-def _t(confidence: float, df: float) -> float:
-    from scipy import stats
-
-    return float(stats.t.ppf(0.5 + confidence / 2, df))
 
 
 @dataclass(frozen=True)
@@ -93,54 +85,19 @@ class Rate(Keyed):
 
 
 def mean_ci(x: Sequence[float] | np.ndarray, confidence: float = CONFIDENCE) -> Interval:
-    """Mean with a Student-t interval: ``mean +- t_{(1+c)/2, n-1} s / sqrt(n)``.
+    """Mean with a Student-t interval (:func:`auv_gym.benchmark.stats.mean_halfwidth`).
 
     ``n = 1`` gives an infinite half-width (no spread to estimate); ``n = 0`` NaN.
     """
-    a = np.asarray(x, dtype=np.float64)
-    n = a.size
-    if n == 0:
-        return Interval.of(math.nan, math.nan, math.nan, 0)
-    if n == 1:
-        return Interval.of(float(a.mean()), math.inf, math.nan, 1)
-    std = float(a.std(ddof=1))
-    return Interval.of(float(a.mean()), _t(confidence, n - 1) * std / math.sqrt(n), std, n)
+    return Interval.of(*mean_halfwidth(x, confidence))
 
 
 def stratified_mean_ci(
     groups: Sequence[Sequence[float] | np.ndarray], confidence: float = CONFIDENCE
 ) -> Interval:
-    """Mean over strata of the stratum means, ``(1/M) sum_m mean_m``, with a Student-t interval.
-
-    ``se^2 = (1/M^2) sum_m v_m`` with ``v_m = s_m^2 / n_m``: missions are fixed strata (not
-    a random sample of missions), episodes within a mission are i.i.d. The half-width is
-    ``t_{(1+c)/2, df} se`` with the Welch-Satterthwaite degrees of freedom
-    ``df = (sum_m v_m)^2 / sum_m (v_m^2 / (n_m - 1))`` (Satterthwaite 1946; Welch 1947):
-    with few episodes per mission the normal ``z`` would undercover (about 81 % instead of
-    95 % at ``n_m = 2``). With one stratum this is :func:`mean_ci`. All strata with zero
-    variance give a zero half-width; a stratum with one episode an infinite one.
-    """
-    arrs = [np.asarray(g, dtype=np.float64) for g in groups if len(g)]
-    if len(arrs) == 1:
-        return mean_ci(arrs[0], confidence)
-    if not arrs:
-        return mean_ci([], confidence)
-    m = len(arrs)
-    mean = float(np.mean([a.mean() for a in arrs]))
-    if any(a.size < 2 for a in arrs):
-        half = math.inf
-    else:
-        v = np.array([a.var(ddof=1) / a.size for a in arrs])
-        dof = np.array([a.size - 1 for a in arrs], dtype=np.float64)
-        total = float(v.sum())
-        if total == 0.0:
-            half = 0.0
-        else:
-            df = total**2 / float(np.sum(v**2 / dof))
-            half = _t(confidence, df) * math.sqrt(total) / m
-    n = int(sum(a.size for a in arrs))
-    std = float(np.concatenate(arrs).std(ddof=1)) if n > 1 else math.nan
-    return Interval.of(mean, half, std, n)
+    """Mean over strata of the stratum means with a Welch-Satterthwaite Student-t interval
+    (:func:`auv_gym.benchmark.stats.stratified_halfwidth`, which says how)."""
+    return Interval.of(*stratified_halfwidth(groups, confidence))
 
 
 def wilson_ci(k: int, n: int, confidence: float = CONFIDENCE) -> Rate:
