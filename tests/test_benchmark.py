@@ -84,14 +84,15 @@ def test_the_blind_law_scores_exactly_zero_on_both_tracks() -> None:
 
 
 def test_a_weaker_law_scores_clearly_below_zero() -> None:
-    # The test's power: clip(3 phi) ignores the noise and flies every leg dearer.
-    res = evaluate(lambda obs: heading_law(obs), tier="strong")
+    # The test's power: a heading law aiming 0.3 rad off the target flies every leg dearer.
+    # (The plain clip(3 phi) is no weaker than the blind law on these 4-leg missions: it
+    # scores +0.03 at 0.4 v and +0.01 at 0.8 v; docs/BENCHMARK.md.)
+    res = evaluate(lambda obs: np.clip(3.0 * (obs[:, 1] - 0.3), -1.0, 1.0), tier="currents")
     assert res.ci[1] < 0.0 and res.leg_ci[1] < 0.0, res.summary_line()
     # the D4RL map agrees with evaluate on the whole suite
-    assert res.score == pytest.approx(get_normalized_score("strong", res.cost), rel=1e-9)
-    assert res.leg_score == pytest.approx(
-        get_normalized_score("strong", res.leg_cost, "leg"), rel=1e-9
-    )
+    assert res.score == pytest.approx(get_normalized_score("currents", res.cost), rel=1e-9)
+    leg = get_normalized_score("currents", res.leg_cost, "leg")
+    assert res.leg_score == pytest.approx(leg, rel=1e-9)
     json.dumps(res.to_dict(), allow_nan=False)
 
 
