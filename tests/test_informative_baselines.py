@@ -112,3 +112,20 @@ def test_mission_is_a_plain_record():
     s, e = default_endpoints(f)
     m = Mission("x", f, s, e)
     assert m.name == "x" and np.array_equal(m.start, s)
+
+
+def test_planner_rule_equals_the_env_rule_along_a_flown_path():
+    """information_along (what the planners optimise) on the positions an env episode
+    recorded gives the env's own information and sites."""
+    from auv_gym.envs.informative import AUVInformativeEnv
+
+    env = AUVInformativeEnv(field="random", start=(2.0, 2.0), end=(3.0, 3.5), time_budget=25.0)
+    obs, info = env.reset(seed=7)
+    positions = [info["position"]]
+    done = False
+    while not done:
+        obs, _, done, _, info = env.step(np.array([np.clip(3 * obs[1], -1, 1)]) * 0.3)
+        positions.append(info["position"])
+    total, sites = information_along(env.field, np.array(positions), env.config.d_r)
+    assert total == pytest.approx(info["information"], rel=1e-12)
+    assert np.array_equal(sites, env.sites)
