@@ -1,5 +1,6 @@
 """The core install (gymnasium, numpy, scipy) runs the env, the HJB feedback, the planner
-and the benchmark suite; the optional dependencies are named by their install extra.
+and the benchmark suite (a plain callable scored by ``auv_gym.benchmark.evaluate``); the
+optional dependencies are named by their install extra.
 
 Each check runs in a fresh interpreter whose import system refuses the optional packages
 (a ``sys.meta_path`` finder raising ``ImportError`` for them, as if they were not
@@ -109,6 +110,25 @@ def test_env_hjb_agent_and_planner_run_without_the_extras(tmp_path: Path) -> Non
     assert out["reason"] == "reached" and int(out["steps"]) > 10  # type: ignore[call-overload]
     assert out["vobs"] == [8, 2] and out["waypoints"] == 6
     assert out["loaded"] == [] and out["shipped"] == "patch"
+
+
+def test_a_callable_is_scored_on_the_suite_without_the_extras(tmp_path: Path) -> None:
+    out = run_blocked(
+        """
+        import json, sys
+        import numpy as np
+        from auv_gym import benchmark
+
+        result = benchmark.evaluate(lambda obs: np.clip(3.0 * obs[:, 1], -1, 1), tier="calm",
+                                    episodes=2)
+        loaded = sorted({m.split(".")[0] for m in sys.modules} & set(BLOCKED))
+        print(json.dumps({"score": result.score, "reached": result.reached_rate,
+                          "loaded": loaded, "tiers": list(benchmark.TIERS)}))
+        """,
+        tmp_path,
+    )
+    assert out["loaded"] == [] and out["tiers"] == ["calm", "currents", "noisy", "strong"]
+    assert isinstance(out["score"], float) and out["reached"] == 1.0
 
 
 #: Optional features and the extra their error must name.
