@@ -229,6 +229,25 @@ def _pickled_steps(kw: dict[str, Any]) -> Callable[[], None]:
     return run
 
 
+def _cloned_steps(env_id: str, clone: str, kw: dict[str, Any]) -> Callable[[], None]:
+    def run() -> None:
+        import copy as copying
+
+        env = gym.make(env_id, **kw)
+        env.reset(seed=4)
+        twin = pickle.loads(pickle.dumps(env)) if clone == "pickle" else copying.deepcopy(env)
+        for k in range(20):
+            a = np.full(env.action_space.shape, np.cos(k), env.action_space.dtype)
+            ra, rb = env.step(a), twin.step(a)
+            oa, ob = (ra[0], rb[0]) if isinstance(ra[0], dict) else ({"o": ra[0]}, {"o": rb[0]})
+            if not (all(np.array_equal(oa[n], ob[n]) for n in oa) and ra[1:4] == rb[1:4]):
+                raise Wrong(f"the {clone}d {env_id} stepped differently at step {k}")
+            if ra[2] or ra[3]:
+                break
+
+    return run
+
+
 def _render_before_reset(mode: str) -> None:
     gym.make("AUVWaypoint-v0", render_mode=mode, **GP).unwrapped.render()
 
@@ -278,6 +297,27 @@ def _misc_cases() -> list[Case]:
              _pickled_steps({**GP, "obs_mode": "patch", "n_substeps": 2})),
         Case("api-env", "missions 70000 points x 2048 envs (2.1 GiB buffer)", REFUSE, ("num_envs, mission",), _wide_missions),
     ]  # fmt: skip
+    clones = [
+        ("AUVInformative-v0", "pickle", {}),
+        ("AUVInformative-Short-v0", "deepcopy", {}),
+        ("AUVInformative-Long-v0", "pickle", {}),
+        ("AUVInformative-v0", "pickle", {"field": "random"}),
+        ("AUVWaypoint-Noisy-v0", "deepcopy", {}),
+        ("AUVWaypoint-Strong-v0", "pickle", {}),
+    ]
+    out += [
+        Case("api-env", f"{c} {i} {kw or ''}", ACCEPT, (), _cloned_steps(i, c, kw))
+        for i, c, kw in clones
+    ]
+    out.append(
+        Case(
+            "api-env",
+            "AUVInformative-v0 unwrapped render before reset",
+            ACCEPT,
+            (),
+            lambda: gym.make("AUVInformative-v0").unwrapped.render(),
+        )
+    )
     out += [Case("api-env", f"render {m} before reset", REFUSE, ("reset",), lambda m=m: _render_before_reset(m),
                  errors=(RuntimeError,)) for m in ("rgb_array", "human")]  # fmt: skip
     out += [Case("api-debug", f"AUV_GYM_DEBUG={v!r}: one line, exit 2", ACCEPT, (), _debug(v))

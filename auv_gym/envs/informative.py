@@ -88,6 +88,10 @@ class AUVInformativeEnv(gym.Env[Any, np.ndarray]):
         self._done = True
         self.trajectory: list[tuple[float, float]] = []
 
+    def render(self) -> None:
+        """Nothing to draw: AUVInformative-v0 has no render mode (render_mode is None)."""
+        return None
+
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[Any, dict[str, Any]]:

@@ -53,11 +53,8 @@ class FieldBank:
         self.bounds = f0.bounds
         ny, nx = f0.shape
         self._stride = ny * nx
-        vals = np.stack([f.values for f in fields])
-        land = np.stack([f.land for f in fields])
-        self._value = vector_lookup(f0.lon, f0.lat, vals, nearest=False, fill=f0.fill_value)
-        self._land = vector_lookup(f0.lon, f0.lat, land, nearest=True, fill=False)
-        self.any_land = bool(land.any())
+        self._build_lookups()
+        self.any_land = bool(any(f.land.any() for f in fields))
         self.max_value = float(max(f.values.max() for f in fields))
         n_cells = config.map_size * config.map_block
         x0, x1, y0, y1 = self.bounds
@@ -67,6 +64,23 @@ class FieldBank:
         cy = y0 + (np.arange(n_cells) + 0.5) * self.cell[1]
         self.centres = np.meshgrid(cx, cy)  # [j, i] at (cx[i], cy[j])
         self.raster = np.stack([_raster(f, *self.centres) for f in fields]).astype(np.float32)
+
+    def _build_lookups(self) -> None:
+        f0 = self.fields[0]
+        vals = np.stack([f.values for f in self.fields])
+        land = np.stack([f.land for f in self.fields])
+        self._value = vector_lookup(f0.lon, f0.lat, vals, nearest=False, fill=f0.fill_value)
+        self._land = vector_lookup(f0.lon, f0.lat, land, nearest=True, fill=False)
+
+    def __getstate__(self) -> dict[str, Any]:
+        # The lookups are closures (not picklable): pickle and deepcopy rebuild them.
+        state = self.__dict__.copy()
+        del state["_value"], state["_land"]
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        self._build_lookups()
 
     def offset(self, index: IntArray) -> IntArray:
         return np.asarray(index, dtype=np.intp) * self._stride

@@ -83,10 +83,23 @@ class UncertaintyField:
         self.name = str(name)
         self._fill_value = float(fill_value)
         self.metadata: dict[str, Any] = dict(metadata or {})
+        self._build_queries()
+
+    def _build_queries(self) -> None:
         for arr in (self.lon, self.lat, self.values, self.land):
             arr.setflags(write=False)
         self._value_at = self.vector_function()
         self._land_at = vector_lookup(self.lon, self.lat, self.land, nearest=True, fill=False)
+
+    def __getstate__(self) -> dict[str, Any]:
+        # The queries are closures (not picklable): pickle and deepcopy rebuild them.
+        state = self.__dict__.copy()
+        del state["_value_at"], state["_land_at"]
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        self._build_queries()
 
     # ----------------------------------------------------------------------------- queries
     @property
