@@ -155,12 +155,18 @@ def _lock_fd(lock: Path, wait: bool, target: Path) -> int:
 @contextlib.contextmanager
 def exclusive_lock(target: str | os.PathLike[str], *, wait: bool = True) -> Iterator[Path]:
     """Hold an exclusive ``flock`` on :func:`lock_path` of ``target`` (its folder is
-    created); without ``wait``, another holder raises :class:`LockedError` at once. The
-    lock file records the holder (host and pid) and is removed on release."""
+    created, and removed again on release if left empty); without ``wait``, another
+    holder raises :class:`LockedError` at once. The lock file records the holder (host
+    and pid) and is removed on release."""
     target = Path(os.path.abspath(target))
     lock = lock_path(target)
+    made = [p for p in (lock.parent, *lock.parent.parents) if not p.exists()]
     lock.parent.mkdir(parents=True, exist_ok=True)
-    fd = _lock_fd(lock, wait, target)
+    try:
+        fd = _lock_fd(lock, wait, target)
+    except BaseException:
+        _remove_empty(made)
+        raise
     try:
         os.ftruncate(fd, 0)
         os.write(fd, f"host {host_tag()} pid {os.getpid()}\n".encode())
@@ -169,6 +175,15 @@ def exclusive_lock(target: str | os.PathLike[str], *, wait: bool = True) -> Iter
         with contextlib.suppress(OSError):
             os.unlink(lock)
         os.close(fd)
+        _remove_empty(made)  # a command refused under the lock leaves no empty folder
+
+
+def _remove_empty(folders: list[Path]) -> None:
+    for folder in folders:  # deepest first
+        try:
+            folder.rmdir()
+        except OSError:  # not empty (the command wrote there) or gone
+            return
 
 
 # -- folder replacement -----------------------------------------------------------------------

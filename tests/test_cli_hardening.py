@@ -174,7 +174,7 @@ def _fifo(path: Path) -> Path:
     return path
 
 
-@pytest.mark.parametrize("case", ["missions-dir", "hyperparams", "manifest"])
+@pytest.mark.parametrize("case", ["missions-dir", "hyperparams", "manifest", "sweep-spec"])
 def test_a_fifo_is_refused_in_one_line_instead_of_blocking(case: str, tmp_path: Path) -> None:
     if case == "missions-dir":
         fifo = _fifo(tmp_path / "missions" / "sa_pipe.json")
@@ -183,6 +183,9 @@ def test_a_fifo_is_refused_in_one_line_instead_of_blocking(case: str, tmp_path: 
     elif case == "hyperparams":
         fifo = _fifo(tmp_path / "pipe.yml")
         args = ["train", "--hyperparams", str(fifo), "--runs-dir", str(tmp_path / "runs")]
+    elif case == "sweep-spec":
+        fifo = _fifo(tmp_path / "spec.yml")
+        args = ["sweep", str(tmp_path / "out"), "--spec", str(fifo), "--backend", "process"]
     else:
         fifo = _fifo(tmp_path / "missions" / "manifest.json")
         args = ["plan", "--method", "greedy", "--n", "3", "--count", "1", "--out",

@@ -54,7 +54,7 @@ def _algo(model: Path, record: Mapping[str, Any], agent: str) -> str:
 
 def _record(model: Path) -> dict[str, Any]:
     path = model.with_suffix(".json")
-    if not path.is_file():
+    if not path.exists():  # a folder or FIFO there is refused by read_text, not ignored
         return {}
     try:
         rec = json.loads(read_text(path))

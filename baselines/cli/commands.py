@@ -67,7 +67,7 @@ def _model_records(paths: dict[str, Path | None]) -> dict[str, Any]:
     out = {}
     for name, path in paths.items():
         sidecar = None if path is None else path.with_suffix(".json")
-        if sidecar is not None and sidecar.is_file():
+        if sidecar is not None and sidecar.exists():
             out[name] = json.loads(read_text(sidecar))
     return out
 

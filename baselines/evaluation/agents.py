@@ -184,7 +184,7 @@ def _recorded_observation(path: Path) -> tuple[str | None, dict[str, Any]]:
     import json
 
     record = path.with_suffix(".json")
-    if not record.is_file():
+    if not record.exists():  # a folder or FIFO there is refused by read_text, not ignored
         return None, {}
     try:
         from auv_gym.io import read_text

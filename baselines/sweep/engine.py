@@ -27,7 +27,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO, Any
 
-from auv_gym.io import write_json_atomic
+from auv_gym.io import read_text, write_json_atomic
 from baselines.sweep.backends import check_backend_args, make_backend
 from baselines.sweep.tasks import Task, check_tasks, check_timeout
 
@@ -56,8 +56,7 @@ def result_path(out: str | os.PathLike[str], key: str) -> Path:
 
 def load_result(out: str | os.PathLike[str], key: str) -> Any:
     """The ``result`` field of ``<out>/<key>.json``."""
-    with open(result_path(out, key), encoding="utf-8") as fh:
-        return json.load(fh)["result"]
+    return json.loads(read_text(result_path(out, key)))["result"]
 
 
 @contextlib.contextmanager
@@ -92,8 +91,7 @@ def _finished(out: Path, task: Task, overwrite: bool) -> bool:
     if not path.is_file():
         return False
     try:
-        with open(path, encoding="utf-8") as fh:
-            old = json.load(fh)
+        old = json.loads(read_text(path))
         same = old["fn"] == task.fn and old["kwargs"] == task.kwargs and "result" in old
     except (OSError, ValueError, KeyError, TypeError):
         same = False

@@ -14,6 +14,7 @@ from collections.abc import Iterable, Mapping, Sized
 from pathlib import Path
 from typing import Any
 
+from auv_gym.io import read_text
 from baselines.sweep.tasks import MAX_SPEC_VALUES, MAX_TASKS, Task, check_timeout
 
 
@@ -181,11 +182,11 @@ def load_spec(path: str | Path) -> list[Task]:
     import yaml
 
     path = Path(path)
-    if not path.is_file():
+    if not path.exists():  # a folder or a FIFO: refused by read_text, naming what it is
         raise ValueError(f"spec must be an existing JSON/YAML file; got {str(path)!r}")
     try:
-        with open(path, encoding="utf-8") as fh:
-            data = json.load(fh) if path.suffix == ".json" else yaml.safe_load(fh)
+        text = read_text(path)  # a regular file only (stat, non-blocking open, fstat)
+        data = json.loads(text) if path.suffix == ".json" else yaml.safe_load(text)
         return tasks_from_spec(data)
     except RecursionError:
         raise ValueError(f"spec {str(path)!r}: nested too deeply") from None
