@@ -13,7 +13,7 @@ array coercion of actions and observations, pickling, render, ``AUV_GYM_DEBUG``)
 missions, NetCDF), ``cli-*`` (every ``auv-gym`` subcommand in a subprocess, in an empty
 sandbox folder, with the package copied to a temporary folder so that shipped data can
 never be hurt; the real ``baselines/missions`` and ``baselines/models`` are also hashed
-before and after). Classes: see :mod:`check_inputs_core`.
+before and after; ``cli-race``: commands started together on one output folder). Classes: see :mod:`check_inputs_core`.
 
 Writes ``<out>/results.csv`` (one row per input) and ``<out>/summary.json`` (counts per
 class and per area), prints a one-screen summary, and exits 1 if any input is a defect.
@@ -76,11 +76,13 @@ def in_process_cases(work: Path) -> list[Case]:
 def cli_cases(fixtures: Path) -> list[Case]:
     from check_inputs_cli import demo_cases, evaluate_cases, plan_cases, solve_cases
     from check_inputs_cli2 import figures_cases, top_cases, train_cases
+    from check_inputs_cli3 import aggregate_cases, os_error_cases, special_file_cases
     from check_inputs_sweep import sweep_cases
 
     return [
         *top_cases(), *evaluate_cases(fixtures), *demo_cases(fixtures), *plan_cases(), *solve_cases(),
-        *train_cases(fixtures), *figures_cases(fixtures), *sweep_cases(),
+        *train_cases(fixtures), *figures_cases(fixtures), *sweep_cases(), *aggregate_cases(),
+        *special_file_cases(fixtures), *os_error_cases(fixtures),
     ]  # fmt: skip
 
 
@@ -138,6 +140,10 @@ class CliRunner:
                 a = a.replace("{" + k + "}", v)
             argv.append(a)
         env = dict(self.env)
+        for k, v in case.env:
+            for name, value in values.items():
+                v = v.replace("{" + name + "}", value)
+            env[k] = v
         if case.area == "cli-solve":  # the cache is solve's output: watch it in the sandbox
             env["AUV_GYM_CACHE"] = str(sb / "cache")
         t0 = time.perf_counter()
@@ -230,6 +236,9 @@ def main(argv: Sequence[str] | None = None) -> int:
             if any(c.setup is not None for c in cases):  # build the shared fixtures
                 cases = selected(cli_cases(runner.fixtures()), args.only)
             results += runner.run_all(cases, args.jobs)
+            from check_inputs_races import race_cases  # concurrent CLI calls, one case each
+
+            results += run_in_process(selected(race_cases(work / "races"), args.only))
     finally:
         if args.keep:
             print(f"kept {work}")

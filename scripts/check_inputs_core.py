@@ -57,6 +57,10 @@ class Case:
     setup: Callable[[Path], Mapping[str, str]] | None = None
     errors: tuple[type[BaseException], ...] = (ValueError, TypeError)
     timeout: float = 90.0
+    #: CLI only: environment variables set for the call (``{name}`` placeholders filled),
+    #: and a file-size limit in bytes (``RLIMIT_FSIZE``: writes past it fail with EFBIG).
+    env: tuple[tuple[str, str], ...] = ()
+    fsize: int | None = None
 
 
 @dataclass
@@ -190,11 +194,20 @@ def classify_proc(case: Case, proc: Proc) -> tuple[str, str]:
 def run_proc(case: Case, argv: list[str], cwd: Path, env: Mapping[str, str], shipped: Path) -> Proc:
     """Run one CLI call in ``cwd``; snapshot ``cwd`` and the shipped folders around it."""
     before, ship0 = tree_state(cwd), tree_state(shipped)
+    limit = case.fsize
+
+    def preexec() -> None:  # in the child: writes past the limit fail with EFBIG
+        import resource
+
+        if limit is not None:
+            resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
+
     try:
         cp = subprocess.run(
             argv,
             cwd=cwd,
             env=dict(env),
+            preexec_fn=preexec if limit is not None else None,
             stdin=subprocess.DEVNULL,
             capture_output=True,
             text=True,
