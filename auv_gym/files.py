@@ -134,7 +134,11 @@ def lock_path(target: str | os.PathLike[str]) -> Path:
 def _lock_fd(lock: Path, wait: bool, target: Path) -> int:
     """An open, ``flock``-ed descriptor of the lock file that still sits at ``lock``."""
     while True:
-        fd = os.open(lock, os.O_RDWR | os.O_CREAT | getattr(os, "O_CLOEXEC", 0), 0o666)
+        try:
+            fd = os.open(lock, os.O_RDWR | os.O_CREAT | getattr(os, "O_CLOEXEC", 0), 0o666)
+        except FileNotFoundError:  # the last holder removed the folder it had made
+            lock.parent.mkdir(parents=True, exist_ok=True)
+            continue
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | (0 if wait else fcntl.LOCK_NB))
         except BlockingIOError:
