@@ -287,6 +287,17 @@ def test_a_spec_task_of_a_builtin_with_bad_keywords_is_refused_up_front(tmp_path
         check_tasks([Task("r", ROLLOUT, {"sed": 1})])
 
 
+def test_the_runs_folder_is_checked_only_where_the_runs_are_written(tmp_path: Path) -> None:
+    """On an existing Ray cluster (an address) the runs folder lives on the workers'
+    machines: the driver checks it only for a local sweep."""
+    (tmp_path / "afile").write_text("x")
+    task = Task("t", "baselines.sweep.tasks:train_run",
+                {"setting": "paper", "seed": 0, "runs_dir": str(tmp_path / "afile" / "runs")})  # fmt: skip
+    with pytest.raises(ValueError, match="runs_dir .*afile.*not a folder"):
+        check_tasks([task])
+    check_tasks([task], local=False)
+
+
 @pytest.mark.parametrize("name", ["r1.json", FAILURES, ".sweep.lock"])
 def test_a_folder_where_a_sweep_file_goes_is_named_up_front(name: str, tmp_path: Path) -> None:
     spec = tmp_path / "spec.yml"

@@ -103,7 +103,9 @@ def _finished(out: Path, task: Task, overwrite: bool) -> bool:
     return same
 
 
-def _check_tasks(tasks: Sequence[Task], retries: int, task_timeout: float | None) -> None:
+def _check_tasks(
+    tasks: Sequence[Task], retries: int, task_timeout: float | None, local: bool
+) -> None:
     if isinstance(retries, bool) or not isinstance(retries, int) or retries < 0:
         raise ValueError(f"retries must be an integer >= 0; got {retries!r}")
     if task_timeout is not None:
@@ -117,7 +119,7 @@ def _check_tasks(tasks: Sequence[Task], retries: int, task_timeout: float | None
         if t.key in seen:
             raise ValueError(f"task keys must be unique; {t.key!r} appears twice")
         seen.add(t.key)
-    check_tasks(tasks)  # the built-in task functions' keywords, before anything is submitted
+    check_tasks(tasks, local)  # the built-in task functions' keywords, before any submission
 
 
 def _say(log: IO[str] | None, text: str) -> None:
@@ -147,7 +149,7 @@ def run_sweep(
     :func:`baselines.sweep.backends.make_backend`.
     """
     # Every argument is checked before the folder (and its lock) is created.
-    _check_tasks(tasks, retries, task_timeout)
+    _check_tasks(tasks, retries, task_timeout, local=address is None)
     check_backend_args(backend, workers, address, cpus_per_task)
     out = Path(out)
     base = out.absolute()

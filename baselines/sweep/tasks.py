@@ -163,10 +163,11 @@ def _train_args(named: Mapping[str, Any], options: Mapping[str, Any]) -> Any:
     return TrainArgs(**{**values, "run_name": named["run_name"] or f"{algo}-{setting}-s{seed}"})
 
 
-def check_train_run(kwargs: Mapping[str, Any]) -> None:
+def check_train_run(kwargs: Mapping[str, Any], local: bool = True) -> None:
     """Check a :func:`train_run` task's keywords in the driver, before it is submitted:
     the :class:`~baselines.train.TrainArgs` fields and ranges, the hyperparameter entry
-    (the setting exists for the algorithm) and the runs folder."""
+    (the setting exists for the algorithm) and, when the tasks run on this machine
+    (``local``), the runs folder."""
     import inspect
 
     from baselines.training.hyperparams import load_hyperparams
@@ -177,13 +178,16 @@ def check_train_run(kwargs: Mapping[str, Any]) -> None:
     named = dict(bound.arguments)
     args = _train_args(named, named.pop("options"))
     load_hyperparams(args.setting, args.hyperparams_file, algo=args.algo)
-    check_out_folder(Path(args.runs_dir), "runs_dir")
+    if local:
+        check_out_folder(Path(args.runs_dir), "runs_dir")
 
 
-def check_tasks(tasks: Iterable[Any]) -> None:
+def check_tasks(tasks: Iterable[Any], local: bool = True) -> None:
     """Check, before anything is submitted, the keywords of the tasks whose function is one
     of this module's (a missing or unknown keyword, and :func:`check_train_run` for
-    training runs); other functions are checked by their own call in the worker."""
+    training runs); other functions are checked by their own call in the worker.
+    ``local``: the tasks run on this machine (no Ray cluster address), so the folders
+    they write are checked here too."""
     import inspect
 
     for t in tasks:
@@ -199,7 +203,7 @@ def check_tasks(tasks: Iterable[Any]) -> None:
                                      f"{list(sig.parameters)}")  # fmt: skip
             sig.bind(**t.kwargs)
             if name == "train_run":
-                check_train_run(t.kwargs)
+                check_train_run(t.kwargs, local)
         except (TypeError, ValueError) as exc:
             raise ValueError(f"task {t.key}: {exc}") from None
 
