@@ -2,8 +2,10 @@
 
 - :mod:`~baselines.evaluation.agents` -- :class:`Agent`, :class:`Setting`, the Fig. 6 settings.
 - :mod:`~baselines.evaluation.missions` -- mission sources, each with an explicit kind.
-- :mod:`~baselines.evaluation.harness` -- :func:`evaluate` and :func:`run_batch`: rollouts on
-  the native vector env, per-episode seeds from the mission names.
+- :mod:`~baselines.evaluation.harness` -- :func:`evaluate`: rollouts on the native vector env
+  (:func:`run_batch`, shared with the suite: :mod:`auv_gym.benchmark.rollout`), per-episode
+  seeds from the mission names; the mission cost and the interval arithmetic are
+  :mod:`auv_gym.benchmark.costs` and :mod:`auv_gym.benchmark.stats`.
 - :mod:`~baselines.evaluation.stats` -- typed aggregates with Student t / Welch / Wilson
   intervals and paired differences.
 - :mod:`~baselines.evaluation.score` -- the normalised score (0 = blind HJB, 1 = oracle).
