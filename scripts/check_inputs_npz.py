@@ -137,6 +137,37 @@ def header_cases(fx: Fixtures) -> list[Case]:
     return out
 
 
+def _tracks_file(path: Path) -> Path:
+    from types import SimpleNamespace
+
+    from baselines.evaluation import save_trajectories
+
+    rng = np.random.default_rng(7)
+    ev = SimpleNamespace(trajectories={("hjb", "calm", "m"): rng.normal(size=(20, 3))},
+                         placements={("calm", "m"): (0, 1.5, 0.5, 3), ("calm", "n"): None})  # fmt: skip
+    return save_trajectories(ev, path)  # type: ignore[arg-type]
+
+
+def tracks_header_cases(fx: Fixtures) -> list[Case]:
+    """A report's ``trajectories.npz`` (read by ``auv-gym figures``): the same edits."""
+    from baselines.evaluation.report import _load_tracks
+
+    raw = _tracks_file(fx.root / "valid_trajectories.npz").read_bytes()
+    with zipfile.ZipFile(io.BytesIO(raw)) as zf:
+        members = sorted(n for n in zf.namelist() if not n.startswith("checksum"))
+    out = []
+    for member in members:
+        for label, edit in EDITS.items():
+            data = _rezip(raw, {member: edit})
+            if data is None:
+                continue
+            dst = fx.path(f"tracks {member} {label}", ".npz")
+            dst.write_bytes(data)
+            out.append(Case("file-tracks-header", f"{member}: {label}", REFUSE, (dst.name,),
+                            lambda p=dst: _load_tracks(p)))  # fmt: skip
+    return out
+
+
 # -- paths that are not regular files ----------------------------------------------------
 def _no_hang(fn: Callable[[], Any], unblock: Path | None = None, seconds: float = 20.0) -> Any:
     """``fn()`` in a thread; a :class:`Wrong` if it is still running after ``seconds``."""
@@ -313,4 +344,4 @@ def cache_cases(fx: Fixtures) -> list[Case]:
 
 
 def npz_integrity_cases(fx: Fixtures) -> list[Case]:
-    return [*header_cases(fx), *path_cases(fx), *cache_cases(fx)]
+    return [*header_cases(fx), *tracks_header_cases(fx), *path_cases(fx), *cache_cases(fx)]

@@ -30,6 +30,7 @@ from auv_gym.io import (
     write_json_atomic,
     write_text_atomic,
 )
+from auv_gym.npz_archive import npz_member_checksum
 from baselines.evaluation.agents import ORACLE_AGENT, REFERENCE_AGENT, Setting
 from baselines.evaluation.missions import UNSPECIFIED
 from baselines.evaluation.records import EpisodeRecord, Evaluation, PlacementTuple
@@ -238,6 +239,8 @@ def save_trajectories(ev: Evaluation, path: Path) -> Path:
         p = ev.placements[key]
         arrays[f"place_{k}"] = np.full(4, np.nan) if p is None else np.asarray(p, dtype=np.float64)
     arrays["index_json"] = np.array(json.dumps({"trajectories": keys, "placements": pkeys}))
+    # Over each member's dtype (byte order included), shape and bytes: an edited header fails.
+    arrays["checksum"] = np.array(npz_member_checksum(arrays, sorted(arrays)))
 
     def write(fh: Any) -> None:
         np.savez_compressed(fh, **arrays)  # type: ignore[arg-type]
@@ -280,14 +283,22 @@ def _load_tracks(
     placements: dict[tuple[str, str], PlacementTuple | None] = {}
     try:
         with NpzArchive(path) as npz:
-            index = json.loads(npz.read_text("index_json"))
+            text = npz.read_text("index_json")
+            index = json.loads(text)
+            read = {"index_json": np.array(text)}
             for k, key in enumerate(index["trajectories"]):
-                trajectories[(key[0], key[1], key[2])] = npz.read(f"traj_{k}", kinds="f")
+                read[f"traj_{k}"] = npz.read(f"traj_{k}", kinds="f")
+                trajectories[(key[0], key[1], key[2])] = read[f"traj_{k}"]
             for k, key in enumerate(index["placements"]):
-                p = npz.read(f"place_{k}", shape=(4,), kinds="f")
+                p = read[f"place_{k}"] = npz.read(f"place_{k}", shape=(4,), kinds="f")
                 placements[(key[0], key[1])] = (
                     None if np.isnan(p).any() else (int(p[0]), float(p[1]), float(p[2]), int(p[3]))
                 )
+            # Checked when present (reports written before the checksum have none).
+            if "checksum" in npz.names and npz.read_text("checksum", max_chars=64) != (
+                npz_member_checksum(read, sorted(read), npz.headers)
+            ):
+                raise ValueError("its checksum does not match its contents")
     except (ArchiveError, ValueError, KeyError, TypeError, IndexError) as exc:
         raise ValueError(f"{path} is not a valid trajectories file: {exc}") from None
     return trajectories, placements
