@@ -17,7 +17,7 @@ from pathlib import Path
 from check_inputs_core import ACCEPT, REFUSE, Case
 
 BASE: dict[str, list[str]] = {
-    "evaluate": ["--agents", "HJB", "--settings", "a", "--max-sa", "1", "--random", "0",
+    "evaluate": ["--full", "--agents", "HJB", "--settings", "a", "--max-sa", "1", "--random", "0",
                  "--episodes", "1", "--no-figures", "--out", "{sb}/out"],
     "demo": ["--agents", "HJB", "--settings", "a", "--max-sa", "1", "--random", "0",
              "--out", "{sb}/demo.png"],

@@ -1,5 +1,5 @@
 """``auv-gym evaluate``'s benchmark tiers: the agent names, the oracle's share of the run
-(the first legs of the SA missions, the settings with currents, cached solves), --full."""
+(the first legs of the SA missions, the settings with currents, cached solves), --all-legs."""
 
 from __future__ import annotations
 
@@ -41,7 +41,7 @@ def test_benchmark_settings_include_the_strong_current_tier() -> None:
 
 
 def _args(**kw: object) -> argparse.Namespace:
-    base = {"full": False, "oracle_legs": 2, "settings": "a,b,d", "oracle_settings": "b,c,d"}
+    base = {"all_legs": False, "oracle_legs": 2, "settings": "a,b,d", "oracle_settings": "b,c,d"}
     return argparse.Namespace(**{**base, **kw})
 
 
@@ -57,7 +57,7 @@ def test_the_oracle_runs_the_first_legs_of_the_sa_missions_in_its_settings_only(
     for m in sa:  # the cut missions are the SA missions' first two legs, added for all
         assert (run[f"{m}_first2"].waypoints == missions[m].waypoints[:3]).all()
     assert set(missions) < set(run) and "first 2 legs" in note
-    full = oracle_share(_args(full=True), missions, settings)
+    full = oracle_share(_args(all_legs=True), missions, settings)
     assert full[0] == missions and full[1] == {} and full[2] == {}
     with pytest.raises(UsageError, match="--oracle-settings 'b,c,d': none of them"):
         oracle_share(_args(settings="a"), missions, benchmark_settings("a"))
@@ -75,7 +75,7 @@ def test_cli_evaluate_with_the_oracle_caches_its_legs_and_reports_the_score(
     whole = shipped_missions()["sa_paper_s0"].record
     dataclasses.replace(whole, waypoints=whole.waypoints[:3]).to_json(folder / "sa_short.json")
     assert isinstance(Mission.from_json(folder / "sa_short.json"), Mission)
-    argv = ["evaluate", "--agents", "HJB,heading-law,oracle", "--missions-dir", str(folder),
+    argv = ["evaluate", "--full", "--agents", "HJB,heading-law,oracle", "--missions-dir", str(folder),
             "--random", "0",
             "--episodes", "3", "--settings", "a,d", "--oracle-legs", "1", "--oracle-h", "0.05",
             "--oracle-n-theta", "32", "--oracle-cache-dir", str(cache), "--out", str(out),

@@ -325,7 +325,7 @@ def test_cli_evaluate_then_figures_writes_the_report(tmp_path: Path) -> None:
     from baselines.cli import main
 
     out = tmp_path / "cli"
-    main(["evaluate", "--agents", "HJB", "--max-sa", "1", "--random", "1", "--episodes", "2",
+    main(["evaluate", "--full", "--agents", "HJB", "--max-sa", "1", "--random", "1", "--episodes", "2",
           "--settings", "b", "--out", str(out)])  # fmt: skip
     summary = json.loads((out / "summary.json").read_text())
     assert summary["run"]["command"].startswith("auv-gym evaluate")
@@ -350,7 +350,7 @@ def test_cli_evaluate_does_not_replace_a_report_without_force(
     from baselines.cli import main
 
     out = tmp_path / "rep"
-    argv = ["evaluate", "--agents", "HJB", "--max-sa", "0", "--random", "1", "--episodes", "1",
+    argv = ["evaluate", "--full", "--agents", "HJB", "--max-sa", "0", "--random", "1", "--episodes", "1",
             "--settings", "a", "--out", str(out)]  # fmt: skip
     main(argv)
     before = {p.name: p.read_bytes() for p in out.iterdir()}
@@ -376,7 +376,7 @@ def test_cli_rejects_a_negative_max_sa(tmp_path: Path, capsys: pytest.CaptureFix
 
     # A user error: argparse style, exit status 2 and one line on stderr naming the flag.
     with pytest.raises(SystemExit) as exc:
-        main(["evaluate", "--agents", "HJB", "--max-sa", "-1", "--random", "1", "--episodes",
+        main(["evaluate", "--full", "--agents", "HJB", "--max-sa", "-1", "--random", "1", "--episodes",
               "1", "--settings", "b", "--out", str(tmp_path / "x")])  # fmt: skip
     assert exc.value.code == 2
     err = capsys.readouterr().err.strip()

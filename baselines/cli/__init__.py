@@ -1,7 +1,11 @@
 """``auv-gym``: the benchmark's console script (thin; the work is in the library).
 
-auv-gym evaluate                 # the benchmark tiers: every agent vs HJB and the oracle -> reports/evaluation/
-auv-gym evaluate --full          # the oracle on every leg of every mission, 64 episodes
+auv-gym evaluate                 # the shipped agents on the suite, vs its shipped references -> reports/suite/
+auv-gym evaluate --full          # the full evaluation: every agent vs HJB and the oracle -> reports/evaluation/
+auv-gym evaluate --full --all-legs   # ... with the oracle on every leg of every mission, 64 episodes
+auv-gym score POLICY --tier all  # any policy (SB3 .zip, module:callable) on the suite
+auv-gym suite info               # the suite's version, tiers, sizes and checksums (suite rebuild: recompute)
+auv-gym leaderboard              # docs/LEADERBOARD.md from results/leaderboard/*.json
 auv-gym plan --count 3           # SA-planned missions -> runs/missions/
 auv-gym solve --sigma 0.25       # solve (and cache) the HJB feedback
 auv-gym train --setting paper    # train PPO (--algo sac / td3: off-policy; see scripts/train.py)
@@ -68,13 +72,18 @@ from baselines.cli.evaluate import (
     DEFAULT_EPISODES,
     DEFAULT_ORACLE_LEGS,
     DEFAULT_ORACLE_SETTINGS,
+    DEFAULT_RANDOM_MISSIONS,
+    DEFAULT_REPORT_DIR,
     DEFAULT_SETTINGS,
+    FULL_DEFAULTS,
     FULL_EPISODES,
     cmd_evaluate,
 )
+from baselines.cli.leaderboard import add_leaderboard_parser
+from baselines.cli.score import add_score_parser
+from baselines.cli.suite import DEFAULT_SUITE_DIR, add_suite_parser
+from baselines.cli.suite import cmd_evaluate as cmd_evaluate_main
 
-DEFAULT_RANDOM_MISSIONS = 2
-DEFAULT_REPORT_DIR = "reports/evaluation"
 #: The agents and settings of ``auv-gym demo`` (one episode each, no oracle solves).
 DEMO_AGENTS = "HJB,PPO-paper,PPO-extended"
 DEMO_SETTINGS = "a,b,c"
@@ -111,14 +120,19 @@ def _add_mission_args(
 def _add_evaluate_args(p: argparse.ArgumentParser) -> None:
     """``auv-gym evaluate``'s own arguments (beside the mission and agent ones)."""
     p.add_argument("--episodes", type=positive_int, default=None,
-                   help=f"episodes per mission (default {DEFAULT_EPISODES}, "
-                   f"{FULL_EPISODES} with --full)")
-    p.add_argument("--out", default=DEFAULT_REPORT_DIR, help="report folder")
+                   help="episodes per tier (default: the whole suite); with --full: per "
+                   f"mission (default {DEFAULT_EPISODES}, {FULL_EPISODES} with --all-legs)")
+    p.add_argument("--out", default=None,
+                   help=f"results folder (default {DEFAULT_SUITE_DIR}; with --full: the report "
+                   f"folder, default {DEFAULT_REPORT_DIR})")
     p.add_argument("--force", action="store_true",
-                   help="replace the report an --out folder already holds")
-    p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+                   help="replace the results / report an --out folder already holds")
     p.add_argument("--full", action="store_true",
-                   help="the oracle on every leg of every mission in every setting")
+                   help="the full evaluation (missions, the oracle, a report with figures) "
+                   "instead of the suite against its shipped references")
+    p.add_argument("--no-figures", action="store_true", help="with --full: skip the PNG figures")
+    p.add_argument("--all-legs", action="store_true",
+                   help="with --full: the oracle on every leg of every mission in every setting")
     p.add_argument("--oracle-legs", type=positive_int, default=DEFAULT_ORACLE_LEGS,
                    help="without --full: the oracle runs the first this many legs of the "
                    f"SA-planned missions (default {DEFAULT_ORACLE_LEGS})")
@@ -214,7 +228,11 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("evaluate", help="benchmark the agents (the README's main command)")
     _add_mission_args(p)
     _add_evaluate_args(p)
-    p.set_defaults(func=cmd_evaluate)
+    # None: not given (the suite refuses the full evaluation's options; --full fills them in)
+    p.set_defaults(func=cmd_evaluate_main, **dict.fromkeys(FULL_DEFAULTS))
+    add_score_parser(sub)
+    add_suite_parser(sub)
+    add_leaderboard_parser(sub)
 
     _add_plan_parser(sub)
 

@@ -1,4 +1,6 @@
-"""``auv-gym evaluate``: the benchmark tiers, its agents and the oracle's share of the run.
+"""``auv-gym evaluate --full``: the full evaluation (the benchmark tiers, its agents and the
+oracle's share of the run); without ``--full``, ``auv-gym evaluate`` scores the shipped
+agents on the suite (:mod:`baselines.cli.suite`).
 
 The settings are :data:`baselines.evaluation.BENCHMARK_SETTINGS`: the three Fig. 6 cases
 (``a``, ``b``, ``c``) and the strong-current tier (``d``, RMS 0.8 v). The agents are named
@@ -19,7 +21,7 @@ per (setting, mission, leg) and cached on disk. By default it runs on the first
 too (so its score is paired), and only in the current tiers ``--oracle-settings`` (default
 ``b,d``: GP currents at RMS 0.4 v and 0.8 v, sigma 0.05; at sigma = 0.25 a leg's solve
 takes 5-25 s instead of 0.5-4 s, as the stronger diffusion slows the sweeps' contraction);
-``--full`` runs it on every leg of every mission in every setting, with more episodes.
+``--all-legs`` runs it on every leg of every mission in every setting, with more episodes.
 """
 
 from __future__ import annotations
@@ -33,21 +35,38 @@ from typing import Any
 
 from baselines.cli.args import PACKAGE_DIR, UsageError, check_out_dir, claim
 
-#: Defaults of ``auv-gym evaluate`` (the README's main command).
+#: Defaults of ``auv-gym evaluate --full`` (the full evaluation).
 DEFAULT_EPISODES = 16
-#: Episodes per mission under ``--full``.
+#: Episodes per mission under ``--full --all-legs``.
 FULL_EPISODES = 64
 DEFAULT_SETTINGS = "a,b,c,d"
 DEFAULT_AGENTS = "HJB,heading-law,compensating,PPO-*,oracle"
+DEFAULT_RANDOM_MISSIONS = 2
+DEFAULT_REPORT_DIR = "reports/evaluation"
 #: Legs of each SA-planned mission the oracle runs by default.
 DEFAULT_ORACLE_LEGS = 2
 #: Settings the oracle runs in by default (the 0.4 v and 0.8 v current tiers).
 DEFAULT_ORACLE_SETTINGS = "b,d"
+#: Defaults of ``auv-gym evaluate --full`` where the suite (without ``--full``) has its own
+#: or none; the parser leaves them ``None`` and :func:`full_defaults` fills them in.
+FULL_DEFAULTS: dict[str, Any] = {
+    "agents": DEFAULT_AGENTS, "out": DEFAULT_REPORT_DIR, "seed": 0,
+    "random": DEFAULT_RANDOM_MISSIONS, "mission_seed": 0, "oracle_legs": DEFAULT_ORACLE_LEGS,
+    "oracle_settings": DEFAULT_ORACLE_SETTINGS, "oracle_n_theta": 64, "oracle_cache_dir": "",
+}  # fmt: skip
 #: The agents that are not model files, by lower-case name (aliases included).
 BUILTIN_AGENTS = {"hjb": "HJB", "heading-law": "heading-law", "heading": "heading-law",
                   "compensating": "compensating", "oracle": "oracle"}  # fmt: skip
 #: Shipped PPO models listed first by ``PPO-*`` (the rest follow in name order).
 PPO_FIRST = ("paper", "extended")
+
+
+def full_defaults(args: argparse.Namespace) -> argparse.Namespace:
+    """``args`` with every option left ``None`` set to its :data:`FULL_DEFAULTS` value."""
+    for name, value in FULL_DEFAULTS.items():
+        if getattr(args, name, None) is None:
+            setattr(args, name, value)
+    return args
 
 
 def benchmark_settings(names: str, flag: str = "--settings") -> list[Any]:
@@ -166,7 +185,7 @@ def oracle_share(
     """``(missions, agent_missions, agent_settings, note)`` of a run with the oracle."""
     from baselines.evaluation import SA_PLANNED, oracle_plan
 
-    if args.full:
+    if args.all_legs:
         return dict(missions), {}, {}, "The oracle ran every leg of every mission."
     sa = {m: src for m, src in missions.items() if getattr(src, "kind", "") == SA_PLANNED}
     pool = sa or missions
@@ -184,7 +203,7 @@ def oracle_share(
     note = (
         f"The oracle ran the first {args.oracle_legs} legs of the {len(pool)} {kind} "
         f"missions (as missions {', '.join(f'`{m}`' for m in cut)}, which every agent ran "
-        f"too), in {labels} only; `auv-gym evaluate --full` runs it on every leg of every "
+        f"too), in {labels} only; `auv-gym evaluate --full --all-legs` runs it on every leg of every "
         f"mission in every setting."
     )
     return {**missions, **cut}, {"oracle": list(cut)}, {"oracle": names}, note
@@ -265,13 +284,14 @@ def cmd_evaluate(args: argparse.Namespace) -> None:
     from baselines.evaluate import write_report
 
     t0 = time.perf_counter()
+    args = full_defaults(args)
     settings = benchmark_settings(args.settings)
     base = AUVConfig() if args.dt is None else AUVConfig(dt=args.dt)
     out = check_out_dir(args.out)
     existing_report(out, args.force)
     missions = _missions(args)
     paths = agent_paths(args.agents, args.models_dir)
-    episodes = args.episodes or (FULL_EPISODES if args.full else DEFAULT_EPISODES)
+    episodes = args.episodes or (FULL_EPISODES if args.all_legs else DEFAULT_EPISODES)
     notes: list[str] = []
     agent_missions: dict[str, list[str]] = {}
     agent_settings: dict[str, list[str]] = {}

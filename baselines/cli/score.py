@@ -1,0 +1,272 @@
+"""``auv-gym score POLICY --tier T|all``: any policy on the fixed suite ``waypoint-v1``.
+
+``POLICY`` is one of
+
+- an SB3 model ``.zip`` (PPO, SAC or TD3); its observation (``obs_mode``) is the one its
+  training record ``<model>.json`` beside it names, else the model's observation space
+  decides (2: ``paper``, 11: ``extended``);
+- ``module:callable`` or ``path/to/file.py:callable``: a policy on a batch of
+  observations ``(n, d) -> (n,)`` or ``(n, 1)``, or an object with SB3's ``predict``; it
+  acts on the ``--obs-mode`` observation (default ``paper``);
+- ``HJB`` (the blind HJB feedback, solved for each tier's physics) or ``heading-law``.
+
+It is scored by :func:`auv_gym.benchmark.evaluate` against the shipped references and the
+run ends with one line per tier::
+
+    <tier>: score S [lo, hi], leg L [lo, hi], reached R %, cost C
+
+``--out FILE.json`` keeps the results (refused if the file exists, unless ``--force``).
+A POLICY that cannot be loaded (no such file, an empty or damaged zip, no such module, an
+attribute that is not a policy) is a user error: one line on stderr, exit status 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import importlib.util
+import os
+import shlex
+import sys
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from auv_gym.config import AUVConfig
+from baselines.cli.args import UsageError, check_out_file
+
+#: The policies ``auv-gym score`` knows by name (lower case) -> their display name.
+NAMED_POLICIES = {"hjb": "HJB", "heading-law": "heading-law"}
+
+
+@dataclass(frozen=True)
+class LoadedPolicy:
+    """A policy ready for the suite: ``build(tier_config)`` gives what ``evaluate`` runs."""
+
+    name: str
+    obs_mode: str
+    build: Callable[[AUVConfig], Any]
+    source: str
+    record: dict[str, Any] | None = None
+
+
+def _from_agent(agent: Any, source: str, record: dict[str, Any] | None = None) -> LoadedPolicy:
+    """A :class:`~baselines.evaluation.Agent` as a :class:`LoadedPolicy` (the suite's
+    environment takes ``obs_mode`` alone, so further observation fields are refused)."""
+    if agent.obs_config:
+        raise UsageError(
+            f"{source}: its observation needs the fields {sorted(agent.obs_config)} beside "
+            "obs_mode, which the suite's tiers do not set"
+        )
+    return LoadedPolicy(agent.name, agent.obs_mode, agent.build, source, record)
+
+
+def load_zip(path: Path) -> LoadedPolicy:
+    """An SB3 model file (its algorithm and observation from its training record)."""
+    import json
+
+    from baselines.aggregate.multiseed import model_agent
+
+    if not path.is_file():
+        raise UsageError(f"POLICY {str(path)!r}: no model file there")
+    try:
+        agent = model_agent(path.stem, path)
+    except (ValueError, OSError, EOFError, KeyError) as exc:
+        raise UsageError(f"POLICY: {exc}") from exc
+    sidecar = path.with_suffix(".json")
+    record = json.loads(sidecar.read_text(encoding="utf-8")) if sidecar.is_file() else None
+    return _from_agent(agent, str(path), record)
+
+
+def _import(target: str) -> Any:
+    """The module of ``module`` or ``path/file.py``."""
+    if target.endswith(".py"):
+        file = Path(target)
+        if not file.is_file():
+            raise UsageError(f"POLICY: no Python file {target!r}")
+        spec = importlib.util.spec_from_file_location(f"_auv_gym_policy_{file.stem}", file)
+        if spec is None or spec.loader is None:
+            raise UsageError(f"POLICY: cannot import {target!r}")
+        module = importlib.util.module_from_spec(spec)
+        sys.modules[spec.name] = module
+        spec.loader.exec_module(module)
+        return module
+    if os.getcwd() not in sys.path:  # a console script's path lacks it, unlike python -m
+        sys.path.insert(0, os.getcwd())
+    try:
+        return importlib.import_module(target)
+    except ImportError as exc:
+        raise UsageError(f"POLICY: cannot import module {target!r} ({exc})") from exc
+
+
+def load_callable(spec: str, obs_mode: str) -> LoadedPolicy:
+    """``module:callable`` or ``path/file.py:callable``: a batch policy or a predictor."""
+    target, _, attr = spec.rpartition(":")
+    if not target or not attr:
+        raise UsageError(f"POLICY {spec!r}: give 'module:callable' or 'file.py:callable'")
+    obj: Any = _import(target)
+    for part in attr.split("."):
+        if not hasattr(obj, part):
+            raise UsageError(f"POLICY {spec!r}: {target!r} has no attribute {attr!r}")
+        obj = getattr(obj, part)
+    if not callable(obj) and not callable(getattr(obj, "predict", None)):
+        raise UsageError(
+            f"POLICY {spec!r}: {attr!r} is of type {type(obj).__name__}, not a callable "
+            "(obs batch -> actions) or an object with predict()"
+        )
+    policy = obj
+    return LoadedPolicy(attr, obs_mode, lambda _cfg: policy, spec)
+
+
+def load_policy(spec: str, obs_mode: str | None = None) -> LoadedPolicy:
+    """``POLICY`` of the command line (module docstring); ``obs_mode`` only for callables."""
+    from baselines.evaluation.agents import Agent
+
+    if spec.lower() in NAMED_POLICIES:
+        if obs_mode not in (None, "paper"):
+            raise UsageError(f"--obs-mode: {spec} acts on the paper observation")
+        name = NAMED_POLICIES[spec.lower()]
+        agent = Agent.hjb(name) if name == "HJB" else Agent.heading_law(name)
+        return _from_agent(agent, spec)
+    if spec.endswith(".zip"):
+        if obs_mode is not None:
+            raise UsageError("--obs-mode is for callables; a model's is in its training record")
+        return load_zip(Path(spec))
+    if ":" in spec:
+        return load_callable(spec, obs_mode or "paper")
+    raise UsageError(
+        f"POLICY {spec!r} is not a model .zip, 'module:callable', 'file.py:callable', "
+        f"or one of {sorted(NAMED_POLICIES.values())}"
+    )
+
+
+def parse_tiers(text: str, flag: str = "--tier") -> list[str]:
+    """``all`` or comma-separated tier names (or their letters a..d), in suite order."""
+    from auv_gym.benchmark import TIERS
+
+    letters = {chr(ord("a") + i): t for i, t in enumerate(TIERS)}
+    wanted = [x.strip().lower() for x in text.split(",") if x.strip()]
+    if wanted == ["all"]:
+        return list(TIERS)
+    names = [letters.get(x, x) for x in wanted]
+    bad = [x for x in names if x not in TIERS]
+    if not names or bad:
+        what = f"unknown tier {bad[0]!r}" if bad else f"no tier in {text!r}"
+        raise UsageError(
+            f"{flag}: {what}; give 'all' or comma-separated tiers of {list(TIERS)} (or a..d)"
+        )
+    if len(set(names)) < len(names):
+        raise UsageError(f"{flag}: a tier is given twice in {text!r}")
+    return [t for t in TIERS if t in names]
+
+
+def score_tiers(
+    policy: LoadedPolicy, tiers: list[str], episodes: int | None, seed: int | None
+) -> dict[str, Any]:
+    """``{tier: BenchmarkResult}`` of ``policy`` (built once per tier's physics)."""
+    from auv_gym.benchmark import evaluate, tier_config
+
+    out = {}
+    for tier in tiers:
+        predictor = policy.build(tier_config(tier))
+        out[tier] = evaluate(predictor, tier=tier, obs_mode=policy.obs_mode,
+                             episodes=episodes, seed=seed)  # fmt: skip
+    return out
+
+
+def _interval(ci: Any) -> str:
+    lo, hi = (float(x) for x in ci)
+    return f"[{lo:.2f}, {hi:.2f}]"
+
+
+def summary_line(tier: str, result: Any) -> str:
+    """``<tier>: score S [lo, hi], leg L [lo, hi], reached R %, cost C``."""
+    return (
+        f"{tier}: score {result.score:.3f} {_interval(result.ci)}, "
+        f"leg {result.leg_score:.3f} {_interval(result.leg_ci)}, "
+        f"reached {100 * result.reached_rate:.1f} %, cost {result.cost:.2f}"
+    )
+
+
+def results_document(
+    policy: LoadedPolicy, results: dict[str, Any], argv: list[str], wall_s: float
+) -> dict[str, Any]:
+    """The JSON of ``--out``: the policy, the command and each tier's result."""
+    import datetime
+
+    from auv_gym.benchmark import SUITE_VERSION
+
+    return {
+        "suite_version": SUITE_VERSION,
+        "policy": policy.source,
+        "agent": policy.name,
+        "obs_mode": policy.obs_mode,
+        "command": shlex.join(["auv-gym", *argv]),
+        "date": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
+        "wall_time_s": round(wall_s, 1),
+        "training_seed": (policy.record or {}).get("seed"),
+        "results": {tier: r.to_dict() for tier, r in results.items()},
+    }
+
+
+def check_new_file(path: str, force: bool, suffix: str = ".json") -> Path:
+    """``--out`` as a new ``suffix`` file: an existing one is refused unless ``force``."""
+    out = check_out_file(path, suffix)
+    if out.exists() and not force:
+        raise UsageError(f"--out {path!r} already exists; pass --force to replace it")
+    return out
+
+
+def cmd_score(args: argparse.Namespace) -> None:
+    from auv_gym.io import write_json_atomic
+
+    t0 = time.perf_counter()
+    out = None if args.out is None else check_new_file(args.out, args.force)
+    tiers = parse_tiers(args.tier)
+    policy = load_policy(args.policy, args.obs_mode)
+    if policy.source.endswith(".zip"):
+        from baselines.cli.commands import _torch_threads
+
+        _torch_threads(args.torch_threads)
+    print(f"scoring {policy.source} ({policy.obs_mode} observation) on {', '.join(tiers)}",
+          file=sys.stderr, flush=True)  # fmt: skip
+    results = score_tiers(policy, tiers, args.episodes, args.seed)
+    if out is not None:
+        doc = results_document(policy, results, list(args.argv), time.perf_counter() - t0)
+        write_json_atomic(out, doc)
+    for tier, result in results.items():
+        print(summary_line(tier, result))
+
+
+def add_score_parser(sub: Any) -> None:
+    """``auv-gym score``'s arguments."""
+    from baselines.cli.args import nonneg_int, positive_int
+
+    p = sub.add_parser("score", help="score a policy on the suite (an SB3 .zip or module:callable)")
+    p.add_argument("policy", metavar="POLICY",
+                   help="an SB3 model .zip, module:callable, path/file.py:callable, HJB or "
+                   "heading-law")  # fmt: skip
+    p.add_argument("--tier", default="all",
+                   help="calm, currents, noisy, strong (or a..d), comma-separated, or all "
+                   "(default: all)")  # fmt: skip
+    p.add_argument(
+        "--episodes",
+        type=positive_int,
+        default=None,
+        help="episodes per tier (default: the whole suite)",
+    )
+    p.add_argument(
+        "--seed",
+        type=nonneg_int,
+        default=None,
+        help="episode seed (default: the suite's fixed seeds)",
+    )
+    p.add_argument(
+        "--obs-mode", default=None, help="the observation a callable acts on (default: paper)"
+    )
+    p.add_argument("--out", default=None, help="write the results to this .json file")
+    p.add_argument("--force", action="store_true", help="replace an existing --out file")
+    p.add_argument("--torch-threads", type=positive_int, default=1, help="torch threads")
+    p.set_defaults(func=cmd_score)

@@ -1,0 +1,230 @@
+"""``auv-gym evaluate`` (the README's main job) on the suite, and ``auv-gym suite``.
+
+By default ``auv-gym evaluate`` scores the shipped agents -- the blind HJB feedback, the
+heading law and every shipped PPO model (``baselines/models/ppo_*.zip``) -- on the fixed
+suite ``waypoint-v1`` with :func:`auv_gym.benchmark.evaluate`, against the references
+shipped with the package: no oracle leg is solved. It prints two small tables (the mission
+score and the leg score, each with its 95 % interval, per agent and tier) and writes
+``suite.json`` (every result) and ``suite.csv`` (one row per agent and tier) to ``--out``
+(default ``reports/suite``; existing files are replaced only with ``--force``).
+``auv-gym evaluate --full`` is the full evaluation with the oracle
+(:mod:`baselines.cli.evaluate`).
+
+``auv-gym suite info`` prints the suite's version, tiers, sizes and reference checksums;
+``auv-gym suite rebuild`` recomputes the references (:func:`auv_gym.benchmark.rebuild`).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import io
+import shlex
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+from baselines.cli.args import UsageError, check_out_dir
+
+#: The agents the main job scores (shipped PPO models: every ``ppo_*.zip``).
+SUITE_AGENTS = "HJB,heading-law,PPO-*"
+#: Where the main job writes its results by default, and the files it writes.
+DEFAULT_SUITE_DIR = "reports/suite"
+SUITE_FILES = ("suite.json", "suite.csv")
+#: Columns of ``suite.csv``.
+CSV_COLUMNS = ("agent", "tier", "suite_version", "obs_mode", "score", "ci_low", "ci_high",
+               "leg_score", "leg_ci_low", "leg_ci_high", "cost", "reached_rate",
+               "time_limit_rate", "lost_rate", "episodes")  # fmt: skip
+#: Options of ``auv-gym evaluate`` that only the full evaluation (``--full``) takes.
+FULL_ONLY = ("missions_dir", "max_sa", "random", "mission_seed", "dt", "no_figures",
+             "all_legs", "oracle_legs", "oracle_settings", "oracle_missions_only", "oracle_h",
+             "oracle_n_theta", "oracle_cache_dir")  # fmt: skip
+
+
+def reject_full_only(args: argparse.Namespace) -> None:
+    """A :class:`UsageError` for an option of the full evaluation given without ``--full``
+    (their defaults are ``None`` on the evaluate parser, so a given one is not)."""
+    given = [n for n in FULL_ONLY if getattr(args, n, None) not in (None, False)]
+    if given:
+        flag = "--" + given[0].replace("_", "-")
+        raise UsageError(
+            f"{flag} is an option of the full evaluation: add --full (the default scores the "
+            "shipped agents on the suite against its shipped references)"
+        )
+
+
+def suite_agents(names: str, models_dir: str | None) -> dict[str, Any]:
+    """``{name: LoadedPolicy}`` of ``--agents`` (HJB, heading-law, PPO-<name>, PPO-*, .zip)."""
+    from baselines.cli.evaluate import agent_paths
+    from baselines.cli.score import load_policy, load_zip
+
+    out = {}
+    for name, path in agent_paths(names, models_dir).items():
+        if path is None and name.lower() not in ("hjb", "heading-law"):
+            raise UsageError(
+                f"--agents: {name} needs the full evaluation (--full); the suite scores "
+                "HJB, heading-law and models"
+            )
+        policy = load_policy(name) if path is None else load_zip(path)
+        out[name] = policy
+    return out
+
+
+def _row(agent: str, result: Any) -> dict[str, Any]:
+    lo, hi = result.ci
+    leg_lo, leg_hi = result.leg_ci
+    return {"agent": agent, "tier": result.tier, "suite_version": result.suite_version,
+            "obs_mode": result.obs_mode, "score": result.score, "ci_low": lo, "ci_high": hi,
+            "leg_score": result.leg_score, "leg_ci_low": leg_lo, "leg_ci_high": leg_hi,
+            "cost": result.cost, "reached_rate": result.reached_rate,
+            "time_limit_rate": result.time_limit_rate, "lost_rate": result.lost_rate,
+            "episodes": result.episodes}  # fmt: skip
+
+
+def csv_text(results: dict[str, dict[str, Any]]) -> str:
+    """``suite.csv``: one row per (agent, tier)."""
+    buf = io.StringIO()
+    writer = csv.DictWriter(buf, fieldnames=CSV_COLUMNS, lineterminator="\n")
+    writer.writeheader()
+    for agent, by_tier in results.items():
+        for result in by_tier.values():
+            writer.writerow(_row(agent, result))
+    return buf.getvalue()
+
+
+def summary_table(results: dict[str, dict[str, Any]], tiers: list[str], track: str) -> str:
+    """A plain-text table, agents x tiers, of ``track`` (``score`` or ``leg_score``) with
+    its interval."""
+    ci = "ci" if track == "score" else "leg_ci"
+
+    def cell(r: Any) -> str:
+        lo, hi = getattr(r, ci)
+        return f"{getattr(r, track):6.2f} [{lo:.2f}, {hi:.2f}]"
+
+    width = max(len(a) for a in results)
+    cols = [max(20, len(t)) for t in tiers]
+    lines = ["  ".join([" " * width, *(t.rjust(w) for t, w in zip(tiers, cols, strict=True))])]
+    for agent, by_tier in results.items():
+        cells = [cell(by_tier[t]).rjust(w) for t, w in zip(tiers, cols, strict=True)]
+        lines.append("  ".join([agent.ljust(width), *cells]))
+    return "\n".join(lines)
+
+
+def _check_suite_out(out: Path, force: bool) -> None:
+    found = [n for n in SUITE_FILES if (out / n).exists()]
+    if found and not force:
+        raise UsageError(
+            f"--out {str(out)!r} already holds {found[0]}; pass --force to replace it, or "
+            "choose another --out"
+        )
+
+
+def cmd_evaluate_suite(args: argparse.Namespace) -> None:
+    """The main job: the shipped agents on the suite (module docstring)."""
+    import datetime
+
+    from auv_gym.benchmark import SUITE_VERSION
+
+    from auv_gym.io import write_json_atomic, write_text_atomic
+    from baselines.cli.score import parse_tiers, score_tiers
+
+    t0 = time.perf_counter()
+    reject_full_only(args)
+    out = check_out_dir(args.out or DEFAULT_SUITE_DIR)
+    _check_suite_out(out, args.force)
+    tiers = parse_tiers(args.settings, "--settings")
+    agents = suite_agents(args.agents or SUITE_AGENTS, args.models_dir)
+    if any(p.source.endswith(".zip") for p in agents.values()):
+        from baselines.cli.commands import _torch_threads
+
+        _torch_threads(args.torch_threads)
+    print(f"suite {SUITE_VERSION}: {', '.join(agents)} on {', '.join(tiers)}, against the "
+          "shipped references (no oracle solve; --full for the full evaluation)", flush=True)  # fmt: skip
+    results: dict[str, dict[str, Any]] = {}
+    for name, policy in agents.items():
+        t = time.perf_counter()
+        results[name] = score_tiers(policy, tiers, args.episodes, args.seed)
+        if not args.quiet:
+            print(f"  {name}: {time.perf_counter() - t:.0f} s", file=sys.stderr, flush=True)
+    wall = time.perf_counter() - t0
+    doc = {"suite_version": SUITE_VERSION, "command": shlex.join(["auv-gym", *args.argv]),
+           "date": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
+           "wall_time_s": round(wall, 1),
+           "agents": {n: {"source": p.source, "obs_mode": p.obs_mode} for n, p in agents.items()},
+           "results": {n: {t: r.to_dict() for t, r in by.items()} for n, by in results.items()}}  # fmt: skip
+    out.mkdir(parents=True, exist_ok=True)
+    write_json_atomic(out / SUITE_FILES[0], doc)
+    write_text_atomic(out / SUITE_FILES[1], csv_text(results))
+    print("\nmission score [95 % interval] (0 = blind HJB law, 1 = oracle)")
+    print(summary_table(results, tiers, "score"))
+    print("\nleg score [95 % interval] (single legs, no binding time limit)")
+    print(summary_table(results, tiers, "leg_score"))
+    print(f"\nwrote {out / SUITE_FILES[0]} and {out / SUITE_FILES[1]} ({wall:.0f} s)")
+
+
+def cmd_evaluate(args: argparse.Namespace) -> None:
+    """``auv-gym evaluate``: the suite by default, the full evaluation with ``--full``."""
+    if not args.full:
+        cmd_evaluate_suite(args)
+        return
+    from baselines.cli.evaluate import cmd_evaluate as full
+
+    full(args)
+
+
+# ------------------------------------------------------------------ auv-gym suite
+def cmd_suite_info(args: argparse.Namespace) -> None:
+    """The suite's version, tiers, sizes and reference checksums."""
+    from auv_gym.benchmark import SUITE_VERSION, TIER_IDS, TIERS, load_references
+
+    print(f"suite {SUITE_VERSION}: tiers {', '.join(TIERS)}")
+    for tier in TIERS:
+        refs = load_references(tier)
+        print(f"  {tier} ({TIER_IDS[tier]}): {_sizes(refs)}, checksum {_get(refs, 'checksum')}")
+
+
+def _get(obj: Any, name: str) -> Any:
+    return obj[name] if isinstance(obj, dict) else getattr(obj, name)
+
+
+def _sizes(refs: Any) -> str:
+    """``name n`` of every per-episode array of the references."""
+    import numpy as np
+
+    items = refs.items() if isinstance(refs, dict) else vars(refs).items()
+    sizes = [f"{k} {np.size(v)}" for k, v in items if isinstance(v, np.ndarray)]
+    return ", ".join(sizes) or "no arrays"
+
+
+def cmd_suite_rebuild(args: argparse.Namespace) -> None:
+    """Recompute the references (the blind law to the bit, the oracle to its tolerance)."""
+    from auv_gym.benchmark import rebuild
+
+    from baselines.cli.score import parse_tiers
+
+    tiers = parse_tiers(args.tiers, "--tiers")
+    out = None if args.out is None else check_out_dir(args.out)
+    written = rebuild(tiers=tuple(tiers), reduced=args.reduced, out=out, force=args.force,
+                      progress=None if args.quiet else _log)  # fmt: skip
+    for path in written or ():
+        print(f"wrote {path}")
+
+
+def _log(message: str) -> None:
+    print(message, file=sys.stderr, flush=True)
+
+
+def add_suite_parser(sub: Any) -> None:
+    """``auv-gym suite {info, rebuild}``."""
+    p = sub.add_parser("suite", help="the suite's references: info, rebuild")
+    actions = p.add_subparsers(dest="suite_command", required=True)
+    q = actions.add_parser("info", help="version, tiers, sizes and checksums")
+    q.set_defaults(func=cmd_suite_info)
+    q = actions.add_parser("rebuild", help="recompute the blind-law and oracle references")
+    q.add_argument("--tiers", default="all", help="tiers to rebuild (default: all)")
+    q.add_argument("--reduced", action="store_true", help="the reduced suite (as in CI)")
+    q.add_argument("--out", default=None, help="folder (default: the shipped references)")
+    q.add_argument("--force", action="store_true", help="replace existing reference files")
+    q.add_argument("--quiet", action="store_true", help="no progress lines")
+    q.set_defaults(func=cmd_suite_rebuild)
