@@ -11,7 +11,7 @@
 - ``HJB`` (the blind HJB feedback, solved for each tier's physics) or ``heading-law``.
 
 It is scored by :func:`auv_gym.benchmark.evaluate` against the shipped references and the
-run ends with one line per tier::
+run ends with one line per tier (:meth:`~auv_gym.benchmark.BenchmarkResult.summary_line`)::
 
     <tier>: score S [lo, hi], leg L [lo, hi], reached R %, cost C
 
@@ -30,7 +30,7 @@ import shlex
 import sys
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -50,17 +50,14 @@ class LoadedPolicy:
     build: Callable[[AUVConfig], Any]
     source: str
     record: dict[str, Any] | None = None
+    #: Observation fields beside ``obs_mode`` (from a model's record: e.g. a patch's size).
+    obs_config: dict[str, Any] = field(default_factory=dict)
 
 
 def _from_agent(agent: Any, source: str, record: dict[str, Any] | None = None) -> LoadedPolicy:
-    """A :class:`~baselines.evaluation.Agent` as a :class:`LoadedPolicy` (the suite's
-    environment takes ``obs_mode`` alone, so further observation fields are refused)."""
-    if agent.obs_config:
-        raise UsageError(
-            f"{source}: its observation needs the fields {sorted(agent.obs_config)} beside "
-            "obs_mode, which the suite's tiers do not set"
-        )
-    return LoadedPolicy(agent.name, agent.obs_mode, agent.build, source, record)
+    """A :class:`~baselines.evaluation.Agent` as a :class:`LoadedPolicy`."""
+    obs_config = dict(agent.obs_config)
+    return LoadedPolicy(agent.name, agent.obs_mode, agent.build, source, record, obs_config)
 
 
 def load_zip(path: Path) -> LoadedPolicy:
@@ -171,23 +168,9 @@ def score_tiers(
     out = {}
     for tier in tiers:
         predictor = policy.build(tier_config(tier))
-        out[tier] = evaluate(predictor, tier=tier, obs_mode=policy.obs_mode,
-                             episodes=episodes, seed=seed)  # fmt: skip
+        out[tier] = evaluate(predictor, tier=tier, obs_mode=policy.obs_mode, episodes=episodes,
+                             seed=seed, obs_config=policy.obs_config or None)  # fmt: skip
     return out
-
-
-def _interval(ci: Any) -> str:
-    lo, hi = (float(x) for x in ci)
-    return f"[{lo:.2f}, {hi:.2f}]"
-
-
-def summary_line(tier: str, result: Any) -> str:
-    """``<tier>: score S [lo, hi], leg L [lo, hi], reached R %, cost C``."""
-    return (
-        f"{tier}: score {result.score:.3f} {_interval(result.ci)}, "
-        f"leg {result.leg_score:.3f} {_interval(result.leg_ci)}, "
-        f"reached {100 * result.reached_rate:.1f} %, cost {result.cost:.2f}"
-    )
 
 
 def results_document(
@@ -236,8 +219,8 @@ def cmd_score(args: argparse.Namespace) -> None:
     if out is not None:
         doc = results_document(policy, results, list(args.argv), time.perf_counter() - t0)
         write_json_atomic(out, doc)
-    for tier, result in results.items():
-        print(summary_line(tier, result))
+    for result in results.values():
+        print(result.summary_line())
 
 
 def add_score_parser(sub: Any) -> None:
@@ -261,7 +244,8 @@ def add_score_parser(sub: Any) -> None:
         "--seed",
         type=nonneg_int,
         default=None,
-        help="episode seed (default: the suite's fixed seeds)",
+        help="sample a stochastic SB3 policy's actions with this seed (default: "
+        "deterministic actions; the episodes are always the suite's)",
     )
     p.add_argument(
         "--obs-mode", default=None, help="the observation a callable acts on (default: paper)"

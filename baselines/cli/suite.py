@@ -11,7 +11,8 @@ score and the leg score, each with its 95 % interval, per agent and tier) and wr
 (:mod:`baselines.cli.evaluate`).
 
 ``auv-gym suite info`` prints the suite's version, tiers, sizes and reference checksums;
-``auv-gym suite rebuild`` recomputes the references (:func:`auv_gym.benchmark.rebuild`).
+``auv-gym suite rebuild`` recomputes the references (:mod:`baselines.suite`; ``--reduced``
+compares a reduced rebuild with the shipped references, as CI does).
 """
 
 from __future__ import annotations
@@ -176,39 +177,44 @@ def cmd_evaluate(args: argparse.Namespace) -> None:
 # ------------------------------------------------------------------ auv-gym suite
 def cmd_suite_info(args: argparse.Namespace) -> None:
     """The suite's version, tiers, sizes and reference checksums."""
-    from auv_gym.benchmark import SUITE_VERSION, TIER_IDS, TIERS, load_references
+    from auv_gym.benchmark import SUITE_VERSION, TIER_IDS, TIERS, load_references, load_suite
 
-    print(f"suite {SUITE_VERSION}: tiers {', '.join(TIERS)}")
+    suite = load_suite()
+    print(f"suite {SUITE_VERSION}: tiers {', '.join(TIERS)}; {suite.mission_episodes} episodes "
+          f"per mission, {suite.leg_episodes} per leg; definition sha256 {suite.sha256[:16]}")  # fmt: skip
     for tier in TIERS:
         refs = load_references(tier)
-        print(f"  {tier} ({TIER_IDS[tier]}): {_sizes(refs)}, checksum {_get(refs, 'checksum')}")
+        print(f"  {tier} ({TIER_IDS[tier]}): {len(suite.missions[tier])} missions, "
+              f"{len(suite.legs[tier])} legs; references sha256 {refs.sha256[:16]}")  # fmt: skip
 
 
-def _get(obj: Any, name: str) -> Any:
-    return obj[name] if isinstance(obj, dict) else getattr(obj, name)
-
-
-def _sizes(refs: Any) -> str:
-    """``name n`` of every per-episode array of the references."""
-    import numpy as np
-
-    items = refs.items() if isinstance(refs, dict) else vars(refs).items()
-    sizes = [f"{k} {np.size(v)}" for k, v in items if isinstance(v, np.ndarray)]
-    return ", ".join(sizes) or "no arrays"
-
-
-def cmd_suite_rebuild(args: argparse.Namespace) -> None:
-    """Recompute the references (the blind law to the bit, the oracle to its tolerance)."""
-    from auv_gym.benchmark import rebuild
-
+def cmd_suite_rebuild(args: argparse.Namespace) -> int:
+    """Recompute the references (the blind law to the bit, the oracle to its tolerance):
+    every tier's are written (``--out``, default the shipped ones, which need ``--force``);
+    with ``--reduced`` a reduced suite is rebuilt and compared with the shipped ones
+    instead (exit status 1 when they differ)."""
     from baselines.cli.score import parse_tiers
+    from baselines.suite import rebuild_references, references_path, write_references
 
     tiers = parse_tiers(args.tiers, "--tiers")
+    log = None if args.quiet else _log
+    if args.reduced:
+        from baselines.suite import check_reduced
+
+        failed = False
+        for tier in tiers:
+            problems = check_reduced(tier, log=log)
+            failed = failed or bool(problems)
+            print(f"{tier}: " + ("; ".join(problems) if problems else "reproduced"))
+        return 1 if failed else 0
     out = None if args.out is None else check_out_dir(args.out)
-    written = rebuild(tiers=tuple(tiers), reduced=args.reduced, out=out, force=args.force,
-                      progress=None if args.quiet else _log)  # fmt: skip
-    for path in written or ():
-        print(f"wrote {path}")
+    for tier in tiers:  # checked before any (long) rebuild
+        target = references_path(tier) if out is None else out / f"{tier}.json"
+        if target.exists() and not args.force:
+            raise UsageError(f"{target} exists; pass --force to replace it")
+    for tier in tiers:
+        print(f"wrote {write_references(rebuild_references(tier, log=log), out, args.force)}")
+    return 0
 
 
 def _log(message: str) -> None:
@@ -223,7 +229,12 @@ def add_suite_parser(sub: Any) -> None:
     q.set_defaults(func=cmd_suite_info)
     q = actions.add_parser("rebuild", help="recompute the blind-law and oracle references")
     q.add_argument("--tiers", default="all", help="tiers to rebuild (default: all)")
-    q.add_argument("--reduced", action="store_true", help="the reduced suite (as in CI)")
+    q.add_argument(
+        "--reduced",
+        action="store_true",
+        help="rebuild a reduced suite and compare it with the shipped references "
+        "(as CI does; writes nothing)",
+    )
     q.add_argument("--out", default=None, help="folder (default: the shipped references)")
     q.add_argument("--force", action="store_true", help="replace existing reference files")
     q.add_argument("--quiet", action="store_true", help="no progress lines")
