@@ -214,3 +214,34 @@ def test_suite_info_names_every_tier(capsys: pytest.CaptureFixture[str]) -> None
     assert SUITE_VERSION in lines[0] and len(lines) == 1 + len(TIERS)
     for tier, line in zip(TIERS, lines[1:], strict=True):
         assert line.strip().startswith(f"{tier} (") and "checksum" in line
+
+
+def test_scoring_a_callable_from_the_command_line_needs_no_torch(
+    policy_file: Path, tmp_path: Path
+) -> None:
+    """On the core install: the CLI scores a callable with torch, SB3, numba, matplotlib
+    blocked, and a model zip is one line naming the learn extra."""
+    from test_core_install import run_blocked
+
+    out = run_blocked(
+        f"""
+        import io, json, contextlib, sys
+        from baselines.cli import main
+        buf = io.StringIO()
+        with contextlib.redirect_stdout(buf):
+            main(["score", "{policy_file}:pursuit", "--tier", "calm", "--episodes", "2"])
+        err = io.StringIO()
+        with contextlib.redirect_stderr(err):
+            try:
+                main(["score", "{MODELS / "ppo_paper.zip"}", "--tier", "calm"])
+            except SystemExit as exc:
+                code = exc.code
+        print(json.dumps({{"lines": buf.getvalue().splitlines(), "code": code,
+                          "err": err.getvalue().splitlines(),
+                          "torch": "torch" in sys.modules}}))
+        """,
+        tmp_path,
+    )
+    assert len(out["lines"]) == 1 and str(out["lines"][0]).startswith("calm: score ")
+    assert out["code"] == 2 and len(out["err"]) == 1 and "learn" in str(out["err"][0])
+    assert out["torch"] is False

@@ -70,6 +70,8 @@ def load_zip(path: Path) -> LoadedPolicy:
         raise UsageError(f"POLICY {str(path)!r}: no model file there")
     try:
         agent = model_agent(path.stem, path)
+    except ImportError as exc:  # the core install: SB3 is the learn extra
+        raise UsageError(f"POLICY {str(path)!r}: {exc}") from exc
     except (ValueError, OSError, EOFError, KeyError) as exc:
         raise UsageError(f"POLICY: {exc}") from exc
     sidecar = path.with_suffix(".json")
