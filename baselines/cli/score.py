@@ -121,9 +121,9 @@ def load_callable(spec: str, obs_mode: str) -> LoadedPolicy:
 
 def load_policy(spec: str, obs_mode: str | None = None) -> LoadedPolicy:
     """``POLICY`` of the command line (module docstring); ``obs_mode`` only for callables."""
-    from baselines.evaluation.agents import Agent
-
     if spec.lower() in NAMED_POLICIES:
+        from baselines.evaluation.agents import Agent
+
         if obs_mode not in (None, "paper"):
             raise UsageError(f"--obs-mode: {spec} acts on the paper observation")
         name = NAMED_POLICIES[spec.lower()]
