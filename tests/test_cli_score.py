@@ -197,6 +197,9 @@ def test_evaluate_scores_agents_on_the_suite_and_needs_full_for_the_full_options
     doc = json.loads((out / "suite.json").read_text())
     hjb, law = doc["results"]["HJB"]["calm"], doc["results"]["heading-law"]["calm"]
     assert hjb["score"] == 0.0 and np.isfinite(law["score"]) and law["cost"] != hjb["cost"]
+    main([*argv[:-3], "--out", str(tmp_path / "serial"), "--quiet", "--workers", "1"])
+    serial = (tmp_path / "serial" / "suite.csv").read_text()
+    assert serial == (out / "suite.csv").read_text()  # the same results in one process
     for bad, fragment in ((argv, "--force"), ([*argv[:-3], "--random", "3"], "--full"),
                           (["evaluate", "--agents", "oracle", "--out", str(tmp_path / "o")],
                            "--full")):  # fmt: skip

@@ -81,7 +81,7 @@ from baselines.cli.evaluate import (
 )
 from baselines.cli.leaderboard import add_leaderboard_parser
 from baselines.cli.score import add_score_parser
-from baselines.cli.suite import DEFAULT_SUITE_DIR, add_suite_parser
+from baselines.cli.suite import DEFAULT_SUITE_DIR, SUITE_WORKERS, add_suite_parser
 from baselines.cli.suite import cmd_evaluate as cmd_evaluate_main
 
 #: The agents and settings of ``auv-gym demo`` (one episode each, no oracle solves).
@@ -149,6 +149,9 @@ def _add_evaluate_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--oracle-cache-dir", default="",
                    help="folder of the oracle's solved legs (default: the HJB cache folder)")
     p.add_argument("--quiet", action="store_true", help="no progress bar or solve lines")
+    p.add_argument("--workers", type=positive_int, default=None,
+                   help=f"without --full: processes scoring (agent, tier) pairs in parallel "
+                   f"(default {SUITE_WORKERS})")
 
 
 def add_train_arguments(p: argparse.ArgumentParser) -> None:

@@ -4,7 +4,8 @@
 
 - an SB3 model ``.zip`` (PPO, SAC or TD3); its observation (``obs_mode``) is the one its
   training record ``<model>.json`` beside it names, else the model's observation space
-  decides (2: ``paper``, 11: ``extended``);
+  decides (2: ``paper``, 11: ``extended``); it acts through
+  :class:`~baselines.sb3_predict.FastPredictor` (SB3's actions, without its per-call cost);
 - ``module:callable`` or ``path/to/file.py:callable``: a policy on a batch of
   observations ``(n, d) -> (n,)`` or ``(n, 1)``, or an object with SB3's ``predict``; it
   acts on the ``--obs-mode`` observation (default ``paper``);
@@ -30,7 +31,7 @@ import shlex
 import sys
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -65,6 +66,7 @@ def load_zip(path: Path) -> LoadedPolicy:
     import json
 
     from baselines.aggregate.multiseed import model_agent
+    from baselines.sb3_predict import FastPredictor
 
     if not path.is_file():
         raise UsageError(f"POLICY {str(path)!r}: no model file there")
@@ -76,7 +78,8 @@ def load_zip(path: Path) -> LoadedPolicy:
         raise UsageError(f"POLICY: {exc}") from exc
     sidecar = path.with_suffix(".json")
     record = json.loads(sidecar.read_text(encoding="utf-8")) if sidecar.is_file() else None
-    return _from_agent(agent, str(path), record)
+    loaded = _from_agent(agent, str(path), record)
+    return replace(loaded, build=lambda cfg: FastPredictor(agent.build(cfg)))
 
 
 def _import(target: str) -> Any:

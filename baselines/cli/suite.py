@@ -20,6 +20,7 @@ from __future__ import annotations
 import argparse
 import csv
 import io
+import os
 import shlex
 import sys
 import time
@@ -30,6 +31,8 @@ from baselines.cli.args import UsageError, check_out_dir
 
 #: The agents the main job scores (shipped PPO models: every ``ppo_*.zip``).
 SUITE_AGENTS = "HJB,heading-law,PPO-*"
+#: Processes the main job shares its (agent, tier) pairs over by default.
+SUITE_WORKERS = max(1, min(2, os.cpu_count() or 1))
 #: Where the main job writes its results by default, and the files it writes.
 DEFAULT_SUITE_DIR = "reports/suite"
 SUITE_FILES = ("suite.json", "suite.csv")
@@ -121,6 +124,56 @@ def _check_suite_out(out: Path, force: bool) -> None:
         )
 
 
+#: The agents a forked worker scores (set by :func:`score_pairs` before the pool starts).
+_AGENTS: dict[str, Any] = {}
+
+
+def _score_pair(name: str, tier: str, episodes: int | None, seed: int | None) -> Any:
+    from baselines.cli.score import score_tiers
+
+    return score_tiers(_AGENTS[name], [tier], episodes, seed)[tier]
+
+
+def score_pairs(
+    agents: dict[str, Any], tiers: list[str], args: argparse.Namespace
+) -> dict[str, dict[str, Any]]:
+    """``{agent: {tier: BenchmarkResult}}``, the (agent, tier) pairs shared out over
+    ``--workers`` forked processes (the models are loaded once, here; the results do not
+    depend on the split); one stderr line per agent as it completes."""
+    import multiprocessing
+    from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+
+    pairs = [(a, t) for a in agents for t in tiers]
+    pairs.sort(key=lambda p: not agents[p[0]].source.endswith(".zip"))  # the slow ones first
+    workers = min(args.workers or SUITE_WORKERS, len(pairs))
+    fork = "fork" in multiprocessing.get_all_start_methods()
+    _AGENTS.clear()
+    _AGENTS.update(agents)
+    left = {a: len(tiers) for a in agents}
+    got: dict[tuple[str, str], Any] = {}
+    t0 = time.perf_counter()
+    pool: Executor | None = None
+    if workers > 1 and fork:
+        pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork"))
+    try:
+        if pool is None:
+            done = ((p, _score_pair(*p, args.episodes, args.seed)) for p in pairs)
+        else:
+            futures = {pool.submit(_score_pair, *p, args.episodes, args.seed): p for p in pairs}
+            done = ((futures[f], f.result()) for f in as_completed(futures))
+        for pair, result in done:
+            got[pair] = result
+            left[pair[0]] -= 1
+            if not left[pair[0]] and not args.quiet:
+                print(f"  {pair[0]}: done at {time.perf_counter() - t0:.0f} s", file=sys.stderr,
+                      flush=True)  # fmt: skip
+    finally:
+        if pool is not None:
+            pool.shutdown(cancel_futures=True)
+        _AGENTS.clear()
+    return {a: {t: got[(a, t)] for t in tiers} for a in agents}
+
+
 def cmd_evaluate_suite(args: argparse.Namespace) -> None:
     """The main job: the shipped agents on the suite (module docstring)."""
     import datetime
@@ -128,7 +181,7 @@ def cmd_evaluate_suite(args: argparse.Namespace) -> None:
     from auv_gym.benchmark import SUITE_VERSION
 
     from auv_gym.io import write_json_atomic, write_text_atomic
-    from baselines.cli.score import parse_tiers, score_tiers
+    from baselines.cli.score import parse_tiers
 
     t0 = time.perf_counter()
     reject_full_only(args)
@@ -142,12 +195,7 @@ def cmd_evaluate_suite(args: argparse.Namespace) -> None:
         _torch_threads(args.torch_threads)
     print(f"suite {SUITE_VERSION}: {', '.join(agents)} on {', '.join(tiers)}, against the "
           "shipped references (no oracle solve; --full for the full evaluation)", flush=True)  # fmt: skip
-    results: dict[str, dict[str, Any]] = {}
-    for name, policy in agents.items():
-        t = time.perf_counter()
-        results[name] = score_tiers(policy, tiers, args.episodes, args.seed)
-        if not args.quiet:
-            print(f"  {name}: {time.perf_counter() - t:.0f} s", file=sys.stderr, flush=True)
+    results = score_pairs(agents, tiers, args)
     wall = time.perf_counter() - t0
     doc = {"suite_version": SUITE_VERSION, "command": shlex.join(["auv-gym", *args.argv]),
            "date": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
@@ -166,6 +214,8 @@ def cmd_evaluate_suite(args: argparse.Namespace) -> None:
 
 def cmd_evaluate(args: argparse.Namespace) -> None:
     """``auv-gym evaluate``: the suite by default, the full evaluation with ``--full``."""
+    if args.full and args.workers is not None:
+        raise UsageError("--workers is an option of the suite (auv-gym evaluate without --full)")
     if not args.full:
         cmd_evaluate_suite(args)
         return
