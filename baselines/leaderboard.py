@@ -9,7 +9,7 @@ with exactly the fields of :data:`FIELDS`:
   (the leg-efficiency track): finite numbers, ``low <= high``;
 - ``seeds``: the training seeds of the agent's model(s) (``[]`` for an untrained law);
 - ``command``: the ``auv-gym score`` line that produced it, on the whole suite (no
-  ``--episodes`` or ``--seed``); ``date``: ``YYYY-MM-DD``.
+  ``--episodes`` or ``--seed``; ``--out`` and ``--force`` left out); ``date``: ``YYYY-MM-DD``.
 
 :func:`entries_from_results` turns the ``--out`` file of ``auv-gym score`` into entries;
 :func:`render` writes the Markdown (one table per tier, ranked by score). The command is
@@ -22,6 +22,7 @@ from __future__ import annotations
 import json
 import math
 import re
+import shlex
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
@@ -121,6 +122,21 @@ def entry_name(entry: Mapping[str, Any]) -> str:
     return f"{_SLUG.sub('-', entry['agent']).strip('-.') or 'agent'}.{entry['tier']}.json"
 
 
+def scoring_command(command: str) -> str:
+    """``command`` without the options that do not change the scores (``--out FILE``,
+    ``--force``, ``--torch-threads N``)."""
+    words, out = shlex.split(command), []
+    skip = False
+    for w in words:
+        if skip:
+            skip = False
+        elif w in ("--out", "--torch-threads"):
+            skip = True
+        elif w != "--force" and not w.startswith(("--out=", "--torch-threads=")):
+            out.append(w)
+    return shlex.join(out)
+
+
 def entries_from_results(
     doc: Mapping[str, Any], agent: str | None = None, seeds: Iterable[int] | None = None
 ) -> list[dict[str, Any]]:
@@ -135,7 +151,8 @@ def entries_from_results(
             raw = {"agent": name, "suite_version": doc["suite_version"], "tier": tier,
                    "score": r["score"], "ci": list(r["ci"]), "leg_score": r["leg_score"],
                    "leg_ci": list(r["leg_ci"]), "seeds": seed_list,
-                   "command": doc["command"], "date": str(doc["date"])[:10]}  # fmt: skip
+                   "command": scoring_command(doc["command"]),
+                   "date": str(doc["date"])[:10]}  # fmt: skip
             out.append(validate_entry(raw, f"{name} on {tier}"))
     except (KeyError, TypeError, AttributeError) as exc:
         raise ValueError(f"not the results of auv-gym score --out (no field {exc})") from exc

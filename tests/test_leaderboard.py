@@ -120,7 +120,7 @@ def test_entries_from_score_results_and_the_command(tmp_path: Path) -> None:
     (entry,) = entries_from_results(doc, agent="PPO-x")
     assert entry == validate_entry(_entry(
         agent="PPO-x", tier="calm", score=0.25, ci=[0.0, 0.5], leg_score=0.1, leg_ci=[0.0, 0.2],
-        seeds=[4], command=doc["command"], date="2026-12-21"))  # fmt: skip
+        seeds=[4], command="auv-gym score ppo_x.zip --tier all", date="2026-12-21"))  # fmt: skip
     broken = copy.deepcopy(doc)
     del broken["results"]["calm"]["leg_ci"]
     with pytest.raises(ValueError, match="not the results of auv-gym score"):
