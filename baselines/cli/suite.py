@@ -185,10 +185,10 @@ def cmd_evaluate_suite(args: argparse.Namespace) -> None:
 
     t0 = time.perf_counter()
     reject_full_only(args)
-    out = check_out_dir(args.out or DEFAULT_SUITE_DIR)
+    out = check_out_dir(DEFAULT_SUITE_DIR if args.out is None else args.out)
     _check_suite_out(out, args.force)
     tiers = parse_tiers(args.settings, "--settings")
-    agents = suite_agents(args.agents or SUITE_AGENTS, args.models_dir)
+    agents = suite_agents(SUITE_AGENTS if args.agents is None else args.agents, args.models_dir)
     if any(p.source.endswith(".zip") for p in agents.values()):
         from baselines.cli.commands import _torch_threads
 
