@@ -58,13 +58,21 @@ def reject_full_only(args: argparse.Namespace) -> None:
         )
 
 
-def suite_agents(names: str, models_dir: str | None) -> dict[str, Any]:
-    """``{name: LoadedPolicy}`` of ``--agents`` (HJB, heading-law, PPO-<name>, PPO-*, .zip)."""
+def suite_agents(names: str | None, models_dir: str | None) -> dict[str, Any]:
+    """``{name: LoadedPolicy}`` of ``--agents`` (HJB, heading-law, PPO-<name>, PPO-*, .zip;
+    ``None``: :data:`SUITE_AGENTS`, without the models on a core install, with a note)."""
+    import importlib.util
+
     from baselines.cli.evaluate import agent_paths
     from baselines.cli.score import load_policy, load_zip
 
+    paths = agent_paths(SUITE_AGENTS if names is None else names, models_dir)
+    if names is None and importlib.util.find_spec("stable_baselines3") is None:
+        paths = {n: p for n, p in paths.items() if p is None}
+        print("the shipped PPO models need stable-baselines3: pip install 'auv_gym[learn]'",
+              file=sys.stderr)  # fmt: skip
     out = {}
-    for name, path in agent_paths(names, models_dir).items():
+    for name, path in paths.items():
         if path is None and name.lower() not in ("hjb", "heading-law"):
             raise UsageError(
                 f"--agents: {name} needs the full evaluation (--full); the suite scores "
@@ -188,7 +196,7 @@ def cmd_evaluate_suite(args: argparse.Namespace) -> None:
     out = check_out_dir(DEFAULT_SUITE_DIR if args.out is None else args.out)
     _check_suite_out(out, args.force)
     tiers = parse_tiers(args.settings, "--settings")
-    agents = suite_agents(SUITE_AGENTS if args.agents is None else args.agents, args.models_dir)
+    agents = suite_agents(args.agents, args.models_dir)
     if any(p.source.endswith(".zip") for p in agents.values()):
         from baselines.cli.commands import _torch_threads
 
