@@ -223,7 +223,8 @@ def test_scoring_a_callable_from_the_command_line_needs_no_torch(
     policy_file: Path, tmp_path: Path
 ) -> None:
     """On the core install: the CLI scores a callable with torch, SB3, numba, matplotlib
-    blocked, and a model zip is one line naming the learn extra."""
+    blocked, a model zip is one line naming the learn extra, and the main job scores the
+    laws and says why the models are left out."""
     from test_core_install import run_blocked
 
     out = run_blocked(
@@ -239,8 +240,13 @@ def test_scoring_a_callable_from_the_command_line_needs_no_torch(
                 main(["score", "{MODELS / "ppo_paper.zip"}", "--tier", "calm"])
             except SystemExit as exc:
                 code = exc.code
-        print(json.dumps({{"lines": buf.getvalue().splitlines(), "code": code,
-                          "err": err.getvalue().splitlines(),
+        note = io.StringIO()
+        with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(note):
+            main(["evaluate", "--settings", "calm", "--episodes", "2", "--quiet",
+                  "--out", "{tmp_path / "suite"}"])
+        rows = open("{tmp_path / "suite" / "suite.csv"}").read().splitlines()
+        print(json.dumps({{"lines": buf.getvalue().splitlines(), "code": code, "rows": rows,
+                          "err": err.getvalue().splitlines(), "note": note.getvalue(),
                           "torch": "torch" in sys.modules}}))
         """,
         tmp_path,
@@ -248,3 +254,6 @@ def test_scoring_a_callable_from_the_command_line_needs_no_torch(
     assert len(out["lines"]) == 1 and str(out["lines"][0]).startswith("calm: score ")
     assert out["code"] == 2 and len(out["err"]) == 1 and "learn" in str(out["err"][0])
     assert out["torch"] is False
+    # The main job without the learn extra: the two laws, the models left out with a note.
+    assert [r.split(",")[0] for r in out["rows"]] == ["agent", "HJB", "heading-law"]
+    assert "learn" in str(out["note"]) and len(str(out["note"]).splitlines()) == 1

@@ -67,7 +67,11 @@ def suite_agents(names: str | None, models_dir: str | None) -> dict[str, Any]:
     from baselines.cli.score import load_policy, load_zip
 
     paths = agent_paths(SUITE_AGENTS if names is None else names, models_dir)
-    if names is None and importlib.util.find_spec("stable_baselines3") is None:
+    try:
+        has_sb3 = importlib.util.find_spec("stable_baselines3") is not None
+    except ImportError:
+        has_sb3 = False
+    if names is None and not has_sb3:
         paths = {n: p for n, p in paths.items() if p is None}
         print("the shipped PPO models need stable-baselines3: pip install 'auv_gym[learn]'",
               file=sys.stderr)  # fmt: skip
