@@ -210,13 +210,17 @@ def test_evaluate_scores_agents_on_the_suite_and_needs_full_for_the_full_options
 
 
 def test_suite_info_names_every_tier(capsys: pytest.CaptureFixture[str]) -> None:
-    from auv_gym.benchmark import SUITE_VERSION, TIERS
+    from auv_gym.benchmark import SUITE_VERSION, TIERS, load_references, load_suite
 
     main(["suite", "info"])
     lines = capsys.readouterr().out.strip().splitlines()
     assert SUITE_VERSION in lines[0] and len(lines) == 1 + len(TIERS)
+    suite = load_suite()
     for tier, line in zip(TIERS, lines[1:], strict=True):
-        assert line.strip().startswith(f"{tier} (") and "checksum" in line
+        assert (
+            line.strip().startswith(f"{tier} (") and f"{len(suite.missions[tier])} missions" in line
+        )
+        assert line.endswith(f"references sha256 {load_references(tier).sha256[:16]}")
 
 
 def test_scoring_a_callable_from_the_command_line_needs_no_torch(
