@@ -78,8 +78,9 @@ def _score(argv: list[str], capsys: pytest.CaptureFixture[str]) -> dict[str, dic
 def test_a_module_callable_is_scored_on_every_tier_with_one_line_each(
     policy_file: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    from auv_gym.benchmark import TIERS, evaluate
     from my_policies import pursuit  # type: ignore[import-not-found]
+
+    from auv_gym.benchmark import TIERS, evaluate
 
     got = _score(["my_policies:pursuit", "--tier", "all"], capsys)
     assert list(got) == list(TIERS)  # four lines, in the suite's order
@@ -106,8 +107,9 @@ def test_the_blind_law_as_a_file_callable_scores_zero(
 def test_an_sb3_zip_takes_its_observation_from_its_training_record(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    from auv_gym.benchmark import evaluate
     from stable_baselines3 import PPO
+
+    from auv_gym.benchmark import evaluate
 
     out = tmp_path / "res.json"
     got = _score([str(MODELS / "ppo_extended.zip"), "--tier", "currents", "--out", str(out)],

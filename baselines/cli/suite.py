@@ -191,7 +191,6 @@ def cmd_evaluate_suite(args: argparse.Namespace) -> None:
     import datetime
 
     from auv_gym.benchmark import SUITE_VERSION
-
     from auv_gym.io import write_json_atomic, write_text_atomic
     from baselines.cli.score import parse_tiers
 
