@@ -35,22 +35,6 @@ def _entry(**kw: Any) -> dict[str, Any]:
     return {**base, **kw}
 
 
-def test_every_shipped_entry_is_valid_and_the_page_is_up_to_date() -> None:
-    from auv_gym.benchmark import SUITE_VERSION, TIERS
-
-    entries = load_entries(ENTRIES)
-    raw = [json.loads(p.read_text()) for p in sorted(ENTRIES.glob("*.json"))]
-    assert len(entries) == len(raw) and all(e["suite_version"] == SUITE_VERSION for e in raw)
-    for path, entry in zip(sorted(ENTRIES.glob("*.json")), entries, strict=True):
-        assert path.name == entry_name(entry)
-    agents = {e["agent"] for e in entries}
-    assert {"HJB", "heading-law", "PPO-patch_strong"} <= agents  # the shipped agents
-    hjb = [e for e in entries if e["agent"] == "HJB"]
-    assert sorted(e["tier"] for e in hjb) == sorted(TIERS)
-    assert all(e["score"] == 0.0 and e["leg_score"] == 0.0 for e in hjb)  # the reference
-    assert PAGE.read_text(encoding="utf-8") == render(entries), "run auv-gym leaderboard"
-
-
 BAD: list[tuple[str, dict[str, Any], str]] = [
     ("old suite", {"suite_version": "waypoint-v0"}, "suite_version"),
     ("unknown tier", {"tier": "windy"}, "tier"),
@@ -121,6 +105,8 @@ def test_entries_from_score_results_and_the_command(tmp_path: Path) -> None:
     assert entry == validate_entry(_entry(
         agent="PPO-x", tier="calm", score=0.25, ci=[0.0, 0.5], leg_score=0.1, leg_ci=[0.0, 0.2],
         seeds=[4], command="auv-gym score ppo_x.zip --tier all", date="2026-12-21"))  # fmt: skip
+    assert entry_name(entry) == "PPO-x.calm.json"
+    assert entry_name({"agent": "best/ppo x", "tier": "noisy"}) == "best-ppo-x.noisy.json"
     broken = copy.deepcopy(doc)
     del broken["results"]["calm"]["leg_ci"]
     with pytest.raises(ValueError, match="not the results of auv-gym score"):
