@@ -22,8 +22,8 @@ from baselines.cli.args import UsageError
 from baselines.cli.evaluate import agent_paths
 
 REPO = Path(__file__).resolve().parent.parent
-#: A cheap evaluation: the blind HJB on one random mission, one episode, no figures.
-EVALUATE = ["evaluate", "--agents", "HJB", "--max-sa", "0", "--random", "1", "--episodes", "1",
+#: A cheap full evaluation: the blind HJB on one random mission, one episode, no figures.
+EVALUATE = ["evaluate", "--full", "--agents", "HJB", "--max-sa", "0", "--random", "1", "--episodes", "1",
             "--settings", "a", "--no-figures", "--quiet"]  # fmt: skip
 
 
