@@ -109,7 +109,7 @@ def _plan_overlap_race(root: Path) -> None:
 
 def _evaluate_race(root: Path) -> None:
     d = _fresh(root, "evaluate")
-    argv = ["evaluate", "--agents", "HJB", "--max-sa", "0", "--random", "1", "--episodes", "1",
+    argv = ["evaluate", "--full", "--agents", "HJB", "--max-sa", "0", "--random", "1", "--episodes", "1",
             "--settings", "a", "--no-figures", "--quiet", "--out", "rep"]  # fmt: skip
     res = _together([[*argv, "--seed", str(s)] for s in (0, 1)], d)
     _one_wins(res, "two evaluates into one --out")
