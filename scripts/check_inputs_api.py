@@ -325,5 +325,71 @@ def _misc_cases() -> list[Case]:
     return out
 
 
+def _simulate(**kw: Any) -> Callable[[], None]:
+    def run() -> None:
+        from auv_gym.hjb import HJBConfig, solve_hjb
+        from auv_gym.hjb.simulate import simulate_feedback
+
+        args: dict[str, Any] = {"r0": 1.0, "phi0": 0.0, "n_episodes": 2, "dt": 0.1,
+                                "rng": np.random.default_rng(0), **kw}  # fmt: skip
+        sol = solve_hjb(HJBConfig(n_r=10, n_phi=8))
+        simulate_feedback(sol, args.pop("r0"), args.pop("phi0"), **args)
+
+    return run
+
+
+def _peaks(**kw: Any) -> Callable[[], None]:
+    def run() -> None:
+        from auv_gym.fields import random_peaks_field
+
+        random_peaks_field(np.random.default_rng(0), **kw)
+
+    return run
+
+
+def _caps_cases() -> list[Case]:
+    sims = [
+        ("r0", -0.5),
+        ("sigma", -0.1),
+        ("max_time", 0.0),
+        ("phi0", "1"),
+        ("rng", 3),
+        ("n_episodes", 10**11),
+        ("max_time", 1e12),
+    ]
+    peaks = [
+        ("resolution", 1e-7),
+        ("resolution", 0.0),
+        ("n_peaks", 10**10),
+        ("margin", 4.5),
+        ("heights", (2.0, 1.0)),
+        ("box", (0.0, 8.0, 8.0, 0.0)),
+    ]
+    out = [
+        Case(
+            "api-simulate",
+            f"simulate_feedback {k}={v!r}",
+            REFUSE,
+            (k.split("_")[0],),
+            _simulate(**{k: v}),
+        )
+        for k, v in sims
+    ]
+    out += [
+        Case("api-fields", f"random_peaks_field {k}={v!r}", REFUSE, (k,), _peaks(**{k: v}))
+        for k, v in peaks
+    ]
+    out.append(
+        Case(
+            "api-simulate",
+            "simulate_feedback NumPy scalars",
+            ACCEPT,
+            (),
+            _simulate(r0=np.float32(1.0), dt=np.float16(0.1), n_episodes=np.uint8(2)),
+        )
+    )
+    return out  # fmt: skip
+
+
 def api_cases() -> list[Case]:
-    return [*_planning_cases(), *_hjb_cases(), *_coercion_cases(), *_misc_cases()]
+    return [*_planning_cases(), *_hjb_cases(), *_coercion_cases(), *_misc_cases(), *_caps_cases()]

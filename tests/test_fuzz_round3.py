@@ -104,3 +104,90 @@ def test_an_edited_header_of_a_report_trajectories_file_is_refused(
     same.write_bytes(_zip(_members(good.read_bytes())))
     for key, track in _load_tracks(same)[0].items():
         np.testing.assert_array_equal(track, tracks[key])
+
+
+@pytest.fixture(scope="module")
+def small_solution() -> Any:
+    from auv_gym.hjb import HJBConfig, solve_hjb
+
+    return solve_hjb(HJBConfig(n_r=10, n_phi=8))
+
+
+SIM_BAD = [
+    ("r0", -1.0), ("r0", np.nan), ("phi0", "0.3"), ("phi0", np.inf), ("max_time", -1.0),
+    ("max_time", np.inf), ("sigma", -0.05), ("sigma", np.nan), ("rng", 0),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize(("name", "value"), SIM_BAD)
+def test_simulate_feedback_refuses_bad_arguments_naming_them(
+    small_solution: Any, name: str, value: Any
+) -> None:
+    """Before: r0 = -1, sigma = -0.05, max_time = -1 and phi0 = '0.3' ran and returned
+    numbers (max_time = -1: zero cost, nothing reached); max_time = inf was an
+    OverflowError, rng = 0 an AttributeError, sigma = NaN blamed 'r and phi'."""
+    from auv_gym.hjb.simulate import simulate_feedback
+
+    args: dict[str, Any] = {"r0": 1.0, "phi0": 0.0, "n_episodes": 3, "dt": 0.1,
+                            "rng": np.random.default_rng(0)}  # fmt: skip
+    args[name] = value
+    with pytest.raises(ValueError, match=name):
+        simulate_feedback(small_solution, args.pop("r0"), args.pop("phi0"), **args)
+
+
+def test_simulate_feedback_caps_memory_and_steps_before_allocating(small_solution: Any) -> None:
+    """Before: n_episodes = 10**10 was a MemoryError (or swapping), max_time / dt = 1e18
+    steps ran forever."""
+    import tracemalloc
+
+    from auv_gym.hjb.simulate import simulate_feedback
+
+    rng = np.random.default_rng(0)
+    tracemalloc.start()
+    try:
+        with pytest.raises(ValueError, match="n_episodes.*GiB"):
+            simulate_feedback(small_solution, 1.0, 0.0, n_episodes=10**10, dt=0.1, rng=rng)
+        with pytest.raises(ValueError, match="max_time / dt"):
+            simulate_feedback(small_solution, 1.0, 0.0, n_episodes=2, dt=1e-9, rng=rng,
+                              max_time=1e9)  # fmt: skip
+        assert tracemalloc.get_traced_memory()[1] < 2**20
+    finally:
+        tracemalloc.stop()
+    out = simulate_feedback(small_solution, np.float32(1.0), np.int64(0), n_episodes=np.int64(3),
+                            dt=np.float32(0.1), rng=rng, max_time=np.int64(30))  # fmt: skip
+    assert out.cost.shape == (3,) and np.all(out.cost > 0)
+
+
+PEAKS_BAD = [
+    ("resolution", 0.0), ("resolution", -0.1), ("resolution", 1e-6), ("n_peaks", 0),
+    ("n_peaks", 10**9), ("sigma", -1.0), ("heights", (1.0, 0.5)), ("margin", 5.0),
+    ("box", (8.0, 0.0, 0.0, 8.0)), ("box", (0.0, np.nan, 0.0, 8.0)), ("min_separation", -1.0),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize(("name", "value"), PEAKS_BAD)
+def test_random_peaks_field_refuses_bad_arguments_before_allocating(name: str, value: Any) -> None:
+    """Before: resolution 0 was a ZeroDivisionError, 1e-6 and n_peaks = 10**9 a
+    MemoryError; margin 5 (wider than half the box) placed peaks outside the box, reversed
+    heights and a negative min_separation were used as given."""
+    import tracemalloc
+
+    from auv_gym.fields import random_peaks_field
+
+    tracemalloc.start()
+    try:
+        with pytest.raises(ValueError, match=name):
+            random_peaks_field(np.random.default_rng(0), **{name: value})
+        assert tracemalloc.get_traced_memory()[1] < 2**22
+    finally:
+        tracemalloc.stop()
+
+
+def test_from_gaussians_and_the_planner_cap_their_arrays_before_allocating() -> None:
+    from auv_gym.planning import plan_waypoints
+
+    axis = np.linspace(0.0, 1.0, 20_000)
+    with pytest.raises(ValueError, match="lon, lat, centers.*GiB"):
+        UncertaintyField.from_gaussians(axis, axis, [[0.5, 0.5]] * 10, [1.0] * 10, [0.1] * 10)
+    with pytest.raises(ValueError, match=r"n must be an integer \[2, 100000\]"):
+        plan_waypoints(UncertaintyField.default(), n=10**9, method="greedy", seed=0)

@@ -20,12 +20,16 @@ from numpy.typing import ArrayLike, NDArray
 
 from auv_gym.fields.grid import as_axis, inside_box, scalar_lookup, vector_lookup
 from auv_gym.fields.loaders import read_field_netcdf, read_field_npz, write_field_npz
+from auv_gym.validation import check_memory
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
 
 #: File name, inside ``auv_gym/data``, of the shipped default field.
 DEFAULT_FIELD_FILE = "default_field.npz"
+#: Largest working memory of :meth:`UncertaintyField.from_gaussians` (and so of
+#: :func:`~auv_gym.fields.random_peaks_field`), checked before it is allocated.
+MAX_FIELD_BYTES = 2 * 2**30
 
 
 class UncertaintyField:
@@ -300,7 +304,11 @@ class UncertaintyField:
             )
         if np.any(s <= 0):
             raise ValueError("sigmas must be > 0")
-        x, y = np.meshgrid(as_axis("lon", lon), as_axis("lat", lat))
+        lon, lat = as_axis("lon", lon), as_axis("lat", lat)
+        nodes, k = lon.size * lat.size, c.shape[0]
+        check_memory("lon, lat, centers", 8.0 * nodes * (2 * k + 4), MAX_FIELD_BYTES,
+                     f"{lat.size} x {lon.size} nodes x ({k} peaks x 2 + 4) float64")  # fmt: skip
+        x, y = np.meshgrid(lon, lat)
         d2 = (x[..., None] - c[:, 0]) ** 2 + (y[..., None] - c[:, 1]) ** 2
         vals = background + np.sum(h * np.exp(-d2 / (2.0 * s**2)), axis=-1)
         meta = {"centers": c.tolist(), "heights": h.tolist(), "sigmas": s.tolist()}

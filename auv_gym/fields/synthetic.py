@@ -3,11 +3,14 @@ random multi-peak benchmark fields."""
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
-from auv_gym.fields.field import BoolArray, FloatArray, UncertaintyField
+from auv_gym.fields.field import MAX_FIELD_BYTES, BoolArray, FloatArray, UncertaintyField
+from auv_gym.validation import as_real, check_int, check_memory, check_range
 
 #: Provenance defaults of the shipped synthetic field (``scripts/make_default_field.py``).
 CALIFORNIA_BOX = (-126.0, -121.0, 34.0, 40.0)
@@ -131,7 +134,10 @@ def random_peaks_field(
     """
     if not isinstance(rng, np.random.Generator):
         raise ValueError("rng must be a numpy.random.Generator")
-    lo0, lo1, la0, la1 = box
+    lo0, lo1, la0, la1, n_peaks, margin, resolution = _check_peaks(box, n_peaks, margin, resolution)
+    sigma = check_range("sigma", sigma, 0.0, None, lo_open=True)
+    min_separation = check_range("min_separation", min_separation, 0.0, None)
+    heights = _check_heights(heights)
     for _ in range(10_000):
         c = rng.uniform(
             [lo0 + margin, la0 + margin], [lo1 - margin, la1 - margin], size=(n_peaks, 2)
@@ -147,3 +153,34 @@ def random_peaks_field(
     return UncertaintyField.from_gaussians(
         lon, lat, c, h, np.full(n_peaks, sigma), name="random-peaks"
     )
+
+
+def _check_peaks(
+    box: Any, n_peaks: Any, margin: Any, resolution: Any
+) -> tuple[float, float, float, float, int, float, float]:
+    """``box`` (lon0 < lon1, lat0 < lat1, finite), ``n_peaks >= 1``, ``margin`` in
+    ``[0, half the box's narrower side)`` and ``resolution > 0`` with a grid small enough
+    for :data:`MAX_FIELD_BYTES` (checked before any axis is built)."""
+    try:
+        lo0, lo1, la0, la1 = (as_real("box", v) for v in box)
+    except (TypeError, ValueError):
+        raise ValueError(f"box must be 4 reals (lon0, lon1, lat0, lat1); got {box!r}") from None
+    if not (all(map(math.isfinite, (lo0, lo1, la0, la1))) and lo0 < lo1 and la0 < la1):
+        raise ValueError(f"box must be finite with lon0 < lon1 and lat0 < lat1; got {box!r}")
+    n_peaks = check_int("n_peaks", n_peaks, 1)
+    margin = check_range("margin", margin, 0.0, min(lo1 - lo0, la1 - la0) / 2, hi_open=True)
+    resolution = check_range("resolution", resolution, 0.0, None, lo_open=True)
+    nx, ny = ((hi - lo) / resolution + 1.5 for lo, hi in ((lo0, lo1), (la0, la1)))
+    check_memory("resolution, box, n_peaks", 8.0 * nx * ny * (2 * n_peaks + 4),
+                 MAX_FIELD_BYTES, f"{ny:.3g} x {nx:.3g} nodes x ({n_peaks} peaks x 2 + 4) float64")  # fmt: skip
+    return lo0, lo1, la0, la1, n_peaks, margin, resolution
+
+
+def _check_heights(heights: Any) -> tuple[float, float]:
+    try:
+        lo, hi = (as_real("heights", v) for v in heights)
+    except (TypeError, ValueError):
+        raise ValueError(f"heights must be 2 reals (low, high); got {heights!r}") from None
+    if not (math.isfinite(lo) and math.isfinite(hi) and 0.0 <= lo <= hi):
+        raise ValueError(f"heights must be finite with 0 <= low <= high; got {heights!r}")
+    return lo, hi

@@ -15,7 +15,14 @@ import numpy as np
 
 from auv_gym.dynamics import euler_maruyama_step, relative_coordinates
 from auv_gym.hjb.solution import HJBSolution
-from auv_gym.validation import check_int, check_range
+from auv_gym.validation import check_int, check_memory, check_range
+
+#: Working memory of one episode in :func:`simulate_feedback` (state, noise, temporaries).
+EPISODE_BYTES = 256
+#: Largest working memory :func:`simulate_feedback` allocates.
+MAX_ROLLOUT_BYTES = 2 * 2**30
+#: Most time steps of one :func:`simulate_feedback` call (``ceil(max_time / dt)``).
+MAX_STEPS = 10**7
 
 
 class FeedbackRollouts(NamedTuple):
@@ -60,11 +67,26 @@ def simulate_feedback(
     ``(1 + epsilon u^2) dt`` to the cost and makes one Euler–Maruyama step; an episode ends
     after the step that brings ``r <= delta`` (reached) or ``r >= r_max`` (lost, plus
     ``boundary_penalty``), as in ``AUVWaypoint-v0``. ``sigma`` defaults to the solution's.
+
+    ``r0 > 0``, ``phi0``, ``dt > 0``, ``max_time > 0`` and ``sigma >= 0`` are finite reals
+    (NumPy scalars included); ``n_episodes`` is capped by :data:`MAX_ROLLOUT_BYTES` and
+    ``max_time / dt`` by :data:`MAX_STEPS`, both before anything is allocated. Bad values
+    raise ``ValueError`` naming the argument.
     """
     cfg = solution.config
-    sig = cfg.sigma if sigma is None else sigma
+    r0, phi0 = check_range("r0", r0, 0.0, None, lo_open=True), check_range("phi0", phi0)
     dt = check_range("dt", dt, 0.0, None, lo_open=True)
+    max_time = check_range("max_time", max_time, 0.0, None, lo_open=True)
+    sig = cfg.sigma if sigma is None else check_range("sigma", sigma, 0.0, None)
+    if not isinstance(rng, np.random.Generator):
+        raise ValueError(f"rng must be a numpy.random.Generator; got {type(rng).__name__}")
     n = n_episodes = check_int("n_episodes", n_episodes, 1)
+    check_memory("n_episodes", EPISODE_BYTES * n, MAX_ROLLOUT_BYTES,
+                 f"{n} episodes x {EPISODE_BYTES} bytes of state and noise")  # fmt: skip
+    if math.ceil(max_time / dt) > MAX_STEPS:
+        raise ValueError(
+            f"max_time / dt must be at most {MAX_STEPS:g} steps; got {max_time:g} / {dt:g}"
+        )
     x = np.zeros(n)
     y = np.zeros(n)
     theta = np.full(n, -float(phi0))

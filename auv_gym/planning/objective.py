@@ -30,6 +30,8 @@ FieldLike = UncertaintyField | Callable[[FloatArray], FloatArray]
 PAPER_N = 15
 PAPER_D_R = 0.3
 PAPER_V_R = 2.0
+#: Most waypoints a planner plans (``n``): checked before a path is allocated.
+MAX_WAYPOINTS = 100_000
 
 
 def as_points(name: str, waypoints: ArrayLike) -> FloatArray:
@@ -96,13 +98,13 @@ def check_problem(
 ) -> tuple[FloatArray, FloatArray]:
     """Validate ``n``, ``d_r``, ``v_r`` and the endpoints; return ``(start, end)`` as ``(2,)``.
 
-    Raises ``ValueError`` for bad values and for infeasible problems
+    Raises ``ValueError`` for bad values (``n`` in ``[2, MAX_WAYPOINTS]``) and for infeasible problems
     (``|end - start| >= (n - 1) V_R``: eq. 6 allows steps strictly shorter than ``V_R``).
     ``d_r``, ``v_r`` and the coordinates are bounded by
     :data:`~auv_gym.config.MAX_COORDINATE`, like every mission (a step longer than the
     largest mission could not be saved or flown).
     """
-    check_int("n", n, 2)
+    check_int("n", n, 2, MAX_WAYPOINTS)
     check_range("d_r", d_r, 0.0, MAX_COORDINATE)
     check_range("v_r", v_r, 0.0, MAX_COORDINATE, lo_open=True)
     s = np.asarray(start, dtype=np.float64).reshape(-1)
