@@ -27,6 +27,8 @@ from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
+from auv_gym.files import read_text
+
 #: The fields of an entry, in this order.
 FIELDS = ("agent", "suite_version", "tier", "score", "ci", "leg_score", "leg_ci", "seeds",
           "command", "date")  # fmt: skip
@@ -104,8 +106,9 @@ def load_entries(folder: str | Path = ENTRIES_DIR) -> list[dict[str, Any]]:
     entries: list[dict[str, Any]] = []
     seen: dict[tuple[str, str], str] = {}
     for path in sorted(Path(folder).glob("*.json")):
+        text = read_text(path)  # regular files only: a FIFO named *.json would block
         try:
-            data = json.loads(path.read_text(encoding="utf-8"))
+            data = json.loads(text)
         except ValueError as exc:
             raise ValueError(f"{path}: not valid JSON ({exc})") from exc
         entry = validate_entry(data, str(path))

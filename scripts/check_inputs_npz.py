@@ -239,6 +239,22 @@ def path_cases(fx: Fixtures) -> list[Case]:
 
     for label, bad in (("config a dict", {"n_r": 8}), ("config a str", "HJBConfig()")):
         out.append(Case("file-hjb-path", label, REFUSE, ("config",), lambda b=bad: with_config(b)))
+    return out + _entries_cases(fx.root / "special_entries")
+
+
+def _entries_cases(root: Path) -> list[Case]:
+    """Leaderboard entries folders holding a FIFO, a folder or a dangling link as *.json."""
+    from baselines.leaderboard import load_entries
+
+    out = []
+    for label, make in (("a FIFO", os.mkfifo), ("a folder", os.mkdir),
+                        ("a dangling symlink", lambda p: os.symlink(root / "nowhere", p))):  # fmt: skip
+        folder = root / label.replace(" ", "_")
+        folder.mkdir(parents=True)
+        make(folder / "entry.json")
+        out.append(Case("file-entries-path", f"leaderboard entries: {label} named entry.json",
+                        REFUSE, ("entry.json",), lambda f=folder: _no_hang(lambda: load_entries(f),
+                        f / "entry.json"), errors=(ValueError, OSError)))  # fmt: skip
     return out
 
 

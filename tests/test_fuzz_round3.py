@@ -191,3 +191,32 @@ def test_from_gaussians_and_the_planner_cap_their_arrays_before_allocating() -> 
         UncertaintyField.from_gaussians(axis, axis, [[0.5, 0.5]] * 10, [1.0] * 10, [0.1] * 10)
     with pytest.raises(ValueError, match=r"n must be an integer \[2, 100000\]"):
         plan_waypoints(UncertaintyField.default(), n=10**9, method="greedy", seed=0)
+
+
+def test_leaderboard_entries_refuse_a_fifo_without_blocking(tmp_path: Path) -> None:
+    """A FIFO named *.json in the entries folder blocked `auv-gym leaderboard` forever in
+    open() (load_entries read it with Path.read_text)."""
+    import os
+    import threading
+
+    from baselines.leaderboard import load_entries
+
+    fifo = tmp_path / "entry.json"
+    os.mkfifo(fifo)
+    box: dict[str, BaseException] = {}
+
+    def run() -> None:
+        try:
+            load_entries(tmp_path)
+        except BaseException as exc:  # noqa: BLE001 (reported below)
+            box["exc"] = exc
+
+    worker = threading.Thread(target=run, daemon=True)
+    worker.start()
+    worker.join(20.0)
+    if worker.is_alive():  # unblock the reader, then fail
+        os.close(os.open(fifo, os.O_WRONLY | os.O_NONBLOCK))
+        worker.join(5.0)
+        pytest.fail("load_entries blocked on a FIFO")
+    assert isinstance(box.get("exc"), ValueError), box
+    assert "entry.json" in str(box["exc"]) and "FIFO" in str(box["exc"])
