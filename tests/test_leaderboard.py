@@ -35,6 +35,22 @@ def _entry(**kw: Any) -> dict[str, Any]:
     return {**base, **kw}
 
 
+def test_every_shipped_entry_is_valid_and_the_page_is_up_to_date() -> None:
+    from auv_gym.benchmark import SUITE_VERSION, TIERS
+
+    entries = load_entries(ENTRIES)
+    raw = [json.loads(p.read_text()) for p in sorted(ENTRIES.glob("*.json"))]
+    assert len(entries) == len(raw) and all(e["suite_version"] == SUITE_VERSION for e in raw)
+    for path, entry in zip(sorted(ENTRIES.glob("*.json")), entries, strict=True):
+        assert path.name == entry_name(entry)
+    agents = {e["agent"] for e in entries}
+    assert {"HJB", "heading-law", "PPO-patch_strong"} <= agents  # the shipped agents
+    hjb = [e for e in entries if e["agent"] == "HJB"]
+    assert sorted(e["tier"] for e in hjb) == sorted(TIERS)
+    assert all(e["score"] == 0.0 and e["leg_score"] == 0.0 for e in hjb)  # the reference
+    assert PAGE.read_text(encoding="utf-8") == render(entries), "run auv-gym leaderboard"
+
+
 BAD: list[tuple[str, dict[str, Any], str]] = [
     ("old suite", {"suite_version": "waypoint-v0"}, "suite_version"),
     ("unknown tier", {"tier": "windy"}, "tier"),
