@@ -172,8 +172,11 @@ def exclusive_lock(target: str | os.PathLike[str], *, wait: bool = True) -> Iter
         _remove_empty(made)
         raise
     try:
-        os.ftruncate(fd, 0)
-        os.write(fd, f"host {host_tag()} pid {os.getpid()}\n".encode())
+        try:
+            os.ftruncate(fd, 0)
+            os.write(fd, f"host {host_tag()} pid {os.getpid()}\n".encode())
+        except OSError as exc:  # disk full, file-size limit: name the lock file
+            raise OSError(exc.errno, exc.strerror, str(lock)) from None
         yield lock
     finally:
         with contextlib.suppress(OSError):

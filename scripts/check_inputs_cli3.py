@@ -242,6 +242,9 @@ def os_error_cases(fixtures: Path) -> list[Case]:
                      fsize=600))  # fmt: skip
     out.append(_case(s, "plan under a 200 B file-size limit", plan({"--out": "{pm}"}), big,
                      setup=_plan_dir, fsize=200))  # fmt: skip
+    out.append(_case(s, "plan under a 0 B file-size limit (the lock file is named)",
+                     plan({"--out": "{pm}"}), ("manifest.json.lock",), setup=_plan_dir,
+                     fsize=0))  # fmt: skip
     return out
 
 

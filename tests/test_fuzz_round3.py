@@ -220,3 +220,24 @@ def test_leaderboard_entries_refuse_a_fifo_without_blocking(tmp_path: Path) -> N
         pytest.fail("load_entries blocked on a FIFO")
     assert isinstance(box.get("exc"), ValueError), box
     assert "entry.json" in str(box["exc"]) and "FIFO" in str(box["exc"])
+
+
+def test_a_lock_file_that_cannot_be_written_is_named_in_the_error(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Under a file-size limit (EFBIG) or a full disk, `auv-gym plan` said only
+    'error: File too large [EFBIG]': the holder record's os.write had no file name."""
+    import errno
+    import os
+
+    import auv_gym.files as files
+
+    def full(fd: int, data: bytes) -> int:
+        raise OSError(errno.EFBIG, os.strerror(errno.EFBIG))
+
+    monkeypatch.setattr(files.os, "write", full)
+    with pytest.raises(OSError) as info, files.exclusive_lock(tmp_path / "out" / "manifest.json"):
+        pass
+    assert info.value.errno == errno.EFBIG
+    assert info.value.filename == str(files.lock_path(tmp_path / "out" / "manifest.json"))
+    assert not (tmp_path / "out").exists()  # the folder it made is gone again
