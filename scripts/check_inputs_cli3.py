@@ -162,6 +162,8 @@ def aggregate_cases() -> list[Case]:
         ("--out ''", ["--table", "{good_csv}", "--out", ""], ("--out",), t),
         ("--out holding an aggregate, no --force", ["--table", "{good_csv}", "--out", "{agg}"], ("--force",), _with(t, _agg_out)),
         ("--blind nobody", ["--table", "{good_csv}", "--out", "{sb}/agg", "--blind", "nobody", *_AGG_OK], ("nobody",), t),
+        ("--reps 1e11 (TiB of resamples)", ["--table", "{good_csv}", "--out", "{sb}/agg", "--reps", "99999999999", "--no-plots"], ("reps",), t),
+        ("--profile-reps 5e9", ["--table", "{good_csv}", "--out", "{sb}/agg", "--profile-reps", "5000000000", "--no-plots"], ("profile_reps",), t),
     ]  # fmt: skip
     out = [_case("aggregate", n, ["aggregate", *a], names, setup=s) for n, a, names, s in bad]
     out.append(_case("aggregate", "valid tiny aggregate",

@@ -241,3 +241,25 @@ def test_a_lock_file_that_cannot_be_written_is_named_in_the_error(
     assert info.value.errno == errno.EFBIG
     assert info.value.filename == str(files.lock_path(tmp_path / "out" / "manifest.json"))
     assert not (tmp_path / "out").exists()  # the folder it made is gone again
+
+
+@pytest.mark.parametrize("flag", ["--reps", "--profile-reps"])
+def test_aggregate_refuses_a_bootstrap_too_large_to_allocate(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], flag: str
+) -> None:
+    """`auv-gym aggregate --reps 99999999999` was a numpy MemoryError traceback from inside
+    rliable ("Unable to allocate 2.91 TiB"; --profile-reps: 73.5 TiB)."""
+    from baselines.cli import main
+
+    rows = [f"b,{a},{s},m{m},{v + 0.1 * s}" for m in range(2) for a, v, seeds in
+            (("HJB", 0.0, (0,)), ("oracle", 1.0, (0,)), ("PPO", 0.4, (0, 1))) for s in seeds]  # fmt: skip
+    table = tmp_path / "t.csv"
+    table.write_text("setting,agent,seed,mission,score\n" + "\n".join(rows) + "\n")
+    argv = ["aggregate", "--table", str(table), "--out", str(tmp_path / "agg"), "--no-plots",
+            flag, "99999999999"]  # fmt: skip
+    with pytest.raises(SystemExit) as info:
+        main(argv)
+    err = [ln for ln in capsys.readouterr().err.splitlines() if ln.strip()]
+    assert info.value.code == 2 and len(err) == 1, err
+    assert flag[2:].replace("-", "_") in err[0] and "1000000" in err[0]
+    assert not (tmp_path / "agg").exists()

@@ -154,10 +154,15 @@ def default_taus(values: np.ndarray, n: int = 101) -> np.ndarray:
     return np.linspace(lo, hi, n)
 
 
+#: Most bootstrap resamples (``reps``, ``profile_reps``): rliable keeps every resample's
+#: estimates (``reps x 101`` floats per agent for a profile), so 1e11 asked for 73 TiB.
+MAX_REPS = 1_000_000
+
+
 def _check(reps: int, profile_reps: int, confidence: float) -> None:
     for name, v in (("reps", reps), ("profile_reps", profile_reps)):
-        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 10:
-            raise ValueError(f"{name} must be an integer >= 10; got {v!r}")
+        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or not 10 <= v <= MAX_REPS:
+            raise ValueError(f"{name} must be an integer in [10, {MAX_REPS}]; got {v!r}")
     if not (isinstance(confidence, float) and 0.5 <= confidence < 1.0):
         raise ValueError(f"confidence must be a float in [0.5, 1); got {confidence!r}")
 
