@@ -347,6 +347,26 @@ def _peaks(**kw: Any) -> Callable[[], None]:
     return run
 
 
+def _np_plan(method: str) -> Callable[[], None]:
+    def run() -> None:
+        import json
+        import tempfile
+
+        from auv_gym.fields import UncertaintyField
+        from auv_gym.planning import AnnealingSchedule, plan_waypoints
+
+        sched = AnnealingSchedule(t0=np.float64(10.0), cooling=np.float32(0.8),
+                                  max_attempts=np.int16(40))  # fmt: skip
+        m = plan_waypoints(UncertaintyField.default(), n=np.uint8(4), d_r=np.float64(0.2),
+                           v_r=np.float32(1.5), seed=np.uint16(2), schedule=sched, method=method,
+                           chains=np.int8(2), restarts=np.int64(2), within_bounds=np.bool_(True))  # fmt: skip
+        with tempfile.TemporaryDirectory() as d:
+            m.to_json(Path(d) / "m.json")
+            json.loads((Path(d) / "m.json").read_text())
+
+    return run
+
+
 def _caps_cases() -> list[Case]:
     sims = [
         ("r0", -0.5),
@@ -388,6 +408,9 @@ def _caps_cases() -> list[Case]:
             _simulate(r0=np.float32(1.0), dt=np.float16(0.1), n_episodes=np.uint8(2)),
         )
     )
+    for m in ("adaptive", "random"):
+        out.append(Case("api-plan", f"{m}: NumPy-scalar arguments, saved as JSON", ACCEPT, (),
+                        _np_plan(m)))  # fmt: skip
     return out  # fmt: skip
 
 

@@ -263,3 +263,28 @@ def test_aggregate_refuses_a_bootstrap_too_large_to_allocate(
     assert info.value.code == 2 and len(err) == 1, err
     assert flag[2:].replace("-", "_") in err[0] and "1000000" in err[0]
     assert not (tmp_path / "agg").exists()
+
+
+@pytest.mark.parametrize("method", ["paper", "adaptive", "greedy", "random"])
+def test_a_mission_planned_from_numpy_scalars_saves_as_json(tmp_path: Path, method: str) -> None:
+    """NumPy scalars were accepted but kept: AnnealingSchedule(t0=np.float32(50)) and
+    d_r/v_r/chains/restarts/allow_land as np types ended in Mission.to_dict(), so
+    Mission.to_json raised "TypeError: Object of type float32 is not JSON serializable"."""
+    import dataclasses
+    import json
+
+    from auv_gym.planning import AnnealingSchedule, Mission, plan_waypoints
+
+    base = dataclasses.asdict(AnnealingSchedule.short())
+    sched = AnnealingSchedule(**{**base, "t0": np.float32(50.0), "max_attempts": np.int64(50),
+                                 "max_successes": np.int64(5)})  # fmt: skip
+    assert type(sched.t0) is float and type(sched.max_attempts) is int
+    m = plan_waypoints(UncertaintyField.default(), n=np.int64(5), d_r=np.float32(0.3),
+                       v_r=np.float16(2), seed=np.int64(0), schedule=sched, method=method,
+                       chains=np.int64(2), restarts=np.int32(3), allow_land=np.bool_(True))  # fmt: skip
+    m.to_json(tmp_path / "m.json")
+    back = Mission.from_json(tmp_path / "m.json")
+    np.testing.assert_array_equal(back.waypoints, m.waypoints)
+    assert json.loads((tmp_path / "m.json").read_text())["v_r"] == 2.0
+    with pytest.raises(ValueError, match="allow_land"):
+        plan_waypoints(UncertaintyField.default(), n=5, seed=0, method=method, allow_land=1)

@@ -24,7 +24,7 @@ import numpy as np
 from auv_gym.config import MAX_COORDINATE
 from auv_gym.io import read_bytes, write_text_atomic
 from auv_gym.planning.objective import PAPER_D_R, PAPER_V_R, FloatArray
-from auv_gym.validation import check_int, check_range
+from auv_gym.validation import as_real, check_int, check_range
 
 #: Keys of a mission file: those of :meth:`Mission.to_dict` and the content digest.
 MISSION_KEYS = (
@@ -62,12 +62,17 @@ class AnnealingSchedule:
     step_std: float = 0.01
 
     def __post_init__(self) -> None:
-        check_range("t0", self.t0, 0.0, None, lo_open=True)
-        check_range("cooling", self.cooling, 0.0, 1.0, lo_open=True, hi_open=True)
-        check_range("t_min", self.t_min, 0.0, self.t0, lo_open=True)
-        check_int("max_attempts", self.max_attempts, 2)
-        check_int("max_successes", self.max_successes, 2)
-        check_range("step_std", self.step_std, 0.0, None, lo_open=True)
+        # Stored as the checked Python numbers (NumPy scalars in, plain JSON out).
+        checked = {
+            "t0": check_range("t0", self.t0, 0.0, None, lo_open=True),
+            "cooling": check_range("cooling", self.cooling, 0.0, 1.0, lo_open=True, hi_open=True),
+            "t_min": check_range("t_min", self.t_min, 0.0, self.t0, lo_open=True),
+            "max_attempts": check_int("max_attempts", self.max_attempts, 2),
+            "max_successes": check_int("max_successes", self.max_successes, 2),
+            "step_std": check_range("step_std", self.step_std, 0.0, None, lo_open=True),
+        }
+        for name, value in checked.items():
+            object.__setattr__(self, name, value)
 
     @classmethod
     def paper(cls) -> AnnealingSchedule:
@@ -145,6 +150,8 @@ class Mission:
             )
         wp.setflags(write=False)
         object.__setattr__(self, "waypoints", wp)
+        for name in ("d_r", "v_r", "total_reduction"):  # NumPy scalars in, plain JSON out
+            object.__setattr__(self, name, as_real(name, getattr(self, name)))
 
     @property
     def n(self) -> int:

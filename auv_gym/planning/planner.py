@@ -31,7 +31,7 @@ from auv_gym.planning.objective import (
     total_reduction,
 )
 from auv_gym.planning.reference import anneal_reference
-from auv_gym.validation import check_choice, check_int
+from auv_gym.validation import check_bool, check_choice, check_int
 
 Method = Literal["paper", "adaptive", "greedy", "random"]
 METHODS: tuple[str, ...] = ("paper", "adaptive", "greedy", "random")
@@ -251,8 +251,12 @@ def _problem(
         )
     if not isinstance(schedule, AnnealingSchedule):
         raise ValueError(f"schedule must be an AnnealingSchedule; got {type(schedule).__name__}")
-    check_int("chains", kw["chains"], 1)
-    check_int("restarts", kw["restarts"], 1)
+    # The checked values as Python numbers (NumPy scalars in, a JSON-ready mission out).
+    kw["n"], kw["d_r"], kw["v_r"] = int(kw["n"]), float(kw["d_r"]), float(kw["v_r"])
+    kw["chains"] = check_int("chains", kw["chains"], 1)
+    kw["restarts"] = check_int("restarts", kw["restarts"], 1)
+    for flag in ("within_bounds", "allow_land", "incremental", "progress"):
+        kw[flag] = check_bool(flag, kw[flag])
     return _Problem(field, s, e, method=method, schedule=schedule, seed=_resolve_seed(seed), **kw)
 
 
