@@ -414,5 +414,18 @@ def _caps_cases() -> list[Case]:
     return out  # fmt: skip
 
 
+def _benchmark_cases() -> list[Case]:
+    from auv_gym.benchmark.stats import mean_halfwidth
+
+    def ci(x: Any, c: float) -> Callable[[], Any]:
+        return lambda: mean_halfwidth(x, c)
+
+    return [
+        Case("api-stats", "mean_halfwidth confidence=1.5", REFUSE, ("confidence",), ci([1.0, 2.0], 1.5)),
+        Case("api-stats", "mean_halfwidth confidence=2.0", REFUSE, ("confidence",), ci(np.zeros(3), 2.0)),
+    ]  # fmt: skip
+
+
 def api_cases() -> list[Case]:
-    return [*_planning_cases(), *_hjb_cases(), *_coercion_cases(), *_misc_cases(), *_caps_cases()]
+    return [*_planning_cases(), *_hjb_cases(), *_coercion_cases(), *_misc_cases(), *_caps_cases(),
+            *_benchmark_cases()]  # fmt: skip

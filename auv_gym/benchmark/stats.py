@@ -14,6 +14,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from auv_gym.validation import check_range
+
 #: Two-sided confidence level of every interval.
 CONFIDENCE = 0.95
 
@@ -27,11 +29,17 @@ class MeanCI(NamedTuple):
     n: int
 
 
+def check_confidence(confidence: float) -> float:
+    """``confidence`` as a float in the open interval ``(0, 1)``; a ``ValueError`` naming
+    ``confidence`` and that range otherwise (outside it the quantile is NaN or infinite)."""
+    return check_range("confidence", confidence, 0, 1, lo_open=True, hi_open=True)
+
+
 def t_quantile(confidence: float, df: float) -> float:
     """Student t's ``(1 + confidence) / 2`` quantile with ``df`` degrees of freedom."""
     from scipy import stats
 
-    return float(stats.t.ppf(0.5 + confidence / 2, df))
+    return float(stats.t.ppf(0.5 + check_confidence(confidence) / 2, df))
 
 
 def mean_halfwidth(x: Sequence[float] | np.ndarray, confidence: float = CONFIDENCE) -> MeanCI:
@@ -39,6 +47,7 @@ def mean_halfwidth(x: Sequence[float] | np.ndarray, confidence: float = CONFIDEN
 
     ``n = 1`` gives an infinite half-width (no spread to estimate); ``n = 0`` NaN.
     """
+    confidence = check_confidence(confidence)
     a = np.asarray(x, dtype=np.float64)
     n = a.size
     if n == 0:
@@ -62,6 +71,7 @@ def stratified_halfwidth(
     95 % at ``n_m = 2``). With one stratum this is :func:`mean_halfwidth`. All strata with
     zero variance give a zero half-width; a stratum with one episode an infinite one.
     """
+    confidence = check_confidence(confidence)
     arrs = [np.asarray(g, dtype=np.float64) for g in groups if len(g)]
     if len(arrs) <= 1:
         return mean_halfwidth(arrs[0] if arrs else [], confidence)
