@@ -203,6 +203,8 @@ def special_file_cases(fixtures: Path) -> list[Case]:
          _fifo("spec.yml")),
         ("sweep --spec /dev/zero", list(cli("sweep", "", {"--spec": "/dev/zero"}, ()).argv),
          ("/dev/zero",), None),
+        ("leaderboard --add a FIFO", ["leaderboard", "--add", "{fifo}", "--agent", "x", "--entries",
+         "{sb}/E", "--out", "{sb}/lb.md"], ("r.json", "FIFO"), _fifo("r.json")),
     ]  # fmt: skip
     return [_case(s, n, a, names, setup=st) for n, a, names, st in rows]
 

@@ -390,3 +390,13 @@ def test_train_force_keeps_the_old_run_when_saving_fails_and_a_claimed_run_is_re
     new = tree()
     assert "eval/evaluations.npz" not in new and new["model.zip"] != old["model.zip"]
     assert json.loads(new["args.json"])["args"]["force"] is True
+
+
+def test_leaderboard_add_a_fifo_is_refused_in_one_line_instead_of_blocking(tmp_path: Path) -> None:
+    fifo = _fifo(tmp_path / "r.json")
+    args = ["leaderboard", "--add", str(fifo), "--agent", "x", "--entries",
+            str(tmp_path / "E"), "--out", str(tmp_path / "lb.md")]  # fmt: skip
+    res = _cli(args, tmp_path, timeout=60)
+    lines = [ln for ln in res.stderr.splitlines() if ln.strip()]
+    assert res.returncode == 2 and len(lines) == 1, res.stderr[-800:]
+    assert "r.json" in lines[0] and "FIFO" in lines[0], lines[0]

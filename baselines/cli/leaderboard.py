@@ -19,12 +19,13 @@ from baselines.cli.args import UsageError, check_out_dir
 
 
 def _add(args: argparse.Namespace, folder: Path) -> None:
+    from auv_gym.files import read_text
     from auv_gym.io import write_json_atomic
     from baselines.leaderboard import entries_from_results, entry_name
 
-    source = Path(args.add)
+    text = read_text(args.add)  # a FIFO or device: a ValueError naming it, not a hang
     try:
-        doc = json.loads(source.read_text(encoding="utf-8"))
+        doc = json.loads(text)
     except ValueError as exc:
         raise UsageError(f"--add {args.add!r}: not valid JSON ({exc})") from exc
     entries = entries_from_results(doc, args.agent, args.seeds)
