@@ -420,9 +420,21 @@ def _benchmark_cases() -> list[Case]:
     def ci(x: Any, c: float) -> Callable[[], Any]:
         return lambda: mean_halfwidth(x, c)
 
+    def score(tier: str, cost: float) -> Callable[[], Any]:
+        from auv_gym.benchmark import get_normalized_score
+
+        def run() -> None:
+            if not np.isfinite(get_normalized_score(tier, cost)):
+                raise Wrong(f"get_normalized_score({tier!r}, {cost!r}) is not finite")
+
+        return run
+
     return [
         Case("api-stats", "mean_halfwidth confidence=1.5", REFUSE, ("confidence",), ci([1.0, 2.0], 1.5)),
         Case("api-stats", "mean_halfwidth confidence=2.0", REFUSE, ("confidence",), ci(np.zeros(3), 2.0)),
+        Case("api-score", "get_normalized_score cost=-5.0", REFUSE, ("cost",), score("calm", -5.0)),
+        Case("api-score", "get_normalized_score cost=1e308", REFUSE, ("cost",), score("calm", 1e308)),
+        Case("api-score", "get_normalized_score tier letter 'a'", ACCEPT, (), score("a", 3.0)),
     ]  # fmt: skip
 
 

@@ -31,3 +31,36 @@ def test_a_confidence_inside_the_interval_gives_the_t_interval() -> None:
     want = stats.t.ppf(0.95, 2) * np.std(x, ddof=1) / math.sqrt(3)
     assert ci.half_width == pytest.approx(want)
     assert ci.half_width < mean_halfwidth(x, 0.95).half_width
+
+
+@pytest.mark.parametrize("cost", [-5.0, -1e-9, math.inf, -math.inf, math.nan, "3"])
+def test_an_impossible_cost_is_refused(cost: object) -> None:
+    # before: get_normalized_score("calm", -5.0) was 120.3 (a score above 100 from a cost < 0)
+    from auv_gym.benchmark import get_normalized_score
+
+    with pytest.raises(ValueError, match=r"cost .*\[0, inf\)"):
+        get_normalized_score("calm", cost)  # type: ignore[arg-type]
+
+
+def test_a_huge_finite_cost_is_refused_or_finite_never_minus_inf() -> None:
+    # before: get_normalized_score("calm", 1e308) was -inf, which breaks any mean downstream
+    from auv_gym.benchmark import get_normalized_score
+
+    with pytest.raises(ValueError, match=r"cost .*too large"):
+        get_normalized_score("calm", 1e308)
+    s = get_normalized_score("calm", 1e300)
+    assert math.isfinite(s) and s < -1e299
+    assert get_normalized_score("calm", 0.0) > 1.0 > get_normalized_score("calm", 1e3)
+
+
+@pytest.mark.parametrize("letter", ["a", "b", "c", "d"])
+def test_the_library_takes_the_tier_letters_the_cli_takes(letter: str) -> None:
+    # before: auv-gym score --tier a was the calm tier, get_normalized_score("a", ...) a ValueError
+    from auv_gym.benchmark import check_tier, get_normalized_score
+    from baselines.cli.score import parse_tiers
+
+    (name,) = parse_tiers(letter)
+    assert check_tier(letter) == name
+    assert get_normalized_score(letter, 3.0) == get_normalized_score(name, 3.0)
+    with pytest.raises(ValueError, match="tier"):
+        check_tier("e")

@@ -34,7 +34,7 @@ from auv_gym.benchmark.stats import ratio_ci, stratified_halfwidth
 from auv_gym.benchmark.suite import SUITE_VERSION, TRACKS, load_references, load_suite
 from auv_gym.benchmark.tiers import check_tier
 from auv_gym.config import OBS_MODES
-from auv_gym.validation import as_real, check_choice, check_int, describe
+from auv_gym.validation import check_choice, check_int, check_range
 
 #: The smallest denominator of the score, as a fraction of the blind law's mean cost.
 HEADROOM_FLOOR = 0.01
@@ -330,16 +330,19 @@ def get_normalized_score(tier: str, cost: float, track: str = "mission") -> floa
     references: ``(C_blind - cost) / max(C_blind - C_oracle, HEADROOM_FLOOR C_blind)``
     (0 at the blind law's mean, 1 at the oracle's where the headroom is not floored).
 
-    ``track``: ``"mission"`` (mean mission cost) or ``"leg"`` (mean leg cost).
+    ``track``: ``"mission"`` (mean mission cost) or ``"leg"`` (mean leg cost). ``cost``
+    must be finite and ``>= 0``; one so large that the score overflows is refused too.
     """
     tier = check_tier(tier)
     track = check_choice("track", track, TRACKS)
-    c = as_real("cost", cost)
-    if not math.isfinite(c):
-        raise ValueError(f"cost must be a finite number; got {describe(cost)}")
+    # a cost is a sum of (1 + eps u^2) dt > 0: a negative one would score above 1 silently
+    c = check_range("cost", cost, 0, None)
     refs = load_references(tier)
     names = list(refs.costs["blind"][track])
     b = refs.of("blind", track, names, 10**9)
     o = refs.of("oracle", track, names, 10**9)
     c_b, c_o = _mean(b), _mean(o)
-    return (c_b - c) / max(c_b - c_o, HEADROOM_FLOOR * abs(c_b))
+    score = (c_b - c) / max(c_b - c_o, HEADROOM_FLOOR * abs(c_b))
+    if not math.isfinite(score):  # a finite cost near the float limit overflows to -inf
+        raise ValueError(f"cost {c!r} is too large: its normalized score overflows to {score}")
+    return score

@@ -50,11 +50,12 @@ TIER_LABELS: MappingProxyType[str, str] = MappingProxyType({
 
 
 def check_tier(tier: Any) -> str:
-    """``tier`` as one of :data:`TIERS` (its Gymnasium id is accepted too); a
+    """``tier`` as one of :data:`TIERS` (its Gymnasium id or its letter a..d of
+    :data:`TIER_LETTERS`, as ``auv-gym score --tier`` takes, are accepted too); a
     ``ValueError`` naming ``tier`` and the allowed values otherwise."""
-    by_id = {v: k for k, v in TIER_IDS.items()}
-    if isinstance(tier, str) and tier in by_id:
-        return by_id[tier]
+    by_alias = {v: k for k, v in TIER_IDS.items()} | {v: k for k, v in TIER_LETTERS.items()}
+    if isinstance(tier, str) and tier in by_alias:
+        return by_alias[tier]
     return check_choice("tier", tier, TIERS)
 
 
