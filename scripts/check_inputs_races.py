@@ -119,9 +119,21 @@ def _evaluate_race(root: Path) -> None:
         raise Wrong(f"summary.json holds seed {seed}, but the run that exited 0 had {winner}")
 
 
+def _score_race(root: Path) -> None:
+    d = _fresh(root, "score")
+    argv = ["score", "heading-law", "--tier", "calm", "--out", "r.json"]
+    res = _together([[*argv, "--episodes", str(n)] for n in (1, 2, 3)], d)
+    _one_wins(res, "three scores into one --out")
+    command = json.loads((d / "r.json").read_text())["command"]
+    winner = [n for n, (rc, _) in zip((1, 2, 3), res, strict=True) if rc == 0]
+    if not command.endswith(f"--episodes {winner[0]}"):
+        raise Wrong(f"r.json holds {command!r}, but the run that exited 0 had --episodes {winner}")
+
+
 def race_cases(root: Path) -> list[Case]:
     cases = [("three aggregates into one --out", _aggregate_race),
              ("two trainings with one --run-name", _train_race),
              ("three overlapping plans into one folder", _plan_overlap_race),
-             ("two evaluates with different seeds into one --out", _evaluate_race)]  # fmt: skip
+             ("two evaluates with different seeds into one --out", _evaluate_race),
+             ("three scores into one --out", _score_race)]  # fmt: skip
     return [Case("cli-race", name, ACCEPT, run=lambda fn=fn: fn(root)) for name, fn in cases]

@@ -400,3 +400,56 @@ def test_leaderboard_add_a_fifo_is_refused_in_one_line_instead_of_blocking(tmp_p
     lines = [ln for ln in res.stderr.splitlines() if ln.strip()]
     assert res.returncode == 2 and len(lines) == 1, res.stderr[-800:]
     assert "r.json" in lines[0] and "FIFO" in lines[0], lines[0]
+
+
+def _race(
+    argvs: list[list[str]], monkeypatch: pytest.MonkeyPatch, module: Any, name: str
+) -> list[int]:
+    """Run ``argvs`` in threads that meet at a barrier once each has done ``module.name``
+    (the long work, after the --out checks) or has been refused before it."""
+    barrier = threading.Barrier(len(argvs), timeout=120)
+    done = threading.local()
+    real = getattr(module, name)
+
+    def together(*args: Any, **kwargs: Any) -> Any:
+        result = real(*args, **kwargs)
+        done.flag = True
+        barrier.wait()  # every run has checked --out and done its work; now they write
+        return result
+
+    monkeypatch.setattr(module, name, together)
+    codes: list[int] = [-1] * len(argvs)
+
+    def run(i: int) -> None:
+        codes[i] = _status(argvs[i])
+        if not getattr(done, "flag", False):
+            barrier.wait()  # refused before the work: let the others go on
+
+    threads = [threading.Thread(target=run, args=(i,)) for i in range(len(argvs))]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join(timeout=300)
+    return codes
+
+
+def _error_line(capsys: pytest.CaptureFixture[str]) -> str:
+    lines = [ln for ln in capsys.readouterr().err.splitlines() if "error:" in ln]
+    assert len(lines) == 1, lines
+    return lines[0]
+
+
+def test_two_concurrent_scores_into_one_out_file_one_is_refused(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import baselines.cli.score as cli_score
+
+    out = tmp_path / "r.json"
+    base = ["score", "heading-law", "--tier", "calm", "--out", str(out)]
+    runs = [[*base, "--episodes", str(n)] for n in (1, 2)]
+    codes = _race(runs, monkeypatch, cli_score, "score_tiers")
+    assert sorted(codes) == [0, 2], codes
+    line = _error_line(capsys)
+    assert "r.json" in line and ("another auv-gym command" in line or "--force" in line), line
+    assert json.loads(out.read_text())["command"].endswith(f"--episodes {codes.index(0) + 1}")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["r.json"]  # no lock file left

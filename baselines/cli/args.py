@@ -160,6 +160,24 @@ def claim(path: str | os.PathLike[str], what: str) -> Iterator[None]:
         yield
 
 
+def check_new_file(path: str, force: bool, suffix: str, flag: str = "--out") -> Path:
+    """``flag`` as a new ``suffix`` file: an existing one is refused unless ``force``."""
+    out = check_out_file(path, suffix, flag)
+    if out.exists() and not force:
+        raise UsageError(f"{flag} {path!r} already exists; pass --force to replace it")
+    return out
+
+
+@contextlib.contextmanager
+def claim_new_file(path: str, force: bool, suffix: str, flag: str = "--out") -> Iterator[Path]:
+    """:func:`check_new_file`, then hold its :func:`claim` for the block (the write goes
+    inside), checking again under the lock: of two commands given one new file, one
+    writes it and the other is refused in one line (not silently replaced)."""
+    check_new_file(path, force, suffix, flag)  # at once, before any long work
+    with claim(path, f"{flag} {path!r}"):
+        yield check_new_file(path, force, suffix, flag)  # again: one may have just written it
+
+
 def in_package(path: str | os.PathLike[str]) -> bool:
     """Whether ``path`` lies in the installed package folder (shipped data)."""
     return Path(path).resolve().is_relative_to(PACKAGE_DIR)

@@ -36,7 +36,7 @@ from pathlib import Path
 from typing import Any
 
 from auv_gym.config import AUVConfig
-from baselines.cli.args import UsageError, check_out_file
+from baselines.cli.args import UsageError, claim_new_file
 
 #: The policies ``auv-gym score`` knows by name (lower case) -> their display name.
 NAMED_POLICIES = {"hjb": "HJB", "heading-law": "heading-law"}
@@ -199,19 +199,18 @@ def results_document(
     }
 
 
-def check_new_file(path: str, force: bool, suffix: str = ".json") -> Path:
-    """``--out`` as a new ``suffix`` file: an existing one is refused unless ``force``."""
-    out = check_out_file(path, suffix)
-    if out.exists() and not force:
-        raise UsageError(f"--out {path!r} already exists; pass --force to replace it")
-    return out
-
-
 def cmd_score(args: argparse.Namespace) -> None:
+    t0 = time.perf_counter()
+    if args.out is None:
+        _score(args, None, t0)
+        return
+    with claim_new_file(args.out, args.force, ".json") as out:  # held through the write
+        _score(args, out, t0)
+
+
+def _score(args: argparse.Namespace, out: Path | None, t0: float) -> None:
     from auv_gym.io import write_json_atomic
 
-    t0 = time.perf_counter()
-    out = None if args.out is None else check_new_file(args.out, args.force)
     tiers = parse_tiers(args.tier)
     policy = load_policy(args.policy, args.obs_mode)
     if policy.source.endswith(".zip"):
