@@ -160,8 +160,8 @@ def sweep_cases() -> list[Case]:
         ("--cpus-per-task nan", {"--cpus-per-task": "nan"}, ("cpus_per_task", "cpus-per-task")),
         ("--backend slurm", {"--backend": "slurm"}, ("--backend",)),
         ("--address with the process pool", {"--address": "auto"}, ("address",)),
-        ("--spec missing", {"--spec": "{sb}/missing.yml"}, ("spec", "missing.yml")),
-        ("--spec a folder", {"--spec": "{sb}"}, ("spec",)),
+        ("--spec missing", {"--spec": "{sb}/missing.yml"}, ("--spec",)),
+        ("--spec a folder", {"--spec": "{sb}"}, ("--spec",)),
     ]  # fmt: skip
     out = [cli(s, n, o, names, setup=_spec()) for n, o, names in bad]  # type: ignore[arg-type]
     for name, (text, names) in _SPECS.items():

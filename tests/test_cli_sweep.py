@@ -23,7 +23,8 @@ ROLLOUT = "baselines.sweep.tasks:rollout"
 # (arguments, a fragment the one-line message must contain); "{tmp}" is a fresh folder.
 BAD = [
     ("sweep", "required"),
-    ("sweep {tmp}/out --spec {tmp}/missing.yml", "spec must be an existing"),
+    ("sweep {tmp}/out --spec {tmp}/missing.yml", "--spec must be an existing"),
+    ("sweep {tmp}/out --spec {tmp}", "--spec '{tmp}': is a folder, not a file [EISDIR]"),
     ("sweep {tmp}/out --backend bogus", "invalid choice"),
     ("sweep {tmp}/out --workers 0 --backend process", "workers"),
     ("sweep {tmp}/out --workers two", "invalid int"),
@@ -47,7 +48,7 @@ def test_bad_sweep_input_is_one_line_and_exit_2(args: str, fragment: str, tmp_pa
     lines = [ln for ln in res.stderr.splitlines() if ln.strip()]
     assert res.returncode == 2, res.stderr
     assert len(lines) == 1 and lines[0].startswith("auv-gym sweep: error:"), res.stderr
-    assert fragment in lines[0] and "Traceback" not in res.stderr
+    assert fragment.format(tmp=tmp_path) in lines[0] and "Traceback" not in res.stderr
     assert not list(tmp_path.glob("out/*.json"))  # no result, no failure list
 
 

@@ -81,7 +81,7 @@ def add_sweep_arguments(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
 def sweep_tasks(args: argparse.Namespace) -> list[Task]:
     """The tasks ``args`` describe: the spec file's, or the training grid."""
     if args.spec:
-        return load_spec(args.spec)
+        return load_spec(args.spec, "--spec")
     return train_tasks(
         args.seeds, args.algos, args.settings,
         total_timesteps=args.total_timesteps, runs_dir=args.runs_dir,

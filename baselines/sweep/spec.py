@@ -7,6 +7,7 @@ A spec file is ``{"tasks": [{"key", "fn", "kwargs", "timeout"}, ...]}`` and/or `
 
 from __future__ import annotations
 
+import errno
 import itertools
 import json
 import string
@@ -177,21 +178,26 @@ def tasks_from_spec(spec: Mapping[str, Any]) -> list[Task]:
     return tasks
 
 
-def load_spec(path: str | Path) -> list[Task]:
-    """Tasks from a JSON or YAML sweep file (:func:`tasks_from_spec`)."""
+def load_spec(path: str | Path, name: str = "spec") -> list[Task]:
+    """Tasks from a JSON or YAML sweep file (:func:`tasks_from_spec`); every refusal is a
+    ``ValueError`` naming ``name`` (the CLI passes ``"--spec"``) and the path."""
     import yaml
 
     path = Path(path)
     if not path.exists():  # a folder or a FIFO: refused by read_text, naming what it is
-        raise ValueError(f"spec must be an existing JSON/YAML file; got {str(path)!r}")
+        raise ValueError(f"{name} must be an existing JSON/YAML file; got {str(path)!r}")
     try:
         text = read_text(path)  # a regular file only (stat, non-blocking open, fstat)
         data = json.loads(text) if path.suffix == ".json" else yaml.safe_load(text)
         return tasks_from_spec(data)
     except RecursionError:
-        raise ValueError(f"spec {str(path)!r}: nested too deeply") from None
+        raise ValueError(f"{name} {str(path)!r}: nested too deeply") from None
+    except OSError as exc:  # a folder, no read permission: the OS reason, and which argument
+        code = errno.errorcode.get(exc.errno or 0)
+        reason = f"{exc.strerror} [{code}]" if exc.strerror and code else str(exc)
+        raise ValueError(f"{name} {str(path)!r}: {reason}") from None
     except (ValueError, TypeError, yaml.YAMLError) as exc:
-        raise ValueError(f"spec {str(path)!r}: {' '.join(str(exc).split())}") from None
+        raise ValueError(f"{name} {str(path)!r}: {' '.join(str(exc).split())}") from None
 
 
 def train_tasks(
