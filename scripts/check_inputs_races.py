@@ -130,10 +130,26 @@ def _score_race(root: Path) -> None:
         raise Wrong(f"r.json holds {command!r}, but the run that exited 0 had --episodes {winner}")
 
 
+def _demo_race(root: Path) -> None:
+    d = _fresh(root, "demo")
+    (d / "mine.png").write_bytes(b"the user's own figure")
+    argv = ["demo", "--random", "1", "--agents", "heading-law", "--settings", "a"]
+    res = _together([[*argv, "--out", "d.png", "--seed", str(s)] for s in (0, 1)], d)
+    _one_wins(res, "two demos into one --out")
+    ((rc, line),) = _together([[*argv, "--out", "mine.png"]], d)
+    if (
+        rc != 2
+        or "--force" not in line
+        or (d / "mine.png").read_bytes() != b"the user's own figure"
+    ):
+        raise Wrong(f"demo --out an existing file without --force: exit {rc}, {line!r}")
+
+
 def race_cases(root: Path) -> list[Case]:
     cases = [("three aggregates into one --out", _aggregate_race),
              ("two trainings with one --run-name", _train_race),
              ("three overlapping plans into one folder", _plan_overlap_race),
              ("two evaluates with different seeds into one --out", _evaluate_race),
-             ("three scores into one --out", _score_race)]  # fmt: skip
+             ("three scores into one --out", _score_race),
+             ("two demos into one --out, then one onto an existing file", _demo_race)]  # fmt: skip
     return [Case("cli-race", name, ACCEPT, run=lambda fn=fn: fn(root)) for name, fn in cases]

@@ -453,3 +453,27 @@ def test_two_concurrent_scores_into_one_out_file_one_is_refused(
     assert "r.json" in line and ("another auv-gym command" in line or "--force" in line), line
     assert json.loads(out.read_text())["command"].endswith(f"--episodes {codes.index(0) + 1}")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["r.json"]  # no lock file left
+
+
+def test_demo_out_is_not_replaced_without_force_nor_by_a_concurrent_demo(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import baselines.evaluate as bev
+
+    monkeypatch.setenv("MPLCONFIGDIR", str(tmp_path / "mpl"))
+    out = tmp_path / "figs" / "d.png"
+    demo = ["demo", "--random", "1", "--agents", "heading-law", "--out", str(out)]
+    codes = _race([[*demo, "--seed", str(s)] for s in (0, 1)], monkeypatch, bev, "evaluate")
+    assert sorted(codes) == [0, 2], codes
+    line = _error_line(capsys)
+    assert "d.png" in line and ("another auv-gym command" in line or "--force" in line), line
+    assert sorted(p.name for p in out.parent.iterdir()) == ["d.png"]  # no lock file left
+    monkeypatch.undo()
+    monkeypatch.setenv("MPLCONFIGDIR", str(tmp_path / "mpl"))
+    out.write_bytes(b"the user's own figure")
+    assert _status(demo) == 2
+    line = _error_line(capsys)
+    assert "--out" in line and "d.png" in line and "--force" in line, line
+    assert out.read_bytes() == b"the user's own figure"
+    assert _status([*demo, "--force"]) == 0
+    assert out.read_bytes().startswith(b"\x89PNG")

@@ -262,6 +262,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_mission_args(p, DEMO_AGENTS, DEMO_SETTINGS)
     p.add_argument("--mission", default="", help="mission name (default: the first)")
     p.add_argument("--out", default="reports/demo.png", help="the PNG file")
+    p.add_argument("--force", action="store_true", help="replace an existing --out file")
     p.set_defaults(func=cmd_demo)
 
     p = sub.add_parser("sweep", help="resumable sweeps (training runs, tasks) on Ray or a pool")

@@ -8,7 +8,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from baselines.cli.args import UsageError, check_out_dir, check_out_file, in_package
+from baselines.cli.args import UsageError, check_new_file, check_out_dir, claim_new_file, in_package
 from baselines.cli.evaluate import agent_paths, benchmark_settings, build_agents
 from baselines.cli.evaluate import cmd_evaluate as cmd_evaluate  # its earlier import path
 
@@ -233,7 +233,7 @@ def cmd_demo(args: argparse.Namespace) -> None:
 
     settings = _settings(args.settings)
     base = _base_config(args.dt)
-    out = check_out_file(args.out, ".png")
+    check_new_file(args.out, args.force, ".png")  # at once; again under the lock below
     missions = _missions(args)
     name = args.mission or next(iter(missions))
     if name not in missions:
@@ -241,8 +241,9 @@ def cmd_demo(args: argparse.Namespace) -> None:
     paths = _agent_paths(args.agents, args.models_dir)
     _torch_threads(args.torch_threads)
     agents = _agents(paths)
-    ev = evaluate(agents, {name: missions[name]}, settings, 1, args.seed, base_config=base)
-    fig6(ev, name, out, background=UncertaintyField.default())
+    with claim_new_file(args.out, args.force, ".png") as out:  # held through the write
+        ev = evaluate(agents, {name: missions[name]}, settings, 1, args.seed, base_config=base)
+        fig6(ev, name, out, background=UncertaintyField.default())
     for r in ev.episodes:
         print(f"{r.setting:>14} {r.agent:>13}: cost {r.cost:7.3f}, time {r.mission_time:7.2f}, "
               f"reached {r.waypoints_reached}/{r.n_targets}")  # fmt: skip
