@@ -76,13 +76,13 @@ def in_process_cases(work: Path) -> list[Case]:
 def cli_cases(fixtures: Path) -> list[Case]:
     from check_inputs_cli import demo_cases, evaluate_cases, plan_cases, solve_cases
     from check_inputs_cli2 import figures_cases, top_cases, train_cases
-    from check_inputs_cli3 import aggregate_cases, os_error_cases, special_file_cases
+    from check_inputs_cli3 import aggregate_cases, os_error_cases, score_cases, special_file_cases
     from check_inputs_sweep import sweep_cases
 
     return [
         *top_cases(), *evaluate_cases(fixtures), *demo_cases(fixtures), *plan_cases(), *solve_cases(),
         *train_cases(fixtures), *figures_cases(fixtures), *sweep_cases(), *aggregate_cases(),
-        *special_file_cases(fixtures), *os_error_cases(fixtures),
+        *special_file_cases(fixtures), *os_error_cases(fixtures), *score_cases(),
     ]  # fmt: skip
 
 

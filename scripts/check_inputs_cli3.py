@@ -209,6 +209,19 @@ def special_file_cases(fixtures: Path) -> list[Case]:
     return [_case(s, n, a, names, setup=st) for n, a, names, st in rows]
 
 
+# ----------------------------------------------------------------------------- score
+def _raising_policy(sb: Path) -> Mapping[str, str]:
+    (sb / "kpol.py").write_text('def act(obs):\n    raise KeyError("boom")\n')
+    return {"kpol": str(sb / "kpol.py")}
+
+
+def score_cases() -> list[Case]:
+    """A user policy that raises: one line naming it and its exception, not a traceback."""
+    argv = ["score", "{kpol}:act", "--tier", "calm", "--episodes", "1"]
+    names = ("kpol.py:act", "KeyError", "boom")
+    return [_case("score", "a policy that raises KeyError", argv, names, setup=_raising_policy)]
+
+
 # ----------------------------------------------------------------------------- OSError kinds
 def os_error_cases(fixtures: Path) -> list[Case]:
     s = "oserror"
@@ -252,4 +265,4 @@ def os_error_cases(fixtures: Path) -> list[Case]:
     return out
 
 
-__all__ = ["BASE", "aggregate_cases", "os_error_cases", "special_file_cases"]
+__all__ = ["BASE", "aggregate_cases", "os_error_cases", "score_cases", "special_file_cases"]

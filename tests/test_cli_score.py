@@ -263,3 +263,21 @@ def test_scoring_a_callable_from_the_command_line_needs_no_torch(
     # The main job without the learn extra: the two laws, the models left out with a note.
     assert [r.split(",")[0] for r in out["rows"]] == ["agent", "HJB", "heading-law"]
     assert "learn" in str(out["note"]) and len(str(out["note"]).splitlines()) == 1
+
+
+def test_a_policy_that_raises_is_one_line_naming_it_and_exit_2(tmp_path: Path) -> None:
+    import os
+    import subprocess
+
+    (tmp_path / "kpol.py").write_text('def act(obs):\n    raise KeyError("boom")\n')
+    env = {**os.environ, "PYTHONPATH": str(MODELS.parents[1])}
+    env.pop("AUV_GYM_DEBUG", None)
+    argv = [sys.executable, "-m", "baselines.cli", "score", "kpol.py:act", "--tier", "calm",
+            "--episodes", "1"]  # fmt: skip
+    res = subprocess.run(argv, cwd=tmp_path, env=env, capture_output=True, text=True, timeout=120)
+    errors = [ln for ln in res.stderr.splitlines() if "error" in ln or "Traceback" in ln]
+    assert res.returncode == 2 and len(errors) == 1, res.stderr[-800:]
+    assert errors[0].startswith("auv-gym score: error: policy kpol.py:act raised KeyError: 'boom'")
+    debug = subprocess.run(argv, cwd=tmp_path, env={**env, "AUV_GYM_DEBUG": "1"},
+                           capture_output=True, text=True, timeout=120)  # fmt: skip
+    assert debug.returncode != 0 and "Traceback" in debug.stderr and "boom" in debug.stderr

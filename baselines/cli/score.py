@@ -53,6 +53,9 @@ class LoadedPolicy:
     record: dict[str, Any] | None = None
     #: Observation fields beside ``obs_mode`` (from a model's record: e.g. a patch's size).
     obs_config: dict[str, Any] = field(default_factory=dict)
+    #: The user's Python file (``module:callable``, ``file.py:callable``): an exception
+    #: raised in it while scoring is the user's, told in one line (:func:`score_tiers`).
+    code_file: str | None = None
 
 
 def _from_agent(agent: Any, source: str, record: dict[str, Any] | None = None) -> LoadedPolicy:
@@ -108,7 +111,8 @@ def load_callable(spec: str, obs_mode: str) -> LoadedPolicy:
     target, _, attr = spec.rpartition(":")
     if not target or not attr:
         raise UsageError(f"POLICY {spec!r}: give 'module:callable' or 'file.py:callable'")
-    obj: Any = _import(target)
+    module = _import(target)
+    obj: Any = module
     for part in attr.split("."):
         if not hasattr(obj, part):
             raise UsageError(f"POLICY {spec!r}: {target!r} has no attribute {attr!r}")
@@ -118,8 +122,19 @@ def load_callable(spec: str, obs_mode: str) -> LoadedPolicy:
             f"POLICY {spec!r}: {attr!r} is of type {type(obj).__name__}, not a callable "
             "(obs batch -> actions) or an object with predict()"
         )
-    policy = obj
-    return LoadedPolicy(attr, obs_mode, lambda _cfg: policy, spec)
+    policy, code_file = obj, getattr(module, "__file__", None)
+    return LoadedPolicy(attr, obs_mode, lambda _cfg: policy, spec, code_file=code_file)
+
+
+def _raised_in(exc: BaseException, file: str) -> bool:
+    """Whether the traceback of ``exc`` passes through ``file`` (the user's code)."""
+    import traceback
+
+    want = os.path.abspath(file)
+    return any(
+        os.path.abspath(f.f_code.co_filename) == want
+        for f, _ in traceback.walk_tb(exc.__traceback__)
+    )
 
 
 def load_policy(spec: str, obs_mode: str | None = None) -> LoadedPolicy:
@@ -172,9 +187,18 @@ def score_tiers(
 
     out = {}
     for tier in tiers:
-        predictor = policy.build(tier_config(tier))
-        out[tier] = evaluate(predictor, tier=tier, obs_mode=policy.obs_mode, episodes=episodes,
-                             seed=seed, obs_config=policy.obs_config or None)  # fmt: skip
+        try:
+            predictor = policy.build(tier_config(tier))
+            out[tier] = evaluate(predictor, tier=tier, obs_mode=policy.obs_mode,
+                                 episodes=episodes, seed=seed,
+                                 obs_config=policy.obs_config or None)  # fmt: skip
+        except Exception as exc:  # the user's policy failed: one line, not a traceback
+            if policy.code_file is None or not _raised_in(exc, policy.code_file):
+                raise  # the library's own failure: a bug, with its traceback
+            raise UsageError(
+                f"policy {policy.source} raised {type(exc).__name__}: {exc} "
+                "(AUV_GYM_DEBUG=1 shows the traceback)"
+            ) from exc
     return out
 
 
@@ -217,8 +241,9 @@ def _score(args: argparse.Namespace, out: Path | None, t0: float) -> None:
         from baselines.cli.commands import _torch_threads
 
         _torch_threads(args.torch_threads)
-    print(f"scoring {policy.source} ({policy.obs_mode} observation) on {', '.join(tiers)}",
-          file=sys.stderr, flush=True)  # fmt: skip
+    if sys.stderr.isatty():  # progress for a person; piped, stderr holds only an error line
+        print(f"scoring {policy.source} ({policy.obs_mode} observation) on {', '.join(tiers)}",
+              file=sys.stderr, flush=True)  # fmt: skip
     results = score_tiers(policy, tiers, args.episodes, args.seed)
     if out is not None:
         doc = results_document(policy, results, list(args.argv), time.perf_counter() - t0)
