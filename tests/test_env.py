@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import typing
 import warnings
 
 import gymnasium as gym
@@ -13,6 +14,7 @@ from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import auv_gym  # noqa: F401  (registers the env)
 from auv_gym.config import AUVConfig
+from auv_gym.envs import common
 
 ENV_ID = "AUVWaypoint-v0"
 
@@ -520,3 +522,12 @@ def test_vector_world_state_equals_the_single_envs() -> None:
     with pytest.raises(ValueError, match="i must be an integer"):
         venv.mission_waypoints(3)
     assert make_vec(2).unwrapped.current_function(0) is None
+
+
+def test_reasons_are_one_typed_definition_with_the_shipped_strings() -> None:
+    """The Literal type, the constants and the tuple agree, and the strings are those in
+    shipped result files; a renamed reason (e.g. "timeout") fails here."""
+    assert typing.get_args(common.Reason) == common.REASONS
+    assert common.REASONS == ("", "reached", "lost", "time_limit")
+    assert (common.REASON_RUNNING, common.REASON_REACHED) == ("", "reached")
+    assert (common.REASON_LOST, common.REASON_TIME) == ("lost", "time_limit")

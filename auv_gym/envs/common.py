@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping
-from typing import Any, NamedTuple
+from typing import Any, Final, Literal, NamedTuple
 
 import numpy as np
 from gymnasium import spaces
@@ -22,11 +22,15 @@ from auv_gym.config import MAX_COORDINATE, AUVConfig, replace_config
 from auv_gym.dynamics import NUMPY, world_to_vehicle_frame
 from auv_gym.validation import as_real, as_real_array, describe
 
-#: ``info["reason"]`` values: why an episode ended ("" while it runs).
-REASON_RUNNING = ""
-REASON_REACHED = "reached"
-REASON_LOST = "lost"
-REASON_TIME = "time_limit"
+#: Why an episode ended, as ``info["reason"]`` gives it ("" while it runs). The strings
+#: are the ones in shipped result files (JSON, CSV): never change them.
+Reason = Literal["", "reached", "lost", "time_limit"]
+REASON_RUNNING: Final = ""
+REASON_REACHED: Final = "reached"
+REASON_LOST: Final = "lost"
+REASON_TIME: Final = "time_limit"
+#: Every reason, in the order of the vector env's integer codes (0 = running).
+REASONS: Final[tuple[Reason, ...]] = (REASON_RUNNING, REASON_REACHED, REASON_LOST, REASON_TIME)
 
 #: Options the single env's ``reset`` understands.
 RESET_OPTIONS = ("mission", "heading", "config", "current_placement")

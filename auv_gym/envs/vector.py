@@ -14,11 +14,12 @@ from auv_gym.config import AUVConfig
 from auv_gym.dynamics import NUMPY, euler_maruyama_step, relative_coordinates, wrap_angle
 from auv_gym.envs import common
 from auv_gym.envs import options as checks
-from auv_gym.envs.common import REASON_LOST, REASON_REACHED, REASON_RUNNING, REASON_TIME
+from auv_gym.envs.common import REASONS
 from auv_gym.validation import check_int
 
-_RUNNING, _REACHED, _LOST, _TIME = 0, 1, 2, 3
-_REASON_NAMES = np.array([REASON_RUNNING, REASON_REACHED, REASON_LOST, REASON_TIME], dtype=object)
+#: ``info["reason"]`` as integer codes, indices into :data:`~auv_gym.envs.common.REASONS`.
+_RUNNING, _REACHED, _LOST, _TIME = range(4)
+_REASON_NAMES = np.array(REASONS, dtype=object)
 
 
 class AUVWaypointVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):

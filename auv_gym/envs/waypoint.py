@@ -13,7 +13,7 @@ from auv_gym.config import AUVConfig
 from auv_gym.dynamics import SCALAR, euler_maruyama_step, relative_coordinates, wrap_angle
 from auv_gym.envs import common
 from auv_gym.envs import options as checks
-from auv_gym.envs.common import REASON_LOST, REASON_REACHED, REASON_RUNNING, REASON_TIME
+from auv_gym.envs.common import REASON_LOST, REASON_REACHED, REASON_RUNNING, REASON_TIME, Reason
 
 
 class AUVWaypointEnv(gym.Env[np.ndarray, np.ndarray]):
@@ -182,7 +182,7 @@ class AUVWaypointEnv(gym.Env[np.ndarray, np.ndarray]):
         self._max_steps = 1
         self._r = self._phi = 0.0
         self._done = True
-        self._reason = REASON_RUNNING
+        self._reason: Reason = REASON_RUNNING
         self.trajectory: list[tuple[float, float]] = []
 
     # -- reset ----------------------------------------------------------------------------
