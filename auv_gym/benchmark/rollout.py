@@ -18,6 +18,7 @@ from typing import Any, NamedTuple, Protocol
 import numpy as np
 
 from auv_gym.config import AUVConfig
+from auv_gym.envs.common import REASON_LOST, REASON_TIME
 
 #: A current placement ``(field index, shift_x, shift_y, symmetry)`` (``None`` without currents).
 PlacementTuple = tuple[int, float, float, int]
@@ -125,8 +126,8 @@ class _Rollout:
         if fin.any():
             out.time[fin] = info["time"][fin]
             out.reached[fin] = reached[fin]
-            out.lost[fin] = info["reason"][fin] == "lost"
-            out.truncated[fin] = info["reason"][fin] == "time_limit"
+            out.lost[fin] = info["reason"][fin] == REASON_LOST
+            out.truncated[fin] = info["reason"][fin] == REASON_TIME
             self.done |= fin
 
 
