@@ -164,3 +164,21 @@ def test_privileged_agents_are_bound_to_the_batch_env_after_its_reset() -> None:
              progress=False)  # fmt: skip
     assert len(agent.bound) == 3
     assert math.isfinite(run.metrics.cost.mean())
+
+
+def test_an_agent_is_evaluated_under_its_key_not_its_own_name() -> None:
+    """``evaluate({"heading": Agent.heading_law()}, ...)`` ran nothing: the job check used
+    ``Agent.name`` ("heading-law") while the evaluation's agents were the dict's keys."""
+    wp = np.array([[0.0, 0.0], [0.6, 0.0]])
+    law = Agent.heading_law()
+    assert law.name == "heading-law"
+    ev = evaluate({"heading": law}, {"hop": wp}, FIG6_SETTINGS[:1], episodes=2, progress=False)
+    assert ev.agents == ["heading"]
+    assert [(r.agent, r.mission, r.episode) for r in ev.episodes] == [
+        ("heading", "hop", 0), ("heading", "hop", 1)
+    ]  # fmt: skip
+    assert set(ev.trajectories) == {("heading", FIG6_SETTINGS[0].name, "hop")}
+    # The same agent under its own name gives the same episodes (the key is only a name).
+    same = evaluate({"heading-law": law}, {"hop": wp}, FIG6_SETTINGS[:1], episodes=2,
+                    progress=False)  # fmt: skip
+    assert [r.cost for r in ev.episodes] == [r.cost for r in same.episodes]

@@ -17,7 +17,7 @@ heading law ``clip(3 phi)`` (``"heading-law"``), the current-compensating law
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -199,5 +199,8 @@ def _recorded_observation(path: Path) -> tuple[str | None, dict[str, Any]]:
 
 
 def as_agent(name: str, agent: Any) -> Agent:
-    """``agent`` itself if it is an :class:`Agent`, else :meth:`Agent.fixed` of it."""
-    return agent if isinstance(agent, Agent) else Agent.fixed(name, agent)
+    """``agent`` named ``name`` (the key it is evaluated under) if it is an :class:`Agent`,
+    else :meth:`Agent.fixed` of it."""
+    if not isinstance(agent, Agent):
+        return Agent.fixed(name, agent)
+    return agent if agent.name == name else replace(agent, name=name)
