@@ -349,13 +349,13 @@ def _check_reset_outcome(env: Any, twin: Any, seed: Any, options: Any) -> None:
         return
     # accepted: the documented effects hold
     opts = options or {}
-    cfg = env.episode_config if isinstance(env, AUVWaypointEnv) else env._cfg
+    cfg = env.episode_config
     for k, v in (opts.get("config") or {}).items():
         assert getattr(cfg, k) == v
     heading = opts.get("heading")
     if isinstance(env, AUVWaypointEnv) and heading is not None:
         h = (float(heading) + math.pi) % (2 * math.pi) - math.pi
-        assert env._theta == pytest.approx(h, abs=1e-12)
+        assert env._state.theta == pytest.approx(h, abs=1e-12)
     if isinstance(env, AUVWaypointEnv) and opts.get("mission") is not None:
         np.testing.assert_array_equal(env.waypoints, np.asarray(opts["mission"], dtype=float))
     fixed = opts.get("current_placement") if isinstance(env, AUVWaypointEnv) else None

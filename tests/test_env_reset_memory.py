@@ -52,7 +52,7 @@ def test_a_vector_reset_out_of_memory_leaves_the_env_as_its_twin(
         m.setattr(np, "zeros", failing_zeros)
         with pytest.raises(MemoryError, match="injected"):
             a.reset(seed=9, options=options)
-    assert a.config == b.config and a._cfg == b._cfg
+    assert a.config == b.config and a.episode_config == b.episode_config
     _same_steps(a, b, 5)
     for x, y in zip(a.reset(), b.reset(), strict=True):  # the generators were not reseeded
         if isinstance(x, np.ndarray):

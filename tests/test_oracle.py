@@ -114,19 +114,19 @@ def test_outside_or_at_the_edge_of_its_box_the_oracle_steers_by_the_compensating
                (lo_x + 0.5 * h, 0.1), (0.2, hi_y - 0.5 * h)]  # fmt: skip
     inside = [(0.3, 0.1), (lo_x + 1.5 * h, 0.0)]
     for heading in (-2.0, 0.4, 2.9):
-        base._theta = heading
+        base._state.theta = heading
         for x, y in outside:
-            base._x, base._y = x, y
+            base._state.x, base._state.y = x, y
             a, _ = agent.predict(obs)
             want, _ = law.predict(obs)
             assert a[0] == pytest.approx(float(want[0]), abs=1e-6), (x, y, heading)
         for x, y in inside:
-            base._x, base._y = x, y
+            base._state.x, base._state.y = x, y
             a, _ = agent.predict(obs)
             assert a[0] == pytest.approx(float(leg.control_at(x, y, heading)), abs=1e-6)
     assert agent.fallback_steps == 3 * len(outside) and agent.steps == 3 * 7
     # The fallback differs from the clamped table somewhere (else the test had no power).
-    base._x, base._y, base._theta = lo_x - 0.7, 0.0, 0.4
+    base._state.x, base._state.y, base._state.theta = lo_x - 0.7, 0.0, 0.4
     a, _ = agent.predict(obs)
     assert abs(a[0] - leg.control_at(lo_x, 0.0, 0.4)) > 0.05
 

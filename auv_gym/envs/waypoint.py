@@ -13,7 +13,9 @@ from auv_gym.config import AUVConfig
 from auv_gym.dynamics import SCALAR, euler_maruyama_step, relative_coordinates, wrap_angle
 from auv_gym.envs import common
 from auv_gym.envs import options as checks
-from auv_gym.envs.common import REASON_LOST, REASON_REACHED, REASON_RUNNING, REASON_TIME, Reason
+from auv_gym.envs.common import REASON_LOST, REASON_REACHED, REASON_TIME
+from auv_gym.envs.options import ConfigPlan
+from auv_gym.envs.state import Episode
 
 
 class AUVWaypointEnv(gym.Env[np.ndarray, np.ndarray]):
@@ -164,64 +166,35 @@ class AUVWaypointEnv(gym.Env[np.ndarray, np.ndarray]):
         self.observation_space = space = common.observation_space(self.config)
         self._obs_low, self._obs_high = space.low, space.high
         self.action_space = common.action_space()
-        self._cfg = self.config
-        self._h = self.config.substep_dt
-        self._plan = checks.ConfigPlan(self.config, common.bank_for(self.config), self._mission)
         self._renderer: Any = None
-        self._bank: Any = None
-        self._placement: tuple[int, float, float, int] = (0, 0.0, 0.0, 0)
-        self._wp_list: list[tuple[float, float]] = []
-        self._waypoints = np.zeros((2, 2))
-        self._noise: list[float] = []
-        self._noise_pos = 0
-        self._x = self._y = self._theta = 0.0
-        self._cx = self._cy = 0.0
-        self._k = 1
-        self._t = 0.0
-        self._steps = 0
-        self._max_steps = 1
-        self._r = self._phi = 0.0
-        self._done = True
-        self._reason: Reason = REASON_RUNNING
-        self.trajectory: list[tuple[float, float]] = []
+        self._state = Episode(ConfigPlan(self.config, common.bank_for(self.config), self._mission))
 
     # -- reset ----------------------------------------------------------------------------
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
         plan, seed, mission, heading, fixed = checks.plan_single_reset(
-            self.config, self._mission, self._plan, seed=seed, options=options
+            self.config, self._mission, self._state.plan, seed=seed, options=options
         )
         # Everything is checked: from here on nothing raises, so a failed reset changed nothing.
         super().reset(seed=seed)
-        self._plan = plan
-        cfg = self._cfg = plan.config
-        self._h = cfg.substep_dt
-        self._bank = plan.bank
         wp, heading, placement = common.draw_episode_start(
             self.np_random,
-            cfg,
+            plan.config,
             plan.default_mission if mission is None else mission,
             heading,
-            self._bank,
+            plan.bank,
         )
+        s = self._state = Episode(plan, waypoints=wp, targets=[(float(a), float(b)) for a, b in wp])
         if placement is not None:  # drawn first, so the noise stays the seed's
             idx, sx, sy, sym = placement if fixed is None else fixed
-            self._placement = (int(idx), float(sx), float(sy), int(sym))
-        self._waypoints = wp
-        self._wp_list = [(float(a), float(b)) for a, b in wp]
-        self._x, self._y = self._wp_list[0]
-        self._theta = wrap_angle(heading)
-        self._cx, self._cy = self._current(self._x, self._y)
-        self._noise = []
-        self._noise_pos = 0
-        self._k = 1
-        self._t = 0.0
-        self._steps = 0
-        self._max_steps = common.max_steps(cfg, len(wp))
-        self._done = False
-        self._reason = REASON_RUNNING
-        self.trajectory = [(self._x, self._y)]
+            s.placement = (int(idx), float(sx), float(sy), int(sym))
+        s.x, s.y = s.targets[0]
+        s.theta = wrap_angle(heading)
+        s.cx, s.cy = self._current(s.x, s.y)
+        s.max_steps = common.max_steps(plan.config, len(wp))
+        s.done = False
+        s.trajectory.append((s.x, s.y))
         # Hand over at reset too, but never end an episode there: a mission whose every
         # target lies within delta of the start terminates on its first step.
         self._update_target(at_reset=True)
@@ -231,39 +204,39 @@ class AUVWaypointEnv(gym.Env[np.ndarray, np.ndarray]):
 
     # -- step -----------------------------------------------------------------------------
     def step(self, action: Any) -> tuple[np.ndarray, SupportsFloat, bool, bool, dict[str, Any]]:
-        if self._done:
+        s = self._state
+        if s.done:
             raise RuntimeError("step() called on a finished episode; call reset() first")
         u = checks.single_action(action)
-        cfg = self._cfg
-        h = self._h
-        x, y, th = self._x, self._y, self._theta
+        cfg, has_current = s.plan.config, s.plan.bank is not None
+        h = cfg.substep_dt
+        x, y, th = s.x, s.y, s.theta
         for _ in range(cfg.n_substeps):
-            if self._noise_pos >= len(self._noise):
+            if s.noise_pos >= len(s.noise):
                 self._refill_noise()
-            nx = self._noise[self._noise_pos]
-            ny = self._noise[self._noise_pos + 1]
-            self._noise_pos += 2
+            nx = s.noise[s.noise_pos]
+            ny = s.noise[s.noise_pos + 1]
+            s.noise_pos += 2
             x, y, th = euler_maruyama_step(
-                x, y, th, u, self._cx, self._cy, nx, ny,
+                x, y, th, u, s.cx, s.cy, nx, ny,
                 v=cfg.v, sigma=cfg.sigma, rho_min=cfg.rho_min, dt=h, xp=SCALAR,
             )  # fmt: skip
-            if self._bank is not None:  # without currents c stays (0, 0)
-                self._cx, self._cy = self._current(x, y)
-        self._x, self._y, self._theta = x, y, wrap_angle(th)
-        self._steps += 1
-        self._t = self._steps * cfg.dt
-        self.trajectory.append((x, y))
+            if has_current:  # without currents c stays (0, 0)
+                s.cx, s.cy = self._current(x, y)
+        s.x, s.y, s.theta = x, y, wrap_angle(th)
+        s.steps += 1
+        s.trajectory.append((x, y))
 
         self._update_target()
-        terminated = self._reason == REASON_REACHED
-        lost = not terminated and self._r >= cfg.r_max
+        terminated = s.reason == REASON_REACHED
+        lost = not terminated and s.r >= cfg.r_max
         if lost:
             terminated = True
-            self._reason = REASON_LOST
-        truncated = not terminated and self._steps >= self._max_steps
+            s.reason = REASON_LOST
+        truncated = not terminated and s.steps >= s.max_steps
         if truncated:
-            self._reason = REASON_TIME
-        self._done = terminated or truncated
+            s.reason = REASON_TIME
+        s.done = terminated or truncated
         if self.render_mode == "human":
             self.render()
         r_time, r_control, r_boundary = common.step_reward(u, lost, cfg)
@@ -272,104 +245,110 @@ class AUVWaypointEnv(gym.Env[np.ndarray, np.ndarray]):
 
     # -- helpers --------------------------------------------------------------------------
     def _current(self, x: float, y: float) -> tuple[float, float]:
-        if self._bank is None:
+        s = self._state
+        bank = s.plan.bank
+        if bank is None:
             return 0.0, 0.0
-        i, sx, sy, sym = self._placement
-        return self._bank.velocity_scalar(i, sx, sy, sym, x, y)
+        i, sx, sy, sym = s.placement
+        return bank.velocity_scalar(i, sx, sy, sym, x, y)
 
     def _refill_noise(self) -> None:
-        cfg = self._cfg
-        self._noise = self.np_random.standard_normal(cfg.noise_chunk * cfg.n_substeps * 2).tolist()
-        self._noise_pos = 0
+        s = self._state
+        size = s.plan.config.noise_chunk * s.plan.config.n_substeps * 2
+        s.noise = self.np_random.standard_normal(size).tolist()
+        s.noise_pos = 0
 
     def _update_target(self, at_reset: bool = False) -> None:
         """Recompute (r, phi); hand over while inside the target ball (MODEL.md §2)."""
-        last = len(self._wp_list) - 1
-        delta = self._cfg.delta
+        s = self._state
+        last = len(s.targets) - 1
+        delta = s.plan.config.delta
         while True:
-            tx, ty = self._wp_list[self._k]
-            r, phi = relative_coordinates(self._x, self._y, self._theta, tx, ty, xp=SCALAR)
+            tx, ty = s.targets[s.k]
+            r, phi = relative_coordinates(s.x, s.y, s.theta, tx, ty, xp=SCALAR)
             if r > delta:
                 break
-            if self._k == last:
+            if s.k == last:
                 if not at_reset:
-                    self._reason = REASON_REACHED
+                    s.reason = REASON_REACHED
                 break
-            self._k += 1
-        self._r, self._phi = r, phi
+            s.k += 1
+        s.r, s.phi = r, phi
 
     def _obs(self) -> np.ndarray:
-        cfg = self._cfg
-        r = min(self._r, 2.0 * cfg.r_max)
+        s = self._state
+        cfg = s.plan.config
+        r = min(s.r, 2.0 * cfg.r_max)
         if cfg.obs_mode == "paper":
-            return np.array((r, self._phi), dtype=np.float32)
-        n = len(self._wp_list)
-        if self._k + 1 < n:
-            nxw, nyw = self._wp_list[self._k + 1]
-            to_next, has = (nxw - self._x, nyw - self._y), 1.0
+            return np.array((r, s.phi), dtype=np.float32)
+        n = len(s.targets)
+        if s.k + 1 < n:
+            nxw, nyw = s.targets[s.k + 1]
+            to_next, has = (nxw - s.x, nyw - s.y), 1.0
         else:
             to_next, has = (0.0, 0.0), 0.0
-        reached = common.targets_reached(self._reason == REASON_REACHED, self._k, n)
+        reached = common.targets_reached(s.reason == REASON_REACHED, s.k, n)
         features = common.extended_features(
-            self._theta, (self._cx, self._cy), to_next, has, (reached, n - 1),
-            (self._steps, self._max_steps), v=cfg.v, v_r=cfg.v_r, xp=SCALAR,
+            s.theta, (s.cx, s.cy), to_next, has, (reached, n - 1),
+            (s.steps, s.max_steps), v=cfg.v, v_r=cfg.v_r, xp=SCALAR,
         )  # fmt: skip
-        obs = np.array(
-            (r, self._phi, math.cos(self._phi), math.sin(self._phi), *features), dtype=np.float32
-        )
+        obs = np.array((r, s.phi, math.cos(s.phi), math.sin(s.phi), *features), dtype=np.float32)
         if cfg.obs_mode == "patch":
-            patch = common.patch_features(self.current_function(), self._x, self._y, self._theta,
+            patch = common.patch_features(self.current_function(), s.x, s.y, s.theta,
                                           common.patch_offsets(cfg), v=cfg.v, xp=SCALAR)  # fmt: skip
             obs = np.concatenate((obs, patch.astype(np.float32)))
         return np.clip(obs, self._obs_low, self._obs_high)
 
     def _info(self, r_time: float, r_control: float, r_boundary: float) -> dict[str, Any]:
-        reached = common.targets_reached(
-            self._reason == REASON_REACHED, self._k, len(self._wp_list)
-        )
+        s = self._state
+        reached = common.targets_reached(s.reason == REASON_REACHED, s.k, len(s.targets))
         info = common.step_info(
-            self._k, reached, self._theta, self._t, r_time, r_control, r_boundary, self._reason
+            s.k, reached, s.theta, s.time, r_time, r_control, r_boundary, s.reason
         )
-        info["position"] = (self._x, self._y)
+        info["position"] = (s.x, s.y)
         return info
+
+    @property
+    def trajectory(self) -> list[tuple[float, float]]:
+        """The positions of the running episode, the start first (empty before a reset)."""
+        return self._state.trajectory
 
     @property
     def waypoints(self) -> np.ndarray:
         """The current episode's mission, ``(n, 2)``."""
-        return self._waypoints
+        return self._state.waypoints
 
     @property
     def episode_config(self) -> AUVConfig:
         """The config of the running episode (``config`` with any reset overrides)."""
-        return self._cfg
+        return self._state.plan.config
 
     @property
     def current_placement(self) -> tuple[int, float, float, int] | None:
         """``(field index, shift_x, shift_y, symmetry)`` of this episode's current."""
-        return None if self._bank is None else self._placement
+        return None if self._state.plan.bank is None else self._state.placement
 
     @property
     def current_bank(self) -> Any:
         """The shared :class:`auv_gym.currents.CurrentBank` (``None`` without currents)."""
-        return self._bank
+        return self._state.plan.bank
 
     @property
     def elapsed_time(self) -> float:
         """Time since the episode started, ``steps * dt``."""
-        return self._t
+        return self._state.time
 
     @property
     def target_index(self) -> int:
         """Index of the current target waypoint into :attr:`waypoints` (``1 .. n - 1``)."""
-        return self._k
+        return self._state.k
 
     # -- privileged access (oracle agents; not part of the observation) -------------------
     def world_state(self) -> common.WorldState:
         """The vehicle's world-frame state: ``x``, ``y``, ``heading`` as 0-d float arrays
         and ``target`` (int), the index of the current target waypoint."""
-        return common.WorldState(
-            np.array(self._x), np.array(self._y), np.array(self._theta), self._k
-        )
+        s = self._state
+        return common.WorldState(np.array(s.x), np.array(s.y), np.array(s.theta), s.k)
 
     def current_function(self) -> Callable[[Any, Any], tuple[np.ndarray, np.ndarray]] | None:
         """The running episode's current as ``f(x, y) -> (c_x, c_y)``, or ``None`` without one.
@@ -380,9 +359,10 @@ class AUVWaypointEnv(gym.Env[np.ndarray, np.ndarray]):
         placement). The function keeps the placement of the episode running when it was
         made; call again after a reset.
         """
-        if self._bank is None:
+        s = self._state
+        if s.plan.bank is None:
             return None
-        return common.placement_function(self._bank, self._placement)
+        return common.placement_function(s.plan.bank, s.placement)
 
     # -- rendering ------------------------------------------------------------------------
     def render(self) -> np.ndarray | None:
