@@ -3,10 +3,10 @@
 :class:`HJBOracleAgent` is privileged: it knows the episode's mission and its true
 current field, reads the world state ``(x, y, heading)`` and the target index from the
 bound environment, and acts with the feedback of the world-frame chain solved for the
-running leg (:func:`auv_gym.hjb.world.solve_leg`), from the previous waypoint to the
+running leg (:func:`auv_gym.hjb.world.solver.solve_leg`), from the previous waypoint to the
 target, in the episode's field. Legs are solved once per (physics, mission leg, current
 placement) and kept in memory and, with ``cache=True``, on disk
-(:mod:`auv_gym.hjb.world_cache`); the handover follows the env's target index, as the
+(:mod:`auv_gym.hjb.world.cache`); the handover follows the env's target index, as the
 env hands over.
 
 It is the per-leg optimum: each leg's value is 0 on entering the target's delta-ball,
@@ -39,9 +39,9 @@ import numpy as np
 from auv_gym.config import AUVConfig
 from auv_gym.dynamics import wrap_angle
 from auv_gym.hjb import HJBConfig, HJBSolution, load_or_solve
-from auv_gym.hjb.world import DEFAULT_N_THETA, DEFAULT_TOL, leg_feedback, solve_leg
-from auv_gym.hjb.world_cache import leg_cache_path, load_or_solve_leg
-from auv_gym.hjb.world_solution import LegSolution
+from auv_gym.hjb.world.cache import leg_cache_path, load_or_solve_leg
+from auv_gym.hjb.world.solution import LegSolution
+from auv_gym.hjb.world.solver import DEFAULT_N_THETA, DEFAULT_TOL, leg_feedback, solve_leg
 from baselines.classical import WorldView, _action, _batch, _check_gain, compensating_heading
 
 LegKey = tuple[HJBConfig, tuple[float, float, float, float], str]
@@ -51,8 +51,8 @@ class HJBOracleAgent:
     """World-frame HJB feedback for the bound env's running leg and current.
 
     ``margin``, ``h``, ``n_theta``, ``tol``, ``handover`` are passed to :func:`solve_leg`
-    (defaults: by sigma, :func:`auv_gym.hjb.world.default_margin` and ``default_h``, 64
-    headings, 1e-6, :func:`auv_gym.hjb.world.default_handover`); within a leg's handover
+    (defaults: by sigma, :func:`auv_gym.hjb.world.solver.default_margin` and ``default_h``, 64
+    headings, 1e-6, :func:`auv_gym.hjb.world.solver.default_handover`); within a leg's handover
     radius the agent acts with the relative-coordinate feedback the leg was solved with
     (the cached :func:`auv_gym.hjb.load_or_solve` of its physics, loaded once per
     config). ``cache=True`` stores and reuses solved legs in ``cache_dir`` (default
@@ -208,7 +208,7 @@ class HJBOracleAgent:
         u: np.ndarray,
     ) -> None:
         """Within a leg's handover radius, ``u`` (in place) is the relative-coordinate
-        feedback the leg was solved with (:func:`auv_gym.hjb.world.leg_feedback`)."""
+        feedback the leg was solved with (:func:`auv_gym.hjb.world.solver.leg_feedback`)."""
         for i, lg in zip(on.tolist(), legs, strict=True):
             if not lg.hands_over:
                 continue
@@ -263,7 +263,7 @@ def _control_batch(
     """``legs[i].control_at(x[i], y[i], th[i])`` for every ``i``, vectorised over ``i``.
 
     The corner indices and trilinear weights are computed for the whole batch at once
-    (each point with its own leg's grid, as :func:`auv_gym.hjb.world_solution.trilinear`:
+    (each point with its own leg's grid, as :func:`auv_gym.hjb.world.solution.trilinear`:
     ``x, y`` clamped to the box, ``theta`` periodic); only the table gathers are per
     distinct leg.
     """

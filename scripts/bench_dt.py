@@ -17,7 +17,7 @@ import time
 import numpy as np
 
 from auv_gym.hjb import HJBConfig, load_or_solve
-from auv_gym.hjb.simulate import simulate_feedback
+from auv_gym.hjb.relative.simulate import simulate_feedback
 from auv_gym.io import write_text_atomic
 
 

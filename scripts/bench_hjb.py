@@ -25,7 +25,7 @@ import statistics  # noqa: E402
 import numpy as np  # noqa: E402
 
 from auv_gym.hjb import HJBConfig, HJBSolution, solve_hjb  # noqa: E402
-from auv_gym.hjb.solvers import bellman_residual  # noqa: E402
+from auv_gym.hjb.relative.solvers import bellman_residual  # noqa: E402
 from auv_gym.io import write_json_atomic  # noqa: E402
 
 

@@ -4,9 +4,9 @@
     python scripts/bench_hjb_world.py --strength 0.8 --length 1
 
 Both solvers use the same grid, chain and stopping tolerance on one core
-(``NUMBA_NUM_THREADS=1``; the kernels are serial): :func:`auv_gym.hjb.world.solve_leg`
+(``NUMBA_NUM_THREADS=1``; the kernels are serial): :func:`auv_gym.hjb.world.solver.solve_leg`
 (characteristic-ordered Gauss–Seidel, closed-form minimiser over continuous ``u``,
-coarse to fine) and :func:`auv_gym.hjb.world.reference_solve` (Gauss–Seidel value
+coarse to fine) and :func:`auv_gym.hjb.world.solver.reference_solve` (Gauss–Seidel value
 iteration in natural order over 21 controls, from ``V = 0``). Prints the seconds, the
 sweeps, the speed ratio and the largest value difference (continuous ``u`` vs 21
 controls).
@@ -27,7 +27,7 @@ import numpy as np  # noqa: E402
 from auv_gym.config import AUVConfig  # noqa: E402
 from auv_gym.currents import CurrentBank  # noqa: E402
 from auv_gym.hjb import HJBConfig  # noqa: E402
-from auv_gym.hjb.world import reference_solve, solve_leg  # noqa: E402
+from auv_gym.hjb.world.solver import reference_solve, solve_leg  # noqa: E402
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -66,7 +66,7 @@ def _planning_cases() -> list[Case]:
 def _resolution(kw: dict[str, Any], want: tuple[Any, ...] | None = None) -> Callable[[], None]:
     def run() -> None:
         from auv_gym.hjb import HJBConfig
-        from auv_gym.hjb.world_chain import check_resolution
+        from auv_gym.hjb.world.chain import check_resolution
 
         got = check_resolution(HJBConfig(n_r=20, n_phi=16), **kw)
         if want is not None and (got != want or {type(v) for v in got} - {int, float, type(None)}):
@@ -78,7 +78,7 @@ def _resolution(kw: dict[str, Any], want: tuple[Any, ...] | None = None) -> Call
 def _huge_grid(h: float) -> Callable[[], None]:
     def run() -> None:
         from auv_gym.hjb import HJBConfig
-        from auv_gym.hjb.world_chain import leg_grid
+        from auv_gym.hjb.world.chain import leg_grid
 
         tracemalloc.start()
         try:
@@ -94,7 +94,7 @@ def _huge_grid(h: float) -> Callable[[], None]:
 
 def _scalar_solve() -> None:
     from auv_gym.hjb import HJBConfig
-    from auv_gym.hjb.world import solve_leg
+    from auv_gym.hjb.world.solver import solve_leg
 
     cfg = HJBConfig(n_r=20, n_phi=16)
     kw: dict[str, Any] = {"margin": 0.35, "handover": 0.1, "coarse_to_fine": False}
@@ -328,7 +328,7 @@ def _misc_cases() -> list[Case]:
 def _simulate(**kw: Any) -> Callable[[], None]:
     def run() -> None:
         from auv_gym.hjb import HJBConfig, solve_hjb
-        from auv_gym.hjb.simulate import simulate_feedback
+        from auv_gym.hjb.relative.simulate import simulate_feedback
 
         args: dict[str, Any] = {"r0": 1.0, "phi0": 0.0, "n_episodes": 2, "dt": 0.1,
                                 "rng": np.random.default_rng(0), **kw}  # fmt: skip

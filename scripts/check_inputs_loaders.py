@@ -12,8 +12,8 @@ import numpy as np
 from check_inputs_core import ACCEPT, EITHER, REFUSE, Case, Wrong
 from check_inputs_files import NOT_FOUND, Damage, Fixtures, _meta, _reseal, _set, generic_damages
 
-HJB_CLS = "auv_gym.hjb.solution.HJBSolution"
-LEG_CLS = "auv_gym.hjb.world_solution.LegSolution"
+HJB_CLS = "auv_gym.hjb.relative.solution.HJBSolution"
+LEG_CLS = "auv_gym.hjb.world.solution.LegSolution"
 #: Damage that leaves every member intact: refusing it or loading identically are both fine.
 LOADS_IDENTICALLY = ("non-.npy member added",)
 
@@ -156,7 +156,7 @@ def cache_over(fx: Fixtures, label: str, damage: Damage) -> Case:
 
     def run() -> None:
         from auv_gym.hjb import HJBConfig, load_or_solve, solve_hjb
-        from auv_gym.hjb.cache import cache_path
+        from auv_gym.hjb.relative.cache import cache_path
 
         cfg = HJBConfig(n_r=8, n_phi=8, n_controls=5)
         old = os.environ.get("AUV_GYM_CACHE")

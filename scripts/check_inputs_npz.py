@@ -277,8 +277,8 @@ def _leg_request(change: dict[str, Any]) -> dict[str, Any]:
 def leg_cache_case(fx: Fixtures, label: str, change: dict[str, Any]) -> Case:
     def run() -> None:
         from auv_gym.hjb import LegSolution
-        from auv_gym.hjb.world import solve_leg
-        from auv_gym.hjb.world_cache import leg_cache_path, load_or_solve_leg
+        from auv_gym.hjb.world.cache import leg_cache_path, load_or_solve_leg
+        from auv_gym.hjb.world.solver import solve_leg
 
         folder = fx.path(f"legcache {label}", "")
         base, req = _leg_request({}), _leg_request(change)
@@ -303,7 +303,7 @@ def _hjb_cache_case(
 ) -> Case:
     def run() -> None:
         from auv_gym.hjb import HJBConfig, HJBSolution, load_or_solve, solve_hjb
-        from auv_gym.hjb.cache import cache_path
+        from auv_gym.hjb.relative.cache import cache_path
 
         cfg = HJBConfig(n_r=8, n_phi=8, n_controls=5)
         folder = fx.path(f"hjbcache {label}", "")

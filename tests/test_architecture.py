@@ -165,7 +165,7 @@ def test_the_import_graph_sees_function_level_and_relative_imports(tmp_path: Pat
 # -- the real package -------------------------------------------------------------------------
 def test_auv_gym_has_no_import_cycle() -> None:
     graph = import_graph()
-    assert len(graph) > 20 and "auv_gym.hjb.solvers" in graph
+    assert len(graph) > 20 and "auv_gym.hjb.relative.solvers" in graph
     cycles = find_cycles({m: {e for e in edges if e in graph} for m, edges in graph.items()})
     assert cycles == [], f"import cycles in auv_gym: {cycles}"
 
@@ -175,13 +175,36 @@ def test_auv_gym_never_imports_baselines() -> None:
     assert offenders == [], f"auv_gym modules importing baselines: {offenders}"
 
 
+#: ``auv_gym.hjb``'s modules in import order: the generic bounds, the relative problem,
+#: then the world-frame leg built on it (docs/ARCHITECTURE.md).
+HJB_ORDER = (
+    "bounds",
+    "relative.config",
+    "relative.chain",
+    "relative.policy",
+    "relative.solution",
+    "relative.solvers",
+    "relative.cache",
+    "relative.simulate",
+    "world.kernels",
+    "world.chain",
+    "world.solution",
+    "world.solver",
+    "world.cache",
+    "world.rollout",
+)
+
+
 def test_hjb_imports_run_one_way() -> None:
-    """``config -> chain -> policy -> solution -> solvers -> cache``: none imports a later one."""
-    order = ["config", "chain", "policy", "solution", "solvers", "cache"]
+    """Every ``auv_gym.hjb`` module imports only those before it in :data:`HJB_ORDER`
+    (``relative`` never imports ``world``), and each has a place in it."""
     graph = import_graph()
-    for i, name in enumerate(order):
-        later = {f"auv_gym.hjb.{m}" for m in order[i + 1 :]}
-        assert not graph[f"auv_gym.hjb.{name}"] & later, name
+    names = [f"auv_gym.hjb.{m}" for m in HJB_ORDER]
+    packages = {"auv_gym.hjb", "auv_gym.hjb.relative", "auv_gym.hjb.world"}
+    assert {m for m in graph if m.startswith("auv_gym.hjb")} - packages == set(names)
+    for i, name in enumerate(names):
+        assert not graph[name] & set(names[i + 1 :]), name
+        assert not graph[name] & packages, name  # no module imports a package's __init__
 
 
 #: The package's layers, lowest first (docs/ARCHITECTURE.md): a module may import only
@@ -202,7 +225,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
 
 
 def _unit(module: str) -> str:
-    """``auv_gym.hjb.solvers`` -> ``hjb``; the package's ``__init__`` is ``""``."""
+    """``auv_gym.hjb.relative.solvers`` -> ``hjb``; the package's ``__init__`` is ``""``."""
     parts = module.split(".")
     return parts[1] if len(parts) > 1 else ""
 
@@ -223,8 +246,11 @@ def layer_violations(graph: dict[str, set[str]]) -> list[tuple[str, str]]:
 
 
 def test_layer_check_catches_an_upward_import() -> None:
-    graph = {"auv_gym.config": {"auv_gym.hjb.solvers"}, "auv_gym.hjb.solvers": {"auv_gym.config"}}
-    assert layer_violations(graph) == [("auv_gym.config", "auv_gym.hjb.solvers")]
+    graph = {
+        "auv_gym.config": {"auv_gym.hjb.relative.solvers"},
+        "auv_gym.hjb.relative.solvers": {"auv_gym.config"},
+    }
+    assert layer_violations(graph) == [("auv_gym.config", "auv_gym.hjb.relative.solvers")]
 
 
 def test_every_auv_gym_module_sits_in_a_layer_and_imports_only_downwards() -> None:

@@ -17,12 +17,12 @@ from typing import Any
 import numpy as np
 import pytest
 
-import auv_gym.hjb.cache as cache
+import auv_gym.hjb.relative.cache as cache
 from auv_gym.hjb import HJBConfig, HJBSolution, load_or_solve, solve_hjb
-from auv_gym.hjb.cache import cache_path, not_a_solution
-from auv_gym.hjb.world import solve_leg
-from auv_gym.hjb.world_cache import leg_cache_path, load_or_solve_leg
-from auv_gym.hjb.world_solution import LegSolution
+from auv_gym.hjb.relative.cache import cache_path, not_a_solution
+from auv_gym.hjb.world.cache import leg_cache_path, load_or_solve_leg
+from auv_gym.hjb.world.solution import LegSolution
+from auv_gym.hjb.world.solver import solve_leg
 
 PHYS = HJBConfig()
 RES: dict[str, Any] = {"h": 0.05, "n_theta": 8, "margin": 0.25}
@@ -89,7 +89,7 @@ def test_a_leg_file_of_another_leg_at_the_path_is_re_solved_and_reported(
 def test_the_requested_leg_is_a_silent_cache_hit(
     leg_file: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    import auv_gym.hjb.world_cache as world_cache
+    import auv_gym.hjb.world.cache as world_cache
 
     def fail(*args: object, **kwargs: object) -> None:
         raise AssertionError("re-solved although cached")

@@ -12,7 +12,7 @@ import pytest
 import auv_gym  # noqa: F401  (registers the env)
 from auv_gym.dynamics import wrap_angle
 from auv_gym.hjb import HJBConfig
-from auv_gym.hjb.world_rollout import leg_noise, paired_difference, rollout_leg
+from auv_gym.hjb.world.rollout import leg_noise, paired_difference, rollout_leg
 from baselines.classical import CurrentCompensatingAgent, HeadingLawAgent, compensating_heading
 
 ENV_ID = "AUVWaypoint-v0"

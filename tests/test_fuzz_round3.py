@@ -126,7 +126,7 @@ def test_simulate_feedback_refuses_bad_arguments_naming_them(
     """Before: r0 = -1, sigma = -0.05, max_time = -1 and phi0 = '0.3' ran and returned
     numbers (max_time = -1: zero cost, nothing reached); max_time = inf was an
     OverflowError, rng = 0 an AttributeError, sigma = NaN blamed 'r and phi'."""
-    from auv_gym.hjb.simulate import simulate_feedback
+    from auv_gym.hjb.relative.simulate import simulate_feedback
 
     args: dict[str, Any] = {"r0": 1.0, "phi0": 0.0, "n_episodes": 3, "dt": 0.1,
                             "rng": np.random.default_rng(0)}  # fmt: skip
@@ -140,7 +140,7 @@ def test_simulate_feedback_caps_memory_and_steps_before_allocating(small_solutio
     steps ran forever."""
     import tracemalloc
 
-    from auv_gym.hjb.simulate import simulate_feedback
+    from auv_gym.hjb.relative.simulate import simulate_feedback
 
     rng = np.random.default_rng(0)
     tracemalloc.start()

@@ -7,11 +7,19 @@ from typing import Any
 import numpy as np
 import pytest
 
-import auv_gym.hjb.solvers as solvers
+import auv_gym.hjb.relative.solvers as solvers
 from auv_gym.config import AUVConfig
 from auv_gym.hjb import HJBConfig, HJBSolution, evaluate_policy, solve_hjb
-from auv_gym.hjb.chain import control_set, phi_grid, policy_system, r_grid, transitions
-from auv_gym.hjb.solvers import bellman_candidates, control_split, nested_dissection_order
+from auv_gym.hjb.relative.chain import (
+    control_set,
+    control_split,
+    phi_grid,
+    policy_system,
+    r_grid,
+    transitions,
+)
+from auv_gym.hjb.relative.policy import nested_dissection_order
+from auv_gym.hjb.relative.solvers import bellman_candidates
 
 SMALL = HJBConfig(n_r=24, n_phi=16, n_controls=21)
 

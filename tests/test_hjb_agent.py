@@ -13,7 +13,7 @@ import pytest
 import auv_gym  # noqa: F401  (registers the env)
 from auv_gym.config import AUVConfig
 from auv_gym.hjb import HJBConfig, HJBSolution, solve_hjb
-from auv_gym.hjb.cache import cache_path
+from auv_gym.hjb.relative.cache import cache_path
 from baselines.hjb_agent import HJBAgent
 
 ENV_ID = "AUVWaypoint-v0"

@@ -14,8 +14,8 @@ import numpy as np
 import pytest
 
 from auv_gym.hjb import HJBConfig, HJBSolution, solve_hjb
-from auv_gym.hjb.world import solve_leg
-from auv_gym.hjb.world_solution import LegSolution
+from auv_gym.hjb.world.solution import LegSolution
+from auv_gym.hjb.world.solver import solve_leg
 
 GRID = HJBConfig(n_r=30, n_phi=32, n_controls=11)
 

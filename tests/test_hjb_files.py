@@ -22,9 +22,9 @@ from test_loaders_damage import (
     _truncate,
 )
 
-import auv_gym.hjb.cache as cache
+import auv_gym.hjb.relative.cache as cache
 from auv_gym.hjb import HJBConfig, HJBSolution, load_or_solve, solve_hjb
-from auv_gym.hjb.cache import cache_path
+from auv_gym.hjb.relative.cache import cache_path
 
 SMALL = HJBConfig(n_r=24, n_phi=16, n_controls=21)
 

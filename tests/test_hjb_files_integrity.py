@@ -23,7 +23,7 @@ from test_loaders_leg import _members, _zip
 
 from auv_gym.fields import UncertaintyField
 from auv_gym.hjb import HJBConfig, HJBSolution, LegSolution, solve_hjb
-from auv_gym.hjb.world import solve_leg
+from auv_gym.hjb.world.solver import solve_leg
 from auv_gym.npz_archive import npz_checksum
 
 SMALL = HJBConfig(n_r=8, n_phi=8, n_controls=5)

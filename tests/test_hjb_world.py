@@ -1,4 +1,4 @@
-"""World-frame leg solver (auv_gym.hjb.world), against independent references.
+"""World-frame leg solver (auv_gym.hjb.world.solver), against independent references.
 
 References: the chain's probabilities written out here; a plain value iteration over a
 finite control set (brute force over u); the relative-coordinate HJB solution (its own
@@ -18,11 +18,11 @@ import pytest
 from auv_gym.config import AUVConfig
 from auv_gym.currents import CurrentBank, Placement
 from auv_gym.hjb import HJBConfig, HJBSolution, solve_hjb
-from auv_gym.hjb.world import kern, kernel_args, leg_grid, reference_solve, solve_leg
-from auv_gym.hjb.world_cache import leg_cache_path, load_or_solve_leg
-from auv_gym.hjb.world_chain import world_transitions
-from auv_gym.hjb.world_rollout import leg_noise, paired_difference, rollout_leg
-from auv_gym.hjb.world_solution import LegSolution
+from auv_gym.hjb.world.cache import leg_cache_path, load_or_solve_leg
+from auv_gym.hjb.world.chain import world_transitions
+from auv_gym.hjb.world.rollout import leg_noise, paired_difference, rollout_leg
+from auv_gym.hjb.world.solution import LegSolution
+from auv_gym.hjb.world.solver import kern, kernel_args, leg_grid, reference_solve, solve_leg
 
 CFG = HJBConfig()
 START, TARGET = (0.0, 0.0), (1.0, 0.0)

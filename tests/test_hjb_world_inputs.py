@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 
 from auv_gym.hjb import HJBConfig
-from auv_gym.hjb.world import solve_leg
-from auv_gym.hjb.world_chain import MAX_NODES, check_handover, check_resolution, leg_grid
+from auv_gym.hjb.world.chain import MAX_NODES, check_handover, check_resolution, leg_grid
+from auv_gym.hjb.world.solver import solve_leg
 
 CFG = HJBConfig(n_r=20, n_phi=16)
 
@@ -74,7 +74,7 @@ def test_the_leg_cache_checks_the_resolution_before_hashing_the_path(
 ) -> None:
     """The old code hashed int(n_theta): n_theta = 8.5 (or np.float64(8.0)) found and
     returned the cached n_theta = 8 leg instead of refusing."""
-    from auv_gym.hjb.world_cache import load_or_solve_leg
+    from auv_gym.hjb.world.cache import load_or_solve_leg
 
     monkeypatch.setenv("AUV_GYM_CACHE", str(tmp_path))
     kw: dict[str, Any] = {"margin": 0.3, "h": 0.05, "handover": 0.1, "tol": 1e-3}

@@ -18,8 +18,8 @@ from hypothesis import strategies as st
 from test_loaders_properties import _damaged
 
 from auv_gym.hjb import HJBConfig
-from auv_gym.hjb.world import solve_leg
-from auv_gym.hjb.world_solution import LegSolution
+from auv_gym.hjb.world.solution import LegSolution
+from auv_gym.hjb.world.solver import solve_leg
 
 
 @pytest.fixture(scope="module")

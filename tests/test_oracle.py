@@ -14,7 +14,7 @@ import pytest
 import auv_gym  # noqa: F401  (registers the env)
 from auv_gym.config import AUVConfig
 from auv_gym.hjb import HJBConfig
-from auv_gym.hjb.world import solve_leg
+from auv_gym.hjb.world.solver import solve_leg
 from baselines.classical import CurrentCompensatingAgent, HeadingLawAgent
 from baselines.hjb_agent import HJBAgent
 from baselines.oracle import HJBOracleAgent

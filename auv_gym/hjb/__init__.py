@@ -5,22 +5,21 @@
     >>> solution.value.shape
     (21, 16)
 
-Modules, in import order (each imports only those before it):
-:mod:`~auv_gym.hjb.config` (parameters and grid), :mod:`~auv_gym.hjb.chain`
-(Kushner–Dupuis Markov chain, eq. 20–22), :mod:`~auv_gym.hjb.policy` (linear solves
-under a fixed feedback: policy evaluation, hitting times), :mod:`~auv_gym.hjb.solution`
-(tables, interpolation, save/load), :mod:`~auv_gym.hjb.solvers` (value iteration,
-Gauss–Seidel, policy iteration) and :mod:`~auv_gym.hjb.cache` (solutions cached by
-config: :func:`load_or_solve` is the cached entry, :func:`solve_hjb` always solves).
+Two systems share the generic pieces at this level (:mod:`~auv_gym.hjb.bounds`, a
+posteriori error bounds): :mod:`auv_gym.hjb.relative`, the paper's relative ``(r, phi)``
+problem (config -> chain -> policy -> solution -> solvers -> cache, and its Monte Carlo
+in ``simulate``), and :mod:`auv_gym.hjb.world`, the world-frame leg in a known current
+(kernels -> chain -> solution -> solver -> cache, and ``rollout``), which builds on the
+relative one. :func:`load_or_solve` is the cached entry, :func:`solve_hjb` always solves.
 """
 
 from __future__ import annotations
 
-from auv_gym.hjb.cache import default_cache_dir, load_or_solve
-from auv_gym.hjb.config import HJBConfig
-from auv_gym.hjb.policy import evaluate_policy, expected_exit_time
-from auv_gym.hjb.solution import HJBSolution
-from auv_gym.hjb.solvers import METHODS, solve_hjb
+from auv_gym.hjb.relative.cache import default_cache_dir, load_or_solve
+from auv_gym.hjb.relative.config import HJBConfig
+from auv_gym.hjb.relative.policy import evaluate_policy, expected_exit_time
+from auv_gym.hjb.relative.solution import HJBSolution
+from auv_gym.hjb.relative.solvers import METHODS, solve_hjb
 
 __all__ = [
     "METHODS",
@@ -36,11 +35,11 @@ __all__ = [
 #: The world-frame (current-aware) leg solver, docs/MODEL.md §5: imported on first use,
 #: so that ``import auv_gym.hjb`` does not load numba.
 _WORLD_EXPORTS = {
-    "LegSolution": "auv_gym.hjb.world_solution",
-    "solve_leg": "auv_gym.hjb.world",
-    "world_transitions": "auv_gym.hjb.world_chain",
-    "load_or_solve_leg": "auv_gym.hjb.world_cache",
-    "leg_cache_path": "auv_gym.hjb.world_cache",
+    "LegSolution": "auv_gym.hjb.world.solution",
+    "solve_leg": "auv_gym.hjb.world.solver",
+    "world_transitions": "auv_gym.hjb.world.chain",
+    "load_or_solve_leg": "auv_gym.hjb.world.cache",
+    "leg_cache_path": "auv_gym.hjb.world.cache",
 }
 __all__ += sorted(_WORLD_EXPORTS)
 

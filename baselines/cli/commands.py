@@ -167,7 +167,7 @@ def cmd_plan(args: argparse.Namespace) -> None:
 def cmd_solve(args: argparse.Namespace) -> None:
     from auv_gym.config import AUVConfig
     from auv_gym.hjb import HJBConfig, HJBSolution
-    from auv_gym.hjb.cache import cache_path, load_or_solve
+    from auv_gym.hjb.relative.cache import cache_path, load_or_solve
 
     grid = {k: getattr(args, k) for k in ("n_r", "n_phi", "n_controls") if getattr(args, k)}
     cfg = HJBConfig.from_env_config(AUVConfig(sigma=args.sigma), **grid)

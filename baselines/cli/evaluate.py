@@ -225,7 +225,7 @@ def _log(message: str) -> None:
 def oracle_note(options: dict[str, Any]) -> str:
     """The table's sentence on the oracle's resolution and cache."""
     from auv_gym.hjb import default_cache_dir
-    from auv_gym.hjb.world import DEFAULT_N_THETA, DEFAULT_TOL
+    from auv_gym.hjb.world.solver import DEFAULT_N_THETA, DEFAULT_TOL
 
     h, nt = options["h"], options["n_theta"]
     res = "the default" if (h, nt) == (None, DEFAULT_N_THETA) else "a chosen"

@@ -19,10 +19,10 @@ from pathlib import Path
 
 import numpy as np
 
-from auv_gym.hjb.chain import control_set
-from auv_gym.hjb.config import HJBConfig
-from auv_gym.hjb.solution import FORMAT_VERSION, HJBSolution
-from auv_gym.hjb.solvers import METHODS, bellman_candidates, control_split, solve_hjb
+from auv_gym.hjb.relative.chain import control_set, control_split
+from auv_gym.hjb.relative.config import HJBConfig
+from auv_gym.hjb.relative.solution import FORMAT_VERSION, HJBSolution
+from auv_gym.hjb.relative.solvers import METHODS, bellman_candidates, solve_hjb
 
 #: Part of the cache key: bump whenever the solver's output can change for the same config
 #: (e.g. how exact ties between controls are broken), so stale files are not reused.

@@ -14,7 +14,7 @@ from typing import NamedTuple
 import numpy as np
 
 from auv_gym.dynamics import euler_maruyama_step, relative_coordinates
-from auv_gym.hjb.solution import HJBSolution
+from auv_gym.hjb.relative.solution import HJBSolution
 from auv_gym.validation import check_int, check_memory, check_range
 
 #: Working memory of one episode in :func:`simulate_feedback` (state, noise, temporaries).

@@ -1,6 +1,6 @@
 """World-frame legs cached on disk by (config, leg, current identity, resolution).
 
-The folder is :func:`auv_gym.hjb.cache.default_cache_dir` (``$AUV_GYM_CACHE/hjb`` or
+The folder is :func:`auv_gym.hjb.relative.cache.default_cache_dir` (``$AUV_GYM_CACHE/hjb`` or
 ``~/.cache/auv_gym/hjb``), files ``leg-<hash>.npz`` written atomically. A file that
 cannot be used -- damaged, or a valid leg of another request (config, start, target,
 current key or resolution: a file copied or renamed into place) -- is reported in one line
@@ -17,8 +17,10 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from auv_gym.hjb.config import HJBConfig
-from auv_gym.hjb.world import (
+from auv_gym.hjb.relative.config import HJBConfig
+from auv_gym.hjb.world.chain import CurrentFn, check_point, check_resolution
+from auv_gym.hjb.world.solution import LEG_FORMAT_VERSION, LegSolution
+from auv_gym.hjb.world.solver import (
     DEFAULT_N_THETA,
     DEFAULT_TOL,
     WORLD_SOLVER_REVISION,
@@ -27,8 +29,6 @@ from auv_gym.hjb.world import (
     default_margin,
     solve_leg,
 )
-from auv_gym.hjb.world_chain import CurrentFn, _point, check_resolution
-from auv_gym.hjb.world_solution import LEG_FORMAT_VERSION, LegSolution
 from auv_gym.validation import check_range
 
 
@@ -47,7 +47,7 @@ def leg_cache_path(
 ) -> Path:
     """The cache file of a leg: a hash of config, leg, current key, resolution (``None``
     margin and handover resolved to their defaults first) and tol."""
-    from auv_gym.hjb.cache import default_cache_dir
+    from auv_gym.hjb.relative.cache import default_cache_dir
 
     margin = default_margin(config) if margin is None else margin
     handover = default_handover(config) if handover is None else handover
@@ -56,8 +56,8 @@ def leg_cache_path(
     key = json.dumps(
         {
             "config": config.to_dict(),
-            "start": [float(c) for c in _point("start", start)],
-            "target": [float(c) for c in _point("target", target)],
+            "start": [float(c) for c in check_point("start", start)],
+            "target": [float(c) for c in check_point("target", target)],
             "current": str(current_key),
             "margin": float(margin),
             "h": float(h),
@@ -186,8 +186,8 @@ def _request(
     margin, h, handover = res["margin"], res["h"], res["handover"]
     return {
         "config": config.to_dict(),
-        "start": [float(c) for c in _point("start", start)],
-        "target": [float(c) for c in _point("target", target)],
+        "start": [float(c) for c in check_point("start", start)],
+        "target": [float(c) for c in check_point("target", target)],
         "current_key": current_key,
         "margin": float(default_margin(config) if margin is None else margin),
         "h": float(default_h(config) if h is None else h),

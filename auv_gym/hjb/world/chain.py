@@ -1,8 +1,8 @@
 """Grid and Kushner–Dupuis chain of the world-frame leg problem (docs/MODEL.md §5).
 
-See :mod:`auv_gym.hjb.world` for the model and the choices; this module builds a leg's
+See :mod:`auv_gym.hjb.world.solver` for the model and the choices; this module builds a leg's
 grid (target on a node, fixed-node mask, node currents), the chain's transition
-probabilities and the arguments of the kernels in :mod:`auv_gym.hjb.world_kernels`.
+probabilities and the arguments of the kernels in :mod:`auv_gym.hjb.world.kernels`.
 """
 
 from __future__ import annotations
@@ -14,9 +14,9 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from auv_gym.dynamics import relative_coordinates
-from auv_gym.hjb import world_kernels as kern
-from auv_gym.hjb.chain import residual_excess, sup_error_bound
-from auv_gym.hjb.config import HJBConfig
+from auv_gym.hjb.bounds import residual_excess, sup_error_bound
+from auv_gym.hjb.relative.config import HJBConfig
+from auv_gym.hjb.world import kernels as kern
 from auv_gym.validation import as_real, check_int, check_range, describe
 
 CurrentFn = Callable[[np.ndarray, np.ndarray], tuple[Any, Any]]
@@ -95,7 +95,9 @@ class LegGrid(NamedTuple):
     cy: np.ndarray
 
 
-def _point(name: str, p: Any) -> np.ndarray:
+def check_point(name: str, p: Any) -> np.ndarray:
+    """``p`` as a float64 ``(x, y)`` array; a ``ValueError`` naming ``name`` unless it is
+    a finite pair."""
     arr = np.asarray(p, dtype=np.float64)
     if arr.shape != (2,) or not np.all(np.isfinite(arr)):
         raise ValueError(f"{name} must be a finite (x, y) point; got {p!r}")
@@ -156,7 +158,7 @@ def leg_grid(
     Fixed nodes: ``TARGET`` within ``handover`` (default ``delta``) of the target, ``EDGE``
     on the box's edge and at distance ``>= r_max`` from the target (the env's own edge).
     """
-    s, t = _point("start", start), _point("target", target)
+    s, t = check_point("start", start), check_point("target", target)
     # The box around the leg, widened by margin, but never beyond the r_max disc around
     # the target (the env's own edge: a vehicle at r >= r_max is lost), plus one node.
     lo = np.maximum(np.minimum(s, t) - margin, t - config.r_max - h)
@@ -235,8 +237,8 @@ def leg_error_bound(value: np.ndarray, args: tuple[Any, ...], residual: float) -
     Bellman residual ``max |min_u T_u V - V|`` (:func:`world_kernels.residual_and_control`).
 
     A step costs ``(1 + eps u^2) / D(u) >= 1 / max (Q0 + a)`` (the time step of the chain,
-    running cost at least 1); :func:`auv_gym.hjb.chain.residual_excess` and
-    :func:`auv_gym.hjb.chain.sup_error_bound` turn the residual into the bound (about
+    running cost at least 1); :func:`auv_gym.hjb.bounds.residual_excess` and
+    :func:`auv_gym.hjb.bounds.sup_error_bound` turn the residual into the bound (about
     ``residual * V / c_min``, ``V / c_min`` bounding the expected steps to absorption).
     """
     fixed, cx, cy, cos_t, sin_t, v, d, inv_h, a = args[:9]

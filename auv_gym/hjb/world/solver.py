@@ -1,80 +1,8 @@
-"""The current-aware optimum: the world-frame HJB chain for one leg (docs/MODEL.md §5).
-
-State ``s = (x, y, theta)``, dynamics eq. 3–5 with the current in the drift,
-
-    dx = (v cos theta + c_x(x, y)) dt + sigma dw_x,   dy = (v sin theta + c_y(x, y)) dt + sigma dw_y,
-    dtheta = (u / rho_min) dt,   |u| <= 1,
-
-running cost ``1 + eps u^2`` until ``|(x, y) - target| <= delta``. The domain is the
-axis-aligned box around start and target widened by ``margin``, clipped to the ``r_max``
-disc around the target (the env's own edge: a vehicle at ``r >= r_max`` is lost); the box
-edge and the nodes at ``r >= r_max`` are absorbing with ``V = boundary_penalty``, the grid
-nodes within ``delta`` of the target have ``V = 0``. With a ``handover`` radius above
-``delta``, the nodes within it hold instead the relative-coordinate HJB value ``V(r,
-phi)`` (:mod:`auv_gym.hjb.solution`, which resolves the ball ``r = delta`` exactly), and
-the feedback there is the relative one (:func:`leg_feedback`).
-
-Discretisation (Kushner–Dupuis upwind chain in 3-D; :func:`world_transitions`): grid step
-``h`` in ``x`` and ``y`` (the grid is placed so that the target is a node, which makes the
-ball's node set symmetric), ``n_theta`` periodic headings, diffusion ``sigma^2`` in ``x``
-and ``y``, none in ``theta``:
-
-    Q(s, u)    = 2 sigma^2 / h^2 + (|b_x| + |b_y|) / h + |u| / (rho_min h_theta)
-    p(x +- h)  = (sigma^2 / (2 h^2) + b_x^{+-} / h) / Q          (likewise y)
-    p(theta +- h_theta) = (u^{+-} / rho_min) / (h_theta Q),       dt = 1 / Q
-
-Minimisation over continuous ``u`` in ``[-1, 1]`` (constant-Q form). Give the chain the
-time step ``1 / Qbar``, ``Qbar = Q(s, |u| = 1)``, and the self-loop ``1 - Q(s, u) / Qbar``:
-this chain has the same fixed point for every ``u`` (``Tbar_u V - V = (Q / Qbar)(T_u V - V)``,
-a positive multiple), hence the same value and minimiser, and its bracket is quadratic in
-``u`` on each sign branch, minimised by ``u = clip(-(V(theta + h_theta) - V) / (2 eps
-rho_min h_theta), 0, 1)`` or ``clip((V(theta - h_theta) - V) / (2 eps rho_min h_theta),
--1, 0)``; the better branch is kept. A Gauss–Seidel update solves the node's own equation
-``V = min_u T_u V`` of the chain (self-loop eliminated) exactly: on each sign branch
-``T_u V`` is a ratio of a quadratic and a linear function of ``u``, whose minimiser is a
-root of a quadratic (closed form, :func:`auv_gym.hjb.world_kernels.local_min`). At the
-fixed point this minimiser is the constant-Q one above (the control table satisfies the
-constant-Q formula, a test checks it); solving exactly rather than relaxing with the
-constant-Q weights ``Q(s, u) / Qbar`` makes each update a monotone function of the
-neighbours, so the sweeps converge from any start.
-
-Solver: Gauss–Seidel sweeps in the order of the characteristics (per heading, against the
-vehicle's velocity; headings alternately forward and backward), coarse to fine (the leg is
-first solved with ``2 h`` and ``n_theta / 2``, recursively down to ``h >= COARSE_H``, and
-each solution interpolated as the next grid's start). The finest grid stops when a
-sweep's sup-norm change is below ``tol``. ``error_bound`` is a proven bound on the
-iteration error ``max |V - V*|`` from the final Bellman residual
-(:func:`auv_gym.hjb.world_chain.leg_error_bound`: about ``residual * V / c_min``, ``c_min``
-the least cost of a chain step); the change itself bounds nothing (a sweep contracts by a
-factor close to 1).
-
-Defaults, chosen:
-
-- ``h = 0.025``: a quarter of the current's length scale ``l = 0.1``, so the field is
-  resolved (the bank's own node spacing); the chain's value converges at first order in
-  ``h`` (the delta-ball is resolved by nodes).
-- ``n_theta = 64``: ``h_theta = 0.098``; a turn by ``h_theta`` takes ``rho_min h_theta /
-  v ~ 0.1`` time units, the time to cross ``h / v ~ 0.17``: the heading is resolved as
-  finely as the position.
-- ``margin = max(0.5, 10 sigma)``: at the paper's ``sigma = 0.05``, 0.5 = 3.3 turning
-  radii (``rho_min = 0.15``) beyond the leg's box, room for the turn from any start
-  heading (a full turn takes a circle of diameter ``2 rho_min``) and for the noise
-  (``sigma sqrt(T) ~ 0.19`` over a 2-unit leg); the edge is then rarely reached, as
-  ``r_max`` is in the relative problem. At ``sigma = 0.25`` the noise moves the vehicle
-  ``sigma sqrt(T) ~ 0.8`` over a 1.4-unit leg: a 0.5 margin puts the absorbing edge in its
-  reach (the leg's value at the start read 80 instead of 13, and the feedback lost 55 %
-  to the relative one); 2.5 makes the box nearly the whole ``r_max`` disc (its value at
-  the start within 0.4 % of the whole disc's).
-- ``handover = max(delta, sigma^2 / v)``: ``delta`` (none) at ``sigma = 0.05``; 0.42 at
-  ``sigma = 0.25``, the diffusion length within which the noise, not the drift, moves the
-  vehicle. There the final approach is a diffusive search for the ``delta``-ball, which
-  the Cartesian grid resolves poorly (without the handover the feedback lost to the
-  relative one 1.1 % at zero current with 32 headings and 1.3 % in a GP current with 64,
-  in a few long episodes); the relative chain resolves it exactly.
-- ``h = 0.05`` where ``sigma^2 / v > 0.1`` (``sigma = 0.25``): see :func:`default_h`.
-- ``tol = 1e-6``: the proven iteration error bound (``error_bound``) is then of the order
-  1e-3 (1e-4 of ``V``), below the discretisation error (1-3 %, mostly the delta-ball
-  resolved by nodes).
+"""The world-frame leg solver (docs/MODEL.md §5): :func:`solve_leg` solves one leg's
+HJB in a known current by characteristic-ordered Gauss–Seidel sweeps, coarse to fine,
+with the relative value inside the handover radius; :func:`reference_solve` is the plain
+value iteration it is checked against, and :func:`leg_feedback` the feedback it defines.
+The model, the chain, the defaults and their measurements are in docs/MODEL.md §5.
 """
 
 from __future__ import annotations
@@ -87,13 +15,13 @@ from typing import Any
 import numpy as np
 
 from auv_gym.dynamics import relative_coordinates
-from auv_gym.hjb import world_kernels
-from auv_gym.hjb.config import HJBConfig
-from auv_gym.hjb.world_chain import (
+from auv_gym.hjb.relative.config import HJBConfig
+from auv_gym.hjb.world import kernels as world_kernels
+from auv_gym.hjb.world.chain import (
     CurrentFn,
     LegGrid,
     WorldTransitions,
-    _point,
+    check_point,
     check_resolution,
     handover_values,
     initial_value,
@@ -102,7 +30,7 @@ from auv_gym.hjb.world_chain import (
     leg_grid,
     world_transitions,
 )
-from auv_gym.hjb.world_solution import LegSolution, trilinear
+from auv_gym.hjb.world.solution import LegSolution, trilinear
 from auv_gym.validation import check_int, check_range
 
 kern: Any = world_kernels  # numba dispatchers: untyped for mypy
@@ -157,7 +85,7 @@ def default_handover(config: HJBConfig) -> float:
 def _blind_for(config: HJBConfig, blind: Any) -> Any:
     """The relative-coordinate solution handed over to: ``blind``, or the cached one."""
     if blind is None:
-        from auv_gym.hjb.cache import load_or_solve
+        from auv_gym.hjb.relative.cache import load_or_solve
 
         return load_or_solve(config)
     physics = ("v", "sigma", "epsilon", "rho_min", "delta", "r_max", "boundary_penalty")
@@ -225,7 +153,7 @@ def solve_leg(
     hold the relative-coordinate value of ``blind`` (the :class:`auv_gym.hjb.HJBSolution`
     of the same physics; default: the cached one, :func:`auv_gym.hjb.load_or_solve`), and
     the feedback there is ``blind``'s (:func:`leg_feedback`). Returns a
-    :class:`~auv_gym.hjb.world_solution.LegSolution` with tables of shape ``(n_theta, nx,
+    :class:`~auv_gym.hjb.world.solution.LegSolution` with tables of shape ``(n_theta, nx,
     ny)``. ``h=None``: :func:`default_h`.
     """
     if not isinstance(config, HJBConfig):
@@ -245,7 +173,7 @@ def solve_leg(
     )
     key = ("none" if current is None else "unkeyed") if current_key is None else str(current_key)
     t0 = time.perf_counter()
-    s, t = _point("start", start), _point("target", target)
+    s, t = check_point("start", start), check_point("target", target)
     previous: LegSolution | None = None
     levels = _levels(float(h), n_theta, coarse_to_fine)
     for n_level, (h_l, nt_l) in enumerate(levels, start=1):

@@ -1,7 +1,7 @@
 """Linear solves of the chain under a fixed feedback: policy evaluation and hitting times.
 
 Under a fixed feedback ``u(x)`` the chain's cost-to-go solves the sparse linear system
-``Q (I - P_u) W = Q c_u dt_u`` (:func:`~auv_gym.hjb.chain.policy_system`, rows scaled by
+``Q (I - P_u) W = Q c_u dt_u`` (:func:`~auv_gym.hjb.relative.chain.policy_system`, rows scaled by
 ``Q``). Here:
 
 - :func:`nested_dissection_order` and :class:`PolicyLU` -- its sparse LU (SuperLU) in a
@@ -25,17 +25,16 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from auv_gym.hjb.chain import (
+from auv_gym.hjb.bounds import residual_excess, sup_error_bound
+from auv_gym.hjb.relative.chain import (
     boundary_values,
     pad_rows,
     phi_grid,
     policy_system,
     r_grid,
-    residual_excess,
-    sup_error_bound,
     transitions,
 )
-from auv_gym.hjb.config import HJBConfig
+from auv_gym.hjb.relative.config import HJBConfig
 
 __all__ = [
     "GMRES_MAX_CHANGED",
@@ -62,7 +61,7 @@ SOLVE_RTOL = 2e-15
 #: GMRES steps with the reused LU before the matrix is refactored instead.
 GMRES_MAX_STEPS = 40
 
-#: On grids above :data:`auv_gym.hjb.solvers.COARSE_START_NODES`, intermediate policies
+#: On grids above :data:`auv_gym.hjb.relative.solvers.COARSE_START_NODES`, intermediate policies
 #: are evaluated only approximately, by this many GMRES steps preconditioned with the last
 #: LU ("optimistic" policy iteration, Puterman §6.5); once the policy stops changing it is
 #: evaluated exactly and checked again, so the result is still the exact fixed point.
@@ -313,7 +312,7 @@ def residual_error_bound(
     """A proven bound on ``max |V - V*|`` from residuals alone: ``rho_plus >= max (T_mu V
     - V)`` for some policy ``mu`` and ``rho_minus >= max (V - T V)`` (policy iteration:
     ``mu`` its final policy, whose value ``V`` is to round-off). See
-    :func:`auv_gym.hjb.chain.residual_excess` and :func:`auv_gym.hjb.chain.sup_error_bound`;
+    :func:`auv_gym.hjb.bounds.residual_excess` and :func:`auv_gym.hjb.bounds.sup_error_bound`;
     ``c_min``: a lower bound on the cost of a step (default :func:`min_step_cost`).
     """
     v = np.asarray(value, dtype=np.float64)[1:-1]
@@ -328,8 +327,8 @@ def value_error_bound(config: HJBConfig, value: np.ndarray, control: np.ndarray)
     policy ``mu`` of ``value`` (value iteration). ``mu``'s value ``J_mu`` (one sparse LU
     solve) bounds ``V*`` from above (tight: value iteration from ``V = 0`` stays below
     ``V*``); the round-off of ``J_mu`` and the side ``V - V*`` are bounded through the
-    residuals and the least step cost (:func:`auv_gym.hjb.chain.residual_excess`,
-    :func:`auv_gym.hjb.chain.sup_error_bound`); ``inf`` where ``mu`` may be improper.
+    residuals and the least step cost (:func:`auv_gym.hjb.bounds.residual_excess`,
+    :func:`auv_gym.hjb.bounds.sup_error_bound`); ``inf`` where ``mu`` may be improper.
     """
     v = np.asarray(value, dtype=np.float64)[1:-1].ravel()
     ctl = np.asarray(control, dtype=np.float64)[1:-1]

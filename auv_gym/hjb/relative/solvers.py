@@ -1,9 +1,8 @@
 """Solvers for the discrete HJB equation (eq. 20; docs/MODEL.md §2).
 
 All three methods compute the same fixed point ``V = min_u {P_u V + (1 + eps u^2) dt_u}``
-of the Kushner–Dupuis chain (:mod:`auv_gym.hjb.chain`) over the finite control set; the
-linear solves under a fixed feedback are in :mod:`auv_gym.hjb.policy` (and re-exported
-here). :func:`solve_hjb` always solves; :func:`auv_gym.hjb.cache.load_or_solve` is the
+of the Kushner–Dupuis chain (:mod:`auv_gym.hjb.relative.chain`) over the finite control set; the
+linear solves under a fixed feedback are in :mod:`auv_gym.hjb.relative.policy`. :func:`solve_hjb` always solves; :func:`auv_gym.hjb.relative.cache.load_or_solve` is the
 cached entry.
 
 - ``"value_iteration"`` -- the paper's method: Jacobi value iteration, every node updated
@@ -13,7 +12,7 @@ cached entry.
 - ``"policy_iteration"`` -- Howard's policy iteration (Puterman, *Markov Decision
   Processes*, §6.4 / §10): evaluate the policy exactly, ``Q (I - P_pi) V = Q c_pi dt``,
   by a sparse LU (SuperLU in a nested-dissection order,
-  :class:`~auv_gym.hjb.policy.PolicyLU`), improve it greedily, stop when no control
+  :class:`~auv_gym.hjb.relative.policy.PolicyLU`), improve it greedily, stop when no control
   changes. Later policies reuse the last LU as a GMRES
   preconditioner when few controls changed. On grids above :data:`COARSE_START_NODES`
   the first policy is the greedy policy of the solution on a twice coarser grid (solved
@@ -25,7 +24,7 @@ cached entry.
 Value iteration's stopping rule bounds the change, not the error: with an absorbing
 boundary a sweep contracts by a factor close to 1, and at ``tol=0.01`` the value is ~20
 off while the change is 0.01. ``HJBSolution.error_bound`` is a proven bound instead
-(:func:`auv_gym.hjb.policy.value_error_bound`): the greedy policy's value, one sparse LU
+(:func:`auv_gym.hjb.relative.policy.value_error_bound`): the greedy policy's value, one sparse LU
 solve, bounds ``V*`` from above, and the residuals with the least step cost bound the rest.
 """
 
@@ -38,7 +37,7 @@ from typing import Literal
 
 import numpy as np
 
-from auv_gym.hjb.chain import (
+from auv_gym.hjb.relative.chain import (
     ControlSplit,
     control_set,
     control_split,
@@ -47,45 +46,19 @@ from auv_gym.hjb.chain import (
     policy_system,
     r_grid,
 )
-from auv_gym.hjb.config import HJBConfig
-
-# Policy evaluation and hitting times live in auv_gym.hjb.policy; re-exported here, where
-# they used to be defined.
-from auv_gym.hjb.policy import (
-    GMRES_MAX_CHANGED,
-    GMRES_MAX_STEPS,
-    INEXACT_STEPS,
-    SOLVE_RTOL,
-    PolicyEvaluator,
-    PolicyLU,
-    evaluate_policy,
-    expected_exit_time,
-    nested_dissection_order,
-    residual_error_bound,
-    value_error_bound,
-)
-from auv_gym.hjb.solution import HJBSolution
+from auv_gym.hjb.relative.config import HJBConfig
+from auv_gym.hjb.relative.policy import PolicyEvaluator, residual_error_bound, value_error_bound
+from auv_gym.hjb.relative.solution import HJBSolution
 
 __all__ = [
     "COARSE_START_NODES",
-    "GMRES_MAX_CHANGED",
-    "GMRES_MAX_STEPS",
     "IMPROVEMENT_TOL",
-    "INEXACT_STEPS",
     "MAX_INEXACT_IN_A_ROW",
     "METHODS",
-    "SOLVE_RTOL",
-    "ControlSplit",
     "Method",
-    "PolicyEvaluator",
-    "PolicyLU",
     "bellman_candidates",
     "bellman_residual",
-    "control_split",
-    "evaluate_policy",
-    "expected_exit_time",
     "greedy_control_index",
-    "nested_dissection_order",
     "solve_hjb",
 ]
 
@@ -356,9 +329,9 @@ def solve_hjb(
     ``method`` is one of :data:`METHODS` (see the module docstring); all reach the same
     fixed point. ``progress`` prints iteration lines to stderr (or calls a function with
     them). ``max_iterations`` defaults to 10 million sweeps (value iteration) or 200
-    policies. Always solves; :func:`auv_gym.hjb.cache.load_or_solve` is the cached entry.
+    policies. Always solves; :func:`auv_gym.hjb.relative.cache.load_or_solve` is the cached entry.
 
-    Returns an :class:`~auv_gym.hjb.solution.HJBSolution` with ``value`` and ``control``
+    Returns an :class:`~auv_gym.hjb.relative.solution.HJBSolution` with ``value`` and ``control``
     tables of shape ``(n_r + 1, n_phi)`` and the convergence data.
     """
     config = HJBConfig() if config is None else config

@@ -21,8 +21,8 @@ from typing import Any
 
 import numpy as np
 
-from auv_gym.hjb.config import HJBConfig
-from auv_gym.hjb.world_chain import check_handover
+from auv_gym.hjb.relative.config import HJBConfig
+from auv_gym.hjb.world.chain import check_handover
 from auv_gym.io import write_atomic
 from auv_gym.npz_archive import (
     ArchiveAccessError,
@@ -98,7 +98,7 @@ class LegSolution:
       (all levels), ``levels`` (grids solved, coarse to fine), ``tol`` (stopping change),
       ``change`` (last sweep's sup-norm change), ``residual`` (``max |min_u T_u V - V|``),
       ``error_bound`` (a proven bound on ``max |V - V*|`` from the residual:
-      :func:`auv_gym.hjb.world_chain.leg_error_bound`; NaN for files before version 3),
+      :func:`auv_gym.hjb.world.chain.leg_error_bound`; NaN for files before version 3),
       ``wall_time`` (s), ``history`` (finest-grid changes per sweep).
     """
 

@@ -17,7 +17,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from auv_gym.dynamics import euler_maruyama_step, relative_coordinates
-from auv_gym.hjb.config import HJBConfig
+from auv_gym.hjb.relative.config import HJBConfig
 
 #: ``policy(x, y, theta) -> u`` on ``(n,)`` arrays.
 WorldPolicy = Callable[..., np.ndarray]

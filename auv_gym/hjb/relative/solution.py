@@ -5,7 +5,7 @@ config as canonical JSON, a format version and a SHA-256 checksum over all of it
 member's dtype, shape and bytes: :func:`auv_gym.npz_archive.npz_member_checksum`), so that a
 damaged file or one made for another config is refused with a clear ``ValueError``.
 Queries that need a linear solve (:meth:`HJBSolution.hitting_time`,
-:meth:`HJBSolution.feedback_cost`) are thin calls into :mod:`auv_gym.hjb.policy`; this
+:meth:`HJBSolution.feedback_cost`) are thin calls into :mod:`auv_gym.hjb.relative.policy`; this
 module never imports the solvers.
 """
 
@@ -20,9 +20,9 @@ from typing import Any
 
 import numpy as np
 
-from auv_gym.hjb.chain import phi_grid, r_grid
-from auv_gym.hjb.config import HJBConfig
-from auv_gym.hjb.policy import evaluate_policy, expected_exit_time
+from auv_gym.hjb.relative.chain import phi_grid, r_grid
+from auv_gym.hjb.relative.config import HJBConfig
+from auv_gym.hjb.relative.policy import evaluate_policy, expected_exit_time
 from auv_gym.io import write_atomic
 from auv_gym.npz_archive import (
     ArchiveAccessError,
@@ -61,7 +61,7 @@ class HJBSolution:
     - ``method``, ``iterations`` (sweeps or policies), ``residual`` (final sup-norm Bellman
       residual ``max |min_u T_u V - V|``), ``error_bound`` (a proven bound on the iteration
       error ``max |V - V*|`` to the chain's fixed point, from the greedy policy's value and
-      the residuals: :func:`auv_gym.hjb.policy.value_error_bound`; round-off for policy
+      the residuals: :func:`auv_gym.hjb.relative.policy.value_error_bound`; round-off for policy
       iteration), ``wall_time`` (s), ``history`` (per
       iteration: the change for value iteration, the Bellman residual for policy iteration).
     """
