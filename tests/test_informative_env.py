@@ -17,6 +17,7 @@ from auv_gym.envs.informative import AUVInformativeEnv
 from auv_gym.envs.informative_bound import max_chain, square_maxima
 from auv_gym.envs.informative_config import BUDGET_TIERS, InformativeConfig
 from auv_gym.envs.informative_fields import make_bank
+from auv_gym.envs.informative_obs import block_means
 from auv_gym.envs.informative_vector import AUVInformativeVectorEnv
 
 
@@ -173,6 +174,30 @@ def test_bank_lookup_is_the_fields_own():
     pts = rng.uniform(-0.2, 6.2, (500, 2))
     want = np.array([bank.fields[i](p) for i, p in zip(idx, pts, strict=True)])
     assert np.array_equal(bank.value(idx, pts[:, 0], pts[:, 1]), want)
+
+
+def test_land_inside_is_the_land_rule_in_the_box():
+    bank = make_bank("default", InformativeConfig())
+    x0, x1, y0, y1 = bank.bounds
+    rng = np.random.default_rng(4)
+    pts = rng.uniform((x0, y0), (x1, y1), (20000, 2))
+    idx = np.zeros(len(pts), dtype=np.intp)
+    want = bank.land(idx, pts[:, 0], pts[:, 1])
+    assert want.any() and not want.all()  # the coast is in the sample
+    assert np.array_equal(bank.land_inside(idx, pts[:, 0], pts[:, 1]), want)
+
+
+@pytest.mark.parametrize("g", [1, 2, 16])
+@pytest.mark.parametrize("b", [1, 3, 7, 9])
+def test_block_means_are_numpys_block_means(g, b):
+    rng = np.random.default_rng(10 * g + b)
+    for scale in (1.0, 3.7, 1e-3):
+        raster = (rng.random((5, g * b, g * b)) * scale).astype(np.float32)
+        raster[raster < 0.3 * scale] = 0.0
+        raster[rng.random(raster.shape) < 0.05] = -1.0
+        want = raster.reshape(5, g, b, g, b).mean(axis=(2, 4))
+        got = block_means(raster, g, b)
+        assert got.dtype == np.float32 and np.array_equal(got, want)
 
 
 def test_config_errors_name_the_field():

@@ -140,7 +140,7 @@ class InformativeCore:
         x, y = self.x, self.y
         out = ~self.fields.inside(x, y)
         self.reason[out] = OUT
-        land = self.fields.land(self.field, x, y) & ~out
+        land = self.fields.land_inside(self.field, x, y) & ~out
         if land.any():
             r = self.config.harbour_radius
             near = (np.hypot(x - self.start[:, 0], y - self.start[:, 1]) <= r) | (

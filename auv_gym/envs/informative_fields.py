@@ -71,11 +71,14 @@ class FieldBank:
         land = np.stack([f.land for f in self.fields])
         self._value = vector_lookup(f0.lon, f0.lat, vals, nearest=False, fill=f0.fill_value)
         self._land = vector_lookup(f0.lon, f0.lat, land, nearest=True, fill=False)
+        self._land_in = vector_lookup(
+            f0.lon, f0.lat, land, nearest=True, fill=False, assume_inside=True
+        )
 
     def __getstate__(self) -> dict[str, Any]:
         # The lookups are closures (not picklable): pickle and deepcopy rebuild them.
         state = self.__dict__.copy()
-        del state["_value"], state["_land"]
+        del state["_value"], state["_land"], state["_land_in"]
         return state
 
     def __setstate__(self, state: dict[str, Any]) -> None:
@@ -94,6 +97,13 @@ class FieldBank:
         if not self.any_land:
             return np.zeros(np.shape(x), dtype=bool)
         return np.asarray(self._land(x, y, self.offset(index)), dtype=bool)
+
+    def land_inside(self, index: IntArray, x: FloatArray, y: FloatArray) -> NDArray[np.bool_]:
+        """:meth:`land` for points inside the box (finite); at a point outside the box the
+        answer is meaningless (an in-range table read), so the caller masks those."""
+        if not self.any_land:
+            return np.zeros(np.shape(x), dtype=bool)
+        return np.asarray(self._land_in(x, y, self.offset(index)), dtype=bool)
 
     def inside(self, x: FloatArray, y: FloatArray) -> NDArray[np.bool_]:
         x0, x1, y0, y1 = self.bounds

@@ -52,6 +52,29 @@ def observation_space(config: InformativeConfig, fields: FieldBank) -> spaces.Sp
     )
 
 
+#: Largest block side whose means :func:`block_means` sums by explicit adds.
+_ADD_BLOCK = 7
+
+
+def block_means(inner: NDArray[np.float32], g: int, b: int) -> NDArray[np.float32]:
+    """``(n, g, g)`` means of the ``b x b`` blocks of ``inner`` ``(n, g b, g b)``: NumPy's
+    ``mean(axis=(2, 4))`` of the blocks, bit for bit: for ``g >= 2`` and ``b <= 7`` NumPy
+    sums each block's rows in order, then the row sums in order, which explicit adds
+    repeat at a tenth of the cost of its multi-axis reduction on a few rasters (a single
+    block, ``g = 1``, and ``b > 7`` take NumPy's own reduction)."""
+    r = inner.reshape(-1, g, b, g, b)
+    if b > _ADD_BLOCK or g < 2:
+        return np.asarray(r.mean(axis=(2, 4)), dtype=np.float32)
+    cols = r[..., 0].copy()
+    for k in range(1, b):
+        cols += r[..., k]
+    out = cols[:, :, 0].copy()
+    for k in range(1, b):
+        out += cols[:, :, k]
+    out /= np.float32(b * b)
+    return out
+
+
 #: Headings are binned for the patch lookup: each bin has its rotated cell offsets.
 HEADING_BINS = 128
 
@@ -88,7 +111,8 @@ class Observer:
         c, sn = np.cos(th)[:, None], np.sin(th)[:, None]
         di = np.rint((fwd * c - left * sn) / cw).astype(np.int64)
         dj = np.rint((fwd * sn + left * c) / chh).astype(np.int64)
-        self._offsets = dj * wp + di  # (bins, k^2) flat offsets
+        # (bins, k^2) flat offsets; int32 halves the gather of a step's offset rows
+        self._offsets = (dj * wp + di).astype(np.int32)
         rx = math.ceil(config.d_r / cw) + 1
         ry = math.ceil(config.d_r / chh) + 1
         oj, oi = np.meshgrid(np.arange(-ry, ry + 1), np.arange(-rx, rx + 1), indexing="ij")
@@ -133,10 +157,8 @@ class Observer:
         jj, ii = cj[ok] + self.pad, ci[ok] + self.pad
         cells = self.remaining[rows, jj, ii]
         self.remaining[rows, jj, ii] = np.where(cells > 0.0, 0.0, cells)
-        g, b = self._gb
         p = self.pad
-        inner = self.remaining[idx, p : p + h, p : p + w]
-        self.map[idx] = inner.reshape(-1, g, b, g, b).mean(axis=(2, 4))
+        self.map[idx] = block_means(self.remaining[idx, p : p + h, p : p + w], *self._gb)
 
     def patch(self, x: Any, y: Any, theta: Any) -> NDArray[np.float32]:
         """``(n, k^2)``: the raster at the patch points (see the class docstring)."""
@@ -148,8 +170,7 @@ class Observer:
         centre = self._base + (j + p) * self.wp + (i + p)
         b = ((theta + math.pi) * (HEADING_BINS / (2 * math.pi))).astype(np.int64)
         np.clip(b, 0, HEADING_BINS - 1, out=b)
-        np.take(self._offsets, b, axis=0, out=self._idx)
-        self._idx += centre[:, None]
+        np.add(self._offsets[b], centre[:, None], out=self._idx)
         self.remaining.reshape(-1).take(self._idx, out=self._vals, mode="clip")  # in range
         ns = self._n_state
         out = self.buffer[:, ns : ns + self._k2]
