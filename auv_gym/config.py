@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
-from typing import Any, Literal
+from typing import Any, ClassVar, Literal
 
 from auv_gym.validation import check_choice, check_int, check_memory, check_range
 
@@ -20,8 +20,8 @@ CurrentModel = Literal["none", "gradient", "stream"]
 StrengthUnits = Literal["vehicle_speed", "absolute"]
 ObsMode = Literal["paper", "extended", "patch"]
 
-#: The model's physical parameters, shared by :class:`AUVConfig` and
-#: :class:`auv_gym.hjb.HJBConfig`: paper values (Results) and MODEL.md §2 defaults.
+#: The model's physical parameters (:class:`Physics`): paper values (Results) and
+#: MODEL.md §2 defaults.
 PAPER_V = 0.15
 PAPER_SIGMA = 0.05
 PAPER_EPSILON = 0.1
@@ -64,29 +64,65 @@ MAX_NOISE_DRAWS = 2**20
 #: below the spacing and the vehicle would stop moving. The paper's area is 5 x 6 degrees.
 MAX_COORDINATE = 1e4
 
-#: Old private names of the checks in :mod:`auv_gym.validation` (kept importable).
-_check_range = check_range
-_check_int = check_int
-_check_choice = check_choice
+
+@dataclass(frozen=True)
+class Physics:
+    """The physical record of the model (eq. 3–5, 9, 23; MODEL.md §2), shared by the env's
+    :class:`AUVConfig` and the solver's :class:`auv_gym.hjb.HJBConfig` (both extend it, so
+    their constructors and ``to_dict`` keep these fields by name, first and in this order).
+
+    - ``v`` -- vehicle speed through water, map units / time (paper: 0.15), [1e-6, 1e3].
+    - ``sigma`` -- white-noise intensity of eq. 3–4, map units / sqrt(time) (paper: 0.05;
+      Fig. 6c uses 0.25), [:attr:`SIGMA_MIN`, 1e3].
+    - ``epsilon`` -- quadratic control penalty of eq. 9 (paper: 0.1), [0, 1e6].
+    - ``rho_min`` -- minimum turning radius; max turning rate is ``1/rho_min`` rad/time
+      (paper: 0.15), [1e-6, 1e6].
+    - ``delta`` -- radius of the target ball around each waypoint (default 0.1; the paper
+      is silent, its Fig. 4 starts at r = delta ~ 0.1), [1e-6, 1e3].
+    - ``r_max`` -- distance at which the vehicle counts as lost, absorbing with
+      ``boundary_penalty`` as in eq. 23 (default 3.5 > V_R = 2), (delta, 1e4].
+    - ``boundary_penalty`` -- cost charged when r reaches ``r_max`` (eq. 23: 100), [0, 1e12].
+
+    A ``ValueError`` names the field and its range otherwise; every real NumPy scalar is
+    accepted and stored as a Python ``float``, a ``bool`` is refused.
+    """
+
+    #: Least ``sigma`` accepted: 0 for the env (a noiseless run is valid); the HJB chain
+    #: needs diffusion (:class:`auv_gym.hjb.HJBConfig` sets 1e-6).
+    SIGMA_MIN: ClassVar[float] = 0.0
+
+    v: float = PAPER_V
+    sigma: float = PAPER_SIGMA
+    epsilon: float = PAPER_EPSILON
+    rho_min: float = PAPER_RHO_MIN
+    delta: float = DEFAULT_DELTA
+    r_max: float = DEFAULT_R_MAX
+    boundary_penalty: float = BOUNDARY_PENALTY
+
+    def __post_init__(self) -> None:
+        set_range(self, "v", 1e-6, 1e3)
+        set_range(self, "sigma", self.SIGMA_MIN, 1e3)
+        set_range(self, "epsilon", 0.0, 1e6)
+        set_range(self, "rho_min", 1e-6, 1e6)
+        set_range(self, "delta", 1e-6, 1e3)
+        set_range(self, "r_max", self.delta, MAX_COORDINATE, lo_open=True, lo_label="delta")
+        set_range(self, "boundary_penalty", 0.0, 1e12)
+
+    def physics(self) -> Physics:
+        """The physical record alone (e.g. to compare two configs' physics)."""
+        return Physics(**{name: getattr(self, name) for name in PHYSICS_FIELDS})
+
+
+#: The field names of :class:`Physics`, in order.
+PHYSICS_FIELDS: tuple[str, ...] = tuple(f.name for f in dataclasses.fields(Physics))
 
 
 @dataclass(frozen=True)
-class AUVConfig:
+class AUVConfig(Physics):
     """Parameters of ``AUVWaypoint-v0`` (MODEL.md §2–3).
 
-    Vehicle and cost (paper values unless noted):
-
-    - ``v`` -- vehicle speed through water, map units / time (paper: 0.15).
-    - ``sigma`` -- white-noise intensity of eq. 3–4, map units / sqrt(time) (paper: 0.05;
-      Fig. 6c uses 0.25).
-    - ``epsilon`` -- quadratic control penalty of eq. 9 (paper: 0.1).
-    - ``rho_min`` -- minimum turning radius; max turning rate is ``1/rho_min`` rad/time
-      (paper: 0.15).
-    - ``delta`` -- radius of the target ball around each waypoint (default 0.1; the paper
-      is silent, its Fig. 4 starts at r = delta ~ 0.1).
-    - ``r_max`` -- distance at which the vehicle counts as lost; absorbing with
-      ``boundary_penalty`` as in eq. 23 (default 3.5 > V_R = 2).
-    - ``boundary_penalty`` -- cost charged when r reaches ``r_max`` (eq. 23: 100).
+    Vehicle, noise, cost and the leg's geometry: the :class:`Physics` fields ``v``,
+    ``sigma``, ``epsilon``, ``rho_min``, ``delta``, ``r_max``, ``boundary_penalty``.
 
     Time stepping (chosen defaults):
 
@@ -169,13 +205,6 @@ class AUVConfig:
     :data:`MAX_NOISE_DRAWS`. Mission coordinates are bounded by :data:`MAX_COORDINATE`.
     """
 
-    v: float = PAPER_V
-    sigma: float = PAPER_SIGMA
-    epsilon: float = PAPER_EPSILON
-    rho_min: float = PAPER_RHO_MIN
-    delta: float = DEFAULT_DELTA
-    r_max: float = DEFAULT_R_MAX
-    boundary_penalty: float = BOUNDARY_PENALTY
     dt: float = 0.02
     n_substeps: int = 1
     current_model: CurrentModel = "none"
@@ -197,6 +226,7 @@ class AUVConfig:
     patch_spacing: float = 0.1
 
     def __post_init__(self) -> None:
+        super().__post_init__()
         _validate_auv_config(self)
 
     # -- derived values -------------------------------------------------------------------
@@ -264,9 +294,15 @@ def set_range(
     _store(config, name, value)
 
 
-def set_int(config: Any, name: str, lo: int, hi: int | None = None, *, even: bool = False) -> None:
-    """Check ``config.name`` with :func:`check_int` and store it as a Python int."""
-    _store(config, name, check_int(name, getattr(config, name), lo, hi, even=even))
+def set_int(
+    config: Any, name: str, lo: int, hi: int, *, even: bool = False, odd: bool = False
+) -> None:
+    """Check ``config.name`` with :func:`check_int` (odd on request) and store it as a
+    Python int."""
+    value = check_int(name, getattr(config, name), lo, hi, even=even)
+    if odd and value % 2 == 0:
+        raise ValueError(f"{name} must be an odd integer in [{lo}, {hi}]; got {value}")
+    _store(config, name, value)
 
 
 def set_choice(config: Any, name: str, choices: tuple[str, ...]) -> None:
@@ -275,14 +311,8 @@ def set_choice(config: Any, name: str, choices: tuple[str, ...]) -> None:
 
 
 def _validate_auv_config(c: AUVConfig) -> None:
-    """The ranges of the :class:`AUVConfig` docstring, then the memory caps."""
-    set_range(c, "v", 1e-6, 1e3)
-    set_range(c, "sigma", 0.0, 1e3)
-    set_range(c, "epsilon", 0.0, 1e6)
-    set_range(c, "rho_min", 1e-6, 1e6)
-    set_range(c, "delta", 1e-6, 1e3)
-    set_range(c, "r_max", c.delta, MAX_COORDINATE, lo_open=True, lo_label="delta")
-    set_range(c, "boundary_penalty", 0.0, 1e12)
+    """The ranges of the :class:`AUVConfig` docstring beyond :class:`Physics`'s, then the
+    memory caps."""
     set_range(c, "dt", 1e-6, 10.0)
     set_int(c, "n_substeps", 1, 10_000)
     set_choice(c, "current_model", CURRENT_MODELS)
@@ -309,9 +339,7 @@ def _validate_auv_config(c: AUVConfig) -> None:
         hi_label="min(v_r, r_max - delta)",
     )
     set_int(c, "noise_chunk", 1, 1_000_000)
-    set_int(c, "patch_size", 1, 15)
-    if c.patch_size % 2 == 0:
-        raise ValueError(f"patch_size must be an odd integer in [1, 15]; got {c.patch_size}")
+    set_int(c, "patch_size", 1, 15, odd=True)
     set_range(c, "patch_spacing", 1e-6, 1e3)
     n = c.current_grid_size
     check_memory(

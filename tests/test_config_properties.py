@@ -213,15 +213,3 @@ def test_numpy_scalars_are_stored_as_python_numbers() -> None:
     hkw: dict[str, Any] = {"n_r": np.int32(60), "sigma": np.float32(0.25)}
     h = HJBConfig(**hkw)
     assert type(h.n_r) is int and h.to_json() == HJBConfig(n_r=60, sigma=float(h.sigma)).to_json()
-
-
-def test_old_private_checks_stay_importable() -> None:
-    from auv_gym import validation
-    from auv_gym.config import _check_choice, _check_int, _check_range
-
-    assert _check_range is validation.check_range
-    assert _check_int is validation.check_int
-    assert _check_choice is validation.check_choice
-    assert _check_int("k", np.int64(4), 0) == 4
-    with pytest.raises(ValueError, match="k must be an integer"):
-        _check_int("k", True, 0)

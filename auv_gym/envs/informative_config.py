@@ -81,9 +81,7 @@ class InformativeConfig:
         set_range(self, "energy_weight", 0.0, 1e6)
         set_range(self, "harbour_radius", 0.0, 1e3)
         set_choice(self, "obs_type", OBS_TYPES)
-        set_int(self, "patch_size", 1, 31)
-        if self.patch_size % 2 == 0:
-            raise ValueError(f"patch_size must be an odd integer in [1, 31]; got {self.patch_size}")
+        set_int(self, "patch_size", 1, 31, odd=True)
         set_range(self, "patch_spacing", 0.0, 1e3, lo_open=True)
         set_int(self, "map_size", 1, 64)
         set_int(self, "map_block", 1, 32)

@@ -1,9 +1,6 @@
-"""The HJB solver's parameter set (MODEL.md §2).
-
-:class:`HJBConfig` holds the physical parameters of the relative-coordinate problem
-(eq. 14–19, paper values), the boundary of the computational domain (eq. 23, chosen
-defaults) and the Kushner–Dupuis grid (chosen defaults; the paper states none of them).
-"""
+"""The HJB solver's parameter set (MODEL.md §2): :class:`HJBConfig` is the model's
+:class:`~auv_gym.config.Physics` record plus the Kushner–Dupuis grid (chosen defaults; the
+paper states none of them)."""
 
 from __future__ import annotations
 
@@ -11,18 +8,12 @@ import dataclasses
 import json
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
 from auv_gym.config import (
-    BOUNDARY_PENALTY,
-    DEFAULT_DELTA,
-    DEFAULT_R_MAX,
-    MAX_COORDINATE,
-    PAPER_EPSILON,
-    PAPER_RHO_MIN,
-    PAPER_SIGMA,
-    PAPER_V,
+    PHYSICS_FIELDS,
     AUVConfig,
+    Physics,
     replace_config,
     set_int,
     set_range,
@@ -34,35 +25,15 @@ from auv_gym.validation import check_memory
 #: 4 GiB. The default grid (41 x 121 x 128) takes 40 MB.
 MAX_CHAIN_BYTES = 4 * 2**30
 
-#: Fields of :class:`HJBConfig` that are copied from :class:`auv_gym.config.AUVConfig`.
-PHYSICAL_FIELDS: tuple[str, ...] = (
-    "v",
-    "sigma",
-    "epsilon",
-    "rho_min",
-    "delta",
-    "r_max",
-    "boundary_penalty",
-)
-
 
 @dataclass(frozen=True)
-class HJBConfig:
+class HJBConfig(Physics):
     """Parameters of the stochastic optimal control problem and its Markov chain.
 
-    Physics (eq. 3–5, 9, 14–15; paper values unless noted):
-
-    - ``v`` -- vehicle speed, map units / time (paper: 0.15).
-    - ``sigma`` -- noise intensity, map units / sqrt(time) (paper: 0.05, also 0.25). Must
-      be positive: the chain's diffusion terms keep every state connected to the boundary.
-    - ``epsilon`` -- control penalty in the running cost ``1 + epsilon u^2`` (paper: 0.1).
-    - ``rho_min`` -- minimum turning radius; the turning rate is ``u / rho_min`` (paper: 0.15).
-
-    Domain (eq. 23; chosen defaults, the paper is silent):
-
-    - ``delta`` -- target-ball radius: ``V = 0`` for ``r <= delta`` (default 0.1).
-    - ``r_max`` -- outer boundary, absorbing with ``V = boundary_penalty`` (default 3.5).
-    - ``boundary_penalty`` -- cost charged on reaching ``r_max`` (eq. 23: 100).
+    Physics: the :class:`~auv_gym.config.Physics` fields (eq. 3–5, 9, 14–15, 23; the
+    same record as the env's :class:`~auv_gym.config.AUVConfig`), except that ``sigma``
+    must be positive (at least :attr:`SIGMA_MIN`): the chain's diffusion terms keep every
+    state connected to the boundary.
 
     Kushner–Dupuis grid (chosen defaults):
 
@@ -77,39 +48,24 @@ class HJBConfig:
       ``tol`` (paper: 1e-10).
 
     Ranges (``ValueError`` naming the field otherwise; NumPy scalars are accepted and
-    stored as Python numbers): the physical fields as in :class:`AUVConfig` except
-    ``sigma`` in ``[1e-6, 1e3]``; ``n_r`` in ``[2, 100000]``, ``n_phi`` even in
+    stored as Python numbers): the physical fields as in :class:`~auv_gym.config.Physics`
+    with ``sigma`` in ``[1e-6, 1e3]``; ``n_r`` in ``[2, 100000]``, ``n_phi`` even in
     ``[4, 100000]``, ``n_controls`` odd in ``[1, 10001]``, ``tol`` in ``(0, 1]``, and the
     chain at most :data:`MAX_CHAIN_BYTES` (``64 n_controls (n_r + 1) n_phi`` bytes).
     """
 
-    v: float = PAPER_V
-    sigma: float = PAPER_SIGMA
-    epsilon: float = PAPER_EPSILON
-    rho_min: float = PAPER_RHO_MIN
-    delta: float = DEFAULT_DELTA
-    r_max: float = DEFAULT_R_MAX
-    boundary_penalty: float = BOUNDARY_PENALTY
+    SIGMA_MIN: ClassVar[float] = 1e-6
+
     n_r: int = 120
     n_phi: int = 128
     n_controls: int = 41
     tol: float = 1e-10
 
     def __post_init__(self) -> None:
-        set_range(self, "v", 1e-6, 1e3)
-        set_range(self, "sigma", 1e-6, 1e3)
-        set_range(self, "epsilon", 0.0, 1e6)
-        set_range(self, "rho_min", 1e-6, 1e6)
-        set_range(self, "delta", 1e-6, 1e3)
-        set_range(self, "r_max", self.delta, MAX_COORDINATE, lo_open=True, lo_label="delta")
-        set_range(self, "boundary_penalty", 0.0, 1e12)
+        super().__post_init__()
         set_int(self, "n_r", 2, 100_000)
         set_int(self, "n_phi", 4, 100_000, even=True)
-        set_int(self, "n_controls", 1, 10_001)
-        if self.n_controls % 2 == 0:
-            raise ValueError(
-                f"n_controls must be an odd integer in [1, 10001]; got {self.n_controls!r}"
-            )
+        set_int(self, "n_controls", 1, 10_001, odd=True)
         set_range(self, "tol", 0.0, 1.0, lo_open=True)
         nbytes = 8 * 8 * self.n_controls * (self.n_r + 1) * self.n_phi
         check_memory(
@@ -122,13 +78,13 @@ class HJBConfig:
     # -- named constructors -----------------------------------------------------------------
     @classmethod
     def from_env_config(cls, env_config: AUVConfig, **grid: Any) -> HJBConfig:
-        """The config whose physics matches ``env_config`` (fields :data:`PHYSICAL_FIELDS`).
+        """The config whose :class:`~auv_gym.config.Physics` fields are ``env_config``'s.
 
         ``grid`` overrides any other field (``n_r``, ``n_phi``, ``n_controls``, ``tol``).
         """
         if not isinstance(env_config, AUVConfig):
             raise TypeError(f"env_config must be an AUVConfig; got {type(env_config).__name__}")
-        physics = {name: getattr(env_config, name) for name in PHYSICAL_FIELDS}
+        physics = {name: getattr(env_config, name) for name in PHYSICS_FIELDS}
         return replace_config(cls(), {**physics, **grid})
 
     @classmethod

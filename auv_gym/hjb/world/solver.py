@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 
+from auv_gym.config import PHYSICS_FIELDS
 from auv_gym.dynamics import relative_coordinates
 from auv_gym.hjb.relative.config import HJBConfig
 from auv_gym.hjb.world import kernels as world_kernels
@@ -88,9 +89,8 @@ def _blind_for(config: HJBConfig, blind: Any) -> Any:
         from auv_gym.hjb.relative.cache import load_or_solve
 
         return load_or_solve(config)
-    physics = ("v", "sigma", "epsilon", "rho_min", "delta", "r_max", "boundary_penalty")
-    if any(getattr(blind.config, f) != getattr(config, f) for f in physics):
-        raise ValueError(f"blind must be the HJBSolution of the leg's physics ({physics})")
+    if blind.config.physics() != config.physics():
+        raise ValueError(f"blind must be the HJBSolution of the leg's physics ({PHYSICS_FIELDS})")
     return blind
 
 
