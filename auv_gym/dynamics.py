@@ -100,8 +100,9 @@ def relative_diffusion(r: T, *, sigma: float) -> tuple[T, T]:
     return s2 + 0.0 * r, s2 / (r * r)
 
 
-def world_to_vehicle_frame(vx: T, vy: T, theta: T, *, xp: Any = NUMPY) -> tuple[T, T]:
-    """Rotate a world-frame vector into the vehicle frame (forward, left)."""
+def world_to_vehicle_frame(vx: T, vy: T, theta: T | float, *, xp: Any = NUMPY) -> tuple[T, T]:
+    """Rotate a world-frame vector into the vehicle frame (forward, left); ``theta`` may be
+    one heading for a whole array of vectors."""
     c = xp.cos(theta)
     s = xp.sin(theta)
     return c * vx + s * vy, -s * vx + c * vy

@@ -390,13 +390,14 @@ def test_vector_reset_works_as_documented_or_changes_nothing(seed: Any, options:
     _check_reset_outcome(env, twin, seed, options)
 
 
-def test_moved_names_stay_importable() -> None:
+def test_reset_option_names_have_one_home_and_no_alias() -> None:
+    """``options`` re-exported ``episode_config``, ``check_heading`` and the option names
+    from ``common`` ("their old home"); now they live in ``options`` only."""
     from auv_gym.envs import WorldState, common, options
 
-    assert common.episode_config is options.episode_config
-    assert common.check_heading is options.check_heading
-    assert common.RESET_OPTIONS is options.RESET_OPTIONS
-    assert common.RESET_OPTIONS == ("mission", "heading", "config", "current_placement")
+    assert options.RESET_OPTIONS == ("mission", "heading", "config", "current_placement")
+    assert options.episode_config.__module__ == options.check_heading.__module__ == options.__name__
+    for name in ("episode_config", "check_heading", "RESET_OPTIONS", "VECTOR_RESET_OPTIONS",
+                 "MAKE_ONLY_FIELDS"):  # fmt: skip
+        assert not hasattr(common, name), name
     assert WorldState is common.WorldState
-    with pytest.raises(AttributeError):
-        _ = common.no_such_name

@@ -13,14 +13,34 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping
-from typing import Any, Final, Literal, NamedTuple
+from types import SimpleNamespace
+from typing import Final, Generic, Literal, NamedTuple, Protocol, TypeAlias, TypedDict, TypeVar
 
 import numpy as np
 from gymnasium import spaces
+from numpy.typing import ArrayLike, NDArray
 
 from auv_gym.config import MAX_COORDINATE, AUVConfig, replace_config
+from auv_gym.currents import PLACEMENT_DRAWS, CurrentBank, Placement
 from auv_gym.dynamics import NUMPY, world_to_vehicle_frame
-from auv_gym.validation import as_real, as_real_array, describe
+from auv_gym.validation import as_real_array
+
+#: A per-step quantity: a Python number in the single env, a ``(num_envs,)`` array in the
+#: vector env (one kind throughout a call).
+Num = TypeVar("Num", float, np.ndarray)
+
+#: A current as a function of position, ``f(x, y) -> (c_x, c_y)`` on arrays of one shape.
+CurrentFunction: TypeAlias = Callable[
+    [ArrayLike, ArrayLike], tuple[NDArray[np.float64], NDArray[np.float64]]
+]
+
+#: A current sampled at points of one shape (the patch grid), ``f(X, Y) -> (c_x, c_y)``.
+PointCurrent: TypeAlias = Callable[
+    [np.ndarray, np.ndarray], tuple[NDArray[np.float64], NDArray[np.float64]]
+]
+
+#: A placement as plain numbers ``(field, shift_x, shift_y, symmetry)``.
+PlacementTuple: TypeAlias = tuple[int, float, float, int]
 
 #: Why an episode ended, as ``info["reason"]`` gives it ("" while it runs). The strings
 #: are the ones in shipped result files (JSON, CSV): never change them.
@@ -31,17 +51,6 @@ REASON_LOST: Final = "lost"
 REASON_TIME: Final = "time_limit"
 #: Every reason, in the order of the vector env's integer codes (0 = running).
 REASONS: Final[tuple[Reason, ...]] = (REASON_RUNNING, REASON_REACHED, REASON_LOST, REASON_TIME)
-
-#: Options the single env's ``reset`` understands.
-RESET_OPTIONS = ("mission", "heading", "config", "current_placement")
-
-#: Options the vector env's ``reset`` understands.
-VECTOR_RESET_OPTIONS = (
-    "mission", "missions", "heading", "config", "reset_mask", "current_placements",
-)  # fmt: skip
-
-#: Config fields that change the spaces and so may only be set at ``make`` time.
-MAKE_ONLY_FIELDS = ("obs_mode", "patch_size")
 
 #: Cap of every current component in the observation, in units of ``v``: far above any
 #: default strength (at RMS 0.8 v a Gaussian component, std 0.57 v, exceeds it with
@@ -89,7 +98,14 @@ def action_space() -> spaces.Box:
     return spaces.Box(low=-1.0, high=1.0, shape=(1,), dtype=np.float32)
 
 
-def coerce_mission(mission: Any, config: AUVConfig) -> np.ndarray:
+class HasWaypoints(Protocol):
+    """A mission object, e.g. :class:`auv_gym.planning.Mission`."""
+
+    @property
+    def waypoints(self) -> ArrayLike: ...
+
+
+def coerce_mission(mission: ArrayLike | HasWaypoints, config: AUVConfig) -> NDArray[np.float64]:
     """Waypoints as a float64 ``(n, 2)`` array; accepts an array-like of real numbers or an
     object with ``.waypoints`` (e.g. :class:`auv_gym.planning.Mission`).
 
@@ -98,9 +114,8 @@ def coerce_mission(mission: Any, config: AUVConfig) -> np.ndarray:
     (1e4 map units: there float64 still resolves a step of ``v dt`` to about 9 digits), and
     every leg shorter than ``r_max - delta``, or the vehicle would start a leg already lost.
     """
-    if hasattr(mission, "waypoints"):
-        mission = mission.waypoints
-    wp = as_real_array("mission", mission, "an (n, 2) array of real waypoint coordinates")
+    points = mission.waypoints if hasattr(mission, "waypoints") else mission
+    wp = as_real_array("mission", points, "an (n, 2) array of real waypoint coordinates")
     wp = wp.astype(np.float64)  # a copy: the env keeps it
     if wp.ndim != 2 or wp.shape[1] != 2 or wp.shape[0] < 2:
         raise ValueError(f"mission must have shape (n, 2) with n >= 2; got shape {wp.shape}")
@@ -122,7 +137,7 @@ def coerce_mission(mission: Any, config: AUVConfig) -> np.ndarray:
     return wp
 
 
-def draw_random_mission(rng: np.random.Generator, config: AUVConfig) -> np.ndarray:
+def draw_random_mission(rng: np.random.Generator, config: AUVConfig) -> NDArray[np.float64]:
     """A random feasible mission from the origin: ``random_mission_waypoints`` points,
     steps of length ``U[random_mission_min_step, v_r)`` in uniformly random directions.
 
@@ -142,10 +157,10 @@ def draw_random_mission(rng: np.random.Generator, config: AUVConfig) -> np.ndarr
 def draw_episode_start(
     rng: np.random.Generator,
     config: AUVConfig,
-    mission: np.ndarray | None,
+    mission: NDArray[np.float64] | None,
     heading: float | None,
-    bank: Any,
-) -> tuple[np.ndarray, float, Any]:
+    bank: CurrentBank | None,
+) -> tuple[NDArray[np.float64], float, Placement | None]:
     """The draws that start an episode, in the one fixed order both environments use.
 
     Always draws, from ``rng``: a random mission, a heading, and a current placement (or
@@ -155,8 +170,6 @@ def draw_episode_start(
     placement)``: ``mission`` if given, else the random one; ``placement`` is ``None``
     without currents.
     """
-    from auv_gym.currents import PLACEMENT_DRAWS
-
     random_mission = draw_random_mission(rng, config)
     drawn_heading = float(rng.uniform(-math.pi, math.pi))
     if bank is not None:
@@ -168,28 +181,19 @@ def draw_episode_start(
     return waypoints, drawn_heading if heading is None else heading, placement
 
 
-def bank_for(config: AUVConfig) -> Any:
+def bank_for(config: AUVConfig) -> CurrentBank | None:
     """The shared :class:`auv_gym.currents.CurrentBank` of ``config`` (``None`` without
     currents); raises ``ValueError`` if its grid does not resolve the kernel."""
-    if config.current_model == "none" or config.current_rms_speed == 0.0:
-        return None
-    from auv_gym.currents import CurrentBank
-
     return CurrentBank.from_config(config)
 
 
-def placement_function(
-    bank: Any, placement: tuple[int, float, float, int]
-) -> Callable[[Any, Any], tuple[np.ndarray, np.ndarray]]:
+def placement_function(bank: CurrentBank, placement: PlacementTuple) -> CurrentFunction:
     """``f(x, y) = bank.placement_velocity(placement, x, y)`` for one fixed placement: the
     episode current on arrays (or scalars) of one shape, map units per time."""
-    from auv_gym.currents import Placement
-
     fixed = Placement(*placement)
 
-    def current(x: Any, y: Any) -> tuple[np.ndarray, np.ndarray]:
-        cx, cy = bank.placement_velocity(fixed, x, y)
-        return cx, cy
+    def current(x: ArrayLike, y: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        return bank.placement_velocity(fixed, x, y)
 
     return current
 
@@ -209,30 +213,30 @@ class WorldState(NamedTuple):
     ``(num_envs,)``; the single env 0-d arrays (``float(state.x)`` works).
     """
 
-    x: np.ndarray
-    y: np.ndarray
-    heading: np.ndarray
-    target: Any
+    x: NDArray[np.float64]
+    y: NDArray[np.float64]
+    heading: NDArray[np.float64]
+    target: int | NDArray[np.int64]
 
 
-def targets_reached(reached: Any, k: Any, n_waypoints: Any) -> Any:
+def targets_reached(reached: Num, k: Num, n_waypoints: Num) -> Num:
     """Targets reached so far: ``k - 1`` while the target is waypoint ``k``, all
     ``n - 1`` once the last is reached (``reached`` true). Scalars or arrays."""
     return k - 1 + reached * (n_waypoints - k)
 
 
 def extended_features(
-    theta: Any,
-    current: tuple[Any, Any],
-    to_next: tuple[Any, Any],
-    has_next: Any,
-    progress: tuple[Any, Any],
-    time: tuple[Any, Any],
+    theta: Num,
+    current: tuple[Num, Num],
+    to_next: tuple[Num, Num],
+    has_next: Num,
+    progress: tuple[Num, Num],
+    time: tuple[Num, Num],
     *,
     v: float,
     v_r: float,
-    xp: Any,
-) -> tuple[Any, ...]:
+    xp: SimpleNamespace,
+) -> tuple[Num, ...]:
     """Components 4-10 of the extended observation (see the env docstring).
 
     ``current = (c_x, c_y)`` world frame; ``to_next = (dx, dy)`` from the vehicle to the
@@ -257,7 +261,7 @@ def extended_features(
     )
 
 
-def patch_offsets(config: AUVConfig) -> tuple[np.ndarray, np.ndarray]:
+def patch_offsets(config: AUVConfig) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """The patch grid in the vehicle frame: ``(forward, left)`` offsets, each ``(k^2,)``.
 
     Point ``i k + j`` (``i, j`` in ``0 .. k - 1``) sits at ``((i - (k - 1)/2) s, (j - (k -
@@ -271,15 +275,15 @@ def patch_offsets(config: AUVConfig) -> tuple[np.ndarray, np.ndarray]:
 
 
 def patch_features(
-    current_at: Callable[[Any, Any], tuple[Any, Any]] | None,
-    x: Any,
-    y: Any,
-    theta: Any,
-    offsets: tuple[np.ndarray, np.ndarray],
+    current_at: PointCurrent | None,
+    x: Num,
+    y: Num,
+    theta: Num,
+    offsets: tuple[NDArray[np.float64], NDArray[np.float64]],
     *,
     v: float,
-    xp: Any = NUMPY,
-) -> np.ndarray:
+    xp: SimpleNamespace = NUMPY,
+) -> NDArray[np.float64]:
     """The egocentric current patch, in units of ``v``, vehicle frame: ``(..., 2 k^2)``.
 
     ``x``, ``y``, ``theta`` broadcast against the ``(k^2,)`` offsets (scalars in the single
@@ -292,8 +296,8 @@ def patch_features(
     """
     fwd, left = offsets
     c, s = xp.cos(theta), xp.sin(theta)
-    px = x + fwd * c - left * s
-    py = y + fwd * s + left * c
+    px: np.ndarray = x + fwd * c - left * s
+    py: np.ndarray = y + fwd * s + left * c
     if current_at is None:
         return np.zeros((*np.shape(px)[:-1], 2 * fwd.size))
     cx, cy = current_at(px, py)
@@ -302,23 +306,38 @@ def patch_features(
     return out.reshape(*out.shape[:-2], 2 * fwd.size)
 
 
-def step_reward(u: Any, lost: Any, config: AUVConfig) -> tuple[Any, Any, Any]:
+def step_reward(u: Num, lost: Num, config: AUVConfig) -> tuple[float, Num, Num]:
     """``(reward_time, reward_control, reward_boundary)`` of one step: ``-dt``,
     ``-epsilon u^2 dt`` (eq. 9) and ``-boundary_penalty`` if the step was lost (eq. 23)."""
     dt = config.dt
     return -dt, -config.epsilon * dt * u * u, 0.0 - config.boundary_penalty * lost
 
 
+class StepInfo(TypedDict, Generic[Num]):
+    """The ``info`` keys both environments give: ``StepInfo[float]`` in the single env,
+    ``StepInfo[np.ndarray]`` (``(num_envs,)`` arrays; ``reason`` an object array of
+    :data:`Reason`) in the vector env."""
+
+    waypoint_index: Num
+    waypoints_reached: Num
+    heading: Num
+    time: Num
+    reward_time: Num
+    reward_control: Num
+    reward_boundary: Num
+    reason: Reason | np.ndarray
+
+
 def step_info(
-    k: Any,
-    reached: Any,
-    heading: Any,
-    time: Any,
-    r_time: Any,
-    r_control: Any,
-    r_boundary: Any,
-    reason: Any,
-) -> dict[str, Any]:
+    k: Num,
+    reached: Num,
+    heading: Num,
+    time: Num,
+    r_time: Num,
+    r_control: Num,
+    r_boundary: Num,
+    reason: Reason | np.ndarray,
+) -> StepInfo[Num]:
     """The ``info`` of a reset or step, less the position (the single env adds
     ``"position": (x, y)``, the vector env ``"x"`` and ``"y"``): target index, targets
     reached, heading, time, the three reward terms and the end reason."""
@@ -334,53 +353,7 @@ def step_info(
     }
 
 
-# -- reset options (checked with the rest in :mod:`auv_gym.envs.options`) -----------------
-def check_heading(heading: Any, name: str = "heading") -> float:
-    """A finite start heading in radians (a real number; strings and bools are refused)."""
-    try:
-        h = as_real(name, heading)
-    except ValueError:
-        h = math.nan
-    if not math.isfinite(h):
-        raise ValueError(f"{name} must be a finite angle in radians; got {describe(heading)}")
-    return h
-
-
-def episode_config(
-    base: AUVConfig, current: AUVConfig, options: Mapping[str, Any] | None
-) -> AUVConfig:
-    """The config a reset starts episodes with.
-
-    ``options["config"]`` (AUVConfig overrides) is applied to the make-time ``base``; with
-    no ``"config"`` option the ``current`` config stays in force (so an override lasts until
-    the next reset that passes ``"config"``; ``"config": {}`` restores ``base``).
-    """
-    if not options or options.get("config") is None:
-        return current
-    overrides = options["config"]
-    if not isinstance(overrides, Mapping):
-        raise ValueError(
-            f"options['config'] must be a mapping of AUVConfig fields; got {describe(overrides)}"
-        )
-    fixed = [k for k in MAKE_ONLY_FIELDS if k in overrides and not _same(overrides[k], base, k)]
-    if fixed:
-        raise ValueError(
-            f"options['config'] sets {fixed}, which change the observation space and can only "
-            "be set at make time"
-        )
-    return replace_config(base, dict(overrides)) if overrides else base
-
-
-def _same(value: Any, base: AUVConfig, name: str) -> bool:
-    """Whether an override of a make-only field keeps ``base``'s value (then it is
-    allowed; the config's own check still runs on it)."""
-    try:
-        return type(value) is not bool and bool(value == getattr(base, name))
-    except (TypeError, ValueError):  # e.g. an array: ambiguous truth value
-        return False
-
-
-def config_from_kwargs(config: AUVConfig | None, kwargs: Mapping[str, Any]) -> AUVConfig:
+def config_from_kwargs(config: AUVConfig | None, kwargs: Mapping[str, object]) -> AUVConfig:
     """``config`` (default :class:`AUVConfig`) with the ``gym.make`` keyword overrides."""
     base = AUVConfig() if config is None else config
     if not isinstance(base, AUVConfig):

@@ -1,83 +1,36 @@
-"""Checks of reset options, seeds and actions for both environments.
+"""Checks of the waypoint envs' reset options, seeds and actions, one value at a time.
 
 Every function here is pure: it checks and converts its input, or raises ``ValueError``
 naming the option (``"action"``, ``"seed"``, ``"heading"``, ``"mission"``, ``"missions"``,
-``"reset_mask"``, ``"current_placement(s)"``, ``"config"`` or an :class:`~auv_gym.config.AUVConfig` field), and
-changes no environment state. Each ``reset`` builds its whole plan here first and only
-then commits it, so a reset that raises leaves the environment exactly as it was.
-
-The option names, the start-heading check and :func:`episode_config` live in
-:mod:`auv_gym.envs.common` (their old home) and are re-exported here.
+``"reset_mask"``, ``"current_placement(s)"``, ``"config"`` or an
+:class:`~auv_gym.config.AUVConfig` field), and changes no environment state.
+:mod:`auv_gym.envs.reset_plan` combines them into the plan a ``reset`` commits.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from typing import Any, NamedTuple
+from typing import Any
 
 import numpy as np
 
-from auv_gym.config import AUVConfig
+from auv_gym.config import AUVConfig, replace_config
+from auv_gym.currents import CurrentBank
 from auv_gym.envs import common
-from auv_gym.envs.common import (
-    MAKE_ONLY_FIELDS,
-    RESET_OPTIONS,
-    VECTOR_RESET_OPTIONS,
-    check_heading,
-    episode_config,
-)
-from auv_gym.validation import (
-    NOT_NUMBERS,
-    as_real,
-    as_real_array,
-    check_int,
-    check_memory,
-    describe,
-)
+from auv_gym.envs.common import PlacementTuple
+from auv_gym.validation import NOT_NUMBERS, as_real, as_real_array, check_int, describe
 
-__all__ = [
-    "MAKE_ONLY_FIELDS",
-    "MAX_VECTOR_NOISE_BYTES",
-    "RESET_OPTIONS",
-    "VECTOR_RESET_OPTIONS",
-    "ConfigPlan",
-    "SingleResetPlan",
-    "VectorResetPlan",
-    "check_heading",
-    "check_headings",
-    "check_missions",
-    "check_placement",
-    "check_placements",
-    "check_options",
-    "check_reset_mask",
-    "check_seed",
-    "check_vector_noise",
-    "check_vector_seeds",
-    "episode_config",
-    "plan_config",
-    "plan_single_reset",
-    "plan_vector_reset",
-    "single_action",
-    "vector_actions",
-]
+#: Options the single env's ``reset`` understands.
+RESET_OPTIONS = ("mission", "heading", "config", "current_placement")
 
-#: Memory the vector env's noise buffer may take (``num_envs noise_chunk n_substeps``
-#: pairs of float64): 2 GiB; the default (1024 envs) takes 4 MiB.
-MAX_VECTOR_NOISE_BYTES = 2 * 2**30
+#: Options the vector env's ``reset`` understands.
+VECTOR_RESET_OPTIONS = (
+    "mission", "missions", "heading", "config", "reset_mask", "current_placements",
+)  # fmt: skip
 
-#: A checked current placement ``(field, shift_x, shift_y, symmetry)``.
-Placement = tuple[int, float, float, int]
-
-
-class ConfigPlan(NamedTuple):
-    """The config a reset starts episodes with, and what depends on it."""
-
-    config: AUVConfig
-    bank: Any
-    """The shared current bank for ``config`` (``None`` without currents)."""
-    default_mission: np.ndarray | None
-    """The make-time mission, validated under ``config`` (``None``: draw random ones)."""
+#: Config fields that change the spaces and so may only be set at ``make`` time.
+MAKE_ONLY_FIELDS = ("obs_mode", "patch_size")
 
 
 # -- scalars ------------------------------------------------------------------------------
@@ -101,39 +54,49 @@ def check_options(options: Any, allowed: Sequence[str]) -> Mapping[str, Any]:
     return options
 
 
-# -- config -------------------------------------------------------------------------------
-def plan_config(
-    make_config: AUVConfig,
-    make_mission: np.ndarray | None,
-    current: ConfigPlan,
-    options: Mapping[str, Any],
-) -> ConfigPlan:
-    """The :class:`ConfigPlan` of a reset: ``current`` unless ``options`` has ``"config"``.
+def check_heading(heading: Any, name: str = "heading") -> float:
+    """A finite start heading in radians (a real number; strings and bools are refused)."""
+    try:
+        h = as_real(name, heading)
+    except ValueError:
+        h = math.nan
+    if not math.isfinite(h):
+        raise ValueError(f"{name} must be a finite angle in radians; got {describe(heading)}")
+    return h
 
-    A new config gets its bank (built or taken from the cache; it raises if the grid does
-    not resolve the kernel) and the make-time mission re-validated under it.
+
+def episode_config(
+    base: AUVConfig, current: AUVConfig, options: Mapping[str, Any] | None
+) -> AUVConfig:
+    """The config a reset starts episodes with.
+
+    ``options["config"]`` (AUVConfig overrides) is applied to the make-time ``base``; with
+    no ``"config"`` option the ``current`` config stays in force (so an override lasts until
+    the next reset that passes ``"config"``; ``"config": {}`` restores ``base``).
     """
-    cfg = episode_config(make_config, current.config, options)
-    if cfg is current.config:
+    if not options or options.get("config") is None:
         return current
-    bank = common.bank_for(cfg)
-    if make_mission is None:
-        mission = None
-    elif cfg == make_config:
-        mission = make_mission
-    else:
-        mission = common.coerce_mission(make_mission, cfg)
-    return ConfigPlan(cfg, bank, mission)
+    overrides = options["config"]
+    if not isinstance(overrides, Mapping):
+        raise ValueError(
+            f"options['config'] must be a mapping of AUVConfig fields; got {describe(overrides)}"
+        )
+    fixed = [k for k in MAKE_ONLY_FIELDS if k in overrides and not _same(overrides[k], base, k)]
+    if fixed:
+        raise ValueError(
+            f"options['config'] sets {fixed}, which change the observation space and can only "
+            "be set at make time"
+        )
+    return replace_config(base, dict(overrides)) if overrides else base
 
 
-def check_vector_noise(num_envs: int, config: AUVConfig) -> None:
-    """Refuse a noise buffer over :data:`MAX_VECTOR_NOISE_BYTES` before allocating it."""
-    check_memory(
-        "num_envs, noise_chunk, n_substeps",
-        16 * num_envs * config.noise_chunk * config.n_substeps,
-        MAX_VECTOR_NOISE_BYTES,
-        f"{num_envs} envs x {config.noise_chunk} x {config.n_substeps} x 2 float64",
-    )
+def _same(value: Any, base: AUVConfig, name: str) -> bool:
+    """Whether an override of a make-only field keeps ``base``'s value (then it is
+    allowed; the config's own check still runs on it)."""
+    try:
+        return type(value) is not bool and bool(value == getattr(base, name))
+    except (TypeError, ValueError):  # e.g. an array: ambiguous truth value
+        return False
 
 
 # -- actions ------------------------------------------------------------------------------
@@ -184,25 +147,7 @@ def vector_actions(actions: Any, num_envs: int) -> np.ndarray:
     return u
 
 
-# -- the vector env's reset ---------------------------------------------------------------
-class VectorResetPlan(NamedTuple):
-    """Everything a vector ``reset`` commits, all checked."""
-
-    config: ConfigPlan
-    indices: np.ndarray
-    """Sub-environments to reset, ``(k,)`` int (all of them without ``reset_mask``)."""
-    seeds: list[int | None] | None
-    """One seed per sub-environment (``num_envs``), or ``None`` to keep the generators."""
-    missions: list[np.ndarray] | None
-    """One mission per sub-environment (``num_envs``), or ``None`` to draw as usual."""
-    headings: list[float] | None
-    """One start heading per sub-environment (``num_envs``), or ``None`` to draw."""
-    placements: list[Placement] | None = None
-    """One current placement per sub-environment (``num_envs``), or ``None`` to draw."""
-    width: int = 2
-    """Most waypoints of a mission this reset starts (the vector env's buffer width)."""
-
-
+# -- the vector env's options -------------------------------------------------------------
 def check_reset_mask(mask: Any, num_envs: int) -> np.ndarray | None:
     """``None`` or a boolean array of shape ``(num_envs,)``; returns the chosen indices."""
     if mask is None:
@@ -220,7 +165,7 @@ def check_vector_seeds(seed: Any, num_envs: int) -> list[int | None] | None:
     sequence of ``num_envs`` seeds (each an integer ``>= 0`` or ``None``)."""
     if seed is None:
         return None
-    if _is_sequence(seed):
+    if is_sequence(seed):
         seeds = list(seed)
         if len(seeds) != num_envs:
             raise ValueError(
@@ -249,7 +194,7 @@ def check_missions(
         return [common.coerce_mission(one, config)] * num_envs
     if many is None:
         return None
-    if not _is_sequence(many):
+    if not is_sequence(many):
         raise ValueError(
             f"missions must be a sequence of {num_envs} missions; got {describe(many)}"
         )
@@ -264,7 +209,7 @@ def check_missions(
     return out
 
 
-def _is_sequence(value: Any) -> bool:
+def is_sequence(value: Any) -> bool:
     """A list-like (a sequence or an array of at least one dimension), not a string."""
     if isinstance(value, np.ndarray):
         return value.ndim > 0
@@ -275,7 +220,7 @@ def check_headings(heading: Any, num_envs: int) -> list[float] | None:
     """``None``, one finite heading for all, or a sequence of ``num_envs`` of them."""
     if heading is None:
         return None
-    if not _is_sequence(heading):
+    if not is_sequence(heading):
         return [check_heading(heading)] * num_envs
     items = list(heading)
     if len(items) != num_envs:
@@ -285,13 +230,15 @@ def check_headings(heading: Any, num_envs: int) -> list[float] | None:
     return [check_heading(h, f"heading[{i}]") for i, h in enumerate(items)]
 
 
-def check_placement(value: Any, bank: Any, name: str = "current_placement") -> Placement:
+def check_placement(
+    value: Any, bank: CurrentBank | None, name: str = "current_placement"
+) -> PlacementTuple:
     """One current placement ``(field, shift_x, shift_y, symmetry)``: a field index in
     ``[0, bank size)``, shifts in ``[0, period)``, a D4 element in 0..7 (``bank`` is the
     config's :class:`~auv_gym.currents.CurrentBank`; ``None`` without currents: refused)."""
     if bank is None:
         raise ValueError(f"{name} needs a config with currents (current_model)")
-    if not _is_sequence(value) or len(value) != 4:
+    if not is_sequence(value) or len(value) != 4:
         raise ValueError(
             f"{name} must be (field, shift_x, shift_y, symmetry); got {describe(value)}"
         )
@@ -309,100 +256,18 @@ def check_placement(value: Any, bank: Any, name: str = "current_placement") -> P
     return (field, shifts[0], shifts[1], sym)
 
 
-def check_placements(value: Any, num_envs: int, bank: Any) -> list[Placement] | None:
+def check_placements(
+    value: Any, num_envs: int, bank: CurrentBank | None
+) -> list[PlacementTuple] | None:
     """``None``, or ``num_envs`` placements, each checked by :func:`check_placement`.
     Only for a config with currents (``bank`` not ``None``)."""
     if value is None:
         return None
     if bank is None:
         raise ValueError("current_placements needs a config with currents (current_model)")
-    if not _is_sequence(value) or len(value) != num_envs:
+    if not is_sequence(value) or len(value) != num_envs:
         raise ValueError(
             f"current_placements must be a sequence of {num_envs} placements "
             f"(field, shift_x, shift_y, symmetry); got {describe(value)}"
         )
     return [check_placement(p, bank, f"current_placements[{i}]") for i, p in enumerate(value)]
-
-
-def plan_vector_reset(
-    make_config: AUVConfig,
-    make_mission: np.ndarray | None,
-    current: ConfigPlan,
-    num_envs: int,
-    *,
-    first: bool,
-    seed: Any,
-    options: Any,
-) -> VectorResetPlan:
-    """Check every argument of a vector ``reset`` (see the vector env's docstring)."""
-    opts = check_options(options, VECTOR_RESET_OPTIONS)
-    index = check_reset_mask(opts.get("reset_mask"), num_envs)
-    if index is not None and first:
-        raise ValueError("the first reset must be a full one (no reset_mask)")
-    plan = plan_config(make_config, make_mission, current, opts)
-    if plan is not current:
-        if index is not None:
-            raise ValueError(
-                "options['config'] can only change the config in a full reset (without "
-                "reset_mask): the running sub-environments share it"
-            )
-        check_vector_noise(num_envs, plan.config)
-    indices = np.arange(num_envs) if index is None else index
-    missions = check_missions(opts, num_envs, plan.config)
-    width = mission_width(plan, missions, indices)
-    check_memory(
-        "num_envs, mission", 16 * num_envs * width, MAX_VECTOR_NOISE_BYTES,
-        f"{num_envs} envs x {width} waypoints x 2 float64",
-    )  # fmt: skip
-    return VectorResetPlan(
-        config=plan,
-        indices=indices,
-        seeds=check_vector_seeds(seed, num_envs),
-        missions=missions,
-        headings=check_headings(opts.get("heading"), num_envs),
-        placements=check_placements(opts.get("current_placements"), num_envs, plan.bank),
-        width=width,
-    )
-
-
-def mission_width(plan: ConfigPlan, missions: list[np.ndarray] | None, indices: np.ndarray) -> int:
-    """Most waypoints of a mission a reset of ``indices`` or a later autoreset starts: the
-    given ones, and the make-time mission, else ``random_mission_waypoints`` random ones."""
-    default = plan.config.random_mission_waypoints
-    if plan.default_mission is not None:
-        default = len(plan.default_mission)
-    if missions is None:
-        return default
-    return max(default, *(len(missions[i]) for i in indices))
-
-
-class SingleResetPlan(NamedTuple):
-    """Everything a single ``reset`` commits, all checked (``None``: draw as usual)."""
-
-    config: ConfigPlan
-    seed: int | None
-    mission: np.ndarray | None
-    heading: float | None
-    placement: Placement | None
-
-
-def plan_single_reset(
-    make_config: AUVConfig,
-    make_mission: np.ndarray | None,
-    current: ConfigPlan,
-    *,
-    seed: Any,
-    options: Any,
-) -> SingleResetPlan:
-    """Check every argument of a single ``reset`` (see the env's docstring)."""
-    opts = check_options(options, RESET_OPTIONS)
-    seed = check_seed(seed)
-    plan = plan_config(make_config, make_mission, current, opts)
-    mission, heading, placement = (opts.get(k) for k in ("mission", "heading", "current_placement"))
-    return SingleResetPlan(
-        plan,
-        seed,
-        None if mission is None else common.coerce_mission(mission, plan.config),
-        None if heading is None else check_heading(heading),
-        None if placement is None else check_placement(placement, plan.bank),
-    )

@@ -14,8 +14,8 @@ import numpy as np
 from gymnasium.utils import seeding
 from numpy.typing import NDArray
 
-from auv_gym.envs.common import REASON_RUNNING, Reason
-from auv_gym.envs.options import ConfigPlan, Placement
+from auv_gym.envs.common import REASON_RUNNING, PlacementTuple, Reason
+from auv_gym.envs.reset_plan import ConfigPlan
 
 Floats = NDArray[np.float64]
 Ints = NDArray[np.int64]
@@ -30,7 +30,7 @@ class Episode:
     waypoints: Floats = field(default_factory=lambda: np.zeros((2, 2)))
     """The mission, ``(n, 2)``; :attr:`targets` holds the same points as Python floats."""
     targets: list[tuple[float, float]] = field(default_factory=list)
-    placement: Placement = (0, 0.0, 0.0, 0)
+    placement: PlacementTuple = (0, 0.0, 0.0, 0)
     """This episode's current placement (meaningless without a bank)."""
     x: float = 0.0
     y: float = 0.0

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -11,10 +11,12 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from auv_gym.config import AUVConfig
+from auv_gym.currents import CurrentBank
 from auv_gym.dynamics import NUMPY, euler_maruyama_step, relative_coordinates, wrap_angle
 from auv_gym.envs import common
-from auv_gym.envs import options as checks
-from auv_gym.envs.common import REASONS
+from auv_gym.envs.common import REASONS, PlacementTuple
+from auv_gym.envs.options import vector_actions
+from auv_gym.envs.reset_plan import ConfigPlan, check_vector_noise, plan_vector_reset
 from auv_gym.envs.state import VectorEpisodes, new_noise
 from auv_gym.validation import check_int
 
@@ -73,7 +75,7 @@ class AUVWaypointVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
             raise ValueError("the vector env does not render; render a single env instead")
         self.num_envs = num_envs
         self.config = common.config_from_kwargs(config, kwargs)
-        checks.check_vector_noise(num_envs, self.config)
+        check_vector_noise(num_envs, self.config)
         self._mission = None if mission is None else common.coerce_mission(mission, self.config)
         self.single_observation_space = space = common.observation_space(self.config)
         self._obs_low, self._obs_high = space.low, space.high
@@ -83,7 +85,7 @@ class AUVWaypointVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         self.render_mode = None
         self._ar = np.arange(num_envs)
         self._all_true = np.ones(num_envs, dtype=bool)
-        plan = checks.ConfigPlan(self.config, common.bank_for(self.config), self._mission)
+        plan = ConfigPlan(self.config, common.bank_for(self.config), self._mission)
         self._state = VectorEpisodes.zeros(num_envs, plan)
 
     # -- reset ----------------------------------------------------------------------------
@@ -95,7 +97,7 @@ class AUVWaypointVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
     ) -> tuple[np.ndarray, dict[str, Any]]:
         n = self.num_envs
         st = self._state
-        plan = checks.plan_vector_reset(
+        plan = plan_vector_reset(
             self.config, self._mission, st.plan, n,
             first=st.needs_reset, seed=seed, options=options,
         )  # fmt: skip
@@ -142,10 +144,9 @@ class AUVWaypointVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
             st.rngs[i], cfg, st.plan.default_mission if mission is None else mission, heading,
             bank,
         )  # fmt: skip
-        if fixed is not None:
-            placement = fixed
-        if placement is not None:
-            st.p_index[i], st.p_sx[i], st.p_sy[i], st.p_sym[i] = placement
+        chosen: PlacementTuple | None = placement if fixed is None else fixed
+        if chosen is not None:
+            st.p_index[i], st.p_sx[i], st.p_sy[i], st.p_sym[i] = chosen
         m = len(mission)  # <= the buffer's width, grown by reset
         st.wp[i, :m] = mission
         st.n_wp[i] = m
@@ -175,7 +176,7 @@ class AUVWaypointVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
             raise RuntimeError("step() called before reset()")
         cfg, bank = st.plan.config, st.plan.bank
         n = self.num_envs
-        u = checks.vector_actions(actions, n)
+        u = vector_actions(actions, n)
         resetting = st.autoreset
         any_reset = bool(resetting.any())
         active = ~resetting if any_reset else self._all_true
@@ -316,12 +317,14 @@ class AUVWaypointVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
     ) -> dict[str, Any]:
         st = self._state
         reached = common.targets_reached(st.reason == _REACHED, st.k, st.n_wp)
-        info = common.step_info(
-            st.k.copy(), reached, st.theta.copy(), st.steps * st.plan.config.dt,
-            r_time, r_control, r_boundary, _REASON_NAMES[st.reason],
-        )  # fmt: skip
-        info["x"] = st.x.copy()
-        info["y"] = st.y.copy()
+        info: dict[str, Any] = {
+            **common.step_info(
+                st.k.copy(), reached, st.theta.copy(), st.steps * st.plan.config.dt,
+                r_time, r_control, r_boundary, _REASON_NAMES[st.reason],
+            ),
+            "x": st.x.copy(),
+            "y": st.y.copy(),
+        }  # fmt: skip
         for key in list(info):
             info["_" + key] = self._all_true
         return info
@@ -345,7 +348,8 @@ class AUVWaypointVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         return self._state.plan.config
 
     @property
-    def current_bank(self) -> Any:
+    def current_bank(self) -> CurrentBank | None:
+        """The shared :class:`auv_gym.currents.CurrentBank` (``None`` without currents)."""
         return self._state.plan.bank
 
     # -- privileged access (oracle agents; not part of the observation) -------------------
@@ -358,9 +362,7 @@ class AUVWaypointVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
     def _check_sub_env(self, i: Any) -> int:
         return check_int("i", i, 0, self.num_envs - 1)
 
-    def current_function(
-        self, i: int
-    ) -> Callable[[Any, Any], tuple[np.ndarray, np.ndarray]] | None:
+    def current_function(self, i: int) -> common.CurrentFunction | None:
         """Sub-environment ``i``'s current ``f(x, y) -> (c_x, c_y)`` (``None`` without one),
         as :meth:`AUVWaypointEnv.current_function <auv_gym.envs.waypoint.AUVWaypointEnv.current_function>`."""
         i = self._check_sub_env(i)

@@ -3,18 +3,18 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 from typing import Any, SupportsFloat
 
 import gymnasium as gym
 import numpy as np
 
 from auv_gym.config import AUVConfig
+from auv_gym.currents import CurrentBank
 from auv_gym.dynamics import SCALAR, euler_maruyama_step, relative_coordinates, wrap_angle
 from auv_gym.envs import common
-from auv_gym.envs import options as checks
 from auv_gym.envs.common import REASON_LOST, REASON_REACHED, REASON_TIME
-from auv_gym.envs.options import ConfigPlan
+from auv_gym.envs.options import single_action
+from auv_gym.envs.reset_plan import ConfigPlan, plan_single_reset
 from auv_gym.envs.state import Episode
 
 
@@ -173,7 +173,7 @@ class AUVWaypointEnv(gym.Env[np.ndarray, np.ndarray]):
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
-        plan, seed, mission, heading, fixed = checks.plan_single_reset(
+        plan, seed, mission, heading, fixed = plan_single_reset(
             self.config, self._mission, self._state.plan, seed=seed, options=options
         )
         # Everything is checked: from here on nothing raises, so a failed reset changed nothing.
@@ -207,7 +207,7 @@ class AUVWaypointEnv(gym.Env[np.ndarray, np.ndarray]):
         s = self._state
         if s.done:
             raise RuntimeError("step() called on a finished episode; call reset() first")
-        u = checks.single_action(action)
+        u = single_action(action)
         cfg, has_current = s.plan.config, s.plan.bank is not None
         h = cfg.substep_dt
         x, y, th = s.x, s.y, s.theta
@@ -305,8 +305,7 @@ class AUVWaypointEnv(gym.Env[np.ndarray, np.ndarray]):
         info = common.step_info(
             s.k, reached, s.theta, s.time, r_time, r_control, r_boundary, s.reason
         )
-        info["position"] = (s.x, s.y)
-        return info
+        return {**info, "position": (s.x, s.y)}
 
     @property
     def trajectory(self) -> list[tuple[float, float]]:
@@ -329,7 +328,7 @@ class AUVWaypointEnv(gym.Env[np.ndarray, np.ndarray]):
         return None if self._state.plan.bank is None else self._state.placement
 
     @property
-    def current_bank(self) -> Any:
+    def current_bank(self) -> CurrentBank | None:
         """The shared :class:`auv_gym.currents.CurrentBank` (``None`` without currents)."""
         return self._state.plan.bank
 
@@ -350,7 +349,7 @@ class AUVWaypointEnv(gym.Env[np.ndarray, np.ndarray]):
         s = self._state
         return common.WorldState(np.array(s.x), np.array(s.y), np.array(s.theta), s.k)
 
-    def current_function(self) -> Callable[[Any, Any], tuple[np.ndarray, np.ndarray]] | None:
+    def current_function(self) -> common.CurrentFunction | None:
         """The running episode's current as ``f(x, y) -> (c_x, c_y)``, or ``None`` without one.
 
         ``x``, ``y`` are arrays (or scalars) of one shape; the result has that shape, in map
