@@ -179,6 +179,7 @@ def test_auv_gym_never_imports_baselines() -> None:
 #: then the world-frame leg built on it (docs/ARCHITECTURE.md).
 HJB_ORDER = (
     "bounds",
+    "archive",
     "relative.config",
     "relative.chain",
     "relative.policy",

@@ -6,11 +6,12 @@
     (21, 16)
 
 Two systems share the generic pieces at this level (:mod:`~auv_gym.hjb.bounds`, a
-posteriori error bounds): :mod:`auv_gym.hjb.relative`, the paper's relative ``(r, phi)``
-problem (config -> chain -> policy -> solution -> solvers -> cache, and its Monte Carlo
-in ``simulate``), and :mod:`auv_gym.hjb.world`, the world-frame leg in a known current
-(kernels -> chain -> solution -> solver -> cache, and ``rollout``), which builds on the
-relative one. :func:`load_or_solve` is the cached entry, :func:`solve_hjb` always solves.
+posteriori error bounds; :mod:`~auv_gym.hjb.archive`, the solution files' frame):
+:mod:`auv_gym.hjb.relative`, the paper's relative ``(r, phi)`` problem (config -> chain ->
+policy -> solution -> solvers -> cache, and its Monte Carlo in ``simulate``), and
+:mod:`auv_gym.hjb.world`, the world-frame leg in a known current (kernels -> chain ->
+solution -> solver -> cache, and ``rollout``), built on the relative one.
+:func:`load_or_solve` is the cached entry, :func:`solve_hjb` always solves.
 """
 
 from __future__ import annotations

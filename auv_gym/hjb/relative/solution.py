@@ -16,22 +16,15 @@ import math
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
+from auv_gym.hjb.archive import Damage, SolutionArchive
 from auv_gym.hjb.relative.chain import phi_grid, r_grid
 from auv_gym.hjb.relative.config import HJBConfig
 from auv_gym.hjb.relative.policy import evaluate_policy, expected_exit_time
-from auv_gym.io import write_atomic
-from auv_gym.npz_archive import (
-    ArchiveAccessError,
-    ArchiveError,
-    NpyHeader,
-    NpzArchive,
-    as_path,
-    npz_member_checksum,
-)
+from auv_gym.npz_archive import ArchiveError, NpzArchive, as_path
 
 #: Version 2: the checksum covers each member's dtype and shape, and ``error_bound`` is a
 #: proven bound. Version-1 files are refused (the cache re-solves them).
@@ -49,7 +42,7 @@ def _wrap_index(phi: np.ndarray, n_phi: int) -> tuple[np.ndarray, np.ndarray, np
 
 
 @dataclass(frozen=True, eq=False)
-class HJBSolution:
+class HJBSolution(SolutionArchive):
     """Value function and feedback of the discrete HJB equation on an ``(r, phi)`` grid.
 
     - ``r`` -- ``(n_r + 1,)`` nodes from ``delta`` to ``r_max``.
@@ -159,9 +152,12 @@ class HJBSolution:
         """
         return evaluate_policy(self.config, self.control if control is None else control)
 
-    # -- persistence ------------------------------------------------------------------------
-    def _payload(self) -> dict[str, np.ndarray]:
-        meta = {
+    # -- persistence (the frame: auv_gym.hjb.archive) -----------------------------------------
+    ARRAYS: ClassVar[tuple[str, ...]] = _ARRAYS
+    FILE_KIND: ClassVar[str] = "HJB solution"
+
+    def _meta(self) -> dict[str, Any]:
+        return {
             "format_version": FORMAT_VERSION,
             "method": self.method,
             "iterations": int(self.iterations),
@@ -169,25 +165,6 @@ class HJBSolution:
             "error_bound": float(self.error_bound),
             "wall_time": float(self.wall_time),
         }
-        data: dict[str, np.ndarray] = {
-            "config_json": np.array(self.config.to_json()),
-            "meta_json": np.array(json.dumps(meta, sort_keys=True)),
-        }
-        for name in _ARRAYS:
-            data[name] = np.ascontiguousarray(getattr(self, name), dtype=np.float64)
-        return data
-
-    @staticmethod
-    def _checksum(data: dict[str, np.ndarray], headers: dict[str, NpyHeader] | None = None) -> str:
-        return npz_member_checksum(data, ("config_json", "meta_json", *_ARRAYS), headers)
-
-    def save(self, path: str | os.PathLike[str]) -> Path:
-        """Write the solution to ``path`` (``.npz``) atomically; returns the path."""
-        path = Path(path)
-        data = self._payload()
-        data["checksum"] = np.array(self._checksum(data))
-        write_atomic(path, lambda fh: np.savez_compressed(fh, **data))  # type: ignore[arg-type]
-        return path
 
     @classmethod
     def load(cls, path: str | os.PathLike[str], config: HJBConfig | None = None) -> HJBSolution:
@@ -210,20 +187,12 @@ class HJBSolution:
         path = as_path(path)
         if config is not None and not isinstance(config, HJBConfig):
             raise TypeError(f"config must be None or an HJBConfig; got {type(config).__name__}")
-        try:
-            with NpzArchive(path) as archive:
-                return cls._from_archive(path, archive, config)
-        except FileNotFoundError:
-            raise FileNotFoundError(f"no HJB solution file at {path}") from None
-        except ArchiveAccessError as exc:
-            raise ValueError(f"cannot read the HJB solution file {path}: {exc}") from None
-        except ArchiveError as exc:
-            raise ValueError(
-                f"{path} is not a readable HJB solution file (damaged or not written by "
-                f"HJBSolution.save): {exc}"
-            ) from exc
-        except _DamagedError as exc:
-            raise ValueError(f"{path} is damaged: {exc}") from None
+        damage: Damage = (
+            ((_DamagedError,), "is damaged"),
+            ((ArchiveError,), "is not a readable HJB solution file (damaged or not written by "
+             "HJBSolution.save)"),
+        )  # fmt: skip
+        return cls._read(path, lambda archive: cls._from_archive(path, archive, config), damage)
 
     @classmethod
     def _from_archive(

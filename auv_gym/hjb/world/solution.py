@@ -16,16 +16,14 @@ import json
 import math
 import os
 from dataclasses import dataclass, field
-from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
+from auv_gym.hjb.archive import Damage, SolutionArchive
 from auv_gym.hjb.relative.config import HJBConfig
 from auv_gym.hjb.world.chain import check_handover
-from auv_gym.io import write_atomic
 from auv_gym.npz_archive import (
-    ArchiveAccessError,
     ArchiveError,
     NpyHeader,
     NpzArchive,
@@ -78,7 +76,7 @@ def trilinear(
 
 
 @dataclass(frozen=True, eq=False)
-class LegSolution:
+class LegSolution(SolutionArchive):
     """Value and feedback of the world-frame chain for one leg (docs/MODEL.md §5).
 
     - ``config`` -- the physics (``v, sigma, epsilon, rho_min, delta, boundary_penalty``);
@@ -191,8 +189,11 @@ class LegSolution:
         """``(n_theta, nx, ny)``."""
         return (self.n_theta, int(np.size(self.xs)), int(np.size(self.ys)))
 
-    # -- persistence ------------------------------------------------------------------------
-    def _payload(self) -> dict[str, np.ndarray]:
+    # -- persistence (the frame: auv_gym.hjb.archive) -----------------------------------------
+    ARRAYS: ClassVar[tuple[str, ...]] = _ARRAYS
+    FILE_KIND: ClassVar[str] = "world-frame leg"
+
+    def _meta(self) -> dict[str, Any]:
         meta: dict[str, Any] = {
             "format_version": LEG_FORMAT_VERSION,
             "start": [float(c) for c in self.start],
@@ -202,25 +203,7 @@ class LegSolution:
         meta.update({k: float(getattr(self, k)) for k in _META_FLOATS})
         meta.update({k: int(getattr(self, k)) for k in _META_INTS})
         meta["handover"] = float(self.config.delta if self.handover is None else self.handover)
-        data = {
-            "config_json": np.array(self.config.to_json()),
-            "meta_json": np.array(json.dumps(meta, sort_keys=True)),
-        }
-        for name in _ARRAYS:
-            data[name] = np.ascontiguousarray(getattr(self, name), dtype=np.float64)
-        return data
-
-    @staticmethod
-    def _checksum(data: dict[str, np.ndarray], headers: dict[str, NpyHeader] | None = None) -> str:
-        return npz_member_checksum(data, ("config_json", "meta_json", *_ARRAYS), headers)
-
-    def save(self, path: str | os.PathLike[str]) -> Path:
-        """Write the leg to ``path`` (``.npz``) atomically; returns the path."""
-        path = Path(path)
-        data = self._payload()
-        data["checksum"] = np.array(self._checksum(data))
-        write_atomic(path, lambda fh: np.savez_compressed(fh, **data))  # type: ignore[arg-type]
-        return path
+        return meta
 
     @classmethod
     def load(cls, path: str | os.PathLike[str]) -> LegSolution:
@@ -237,15 +220,13 @@ class LegSolution:
         ``os.PathLike``.
         """
         path = as_path(path)
-        try:
-            with NpzArchive(path) as archive:
-                return cls._from_archive(archive)
-        except FileNotFoundError:
-            raise FileNotFoundError(f"no world-frame leg file at {path}") from None
-        except ArchiveAccessError as exc:
-            raise ValueError(f"cannot read the world-frame leg file {path}: {exc}") from None
-        except (ArchiveError, ValueError, KeyError, TypeError, OverflowError) as exc:
-            raise ValueError(f"{path} is not a valid world-frame leg file: {exc}") from None
+        damage: Damage = (
+            (
+                (ArchiveError, ValueError, KeyError, TypeError, OverflowError),
+                "is not a valid world-frame leg file",
+            ),
+        )
+        return cls._read(path, cls._from_archive, damage)
 
     @classmethod
     def _from_archive(cls, archive: NpzArchive) -> LegSolution:
