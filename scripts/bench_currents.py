@@ -64,7 +64,7 @@ def main() -> None:
         lambda: sample_periodic_gp_with_gradient(a.n, h, amp, ell, rng, n_fields=2)
     )
     res["bank_build_s"] = once(
-        lambda: CurrentBank.sample(
+        lambda: CurrentBank(
             a.model, n=a.n, spacing=h, amplitude=amp, length_scale=ell, size=cfg.current_bank_size
         ),
         repeat=1,

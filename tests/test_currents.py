@@ -42,7 +42,7 @@ def mc_mean(per_field: np.ndarray) -> tuple[float, float]:
 
 
 def small_bank(model: str = "gradient", n: int = 64, size: int = 8, **kw: float) -> CurrentBank:
-    return CurrentBank.sample(
+    return CurrentBank(
         model,  # type: ignore[arg-type]
         n=n,
         spacing=kw.get("spacing", 0.025),
@@ -403,7 +403,7 @@ def test_bank_rejects_bad_input() -> None:
     with pytest.raises(ValueError, match="symmetry"):
         symmetry_matrix(8)
     with pytest.raises(ValueError, match="model"):
-        CurrentBank.sample("curl", n=16, spacing=0.025, amplitude=1.0)  # type: ignore[arg-type]
+        CurrentBank("curl", n=16, spacing=0.025, amplitude=1.0)  # type: ignore[arg-type]
     with pytest.raises(ValueError, match="rng"):
         bank.draw_placement(np.random.RandomState(0))  # type: ignore[arg-type]
 
@@ -432,7 +432,7 @@ def test_bank_fields_are_the_samplers_gradients_for_each_pairs_seed(model: str) 
 
 def test_torus_narrower_than_a_length_scale_is_refused() -> None:
     with pytest.raises(ValueError, match="torus side"):
-        CurrentBank.sample("gradient", n=4, spacing=0.02, amplitude=1.0, length_scale=0.1)
+        CurrentBank("gradient", n=4, spacing=0.02, amplitude=1.0, length_scale=0.1)
     cfg = AUVConfig(current_model="gradient", current_grid_size=8, current_grid_spacing=0.01)
     with pytest.raises(ValueError, match="current_grid_size \\* current_grid_spacing"):
         CurrentBank.from_config(cfg)

@@ -64,7 +64,7 @@ def test_the_default_grid_refuses_a_long_length_scale_naming_the_range() -> None
     with pytest.raises(ValueError, match=r"current_length_scale in .*\[0\.05, 1\.6\]"):
         CurrentBank.from_config(cfg)
     with pytest.raises(ValueError, match="torus side"):
-        CurrentBank.sample("gradient", n=128, spacing=0.05, amplitude=1e-4, length_scale=0.9)
+        CurrentBank("gradient", n=128, spacing=0.05, amplitude=1e-4, length_scale=0.9)
 
 
 @pytest.mark.parametrize("model", ["gradient", "stream"])
@@ -74,7 +74,7 @@ def test_bank_peak_memory_is_what_the_cap_counts(model: str) -> None:
     n, size = 256, 5
     tracemalloc.start()
     try:
-        CurrentBank.sample(model, n=n, amplitude=1e-5, size=size)  # type: ignore[arg-type]
+        CurrentBank(model, n=n, amplitude=1e-5, size=size)  # type: ignore[arg-type]
         _, peak = tracemalloc.get_traced_memory()
     finally:
         tracemalloc.stop()
@@ -97,7 +97,7 @@ def test_config_accepts_a_bank_whose_sampling_peak_fits() -> None:
 
 
 def test_bank_pickles_to_an_equal_read_only_bank() -> None:
-    bank = CurrentBank.sample("stream", n=32, amplitude=1e-4, size=3, seed=4)
+    bank = CurrentBank("stream", n=32, amplitude=1e-4, size=3, seed=4)
     bank.potential(1)  # fill the cache
     copy = pickle.loads(pickle.dumps(bank))
     np.testing.assert_array_equal(copy._data, bank._data)

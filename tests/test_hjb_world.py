@@ -42,7 +42,7 @@ def zero_leg() -> LegSolution:
 @pytest.fixture(scope="module")
 def bank() -> CurrentBank:
     amp = AUVConfig(current_model="gradient", current_strength=0.4).current_amplitude
-    return CurrentBank.sample("gradient", n=256, amplitude=amp, size=4, seed=0)
+    return CurrentBank("gradient", n=256, amplitude=amp, size=4, seed=0)
 
 
 def _current(bank: CurrentBank, placement: Placement, sign: float = 1.0):

@@ -170,7 +170,7 @@ def test_at_sigma_025_in_a_gp_current_the_oracle_ties_the_blind_law_and_beats_th
     error), while the current-compensating law, which fights a current that matters
     little, loses by more than 3 paired standard errors to the oracle."""
     amp = AUVConfig(current_model="gradient", current_strength=0.4).current_amplitude
-    bank = CurrentBank.sample("gradient", n=256, amplitude=amp, size=4, seed=0)
+    bank = CurrentBank("gradient", n=256, amplitude=amp, size=4, seed=0)
     placement = Placement(0, 0.3, 0.5, 0)
 
     def cur(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -1,5 +1,5 @@
 """The :class:`CurrentBank`: ``B`` sampled fields shared by every episode, evaluated through
-per-episode placements (see :mod:`auv_gym.currents` for the model)."""
+per-episode placements (the model and its derivation: docs/MODEL.md §7.2)."""
 
 from __future__ import annotations
 
@@ -38,8 +38,8 @@ if TYPE_CHECKING:
 class CurrentBank:
     """``B`` current fields on a shared periodic grid, evaluated through per-episode placements.
 
-    Build one with :meth:`sample` (explicit parameters) or :meth:`from_config` (cached per
-    config). Field ``i`` belongs to pair ``i // 2``, sampled from
+    Build one from explicit parameters (sampled anew) or with :meth:`from_config` (cached
+    per config). Field ``i`` belongs to pair ``i // 2``, sampled from
     ``np.random.default_rng(SeedSequence(seed).spawn(...)[i // 2])``, so it depends only on
     the seed, ``i`` and the grid/kernel parameters (not on ``B``), and :meth:`potential` can
     regenerate ``Phi`` / ``Psi`` exactly without storing it.
@@ -52,15 +52,16 @@ class CurrentBank:
 
     def __init__(
         self,
+        model: FieldModel = "gradient",
         *,
-        model: FieldModel,
-        n: int,
-        spacing: float,
+        n: int = 512,
+        spacing: float = 0.025,
         amplitude: float,
-        length_scale: float,
-        size: int,
-        seed: int,
+        length_scale: float = 0.1,
+        size: int = 16,
+        seed: int = 0,
     ) -> None:
+        """Sample a new (uncached) bank; arguments as in :class:`AUVConfig`'s current fields."""
         model = check_choice("model", model, FIELD_MODELS)  # type: ignore[assignment]
         n, spacing, length_scale = check_grid(n, spacing, length_scale)
         check_bank_grid(n, spacing, length_scale)
@@ -105,29 +106,6 @@ class CurrentBank:
         self._table = SYMMETRY_TABLE
 
     # -- construction ---------------------------------------------------------------------
-    @classmethod
-    def sample(
-        cls,
-        model: FieldModel = "gradient",
-        *,
-        n: int = 512,
-        spacing: float = 0.025,
-        amplitude: float,
-        length_scale: float = 0.1,
-        size: int = 16,
-        seed: int = 0,
-    ) -> CurrentBank:
-        """Sample a new (uncached) bank; arguments as in :class:`AUVConfig`'s current fields."""
-        return cls(
-            model=model,
-            n=n,
-            spacing=spacing,
-            amplitude=amplitude,
-            length_scale=length_scale,
-            size=size,
-            seed=seed,
-        )
-
     @classmethod
     def from_config(cls, config: AUVConfig) -> CurrentBank | None:
         """The shared bank for ``config`` (``None`` when it has no current).
@@ -405,14 +383,9 @@ def _cached_bank(
     seed: int,
 ) -> CurrentBank:
     return CurrentBank(
-        model=model,
-        n=n,
-        spacing=spacing,
-        amplitude=amplitude,
-        length_scale=length_scale,
-        size=size,
+        model, n=n, spacing=spacing, amplitude=amplitude, length_scale=length_scale, size=size,
         seed=seed,
-    )
+    )  # fmt: skip
 
 
 def clear_bank_cache() -> None:

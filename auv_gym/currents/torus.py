@@ -1,5 +1,5 @@
 """Exact Gaussian-process sampling on the periodic grid, the D4 symmetries and the one
-bilinear interpolation (see :mod:`auv_gym.currents` for the model and its derivation)."""
+bilinear interpolation (the derivation is in docs/MODEL.md §7.2)."""
 
 from __future__ import annotations
 
