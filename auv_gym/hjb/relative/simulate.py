@@ -9,7 +9,7 @@ predicts (and so to choose the environment's step ``dt``). The physics is
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -49,6 +49,27 @@ class FeedbackRollouts(NamedTuple):
         return float(np.std(self.cost, ddof=1) / math.sqrt(n)) if n > 1 else math.inf
 
 
+def _checked(
+    r0: Any, phi0: Any, n_episodes: Any, dt: Any, rng: Any, max_time: Any, sigma: Any
+) -> tuple[float, float, float, float, float | None, int]:
+    """:func:`simulate_feedback`'s arguments checked (``ValueError`` naming the argument),
+    the caps applied before anything is allocated."""
+    r0, phi0 = check_range("r0", r0, 0.0, None, lo_open=True), check_range("phi0", phi0)
+    dt = check_range("dt", dt, 0.0, None, lo_open=True)
+    max_time = check_range("max_time", max_time, 0.0, None, lo_open=True)
+    sig = None if sigma is None else check_range("sigma", sigma, 0.0, None)
+    if not isinstance(rng, np.random.Generator):
+        raise ValueError(f"rng must be a numpy.random.Generator; got {type(rng).__name__}")
+    n = check_int("n_episodes", n_episodes, 1)
+    check_memory("n_episodes", EPISODE_BYTES * n, MAX_ROLLOUT_BYTES,
+                 f"{n} episodes x {EPISODE_BYTES} bytes of state and noise")  # fmt: skip
+    if math.ceil(max_time / dt) > MAX_STEPS:
+        raise ValueError(
+            f"max_time / dt must be at most {MAX_STEPS:g} steps; got {max_time:g} / {dt:g}"
+        )
+    return r0, phi0, dt, max_time, sig, n
+
+
 def simulate_feedback(
     solution: HJBSolution,
     r0: float,
@@ -74,19 +95,10 @@ def simulate_feedback(
     raise ``ValueError`` naming the argument.
     """
     cfg = solution.config
-    r0, phi0 = check_range("r0", r0, 0.0, None, lo_open=True), check_range("phi0", phi0)
-    dt = check_range("dt", dt, 0.0, None, lo_open=True)
-    max_time = check_range("max_time", max_time, 0.0, None, lo_open=True)
-    sig = cfg.sigma if sigma is None else check_range("sigma", sigma, 0.0, None)
-    if not isinstance(rng, np.random.Generator):
-        raise ValueError(f"rng must be a numpy.random.Generator; got {type(rng).__name__}")
-    n = n_episodes = check_int("n_episodes", n_episodes, 1)
-    check_memory("n_episodes", EPISODE_BYTES * n, MAX_ROLLOUT_BYTES,
-                 f"{n} episodes x {EPISODE_BYTES} bytes of state and noise")  # fmt: skip
-    if math.ceil(max_time / dt) > MAX_STEPS:
-        raise ValueError(
-            f"max_time / dt must be at most {MAX_STEPS:g} steps; got {max_time:g} / {dt:g}"
-        )
+    r0, phi0, dt, max_time, noise_sigma, n = _checked(
+        r0, phi0, n_episodes, dt, rng, max_time, sigma
+    )
+    sig = cfg.sigma if noise_sigma is None else noise_sigma
     x = np.zeros(n)
     y = np.zeros(n)
     theta = np.full(n, -float(phi0))

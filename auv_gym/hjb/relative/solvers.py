@@ -1,31 +1,8 @@
-"""Solvers for the discrete HJB equation (eq. 20; docs/MODEL.md §2).
-
-All three methods compute the same fixed point ``V = min_u {P_u V + (1 + eps u^2) dt_u}``
-of the Kushner–Dupuis chain (:mod:`auv_gym.hjb.relative.chain`) over the finite control set; the
-linear solves under a fixed feedback are in :mod:`auv_gym.hjb.relative.policy`. :func:`solve_hjb` always solves; :func:`auv_gym.hjb.relative.cache.load_or_solve` is the
-cached entry.
-
-- ``"value_iteration"`` -- the paper's method: Jacobi value iteration, every node updated
-  from the previous sweep, stopped when the sup-norm change of a sweep is below ``tol``.
-- ``"gauss_seidel"`` -- value iteration with red–black Gauss–Seidel sweeps (nodes with
-  even ``i + j`` first, then odd ones from the new even values); same stopping rule.
-- ``"policy_iteration"`` -- Howard's policy iteration (Puterman, *Markov Decision
-  Processes*, §6.4 / §10): evaluate the policy exactly, ``Q (I - P_pi) V = Q c_pi dt``,
-  by a sparse LU (SuperLU in a nested-dissection order,
-  :class:`~auv_gym.hjb.relative.policy.PolicyLU`), improve it greedily, stop when no control
-  changes. Later policies reuse the last LU as a GMRES
-  preconditioner when few controls changed. On grids above :data:`COARSE_START_NODES`
-  the first policy is the greedy policy of the solution on a twice coarser grid (solved
-  the same way, recursively), and intermediate policies are evaluated only approximately
-  (a few preconditioned GMRES steps; "optimistic" policy iteration); the policy that
-  stops changing is then evaluated exactly and checked once more, so every grid ends at
-  the exact fixed point (Bellman residual at round-off, ~1e-13).
-
-Value iteration's stopping rule bounds the change, not the error: with an absorbing
-boundary a sweep contracts by a factor close to 1, and at ``tol=0.01`` the value is ~20
-off while the change is 0.01. ``HJBSolution.error_bound`` is a proven bound instead
-(:func:`auv_gym.hjb.relative.policy.value_error_bound`): the greedy policy's value, one sparse LU
-solve, bounds ``V*`` from above, and the residuals with the least step cost bound the rest.
+"""Solvers for the discrete HJB equation (eq. 20): value iteration (the paper's Jacobi
+sweeps), red–black Gauss–Seidel and Howard's policy iteration, all to the same fixed point
+of the chain (:mod:`auv_gym.hjb.relative.chain`), with a proven error bound. The methods
+and their stopping rules: docs/MODEL.md §7.3. :func:`solve_hjb` always solves;
+:func:`auv_gym.hjb.relative.cache.load_or_solve` is the cached entry.
 """
 
 from __future__ import annotations
