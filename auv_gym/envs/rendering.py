@@ -1,21 +1,48 @@
-"""Matplotlib rendering of a mission, as in the paper's Fig. 6."""
+"""Matplotlib rendering of a mission, as in the paper's Fig. 6: the figures' drawing and the
+single env's ``render()`` frames."""
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
+from numpy.typing import NDArray
 
+from auv_gym.config import AUVConfig
+from auv_gym.currents import CurrentBank
+from auv_gym.envs.common import PlacementTuple
 from auv_gym.validation import require_extra
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+
+
+class Drawable(Protocol):
+    """What :class:`MissionRenderer` reads of an env (``AUVWaypointEnv`` has it)."""
+
+    @property
+    def waypoints(self) -> NDArray[np.float64]: ...
+    @property
+    def episode_config(self) -> AUVConfig: ...
+    @property
+    def current_bank(self) -> CurrentBank | None: ...
+    @property
+    def current_placement(self) -> PlacementTuple | None: ...
+    @property
+    def trajectory(self) -> list[tuple[float, float]]: ...
+    @property
+    def elapsed_time(self) -> float: ...
+    @property
+    def target_index(self) -> int: ...
 
 
 def draw_mission(
-    ax: Any,
+    ax: Axes,
     waypoints: np.ndarray,
     delta: float,
     *,
-    bank: Any = None,
-    placement: tuple[int, float, float, int] | None = None,
+    bank: CurrentBank | None = None,
+    placement: PlacementTuple | None = None,
     trajectories: dict[str, np.ndarray] | None = None,
     margin: float = 0.4,
     n_quiver: int = 25,
@@ -73,7 +100,7 @@ class MissionRenderer:
             plt.ion()
         self.fig, self.ax = plt.subplots(figsize=(6, 6), dpi=80)
 
-    def draw(self, env: Any) -> np.ndarray | None:
+    def draw(self, env: Drawable) -> np.ndarray | None:
         self.ax.clear()
         draw_mission(
             self.ax,
@@ -95,20 +122,3 @@ class MissionRenderer:
 
     def close(self) -> None:
         self._plt.close(self.fig)
-
-
-def render_env(env: Any) -> np.ndarray | None:
-    """The single env's ``render()``: a frame (``"rgb_array"``), a window (``"human"``) or,
-    without a render mode, a warning and ``None``. The renderer is made on first use;
-    before the first ``reset()`` a ``RuntimeError`` says to call it."""
-    if env.render_mode is None:
-        import gymnasium as gym
-
-        gym.logger.warn("render() called without a render_mode; pass render_mode to make")
-        return None
-    if not env.trajectory:
-        raise RuntimeError("render() called before reset(); call reset() first")
-    if env._renderer is None:
-        env._renderer = MissionRenderer(human=env.render_mode == "human")
-    frame: np.ndarray | None = env._renderer.draw(env)
-    return frame

@@ -14,6 +14,7 @@ from auv_gym.dynamics import SCALAR, euler_maruyama_step, relative_coordinates, 
 from auv_gym.envs import common
 from auv_gym.envs.common import REASON_LOST, REASON_REACHED, REASON_TIME
 from auv_gym.envs.options import single_action
+from auv_gym.envs.rendering import MissionRenderer
 from auv_gym.envs.reset_plan import ConfigPlan, plan_single_reset
 from auv_gym.envs.state import Episode
 
@@ -166,7 +167,7 @@ class AUVWaypointEnv(gym.Env[np.ndarray, np.ndarray]):
         self.observation_space = space = common.observation_space(self.config)
         self._obs_low, self._obs_high = space.low, space.high
         self.action_space = common.action_space()
-        self._renderer: Any = None
+        self._renderer: MissionRenderer | None = None
         self._state = Episode(ConfigPlan(self.config, common.bank_for(self.config), self._mission))
 
     # -- reset ----------------------------------------------------------------------------
@@ -365,9 +366,16 @@ class AUVWaypointEnv(gym.Env[np.ndarray, np.ndarray]):
 
     # -- rendering ------------------------------------------------------------------------
     def render(self) -> np.ndarray | None:
-        from auv_gym.envs.rendering import render_env
-
-        return render_env(self)
+        """A frame (``"rgb_array"``), a window (``"human"``) or, without a render mode, a
+        warning and ``None``; before the first ``reset()`` a ``RuntimeError``."""
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode; pass render_mode to make")
+            return None
+        if not self.trajectory:
+            raise RuntimeError("render() called before reset(); call reset() first")
+        if self._renderer is None:
+            self._renderer = MissionRenderer(human=self.render_mode == "human")
+        return self._renderer.draw(self)
 
     def close(self) -> None:
         if self._renderer is not None:
