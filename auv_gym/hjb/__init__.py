@@ -16,6 +16,8 @@ solution -> solver -> cache, and ``rollout``), built on the relative one.
 
 from __future__ import annotations
 
+import importlib
+
 from auv_gym.hjb.relative.cache import default_cache_dir, load_or_solve
 from auv_gym.hjb.relative.config import HJBConfig
 from auv_gym.hjb.relative.policy import evaluate_policy, expected_exit_time
@@ -47,7 +49,5 @@ __all__ += sorted(_WORLD_EXPORTS)
 
 def __getattr__(name: str) -> object:
     if name in _WORLD_EXPORTS:
-        import importlib
-
         return getattr(importlib.import_module(_WORLD_EXPORTS[name]), name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

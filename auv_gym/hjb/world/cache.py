@@ -17,6 +17,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from auv_gym.hjb.relative.cache import default_cache_dir
 from auv_gym.hjb.relative.config import HJBConfig
 from auv_gym.hjb.world.chain import CurrentFn, check_point, check_resolution
 from auv_gym.hjb.world.solution import LEG_FORMAT_VERSION, LegSolution
@@ -47,8 +48,6 @@ def leg_cache_path(
 ) -> Path:
     """The cache file of a leg: a hash of config, leg, current key, resolution (``None``
     margin and handover resolved to their defaults first) and tol."""
-    from auv_gym.hjb.relative.cache import default_cache_dir
-
     margin = default_margin(config) if margin is None else margin
     handover = default_handover(config) if handover is None else handover
     h = default_h(config) if h is None else h

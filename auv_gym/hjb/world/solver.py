@@ -16,6 +16,7 @@ import numpy as np
 
 from auv_gym.config import PHYSICS_FIELDS
 from auv_gym.dynamics import relative_coordinates
+from auv_gym.hjb.relative.cache import load_or_solve
 from auv_gym.hjb.relative.config import HJBConfig
 from auv_gym.hjb.world import kernels as world_kernels
 from auv_gym.hjb.world.chain import (
@@ -86,8 +87,6 @@ def default_handover(config: HJBConfig) -> float:
 def _blind_for(config: HJBConfig, blind: Any) -> Any:
     """The relative-coordinate solution handed over to: ``blind``, or the cached one."""
     if blind is None:
-        from auv_gym.hjb.relative.cache import load_or_solve
-
         return load_or_solve(config)
     if blind.config.physics() != config.physics():
         raise ValueError(f"blind must be the HJBSolution of the leg's physics ({PHYSICS_FIELDS})")
