@@ -6,11 +6,11 @@ from __future__ import annotations
 import functools
 import math
 from collections.abc import Sequence
-from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from auv_gym.config import AUVConfig
 from auv_gym.currents.checks import batch_ok, check_batch
 from auv_gym.currents.torus import (
     FIELD_MODELS,
@@ -30,9 +30,6 @@ from auv_gym.currents.torus import (
     wavenumbers,
 )
 from auv_gym.validation import check_choice, check_int, check_range
-
-if TYPE_CHECKING:
-    from auv_gym.config import AUVConfig
 
 
 class CurrentBank:
