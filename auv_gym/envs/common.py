@@ -181,12 +181,6 @@ def draw_episode_start(
     return waypoints, drawn_heading if heading is None else heading, placement
 
 
-def bank_for(config: AUVConfig) -> CurrentBank | None:
-    """The shared :class:`auv_gym.currents.CurrentBank` of ``config`` (``None`` without
-    currents); raises ``ValueError`` if its grid does not resolve the kernel."""
-    return CurrentBank.from_config(config)
-
-
 def placement_function(bank: CurrentBank, placement: PlacementTuple) -> CurrentFunction:
     """``f(x, y) = bank.placement_velocity(placement, x, y)`` for one fixed placement: the
     episode current on arrays (or scalars) of one shape, map units per time."""

@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from auv_gym.currents import PLACEMENT_DRAWS
+from auv_gym.currents import PLACEMENT_DRAWS, CurrentBank
 from auv_gym.dynamics import (
     NUMPY,
     euler_maruyama_step,
@@ -23,7 +23,6 @@ from auv_gym.dynamics import (
     world_to_vehicle_frame,
     wrap_angle,
 )
-from auv_gym.envs.common import bank_for
 from auv_gym.envs.informative_config import InformativeConfig
 from auv_gym.envs.informative_fields import FieldBank, draw_endpoints
 from auv_gym.envs.informative_obs import Observer
@@ -42,7 +41,7 @@ class InformativeCore:
     ) -> None:
         self.n, self.config, self.fields = n, config, fields
         self.phys = phys = config.physics
-        self.currents = bank_for(phys)
+        self.currents = CurrentBank.from_config(phys)
         self.fixed = (
             None if endpoints is None else (np.asarray(endpoints[0]), np.asarray(endpoints[1]))
         )

@@ -47,6 +47,13 @@ class ConfigPlan(NamedTuple):
     default_mission: np.ndarray | None
     """The make-time mission, validated under ``config`` (``None``: draw random ones)."""
 
+    @classmethod
+    def make(cls, config: AUVConfig, mission: np.ndarray | None) -> ConfigPlan:
+        """The plan of the make-time ``config`` and ``mission`` (already validated under it):
+        the bank is built or taken from the cache, and raises ``ValueError`` if its grid does
+        not resolve the kernel."""
+        return cls(config, CurrentBank.from_config(config), mission)
+
 
 # -- config -------------------------------------------------------------------------------
 def plan_config(
@@ -63,7 +70,7 @@ def plan_config(
     cfg = episode_config(make_config, current.config, options)
     if cfg is current.config:
         return current
-    bank = common.bank_for(cfg)
+    bank = CurrentBank.from_config(cfg)
     if make_mission is None:
         mission = None
     elif cfg == make_config:

@@ -85,7 +85,7 @@ class AUVWaypointVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         self.render_mode = None
         self._ar = np.arange(num_envs)
         self._all_true = np.ones(num_envs, dtype=bool)
-        plan = ConfigPlan(self.config, common.bank_for(self.config), self._mission)
+        plan = ConfigPlan.make(self.config, self._mission)
         self._state = VectorEpisodes.zeros(num_envs, plan)
 
     # -- reset ----------------------------------------------------------------------------

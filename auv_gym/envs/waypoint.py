@@ -168,7 +168,7 @@ class AUVWaypointEnv(gym.Env[np.ndarray, np.ndarray]):
         self._obs_low, self._obs_high = space.low, space.high
         self.action_space = common.action_space()
         self._renderer: MissionRenderer | None = None
-        self._state = Episode(ConfigPlan(self.config, common.bank_for(self.config), self._mission))
+        self._state = Episode(ConfigPlan.make(self.config, self._mission))
 
     # -- reset ----------------------------------------------------------------------------
     def reset(
