@@ -182,3 +182,24 @@ def test_an_agent_is_evaluated_under_its_key_not_its_own_name() -> None:
     same = evaluate({"heading-law": law}, {"hop": wp}, FIG6_SETTINGS[:1], episodes=2,
                     progress=False)  # fmt: skip
     assert [r.cost for r in ev.episodes] == [r.cost for r in same.episodes]
+
+
+def test_runs_are_keyed_by_a_typed_key_and_written_as_agent_slash_setting(
+    tmp_path: Path,
+) -> None:
+    from baselines.evaluation import RunKey, TrackKey, load_evaluation, write_report
+
+    wp = np.array([[0.0, 0.0], [0.6, 0.0]])
+    setting = FIG6_SETTINGS[0]
+    law = Agent.fixed("law", Pursuit(), "paper")
+    ev = evaluate({"law": law}, {"hop": wp}, [setting], episodes=2, progress=False)
+    assert list(ev.wall_time) == [RunKey("law", setting.name)]
+    assert list(ev.trajectories) == [TrackKey("law", setting.name, "hop")]
+    assert str(RunKey("law", setting.name)) == f"law/{setting.name}"
+    assert RunKey.parse(f"law/{setting.name}") == RunKey("law", setting.name)
+    summary = summarize(ev).to_dict()
+    assert list(summary["wall_time_s"]) == [f"law/{setting.name}"]
+    write_report(ev, tmp_path, figures=False, echo=False)
+    back = load_evaluation(tmp_path)
+    assert list(back.wall_time) == [RunKey("law", setting.name)]
+    assert all(isinstance(k, TrackKey) for k in back.trajectories)

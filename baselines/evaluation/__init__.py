@@ -45,12 +45,11 @@ from baselines.evaluation.missions import (
     SA_PLANNED,
     MissionSource,
     leading_legs,
-    mission_groups,
     oracle_plan,
     random_missions,
     shipped_missions,
 )
-from baselines.evaluation.records import EpisodeRecord, Evaluation
+from baselines.evaluation.records import EpisodeRecord, Evaluation, RunKey, TrackKey
 from baselines.evaluation.report import (
     episodes_csv,
     load_evaluation,
@@ -69,6 +68,7 @@ from baselines.evaluation.stats import (
     Rate,
     RelativeInterval,
     mean_ci,
+    mission_groups,
     stratified_mean_ci,
     wilson_ci,
 )
@@ -87,6 +87,7 @@ __all__ = [
     "SA_PLANNED",
     "STRONG_CURRENTS",
     "TRAJECTORY_STRIDE",
+    "TrackKey",
     "Agent",
     "BatchMetrics",
     "BatchRun",
@@ -100,6 +101,7 @@ __all__ = [
     "Predictor",
     "Rate",
     "RelativeInterval",
+    "RunKey",
     "Setting",
     "Summary",
     "cost_figure",

@@ -16,6 +16,7 @@ heading law ``clip(3 phi)`` (``"heading-law"``), the current-compensating law
 
 from __future__ import annotations
 
+import json
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -26,7 +27,12 @@ import numpy as np
 from auv_gym.benchmark.rollout import Predictor
 from auv_gym.benchmark.tiers import TIER_LABELS, check_tier, tier_overrides
 from auv_gym.config import AUVConfig
+from auv_gym.hjb import HJBConfig
+from auv_gym.io import open_regular, read_text
 from auv_gym.validation import require_extra
+from baselines.classical import CurrentCompensatingAgent, HeadingLawAgent
+from baselines.hjb_agent import HJBAgent
+from baselines.oracle import HJBOracleAgent
 
 #: Name of the agent the paired differences are taken against by default (the blind HJB).
 REFERENCE_AGENT = "HJB"
@@ -115,9 +121,6 @@ class Agent:
         """The HJB feedback, solved (or loaded from the cache) for each setting's physics."""
 
         def build(cfg: AUVConfig) -> Predictor:
-            from auv_gym.hjb import HJBConfig
-            from baselines.hjb_agent import HJBAgent
-
             agent: Predictor = HJBAgent.from_config(HJBConfig.from_env_config(cfg, **grid))
             return agent
 
@@ -133,8 +136,6 @@ class Agent:
         observation space.
         """
         sb3 = require_extra("stable_baselines3", "learn", "a saved PPO model")
-        from auv_gym.io import open_regular
-
         with open_regular(path) as fh:
             model = sb3.PPO.load(fh, device="cpu")
         obs_mode, obs_config = _recorded_observation(Path(path))
@@ -144,8 +145,6 @@ class Agent:
     @classmethod
     def heading_law(cls, name: str = HEADING_LAW_AGENT, k: float = 3.0) -> Agent:
         """``u = clip(k phi)`` (:class:`baselines.classical.HeadingLawAgent`)."""
-        from baselines.classical import HeadingLawAgent
-
         law = HeadingLawAgent(k)
         return cls(name, "paper", lambda _cfg: law, f"heading law clip({k:g} phi)")
 
@@ -153,8 +152,6 @@ class Agent:
     def compensating(cls, name: str = COMPENSATING_AGENT, k: float = 3.0) -> Agent:
         """The privileged current-compensating law
         (:class:`baselines.classical.CurrentCompensatingAgent`), a fresh one per batch."""
-        from baselines.classical import CurrentCompensatingAgent
-
         return cls(
             name, "paper", lambda _cfg: CurrentCompensatingAgent(k),
             f"current-compensating law, gain {k:g} (privileged)",
@@ -168,8 +165,6 @@ class Agent:
         ``margin``, ``tol``, ``cache``, ``cache_dir``, ``progress``). One agent serves every
         setting: its solved legs are kept by (physics, leg, current placement).
         """
-        from baselines.oracle import HJBOracleAgent
-
         agent = HJBOracleAgent(**options)
         return cls(name, "paper", lambda _cfg: agent, f"world-frame HJB oracle {agent!r}")
 
@@ -181,14 +176,10 @@ OBS_FIELDS_PREFIXES = ("obs_", "patch")
 
 def _recorded_observation(path: Path) -> tuple[str | None, dict[str, Any]]:
     """``(obs_mode, other observation fields)`` from a model's training record, if any."""
-    import json
-
     record = path.with_suffix(".json")
     if not record.exists():  # a folder or FIFO there is refused by read_text, not ignored
         return None, {}
     try:
-        from auv_gym.io import read_text
-
         kwargs = json.loads(read_text(record)).get("env_kwargs") or {}
     except (ValueError, AttributeError) as exc:
         raise ValueError(f"{record}: not a readable training record ({exc})") from exc

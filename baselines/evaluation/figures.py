@@ -12,11 +12,13 @@ from typing import Any
 
 import numpy as np
 
+from auv_gym.currents import CurrentBank
+from auv_gym.envs.rendering import draw_mission
 from auv_gym.io import write_atomic
 from auv_gym.validation import require_extra
 from baselines.evaluation.agents import ORACLE_AGENT, REFERENCE_AGENT
 from baselines.evaluation.missions import is_cut_kind
-from baselines.evaluation.records import Evaluation
+from baselines.evaluation.records import Evaluation, TrackKey
 
 
 def _pyplot() -> Any:
@@ -68,9 +70,6 @@ def fig6(ev: Evaluation, mission: str, path: Path, background: Any = None) -> No
 
     ``background`` (an :class:`auv_gym.fields.UncertaintyField`) adds ``R`` as contours.
     """
-    from auv_gym.currents import CurrentBank
-    from auv_gym.envs.rendering import draw_mission
-
     plt = _pyplot()
     n = len(ev.settings)
     fig, axes = plt.subplots(1, n, figsize=(5.2 * n, 5.6), squeeze=False)
@@ -80,8 +79,8 @@ def fig6(ev: Evaluation, mission: str, path: Path, background: Any = None) -> No
         cfg = s.config(ev.base_config)
         place = ev.placements.get((s.name, mission))
         bank = CurrentBank.from_config(cfg) if place is not None else None
-        trajs = {a: ev.trajectories[(a, s.name, mission)][:, :2] for a in ev.agents
-                 if (a, s.name, mission) in ev.trajectories}  # fmt: skip
+        trajs = {a: ev.trajectories[key][:, :2] for a in ev.agents
+                 if (key := TrackKey(a, s.name, mission)) in ev.trajectories}  # fmt: skip
         if background is not None:
             _contours(ax, background, np.concatenate([wp, *trajs.values()]))
         draw_mission(ax, wp, cfg.delta, bank=bank, placement=place, trajectories=trajs,
@@ -145,7 +144,6 @@ def cost_panels(
 ) -> dict[tuple[str, str], tuple[list[CostBox], list[float]]]:
     """``{(group label, setting name): (boxes, failure charges)}`` for every mission group of
     :func:`mission_groups_by_legs` and setting, boxes in agent order (agents that ran)."""
-    ev.complete_mission_costs()
     index = {(r.agent, r.setting, r.mission, r.episode): r for r in ev.episodes}
     out: dict[tuple[str, str], tuple[list[CostBox], list[float]]] = {}
     for label, names in mission_groups_by_legs(ev).items():

@@ -37,10 +37,18 @@ from auv_gym.benchmark.rollout import (
 )
 from auv_gym.config import AUVConfig
 from auv_gym.envs.common import coerce_mission
+from auv_gym.envs.vector import AUVWaypointVectorEnv
 from auv_gym.validation import check_int, require_extra
 from baselines.evaluation.agents import FIG6_SETTINGS, Agent, Predictor, Setting, as_agent
 from baselines.evaluation.missions import mission_kind
-from baselines.evaluation.records import EpisodeRecord, Evaluation, PlacementTuple, failure_cost
+from baselines.evaluation.records import (
+    EpisodeRecord,
+    Evaluation,
+    PlacementTuple,
+    RunKey,
+    TrackKey,
+    failure_cost,
+)
 from baselines.evaluation.seeds import episode_seeds
 
 
@@ -53,8 +61,6 @@ def episode0_placements(
     ``episode_seeds(seed, name, 1)[0]``), read from one reset of the vector env; ``None``
     for every mission when ``config`` has no current.
     """
-    from auv_gym.envs.vector import AUVWaypointVectorEnv
-
     names = list(missions)
     venv = AUVWaypointVectorEnv(num_envs=len(names), config=config)
     seeds = [episode_seeds(seed, m, 1)[0] for m in names]
@@ -176,14 +182,15 @@ def _run_job(ev: Evaluation, agent: Agent, setting: Setting, fixed: Any) -> None
     before = {k: int(getattr(predictor, k, 0)) for k in DIAGNOSTIC_COUNTERS}
     run = run_batch(predictor, cfg, batch.missions, batch.seeds, track=first,
                     placements=batch.placements)  # fmt: skip
-    ev.wall_time[f"{agent.name}/{setting.name}"] = time.perf_counter() - t0
+    key = RunKey(agent.name, setting.name)
+    ev.wall_time[key] = time.perf_counter() - t0
     if any(hasattr(predictor, k) for k in DIAGNOSTIC_COUNTERS):
-        ev.diagnostics[f"{agent.name}/{setting.name}"] = {
+        ev.diagnostics[key] = {
             k: int(getattr(predictor, k, 0)) - before[k] for k in DIAGNOSTIC_COUNTERS
         }
     for j, mname in enumerate(batch.names):
         i0 = first[j]
-        ev.trajectories[(agent.name, setting.name, mname)] = run.tracks[i0]
+        ev.trajectories[TrackKey(agent.name, setting.name, mname)] = run.tracks[i0]
         ev.placements[(setting.name, mname)] = placement_of(run.placements, i0)
         rows = range(i0, i0 + ev.n_episodes)
         n_legs = len(ev.missions[mname]) - 1

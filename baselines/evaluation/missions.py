@@ -4,7 +4,8 @@
 ``baselines/missions/`` and :func:`random_missions` draws random feasible ones; both
 return :class:`MissionSource` values, which carry their kind (:data:`SA_PLANNED`,
 :data:`RANDOM`, or ``"<method>-planned"`` for a shipped mission planned another way).
-The report groups missions by that kind (:func:`mission_groups`), never by their names.
+The report groups missions by that kind
+(:func:`baselines.evaluation.stats.mission_groups`), never by their names.
 A plain ``(n, 2)`` array or :class:`auv_gym.planning.Mission` given to the harness has no
 kind (:data:`UNSPECIFIED`) and belongs to no group.
 """
@@ -12,13 +13,15 @@ kind (:data:`UNSPECIFIED`) and belongs to no group.
 from __future__ import annotations
 
 import re
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from auv_gym.fields import UncertaintyField
+from auv_gym.planning import Mission, default_endpoints, random_feasible_mission
 from auv_gym.validation import check_int
 
 #: Where the shipped SA-planned missions live (``*.json``, :class:`auv_gym.planning.Mission`).
@@ -65,8 +68,6 @@ def shipped_missions(folder: str | Path | None = None) -> dict[str, MissionSourc
     :data:`SA_METHODS`, else ``"<method>-planned"``. A missing folder, or one without a
     mission file, is a ``ValueError`` naming the folder.
     """
-    from auv_gym.planning import Mission
-
     root = Path(folder) if folder is not None else MISSIONS_DIR
     if not root.is_dir():
         raise ValueError(f"missions folder {str(root)!r} does not exist or is not a folder")
@@ -87,9 +88,6 @@ def random_missions(
     """``count`` random feasible missions (kind :data:`RANDOM`) between the default field's
     coastal endpoints (:func:`auv_gym.planning.random_feasible_mission`, inside the field's
     bounds), named ``random_<k>``."""
-    from auv_gym.fields import UncertaintyField
-    from auv_gym.planning import default_endpoints, random_feasible_mission
-
     count = check_int("count", count, 0)
     field_ = UncertaintyField.default()
     start, end = default_endpoints(field_)
@@ -100,29 +98,6 @@ def random_missions(
         )
         for k in range(count)
     }
-
-
-def mission_groups(kinds: Mapping[str, str] | Sequence[str]) -> dict[str, list[str]]:
-    """Mission names grouped by kind, ``{kind: [names]}`` in order of first appearance.
-
-    ``kinds`` maps each mission's name to its kind. Missions of no kind, and a group that
-    would hold every mission, are left out. (Given a plain sequence of names, as reports
-    written before kinds were recorded did, ``sa_*`` names count as SA-planned and
-    ``random_*`` as random: the naming of ``auv-gym plan`` and :func:`random_missions`.)
-    """
-    if not isinstance(kinds, Mapping):
-        kinds = {m: _legacy_kind(m) for m in kinds}
-    groups: dict[str, list[str]] = {}
-    for name, kind in kinds.items():
-        if kind != UNSPECIFIED:
-            groups.setdefault(kind, []).append(name)
-    return {k: v for k, v in groups.items() if len(v) < len(kinds)}
-
-
-def _legacy_kind(name: str) -> str:
-    if name.startswith("sa_"):
-        return SA_PLANNED
-    return RANDOM if name.startswith("random_") else UNSPECIFIED
 
 
 #: A cut mission's kind (:func:`leading_legs`): ``"<kind> (first <k> legs)"`` or ``"first <k> legs"``.

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 from dataclasses import dataclass, field, fields
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
@@ -19,6 +19,30 @@ from auv_gym.benchmark.rollout import PlacementTuple
 if TYPE_CHECKING:
     from auv_gym.config import AUVConfig
     from baselines.evaluation.agents import Setting
+
+
+class RunKey(NamedTuple):
+    """One (agent, setting) run of an evaluation; ``str`` is the reports' ``"<agent>/<setting>"``."""
+
+    agent: str
+    setting: str
+
+    def __str__(self) -> str:
+        return f"{self.agent}/{self.setting}"
+
+    @classmethod
+    def parse(cls, text: str) -> RunKey:
+        """The key written as ``"<agent>/<setting>"`` (setting names hold no ``/``)."""
+        agent, _, setting = str(text).rpartition("/")
+        return cls(agent, setting)
+
+
+class TrackKey(NamedTuple):
+    """The (agent, setting, mission) of an episode-0 trajectory."""
+
+    agent: str
+    setting: str
+    mission: str
 
 
 class Keyed:
@@ -98,8 +122,9 @@ class Evaluation:
     ``fixed_current``, every episode's); ``mission_kinds[mission]`` the mission's kind
     (:mod:`baselines.evaluation.missions`); ``agent_missions[agent]`` the missions an agent
     ran when not all of them (absent: all); ``agent_settings[agent]`` likewise the settings
-    (names) an agent ran when not all of them. ``diagnostics["<agent>/<setting>"]``: an
-    agent's own counters (the oracle's ``fallback_steps`` and ``steps``).
+    (names) an agent ran when not all of them. ``diagnostics[RunKey(agent, setting)]``: an
+    agent's own counters (the oracle's ``fallback_steps`` and ``steps``), by :class:`RunKey`
+    like ``wall_time``.
     """
 
     episodes: list[EpisodeRecord]
@@ -109,18 +134,21 @@ class Evaluation:
     n_episodes: int
     seed: int
     base_config: AUVConfig
-    trajectories: dict[tuple[str, str, str], np.ndarray]
+    trajectories: dict[TrackKey, np.ndarray]
     placements: dict[tuple[str, str], PlacementTuple | None]
-    wall_time: dict[str, float]
+    wall_time: dict[RunKey, float]
     mission_kinds: dict[str, str] = field(default_factory=dict)
     fixed_current: bool = False
     agent_missions: dict[str, list[str]] = field(default_factory=dict)
     agent_settings: dict[str, list[str]] = field(default_factory=dict)
-    diagnostics: dict[str, dict[str, int]] = field(default_factory=dict)
+    diagnostics: dict[RunKey, dict[str, int]] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        self.complete_mission_costs()
 
     def complete_mission_costs(self) -> None:
         """Fill ``mission_cost`` and ``failure_cost`` of records that lack them (reports
-        written before they were recorded), from each setting's config."""
+        written before they were recorded), from each setting's config; done on creation."""
         configs = {s.name: s.config(self.base_config) for s in self.settings}
         for r in self.episodes:
             if r.mission_cost is None and r.setting in configs:

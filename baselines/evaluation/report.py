@@ -32,12 +32,13 @@ from auv_gym.io import (
 )
 from auv_gym.npz_archive import npz_member_checksum
 from baselines.evaluation.agents import ORACLE_AGENT, REFERENCE_AGENT, Setting
+from baselines.evaluation.figures import cost_figure, fig6
 from baselines.evaluation.missions import UNSPECIFIED
-from baselines.evaluation.records import EpisodeRecord, Evaluation, PlacementTuple
+from baselines.evaluation.records import EpisodeRecord, Evaluation, PlacementTuple, RunKey, TrackKey
 from baselines.evaluation.score_report import (
-    _fmt_ci,
-    _fmt_rate,
-    _scope_title,
+    fmt_ci,
+    fmt_rate,
+    scope_title,
     score_table,
     scores_csv,
 )
@@ -83,15 +84,15 @@ def _preamble(summary: Summary) -> str:
 def _row(g: GroupStats, p: PairedStats | None, label: str) -> str:
     diff = rel = across = "—"
     if p is not None and p.mission_cost is not None:
-        diff = _fmt_ci(p.mission_cost)
+        diff = fmt_ci(p.mission_cost)
         rel = f"{100 * p.mission_cost.relative:+.1f} %"
         if p.mission_cost_across_missions is not None:
-            across = _fmt_ci(p.mission_cost_across_missions)
+            across = fmt_ci(p.mission_cost_across_missions)
     return (
-        f"| {label} | {g.agent} | {_fmt_ci(g.mission_cost)} | {_fmt_ci(g.cost)} "
-        f"| {_fmt_ci(g.mission_time)} "
-        f"| {_fmt_ci(g.waypoints_reached, 2)} | {_fmt_rate(g.reached_all)} "
-        f"| {_fmt_rate(g.lost)} | {_fmt_rate(g.truncated)} | {diff} | {rel} | {across} |"
+        f"| {label} | {g.agent} | {fmt_ci(g.mission_cost)} | {fmt_ci(g.cost)} "
+        f"| {fmt_ci(g.mission_time)} "
+        f"| {fmt_ci(g.waypoints_reached, 2)} | {fmt_rate(g.reached_all)} "
+        f"| {fmt_rate(g.lost)} | {fmt_rate(g.truncated)} | {diff} | {rel} | {across} |"
     )
 
 
@@ -107,11 +108,9 @@ def markdown_table(summary: Summary, per_mission: bool = True) -> str:
             f"({conf} % CI) | relative | mission cost − {ref} across missions ({conf} % CI) |")  # fmt: skip
     rule = "|" + "---|" * 12
     lines = [_preamble(summary), ""]
-    scopes = (
-        summary.scopes() if per_mission else summary.scopes()[: 1 + len(summary.mission_groups)]
-    )
+    scopes = summary.scopes if per_mission else summary.scopes[: 1 + len(summary.mission_groups)]
     for scope in scopes:
-        lines += [f"### {_scope_title(summary, scope)}", "", head, rule]
+        lines += [f"### {scope_title(summary, scope)}", "", head, rule]
         for g in summary.groups:
             if g.mission == scope:
                 label = labels.get(g.setting, g.setting)
@@ -208,8 +207,6 @@ def write_report(
 def _write_files(
     ev: Evaluation, out: Path, summary: Summary, reference: str, figures: bool, background: Any
 ) -> dict[str, Path]:
-    from baselines.evaluation.figures import cost_figure, fig6
-
     table = markdown_table(summary)
     paths = {
         "table": write_text_atomic(out / "table.md", "# AUVWaypoint-v0 evaluation\n\n" + table),
@@ -276,10 +273,10 @@ def _opt(kind: Any, text: str | None) -> Any:
 
 def _load_tracks(
     path: Path,
-) -> tuple[dict[tuple[str, str, str], np.ndarray], dict[tuple[str, str], PlacementTuple | None]]:
+) -> tuple[dict[TrackKey, np.ndarray], dict[tuple[str, str], PlacementTuple | None]]:
     """The tracks and placements of ``trajectories.npz``, read through :class:`NpzArchive`
     (headers checked before any data); any damage is one ``ValueError`` naming ``path``."""
-    trajectories: dict[tuple[str, str, str], np.ndarray] = {}
+    trajectories: dict[TrackKey, np.ndarray] = {}
     placements: dict[tuple[str, str], PlacementTuple | None] = {}
     try:
         with NpzArchive(path) as npz:
@@ -288,7 +285,7 @@ def _load_tracks(
             read = {"index_json": np.array(text)}
             for k, key in enumerate(index["trajectories"]):
                 read[f"traj_{k}"] = npz.read(f"traj_{k}", kinds="f")
-                trajectories[(key[0], key[1], key[2])] = read[f"traj_{k}"]
+                trajectories[TrackKey(key[0], key[1], key[2])] = read[f"traj_{k}"]
             for k, key in enumerate(index["placements"]):
                 p = read[f"place_{k}"] = npz.read(f"place_{k}", shape=(4,), kinds="f")
                 placements[(key[0], key[1])] = (
@@ -342,7 +339,7 @@ def load_evaluation(out_dir: str | Path) -> Evaluation:
             base_config=AUVConfig(**summary["base_config"]),
             trajectories=trajectories,
             placements=placements,
-            wall_time=dict(summary.get("wall_time_s", {})),
+            wall_time={RunKey.parse(k): v for k, v in summary.get("wall_time_s", {}).items()},
             mission_kinds=_kinds_of(summary),
             fixed_current=bool(summary.get("fixed_current", False)),
             agent_missions={k: list(v) for k, v in summary.get("agent_missions", {}).items()},

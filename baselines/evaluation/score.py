@@ -42,6 +42,7 @@ from baselines.evaluation.stats import (
     CONFIDENCE,
     Interval,
     Rate,
+    missions_run,
     scope_missions,
     stratified_mean_ci,
     wilson_ci,
@@ -104,11 +105,17 @@ def score_of(
 def score_scopes(ev: Evaluation, oracle: str = ORACLE_AGENT) -> dict[str, list[str]]:
     """The scopes the score is reported for: those of :func:`scope_missions` whose missions
     the oracle all ran, and, if it ran only some, :data:`ORACLE_SCOPE` (exactly those)."""
-    ran = ev.missions_of(oracle)
+    ran = _missions_of(missions_run(ev), ev, oracle)
     scopes = {k: v for k, v in scope_missions(ev).items() if set(v) <= set(ran)}
     if ran != list(ev.missions):
         scopes = {ORACLE_SCOPE: ran, **scopes}
     return scopes
+
+
+def _missions_of(ran: dict[tuple[str, str], list[str]], ev: Evaluation, agent: str) -> list[str]:
+    """The missions ``agent`` has episodes of in any setting, in evaluation order."""
+    mine = {m for (a, _), ms in ran.items() if a == agent for m in ms}
+    return [m for m in ev.missions if m in mine]
 
 
 def normalised_scores(
@@ -118,8 +125,8 @@ def normalised_scores(
     both ``blind`` and ``oracle`` were evaluated; only in the settings both ran)."""
     if blind not in ev.agents or oracle not in ev.agents:
         return []
-    ev.complete_mission_costs()
     index = {(r.agent, r.setting, r.mission, r.episode): r for r in ev.episodes}
+    ran = missions_run(ev)
 
     def per_mission(
         agent: str, setting: str, ms: Sequence[str], key: str = "mission_cost"
@@ -134,12 +141,12 @@ def normalised_scores(
 
     out = []
     for s in ev.settings:
-        if not (ev.runs(blind, s.name) and ev.runs(oracle, s.name)):
+        if (blind, s.name) not in ran or (oracle, s.name) not in ran:
             continue
         for scope, ms in score_scopes(ev, oracle).items():
             b, o = per_mission(blind, s.name, ms), per_mission(oracle, s.name, ms)
             for a in ev.agents:
-                if not ev.runs(a, s.name) or not set(ms) <= set(ev.missions_of(a)):
+                if (a, s.name) not in ran or not set(ms) <= set(_missions_of(ran, ev, a)):
                     continue
                 own = per_mission(a, s.name, ms)
                 imp, gap, score, half, ok = score_of(b, o, own)

@@ -13,18 +13,21 @@ from baselines.evaluation.stats import Interval, Rate
 from baselines.evaluation.summary import Summary
 
 
-def _fmt_ci(stat: Interval, digits: int = 2) -> str:
+def fmt_ci(stat: Interval, digits: int = 2) -> str:
+    """``mean ± half-width`` (the mean alone when the half-width is infinite; ``n/a``)."""
     m, h = stat.mean, stat.half_width
     if not math.isfinite(m):
         return "n/a"
     return f"{m:.{digits}f} ± {h:.{digits}f}" if math.isfinite(h) else f"{m:.{digits}f}"
 
 
-def _fmt_rate(stat: Rate) -> str:
+def fmt_rate(stat: Rate) -> str:
+    """A rate in per cent (``n/a`` without episodes)."""
     return f"{100 * stat.rate:.1f} %" if math.isfinite(stat.rate) else "n/a"
 
 
-def _scope_title(summary: Summary, scope: str) -> str:
+def scope_title(summary: Summary, scope: str) -> str:
+    """A table's heading for the scope ``scope`` (``all``, ``group:<kind>`` or a mission)."""
     if scope == "all":
         full = [m for m in summary.missions if not is_cut_kind(summary.mission_kinds.get(m, ""))]
         count = len(full) if full else len(summary.missions)
@@ -47,9 +50,8 @@ def _fallback_note(summary: Summary) -> list[str]:
     """A sentence per (agent, setting) on the steps an agent fell back to another law."""
     labels = {s.name: s.label for s in summary.settings}
     notes = []
-    for key, d in summary.diagnostics.items():
+    for (agent, setting), d in summary.diagnostics.items():
         if "fallback_steps" in d:
-            agent, _, setting = key.partition("/")
             steps = d.get("steps", 0)
             share = f" ({100 * d['fallback_steps'] / steps:.2f} %)" if steps else ""
             notes.append(
@@ -88,7 +90,7 @@ def score_table(summary: Summary, per_mission: bool = True) -> list[str]:
             f"time limit | lost | C_{blind} − C_agent | C_{blind} − C_{oracle} | "
             f"score ({conf} % CI) |")  # fmt: skip
     for scope in scopes:
-        title = _scope_title(summary, scope) if scope != ORACLE_SCOPE else (
+        title = scope_title(summary, scope) if scope != ORACLE_SCOPE else (
             f"The oracle's missions ({len(summary.agent_missions.get(oracle or '', []))} of "
             f"{len(summary.missions)})"
         )  # fmt: skip
@@ -102,13 +104,13 @@ def score_table(summary: Summary, per_mission: bool = True) -> list[str]:
 
 def _score_row(sc: NormalisedScore, label: str) -> str:
     def rate(r: Rate | None) -> str:
-        return "n/a" if r is None else _fmt_rate(r)
+        return "n/a" if r is None else fmt_rate(r)
 
-    mc = "n/a" if sc.mission_cost is None else _fmt_ci(sc.mission_cost)
+    mc = "n/a" if sc.mission_cost is None else fmt_ci(sc.mission_cost)
     return (
-        f"| {label} | {sc.agent} | {mc} | {_fmt_ci(sc.cost)} | {rate(sc.reached_all)} "
-        f"| {rate(sc.truncated)} | {rate(sc.lost)} | {_fmt_ci(sc.improvement)} "
-        f"| {_fmt_ci(sc.gap)} | {_fmt_score(sc)} |"
+        f"| {label} | {sc.agent} | {mc} | {fmt_ci(sc.cost)} | {rate(sc.reached_all)} "
+        f"| {rate(sc.truncated)} | {rate(sc.lost)} | {fmt_ci(sc.improvement)} "
+        f"| {fmt_ci(sc.gap)} | {_fmt_score(sc)} |"
     )
 
 

@@ -5,10 +5,11 @@
 - :func:`wilson_ci`: a proportion with the Wilson score interval.
 - :func:`group_stats`: one (agent, setting, scope)'s :class:`GroupStats`;
   :func:`paired_stats`: the paired differences agent - reference per episode
-  (:class:`PairedStats`); :func:`baselines.evaluation.summary.summarize` gathers them.
+  (:class:`PairedStats`); :func:`group_and_paired_stats` all of them for an evaluation.
 
 Scopes are ``"all"`` (every mission), ``"group:<kind>"`` (each mission kind of
-:func:`baselines.evaluation.missions.mission_groups`) and each mission's name. Over
+:func:`mission_groups`) and each mission's name; :func:`group_and_paired_stats` gives every
+scope's aggregates from the episode records alone (which agent ran what is read from them). Over
 missions, a mean is the stratified mean of the per-mission means, each mission a stratum
 with its own variance. The paired difference over several missions also gets an interval
 *across missions* (Student t over the per-mission mean differences, ``M - 1`` degrees of
@@ -26,7 +27,7 @@ from typing import Any
 import numpy as np
 
 from auv_gym.benchmark.stats import CONFIDENCE, mean_halfwidth, stratified_halfwidth
-from baselines.evaluation.missions import is_cut_kind, mission_groups
+from baselines.evaluation.missions import RANDOM, SA_PLANNED, UNSPECIFIED, is_cut_kind
 from baselines.evaluation.records import EpisodeRecord, Evaluation, Keyed
 
 
@@ -235,6 +236,29 @@ def paired_stats(
     return PairedStats(agent, reference, setting, scope, **found)  # type: ignore[arg-type]
 
 
+def mission_groups(kinds: Mapping[str, str] | Sequence[str]) -> dict[str, list[str]]:
+    """Mission names grouped by kind, ``{kind: [names]}`` in order of first appearance.
+
+    ``kinds`` maps each mission's name to its kind. Missions of no kind, and a group that
+    would hold every mission, are left out. (Given a plain sequence of names, as reports
+    written before kinds were recorded did, ``sa_*`` names count as SA-planned and
+    ``random_*`` as random: the naming of ``auv-gym plan`` and :func:`~baselines.evaluation.missions.random_missions`.)
+    """
+    if not isinstance(kinds, Mapping):
+        kinds = {m: _legacy_kind(m) for m in kinds}
+    groups: dict[str, list[str]] = {}
+    for name, kind in kinds.items():
+        if kind != UNSPECIFIED:
+            groups.setdefault(kind, []).append(name)
+    return {k: v for k, v in groups.items() if len(v) < len(kinds)}
+
+
+def _legacy_kind(name: str) -> str:
+    if name.startswith("sa_"):
+        return SA_PLANNED
+    return RANDOM if name.startswith("random_") else UNSPECIFIED
+
+
 def scope_missions(ev: Evaluation) -> dict[str, list[str]]:
     """Each scope's missions: ``"all"``, ``"group:<kind>"`` per mission group, each mission.
 
@@ -254,3 +278,41 @@ def scope_missions(ev: Evaluation) -> dict[str, list[str]]:
 def episode_index(ev: Evaluation) -> dict[tuple[str, str, str, int], EpisodeRecord]:
     """The episodes by ``(agent, setting, mission, episode)``."""
     return {(r.agent, r.setting, r.mission, r.episode): r for r in ev.episodes}
+
+
+def missions_run(ev: Evaluation) -> dict[tuple[str, str], list[str]]:
+    """The missions each ``(agent, setting name)`` has episodes of, in evaluation order."""
+    ran: dict[tuple[str, str], set[str]] = {}
+    for r in ev.episodes:
+        ran.setdefault((r.agent, r.setting), set()).add(r.mission)
+    return {key: [m for m in ev.missions if m in ms] for key, ms in ran.items()}
+
+
+def group_and_paired_stats(
+    ev: Evaluation, reference: str
+) -> tuple[list[GroupStats], list[PairedStats]]:
+    """Every (agent, setting, scope)'s :class:`GroupStats` and, beside ``reference``, its
+    :class:`PairedStats`, for the scopes whose missions the agent (and the reference) ran."""
+    scopes = scope_missions(ev)
+    index = episode_index(ev)
+    ran = {key: set(ms) for key, ms in missions_run(ev).items()}
+    groups: list[GroupStats] = []
+    paired: list[PairedStats] = []
+    for s in ev.settings:
+        ref = ran.get((reference, s.name))
+        for a in ev.agents:
+            own = ran.get((a, s.name))
+            if own is None:
+                continue
+            for scope, ms in scopes.items():
+                chosen = set(ms)
+                if not chosen <= own:
+                    continue  # an agent restricted to some missions: only scopes it covers
+                recs = [r for r in ev.episodes
+                        if r.agent == a and r.setting == s.name and r.mission in chosen]  # fmt: skip
+                groups.append(group_stats(a, s.name, scope, recs, ms))
+                if a != reference and ref is not None and chosen <= ref:
+                    paired.append(
+                        paired_stats(index, a, reference, s.name, scope, ms, ev.n_episodes)
+                    )
+    return groups, paired

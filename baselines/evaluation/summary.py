@@ -16,17 +16,14 @@ from typing import Any
 import numpy as np
 
 from baselines.evaluation.agents import ORACLE_AGENT, REFERENCE_AGENT, Setting
-from baselines.evaluation.missions import mission_groups
-from baselines.evaluation.records import Evaluation, Keyed, PlacementTuple
+from baselines.evaluation.records import Evaluation, Keyed, PlacementTuple, RunKey
 from baselines.evaluation.score import SCORE_METHOD, NormalisedScore, normalised_scores
 from baselines.evaluation.stats import (
     CONFIDENCE,
     GroupStats,
     PairedStats,
-    episode_index,
-    group_stats,
-    paired_stats,
-    scope_missions,
+    group_and_paired_stats,
+    mission_groups,
 )
 
 #: What ``mission_cost`` and the score rest on (recorded in ``summary.json``).
@@ -44,7 +41,7 @@ class Summary(Keyed):
     ``current_placements[setting][mission]``: the mission's fixed current placement
     (with ``fixed_current``; episode 0's otherwise). ``agent_missions``: the agents that
     ran only some missions, with those missions; ``agent_settings`` likewise the settings;
-    ``diagnostics["<agent>/<setting>"]``: agents' own counters (the oracle's fallbacks).
+    ``diagnostics[RunKey(agent, setting)]``: agents' own counters (the oracle's fallbacks).
     """
 
     confidence: float
@@ -59,7 +56,7 @@ class Summary(Keyed):
     base_config: Any
     groups: list[GroupStats]
     paired: list[PairedStats]
-    wall_time_s: dict[str, float]
+    wall_time_s: dict[RunKey, float]
     run: dict[str, Any] | None = None
     oracle: str | None = None
     scores: list[NormalisedScore] = field(default_factory=list)
@@ -67,11 +64,9 @@ class Summary(Keyed):
     current_placements: dict[str, dict[str, PlacementTuple | None]] = field(default_factory=dict)
     agent_missions: dict[str, list[str]] = field(default_factory=dict)
     agent_settings: dict[str, list[str]] = field(default_factory=dict)
-    diagnostics: dict[str, dict[str, int]] = field(default_factory=dict)
-
-    def scopes(self) -> list[str]:
-        """``"all"``, then ``"group:<kind>"`` per group, then each mission's name."""
-        return ["all", *(f"group:{k}" for k in self.mission_groups), *self.missions]
+    diagnostics: dict[RunKey, dict[str, int]] = field(default_factory=dict)
+    #: ``"all"``, then ``"group:<kind>"`` per group, then each mission's name.
+    scopes: list[str] = field(default_factory=list)
 
     def to_dict(self) -> dict[str, Any]:
         out: dict[str, Any] = {
@@ -87,7 +82,7 @@ class Summary(Keyed):
             "base_config": asdict(self.base_config),
             "groups": [g.to_dict() for g in self.groups],
             "paired": [p.to_dict() for p in self.paired],
-            "wall_time_s": dict(self.wall_time_s),
+            "wall_time_s": {str(k): v for k, v in self.wall_time_s.items()},
             "fixed_current": self.fixed_current,
             "current_placements": {
                 s: {m: None if p is None else list(p) for m, p in by.items()}
@@ -96,7 +91,7 @@ class Summary(Keyed):
             "agent_missions": {k: list(v) for k, v in self.agent_missions.items()},
             "agent_settings": {k: list(v) for k, v in self.agent_settings.items()},
             "cost_basis": COST_BASIS,
-            "diagnostics": {k: dict(v) for k, v in self.diagnostics.items()},
+            "diagnostics": {str(k): dict(v) for k, v in self.diagnostics.items()},
         }
         if self.oracle is not None:
             out["oracle"] = self.oracle
@@ -107,53 +102,31 @@ class Summary(Keyed):
         return out
 
 
-def _groups_and_pairs(ev: Evaluation, reference: str) -> tuple[list[GroupStats], list[PairedStats]]:
-    scopes = scope_missions(ev)
-    index = episode_index(ev)
-    groups: list[GroupStats] = []
-    paired: list[PairedStats] = []
-    ran = {a: set(ev.missions_of(a)) for a in ev.agents}
-    for s in ev.settings:
-        for a in ev.agents:
-            if not ev.runs(a, s.name):
-                continue
-            for scope, ms in scopes.items():
-                chosen = set(ms)
-                if not chosen <= ran[a]:
-                    continue  # an agent restricted to some missions: only scopes it covers
-                recs = [r for r in ev.episodes
-                        if r.agent == a and r.setting == s.name and r.mission in chosen]  # fmt: skip
-                groups.append(group_stats(a, s.name, scope, recs, ms))
-                if a != reference and ev.runs(reference, s.name) and chosen <= ran[reference]:
-                    paired.append(
-                        paired_stats(index, a, reference, s.name, scope, ms, ev.n_episodes)
-                    )
-    return groups, paired
-
-
 def summarize(
     ev: Evaluation, reference: str = REFERENCE_AGENT, oracle: str = ORACLE_AGENT
 ) -> Summary:
     """Aggregates per (agent, setting) over every scope, the paired differences
     ``agent - reference`` of the per-episode cost (and time) for each, and the normalised
     scores (``reference`` the blind agent) when ``oracle`` was evaluated."""
-    ev.complete_mission_costs()
-    groups, paired = _groups_and_pairs(ev, reference)
+    has_oracle = oracle in ev.agents and reference in ev.agents
+    scores = normalised_scores(ev, reference, oracle) if has_oracle else []
+    groups, paired = group_and_paired_stats(ev, reference)
     kinds = {m: ev.mission_kinds.get(m, "") for m in ev.missions}
+    by_kind = mission_groups(kinds)
     placements: dict[str, dict[str, PlacementTuple | None]] = {}
     for (setting, mission), p in ev.placements.items():
         placements.setdefault(setting, {})[mission] = p
-    has_oracle = oracle in ev.agents and reference in ev.agents
     return Summary(
         confidence=CONFIDENCE, reference=reference if reference in ev.agents else None,
         episodes_per_mission=ev.n_episodes, seed=ev.seed, agents=list(ev.agents),
         settings=list(ev.settings), missions=dict(ev.missions), mission_kinds=kinds,
-        mission_groups=mission_groups(kinds), base_config=ev.base_config, groups=groups,
+        mission_groups=by_kind, base_config=ev.base_config, groups=groups,
         paired=paired, wall_time_s={k: round(v, 3) for k, v in ev.wall_time.items()},
         oracle=oracle if has_oracle else None,
-        scores=normalised_scores(ev, reference, oracle) if has_oracle else [],
+        scores=scores,
         fixed_current=ev.fixed_current, current_placements=placements,
         agent_missions={k: list(v) for k, v in ev.agent_missions.items()},
         agent_settings={k: list(v) for k, v in ev.agent_settings.items()},
         diagnostics={k: dict(v) for k, v in ev.diagnostics.items()},
+        scopes=["all", *(f"group:{k}" for k in by_kind), *ev.missions],
     )  # fmt: skip
