@@ -123,19 +123,22 @@ class WorldView:
         return np.asarray(cx, dtype=np.float64), np.asarray(cy, dtype=np.float64)
 
 
-def _batch(observation: Any) -> tuple[np.ndarray, bool]:
+def observation_batch(observation: Any) -> tuple[np.ndarray, bool]:
+    """``(observations as (N, d), whether one (d,) observation was given)``, checked."""
     obs = as_real_array("observation", observation)
     if obs.ndim not in (1, 2) or obs.shape[-1] < 2:
         raise ValueError(f"observation must have shape (d,) or (N, d) with d >= 2; got {obs.shape}")
     return np.atleast_2d(obs), obs.ndim == 1
 
 
-def _action(u: np.ndarray, single: bool) -> np.ndarray:
+def clipped_action(u: np.ndarray, single: bool) -> np.ndarray:
+    """The control ``clip(u, -1, 1)`` as float32 actions, ``(N, 1)`` or ``(1,)`` if ``single``."""
     a = np.clip(u, -1.0, 1.0).astype(np.float32)[:, None]
     return a[0] if single else a
 
 
-def _check_gain(k: float) -> float:
+def check_gain(k: float) -> float:
+    """A guidance law's gain ``k``, checked: a real ``> 0``."""
     return check_range("k", k, 0.0, None, lo_open=True)
 
 
@@ -143,7 +146,7 @@ class HeadingLawAgent:
     """``u = clip(k phi)``: turn towards the target, saturating beyond ``1 / k`` rad."""
 
     def __init__(self, k: float = 3.0) -> None:
-        self.k = _check_gain(k)
+        self.k = check_gain(k)
 
     def bind(self, env: Any) -> HeadingLawAgent:
         """Nothing to read (the law uses the observation only); returns ``self``."""
@@ -157,8 +160,8 @@ class HeadingLawAgent:
         deterministic: bool = True,
     ) -> tuple[np.ndarray, Any]:
         """Action ``(1,)`` or ``(N, 1)`` float32 for an observation ``(d,)`` or ``(N, d)``."""
-        obs, single = _batch(observation)
-        return _action(self.k * obs[:, 1], single), state
+        obs, single = observation_batch(observation)
+        return clipped_action(self.k * obs[:, 1], single), state
 
     def __repr__(self) -> str:
         return f"HeadingLawAgent(k={self.k})"
@@ -205,7 +208,7 @@ class CurrentCompensatingAgent:
     """
 
     def __init__(self, k: float = 3.0) -> None:
-        self.k = _check_gain(k)
+        self.k = check_gain(k)
         self._view: WorldView | None = None
 
     def bind(self, env: Any) -> CurrentCompensatingAgent:
@@ -223,7 +226,7 @@ class CurrentCompensatingAgent:
         """Action for the bound env's current world state (``observation`` sets the shape)."""
         if self._view is None:
             raise RuntimeError("CurrentCompensatingAgent.predict needs bind(env) first")
-        obs, single = _batch(observation)
+        obs, single = observation_batch(observation)
         view = self._view
         if obs.shape[0] != view.n:
             raise ValueError(f"observation batch {obs.shape[0]} != the bound env's {view.n}")
@@ -231,7 +234,7 @@ class CurrentCompensatingAgent:
         tgt = view.targets(k)
         cx, cy = view.current_at(x, y)
         th_des = compensating_heading(tgt[:, 0] - x, tgt[:, 1] - y, cx, cy, view.config().v)
-        return _action(self.k * wrap_angle(th_des - th), single), state
+        return clipped_action(self.k * wrap_angle(th_des - th), single), state
 
     def __repr__(self) -> str:
         return f"CurrentCompensatingAgent(k={self.k})"

@@ -27,6 +27,7 @@ from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
+from auv_gym.benchmark import SUITE_VERSION, TIER_IDS, TIERS
 from auv_gym.files import read_text
 
 #: The fields of an entry, in this order.
@@ -68,8 +69,6 @@ def _check_command(command: Any, where: str) -> None:
 def validate_entry(entry: Any, where: str = "entry") -> dict[str, Any]:
     """``entry`` checked against the schema (module docstring) and the installed suite;
     a ``ValueError`` naming ``where`` and the field otherwise."""
-    from auv_gym.benchmark import SUITE_VERSION, TIERS
-
     if not isinstance(entry, Mapping):
         raise ValueError(f"{where}: an entry must be a JSON object; got {type(entry).__name__}")
     missing = [f for f in FIELDS if f not in entry]
@@ -168,8 +167,6 @@ def _cell(score: float, ci: list[float]) -> str:
 
 def render(entries: Iterable[Mapping[str, Any]]) -> str:
     """``docs/LEADERBOARD.md``: one table per tier, ranked by the mission score."""
-    from auv_gym.benchmark import SUITE_VERSION, TIER_IDS, TIERS
-
     entries = list(entries)
     lines = [
         f"# Leaderboard: suite `{SUITE_VERSION}`",

@@ -42,7 +42,13 @@ from auv_gym.hjb import HJBConfig, HJBSolution, load_or_solve
 from auv_gym.hjb.world.cache import leg_cache_path, load_or_solve_leg
 from auv_gym.hjb.world.solution import LegSolution
 from auv_gym.hjb.world.solver import DEFAULT_N_THETA, DEFAULT_TOL, leg_feedback, solve_leg
-from baselines.classical import WorldView, _action, _batch, _check_gain, compensating_heading
+from baselines.classical import (
+    WorldView,
+    check_gain,
+    clipped_action,
+    compensating_heading,
+    observation_batch,
+)
 
 LegKey = tuple[HJBConfig, tuple[float, float, float, float], str]
 
@@ -93,7 +99,7 @@ class HJBOracleAgent:
         self._blinds: dict[HJBConfig, HJBSolution] = {}  # the handover's relative solutions
         self._active: np.ndarray | None = None
         self.solves = 0
-        self.fallback_gain = _check_gain(fallback_gain)
+        self.fallback_gain = check_gain(fallback_gain)
         self.fallback_steps = 0
         self.steps = 0
 
@@ -178,7 +184,7 @@ class HJBOracleAgent:
         the feedback is deterministic and memoryless, ``state`` is passed through.
         """
         view = self._require_view()
-        obs, single = _batch(observation)
+        obs, single = observation_batch(observation)
         if obs.shape[0] != view.n:
             raise ValueError(f"observation batch {obs.shape[0]} != the bound env's {view.n}")
         x, y, th, k = view.state()
@@ -196,7 +202,7 @@ class HJBOracleAgent:
                 u[out] = self._fallback(view, x, y, th, k)[out]
             self.fallback_steps += int(out.size)
             self.steps += int(on.size)
-        return _action(u, single), state
+        return clipped_action(u, single), state
 
     def _hand_over(
         self,

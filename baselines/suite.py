@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import tempfile
 import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import replace
@@ -22,17 +23,27 @@ from typing import Any
 
 import numpy as np
 
-from auv_gym.benchmark import SUITE_VERSION, TIERS, check_tier, tier_config
+from auv_gym.benchmark import SUITE_VERSION, TIERS, check_tier, load_references, tier_config
 from auv_gym.benchmark.runs import ItemRun, run_items, track_config, track_items
 from auv_gym.benchmark.suite import (
     References,
     Suite,
+    check_complete,
     load_suite,
+    references_from_content,
     references_path,
     suite_dir,
+    suite_from_content,
     with_sha256,
 )
+from auv_gym.envs.vector import AUVWaypointVectorEnv
+from auv_gym.fields import UncertaintyField
+from auv_gym.hjb import HJBConfig
 from auv_gym.io import write_json_atomic
+from baselines.evaluation.missions import leading_legs, random_missions, shipped_missions
+from baselines.evaluation.seeds import episode_seeds
+from baselines.hjb_agent import HJBAgent
+from baselines.oracle import HJBOracleAgent
 
 #: The seed of the suite's episode seeds, random missions and legs (issue 17).
 SUITE_SEED = 17
@@ -61,22 +72,15 @@ ORACLE_OPTIONS: dict[str, dict[str, Any]] = {"noisy": {"h": 0.1}}
 
 def blind_agent(tier: str) -> Any:
     """The blind HJB law of ``tier`` (solved for its physics; the solve is scipy only)."""
-    from auv_gym.hjb import HJBConfig
-    from baselines.hjb_agent import HJBAgent
-
     return HJBAgent.from_config(HJBConfig.from_env_config(tier_config(tier)))
 
 
 def oracle_agent(**options: Any) -> Any:
     """The world-frame HJB oracle at its default resolution (``options`` to the agent)."""
-    from baselines.oracle import HJBOracleAgent
-
     return HJBOracleAgent(**options)
 
 
 def _suite_missions() -> list[dict[str, Any]]:
-    from baselines.evaluation.missions import leading_legs, random_missions, shipped_missions
-
     sa = leading_legs(shipped_missions(), SA_LEGS)
     rnd = random_missions(N_RANDOM, SUITE_SEED, n=RANDOM_WAYPOINTS)
     out = []
@@ -91,8 +95,6 @@ def _placements(
     tier: str, named: Mapping[str, np.ndarray], seeds: Mapping[str, list[int]]
 ) -> dict[str, Any]:
     """Each item's placement: the one its episode-0 seed draws (``None`` without currents)."""
-    from auv_gym.envs.vector import AUVWaypointVectorEnv
-
     cfg = tier_config(tier)
     if cfg.current_model == "none":
         return dict.fromkeys(named)
@@ -107,8 +109,6 @@ def _placements(
 
 
 def _candidate_legs(rng: np.random.Generator) -> list[dict[str, Any]]:
-    from auv_gym.fields import UncertaintyField
-
     lo_x, hi_x, lo_y, hi_y = UncertaintyField.default().bounds
     out: list[dict[str, Any]] = []
     while len(out) < LEG_CANDIDATES:
@@ -125,8 +125,6 @@ def _candidate_legs(rng: np.random.Generator) -> list[dict[str, Any]]:
 def _tier_spec(
     tier: str, missions: list[dict[str, Any]], legs: list[dict[str, Any]]
 ) -> dict[str, Any]:
-    from baselines.evaluation.seeds import episode_seeds
-
     mseeds = {m["name"]: episode_seeds(SUITE_SEED, m["name"], MISSION_EPISODES) for m in missions}
     lseeds = {g["name"]: episode_seeds(SUITE_SEED, g["name"], LEG_EPISODES) for g in legs}
     mplace = _placements(tier, {m["name"]: np.array(m["waypoints"]) for m in missions}, mseeds)
@@ -176,8 +174,6 @@ def _blind_leg_ok(suite: Suite, log: Callable[[str], None]) -> list[str]:
 
 def define_suite(log: Callable[[str], None] = print) -> dict[str, Any]:
     """The suite definition's content (missions, legs, placements, seeds per tier)."""
-    from auv_gym.benchmark.suite import suite_from_content
-
     missions = _suite_missions()
     legs = _candidate_legs(np.random.default_rng(SUITE_SEED))
     trial = suite_from_content(_content(missions, legs))
@@ -255,8 +251,6 @@ def compare_references(content: Mapping[str, Any]) -> list[str]:
     """How a (full or reduced) rebuild differs from the shipped references of its tier:
     one line per mission or leg whose blind-law costs are not bit-identical or whose
     oracle costs differ by more than :data:`ORACLE_RTOL`; empty when they reproduce."""
-    from auv_gym.benchmark import load_references
-
     shipped = load_references(str(content["tier"]))
     out = []
     if content["suite_sha256"] != shipped.suite_sha256:
@@ -285,8 +279,6 @@ def check_reduced(
     """Rebuild ``tier`` on :func:`reduced_suite` (the oracle solving afresh, in
     ``cache_dir`` or a temporary folder) and :func:`compare_references` with the shipped
     references: ``[]`` when they reproduce."""
-    import tempfile
-
     small = reduced_suite(load_suite(), missions, legs, episodes)
     with tempfile.TemporaryDirectory(prefix="auv_gym_rebuild_") as tmp:
         options = {"cache_dir": str(cache_dir or tmp)}
@@ -297,8 +289,6 @@ def write_references(content: Mapping[str, Any], out_dir: str | Path | None = No
                      force: bool = False) -> Path:  # fmt: skip
     """Write a full rebuild's references atomically (to the package data by default);
     an existing file only with ``force``."""
-    from auv_gym.benchmark.suite import check_complete, references_from_content
-
     tier = str(content["tier"])
     suite = load_suite()
     refs: References = references_from_content(content)

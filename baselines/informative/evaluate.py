@@ -12,6 +12,7 @@ from auv_gym.envs.informative_config import InformativeConfig
 from auv_gym.envs.informative_fields import draw_endpoints, make_bank
 from auv_gym.envs.informative_vector import AUVInformativeVectorEnv
 from auv_gym.fields import UncertaintyField
+from auv_gym.planning import default_endpoints
 from baselines.informative.agents import WaypointTracker
 from baselines.informative.paths import FloatArray, LegModel, information_along, sample_polyline
 from baselines.informative.planner import plan_budgeted
@@ -30,8 +31,6 @@ class Mission:
 def suite_missions(config: InformativeConfig, n_random: int = 2, seed: int = 2012) -> list[Mission]:
     """The default coastal mission and ``n_random`` missions on random fields (the bank's
     fields ``0..``, endpoints drawn from ``seed``)."""
-    from auv_gym.planning import default_endpoints
-
     f = UncertaintyField.default()
     s, e = default_endpoints(f)
     out = [Mission("default", f, s, e)]
