@@ -18,11 +18,12 @@ import pytest
 from auv_gym.config import AUVConfig
 from auv_gym.currents import CurrentBank, Placement
 from auv_gym.hjb import HJBConfig, HJBSolution, solve_hjb
+from auv_gym.hjb.world import kernels as kern
 from auv_gym.hjb.world.cache import leg_cache_path, load_or_solve_leg
-from auv_gym.hjb.world.chain import world_transitions
+from auv_gym.hjb.world.chain import kernel_args, leg_grid, world_transitions
 from auv_gym.hjb.world.rollout import leg_noise, paired_difference, rollout_leg
 from auv_gym.hjb.world.solution import LegSolution
-from auv_gym.hjb.world.solver import kern, kernel_args, leg_grid, reference_solve, solve_leg
+from auv_gym.hjb.world.solver import reference_solve, solve_leg
 
 CFG = HJBConfig()
 START, TARGET = (0.0, 0.0), (1.0, 0.0)

@@ -17,16 +17,15 @@ from auv_gym.config import AUVConfig
 from auv_gym.currents import CurrentBank, Placement
 from auv_gym.dynamics import relative_coordinates, wrap_angle
 from auv_gym.hjb import HJBConfig, HJBSolution, solve_hjb
+from auv_gym.hjb.world import kernels as kern
+from auv_gym.hjb.world.chain import handover_values, leg_grid
 from auv_gym.hjb.world.rollout import leg_noise, paired_difference, rollout_leg
 from auv_gym.hjb.world.solution import LegSolution
 from auv_gym.hjb.world.solver import (
     default_h,
     default_handover,
     default_margin,
-    handover_values,
-    kern,
     leg_feedback,
-    leg_grid,
     solve_leg,
 )
 from auv_gym.npz_archive import npz_checksum

@@ -22,7 +22,6 @@ from auv_gym.hjb.world import kernels as world_kernels
 from auv_gym.hjb.world.chain import (
     CurrentFn,
     LegGrid,
-    WorldTransitions,
     check_point,
     check_resolution,
     handover_values,
@@ -30,9 +29,8 @@ from auv_gym.hjb.world.chain import (
     kernel_args,
     leg_error_bound,
     leg_grid,
-    world_transitions,
 )
-from auv_gym.hjb.world.solution import LegSolution, trilinear
+from auv_gym.hjb.world.solution import LegSolution
 from auv_gym.validation import check_int, check_range
 
 kern: Any = world_kernels  # numba dispatchers: untyped for mypy
@@ -291,17 +289,12 @@ def reference_solve(
 
 
 __all__ = [
-    "LegGrid",
-    "LegSolution",
-    "WorldTransitions",
+    "DEFAULT_N_THETA",
+    "DEFAULT_TOL",
     "default_h",
     "default_handover",
     "default_margin",
-    "handover_values",
     "leg_feedback",
-    "leg_grid",
     "reference_solve",
     "solve_leg",
-    "trilinear",
-    "world_transitions",
 ]
