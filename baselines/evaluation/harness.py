@@ -1,24 +1,9 @@
-"""Rollouts on the native vector environment with common random numbers.
+"""Rollouts of every agent on every (setting, mission) on common random numbers.
 
-:func:`evaluate` runs every agent on every (setting, mission) with the same per-episode
-seeds. Each episode seed fixes, through the environment's fixed draw order (see
-``AUVWaypoint-v0``'s docstring), the start heading, the current placement (field, shift,
-symmetry) and the whole noise sequence -- noise drawn at step ``k`` never depends on the
-actions taken -- so two agents see the same current field and the same Wiener increments,
-and their per-episode costs can be compared pairwise. The seed of episode ``e`` of the
-mission named ``m`` is ``SeedSequence([seed, crc32(m)]).generate_state(episodes)[e]``: it
-does not depend on the agent, the setting (so settings, too, share noise draws, scaled by
-their ``sigma``) or the other missions evaluated with it (so two reports with different
-mission sets are comparable episode by episode on the missions they share).
-
-All episodes of one (agent, setting) -- every mission times every episode -- run as one
-batch of the native vector environment (:class:`auv_gym.envs.vector.AUVWaypointVectorEnv`,
-one sub-environment per episode, missions given per sub-environment). A sub-environment is
-counted up to the end of its *first* episode only; its NEXT_STEP autoreset afterwards is
-ignored (its actions are 0 and its rewards are not added). A predictor with ``bind(env)``
-(a privileged agent) is bound to the batch's env after its reset, before the first
-``predict``; one with ``set_active(mask)`` gets, before every ``predict``, the ``(N,)``
-mask of the sub-environments still in their first episode.
+:func:`evaluate` runs each (agent, setting) as one batch of the native vector env through
+:func:`auv_gym.benchmark.rollout.run_batch`, with per-episode seeds from the mission names
+(:mod:`~baselines.evaluation.seeds`), and returns the :class:`Evaluation`; how the seeds,
+batches and privileged agents work: docs/MODEL.md §7.6.
 """
 
 from __future__ import annotations

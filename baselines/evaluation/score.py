@@ -1,30 +1,9 @@
 """The normalised score: how much of the gap between the blind HJB and the oracle an agent closes.
 
-For one setting and a set of missions (strata ``m = 1..M``, episodes ``e`` on common
-random numbers), with ``b``, ``o``, ``a`` the per-episode mission costs
-(:func:`~baselines.evaluation.records.mission_cost`: eq. 9 for a completed mission, the
-fixed failure charge ``(1 + eps) T_max + boundary_penalty`` for a lost or timed-out one) of the blind HJB agent
-(the reference, :data:`~baselines.evaluation.agents.REFERENCE_AGENT`), the oracle and
-the agent::
-
-    n_me = b_me - a_me          (the agent's improvement on the blind agent)
-    d_me = b_me - o_me          (the oracle's: the headroom)
-    N = (1/M) sum_m mean_e n_me,   D = (1/M) sum_m mean_e d_me
-    score = N / D               (0: the blind HJB, 1: the oracle; docs/MODEL.md)
-
-The interval is the ratio estimator's delta method (linearisation): with the residuals
-``z_me = n_me - score d_me``, ``Var(score) ~ Var(zbar) / D^2``, where ``zbar`` is the
-stratified mean of ``z`` (per stratum ``Var(n) - 2 score Cov(n, d) + score^2 Var(d)``,
-over ``n_m`` episodes), and the half-width is ``t_{(1+c)/2, df} se(zbar) / |D|`` with the
-Welch-Satterthwaite ``df`` of the strata (:func:`~baselines.evaluation.stats.stratified_mean_ci`
-applied to ``z``). The pairing on common noise enters through ``Cov(n, d)``. The score is
-reported only where the headroom is clearly positive (the paired interval of ``D`` lies
-above 0); elsewhere it is ``n/a`` (NaN), as the ratio is then unstable.
-
-The oracle is the per-leg optimum: its value is 0 on entering the target's delta-ball,
-blind to the next leg, so an agent that sees the next waypoint can cut corners and score
-slightly above 1. Failures are charged, not their (small) eq.-9 cost, so that fleeing or
-stalling until the time limit cannot score above an agent that completes the mission.
+``score = (C_blind - C_agent) / (C_blind - C_oracle)`` in mission cost, paired per episode
+(0: the blind HJB, 1: the oracle, the per-leg optimum, so an agent that sees the next
+waypoint may score slightly above 1), with the ratio estimator's delta-method interval;
+reported only where the headroom is clearly positive (docs/MODEL.md §5 and §7.6).
 """
 
 from __future__ import annotations

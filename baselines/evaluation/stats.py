@@ -1,20 +1,9 @@
-"""Aggregates with confidence intervals, as typed results.
+"""Aggregates with confidence intervals, as typed results, and the scopes they cover.
 
-- :func:`mean_ci`: Student t interval of a mean.
-- :func:`stratified_mean_ci`: the mean of stratum (mission) means, Welch-Satterthwaite t.
-- :func:`wilson_ci`: a proportion with the Wilson score interval.
-- :func:`group_stats`: one (agent, setting, scope)'s :class:`GroupStats`;
-  :func:`paired_stats`: the paired differences agent - reference per episode
-  (:class:`PairedStats`); :func:`group_and_paired_stats` all of them for an evaluation.
-
-Scopes are ``"all"`` (every mission), ``"group:<kind>"`` (each mission kind of
-:func:`mission_groups`) and each mission's name; :func:`group_and_paired_stats` gives every
-scope's aggregates from the episode records alone (which agent ran what is read from them). Over
-missions, a mean is the stratified mean of the per-mission means, each mission a stratum
-with its own variance. The paired difference over several missions also gets an interval
-*across missions* (Student t over the per-mission mean differences, ``M - 1`` degrees of
-freedom): the stratified interval answers "on these missions", the across-missions one
-"on missions like these", treating the missions as a sample too.
+:func:`mean_ci` (Student t), :func:`stratified_mean_ci` (the mean of mission means,
+Welch-Satterthwaite t), :func:`wilson_ci` (a proportion); :func:`group_and_paired_stats`
+gives every (agent, setting, scope)'s :class:`GroupStats` and its :class:`PairedStats`
+against the reference from the episode records alone; scopes: docs/MODEL.md §7.6.
 """
 
 from __future__ import annotations
@@ -25,6 +14,7 @@ from dataclasses import asdict, dataclass
 from typing import Any
 
 import numpy as np
+from scipy import stats as scipy_stats
 
 from auv_gym.benchmark.stats import CONFIDENCE, mean_halfwidth, stratified_halfwidth
 from baselines.evaluation.missions import RANDOM, SA_PLANNED, UNSPECIFIED, is_cut_kind
@@ -103,11 +93,9 @@ def stratified_mean_ci(
 
 def wilson_ci(k: int, n: int, confidence: float = CONFIDENCE) -> Rate:
     """Proportion ``k/n`` with the Wilson score interval."""
-    from scipy import stats
-
     if n == 0:
         return Rate(math.nan, math.nan, math.nan, 0, 0)
-    z = float(stats.norm.ppf(0.5 + confidence / 2))
+    z = float(scipy_stats.norm.ppf(0.5 + confidence / 2))
     p = k / n
     den = 1 + z * z / n
     centre = (p + z * z / (2 * n)) / den
