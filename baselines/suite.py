@@ -43,7 +43,6 @@ from auv_gym.io import write_json_atomic
 from baselines.evaluation.missions import leading_legs, random_missions, shipped_missions
 from baselines.evaluation.seeds import episode_seeds
 from baselines.hjb_agent import HJBAgent
-from baselines.oracle import HJBOracleAgent
 
 #: The seed of the suite's episode seeds, random missions and legs (issue 17).
 SUITE_SEED = 17
@@ -77,6 +76,8 @@ def blind_agent(tier: str) -> Any:
 
 def oracle_agent(**options: Any) -> Any:
     """The world-frame HJB oracle at its default resolution (``options`` to the agent)."""
+    from baselines.oracle import HJBOracleAgent  # needs numba (the oracle extra)
+
     return HJBOracleAgent(**options)
 
 

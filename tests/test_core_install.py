@@ -173,3 +173,24 @@ def test_a_missing_extra_is_named_in_the_error(feature: str, tmp_path: Path) -> 
     message = out["message"]
     assert isinstance(message, str), f"{feature}: no ImportError without the {extra} extra"
     assert f'pip install "auv_gym[{extra}]"' in message, message
+
+
+def test_the_evaluation_suite_and_cli_import_without_the_extras(tmp_path: Path) -> None:
+    """``import baselines.evaluation`` once pulled numba in (the oracle's solver, imported at
+    module level by the agents); the oracle extra is needed only to build the oracle."""
+    out = run_blocked(
+        """
+        import json
+        import baselines.cli, baselines.evaluation, baselines.leaderboard, baselines.suite
+        from baselines.evaluation import Agent
+        Agent.heading_law()
+        try:
+            Agent.oracle()
+            message = None
+        except ImportError as exc:
+            message = str(exc)
+        print(json.dumps({"message": message}))
+        """,
+        tmp_path,
+    )
+    assert 'pip install "auv_gym[oracle]"' in str(out["message"]), out

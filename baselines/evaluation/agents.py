@@ -32,7 +32,6 @@ from auv_gym.io import open_regular, read_text
 from auv_gym.validation import require_extra
 from baselines.classical import CurrentCompensatingAgent, HeadingLawAgent
 from baselines.hjb_agent import HJBAgent
-from baselines.oracle import HJBOracleAgent
 
 #: Name of the agent the paired differences are taken against by default (the blind HJB).
 REFERENCE_AGENT = "HJB"
@@ -165,6 +164,8 @@ class Agent:
         ``margin``, ``tol``, ``cache``, ``cache_dir``, ``progress``). One agent serves every
         setting: its solved legs are kept by (physics, leg, current placement).
         """
+        from baselines.oracle import HJBOracleAgent  # needs numba (the oracle extra)
+
         agent = HJBOracleAgent(**options)
         return cls(name, "paper", lambda _cfg: agent, f"world-frame HJB oracle {agent!r}")
 
