@@ -165,11 +165,12 @@ class Observer:
         h, w = self.fields.shape
         j, i = self._cells(x, y)
         p = self.pad
-        np.clip(j, -1, h, out=j)  # a vehicle leaves the box by at most a step
-        np.clip(i, -1, w, out=i)
+        # a vehicle leaves the box by at most a step (ufuncs: np.clip's overhead is larger)
+        np.minimum(np.maximum(j, -1, out=j), h, out=j)
+        np.minimum(np.maximum(i, -1, out=i), w, out=i)
         centre = self._base + (j + p) * self.wp + (i + p)
         b = ((theta + math.pi) * (HEADING_BINS / (2 * math.pi))).astype(np.int64)
-        np.clip(b, 0, HEADING_BINS - 1, out=b)
+        np.minimum(np.maximum(b, 0, out=b), HEADING_BINS - 1, out=b)
         np.add(self._offsets[b], centre[:, None], out=self._idx)
         self.remaining.reshape(-1).take(self._idx, out=self._vals, mode="clip")  # in range
         ns = self._n_state
@@ -183,7 +184,9 @@ class Observer:
         """The observation: new arrays, or with ``copy=False`` the internal buffers, which
         the next step overwrites (fresh large arrays cost more than the step itself)."""
         ns = self._n_state
-        np.clip(state, self._low, self._high, out=self.buffer[:, :ns], casting="same_kind")
+        np.maximum(state, self._low, out=state)
+        np.minimum(state, self._high, out=state)
+        self.buffer[:, :ns] = state
         self.patch(x, y, theta)
         if self.config.obs_type == "dict":
             n = self.buffer.shape[0]
