@@ -36,6 +36,14 @@ _LAZY = {
     "failure_cost": "auv_gym.benchmark.costs",
     "mission_cost": "auv_gym.benchmark.costs",
     "run_batch": "auv_gym.benchmark.rollout",
+    "INFORMATIVE_TIERS": "auv_gym.benchmark.informative_suite",
+    "INFORMATIVE_TIER_IDS": "auv_gym.benchmark.informative_suite",
+    "INFORMATIVE_VERSION": "auv_gym.benchmark.informative_suite",
+    "load_informative_suite": "auv_gym.benchmark.informative_suite",
+    "load_informative_references": "auv_gym.benchmark.informative_suite",
+    "evaluate_informative": "auv_gym.benchmark.informative_scoring",
+    "InformativeResult": "auv_gym.benchmark.informative_scoring",
+    "tier_physics": "auv_gym.benchmark.informative_suite",
 }
 __all__ = ["SUITE_VERSION", "TIERS", "TIER_IDS", "check_tier", "tier_config", *_LAZY]
 

@@ -21,14 +21,14 @@ half-width and a finite score; the score is never NaN.
 from __future__ import annotations
 
 import math
-import sys
 import time
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass
 from typing import Any
 
 import numpy as np
 
+from auv_gym.benchmark.policies import _check_policy, _f, _jsonable, _PolicyPredictor, _say
 from auv_gym.benchmark.runs import ItemRun, run_items, track_config, track_items
 from auv_gym.benchmark.stats import ratio_ci, stratified_halfwidth
 from auv_gym.benchmark.suite import SUITE_VERSION, TRACKS, load_references, load_suite
@@ -126,78 +126,6 @@ class BenchmarkResult:
         )
 
 
-def _f(x: float) -> str:
-    return f"{x:.3f}" if math.isfinite(x) else ("inf" if x > 0 else "-inf")
-
-
-def _jsonable(x: Any) -> Any:
-    if isinstance(x, dict):
-        return {k: _jsonable(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [_jsonable(v) for v in x]
-    if isinstance(x, float) and not math.isfinite(x):
-        return None
-    return x
-
-
-class _PolicyPredictor:
-    """A policy as the rollout's predictor: ``predict(obs) -> ((n, 1) float32, None)``.
-
-    A plain callable gets the ``(n, d)`` observation batch; an object with ``predict``
-    is called SB3's way, ``predict(obs, state, episode_start, deterministic)``, with its
-    recurrent state carried and ``episode_start`` true on the first step only.
-    """
-
-    def __init__(self, policy: Any, deterministic: bool) -> None:
-        self.policy = policy
-        self.deterministic = deterministic
-        self.sb3 = callable(getattr(policy, "predict", None))
-        self.state: Any = None
-        self.started = False
-
-    def predict(self, observation: np.ndarray, *_: Any, **__: Any) -> tuple[np.ndarray, None]:
-        n = observation.shape[0]
-        if self.sb3:
-            starts = np.full(n, not self.started)
-            out, self.state = self.policy.predict(
-                observation, self.state, starts, self.deterministic
-            )
-        else:
-            out = self.policy(observation)
-            if isinstance(out, tuple) and len(out) == 2 and isinstance(out[0], np.ndarray):
-                out = out[0]  # an SB3-style (action, state) from a bound predict
-        self.started = True
-        a = np.asarray(out, dtype=np.float32)
-        if a.shape not in ((n,), (n, 1)):
-            raise ValueError(
-                f"policy returned actions of shape {a.shape} for a batch of {n} observations; "
-                f"expected ({n},) or ({n}, 1)"
-            )
-        return a.reshape(n, 1), None
-
-
-def _check_policy(policy: Any, seed: int | None) -> bool:
-    """Whether the policy acts deterministically; seeds it (SB3's ``set_random_seed``)."""
-    if not callable(policy) and not callable(getattr(policy, "predict", None)):
-        raise TypeError(
-            "policy must be a callable on a batch of observations (n, d) -> (n,) or (n, 1) "
-            "actions, or an object with SB3's predict(obs, state, episode_start, "
-            f"deterministic); got {type(policy).__name__}"
-        )
-    if seed is None:
-        return True
-    seed = check_int("seed", seed, 0, 2**32 - 1)
-    set_seed = getattr(policy, "set_random_seed", None)
-    if not callable(set_seed):
-        raise ValueError(
-            "seed must be None for a policy without set_random_seed (a plain callable: seed "
-            "its own numpy Generator); an int seeds a stochastic SB3 model and samples its "
-            "actions (deterministic=False)"
-        )
-    set_seed(seed)
-    return False
-
-
 def _check_obs_config(obs_config: Mapping[str, Any] | None) -> dict[str, Any]:
     out = dict(obs_config or {})
     bad = [k for k in out if not str(k).startswith(OBS_FIELD_PREFIXES) or k == "obs_mode"]
@@ -232,14 +160,6 @@ def _rows(runs: Sequence[ItemRun], b: Sequence[np.ndarray], o: Sequence[np.ndarr
     return tuple(rows)
 
 
-def _say(progress: Any) -> Callable[[str], None]:
-    if callable(progress):
-        return progress
-    if progress:
-        return lambda m: print(m, file=sys.stderr, flush=True)
-    return lambda _m: None
-
-
 def _check_episodes(episodes: Any, most: int) -> int:
     if episodes is None:
         return most
@@ -257,6 +177,11 @@ def evaluate(
     obs_config: Mapping[str, Any] | None = None,
 ) -> BenchmarkResult:
     """Score ``policy`` on one tier of the suite ``waypoint-v1`` (module docstring).
+
+    An informative tier (``"informative"``, ``"informative-short"``, ``"informative-long"``
+    or its id) is scored by :func:`auv_gym.benchmark.informative_scoring.evaluate_informative`
+    instead, and returns its ``InformativeResult`` (score 0 = the paper's decoupled method,
+    1 = the tier's strongest baseline, information as a fraction of the certified bound).
 
     ``policy``: a callable on a batch of observations ``(n, d) -> (n,)`` or ``(n, 1)``
     actions (a lambda works), or an object with SB3's ``predict``; anything else is a
@@ -278,6 +203,8 @@ def evaluate(
 
     ``progress``: a callable given one line per stage, or ``True`` for stderr.
     """
+    if is_informative(tier):
+        return _informative(policy, tier, obs_mode, episodes, seed, progress, obs_config)
     t0 = time.perf_counter()
     tier = check_tier(tier)
     obs_mode = check_choice("obs_mode", obs_mode, OBS_MODES)
@@ -300,6 +227,27 @@ def evaluate(
         kinds = [getattr(it, "kind", "leg") for it in items]
         out[track] = (runs, b, o, track_score(b, o, [r.mission_cost for r in runs]), kinds)
     return _result(tier, obs_mode, k, out, refs.sha256, time.perf_counter() - t0)
+
+
+def is_informative(tier: Any) -> bool:
+    """Whether ``tier`` names an informative tier (or its registered id)."""
+    from auv_gym.benchmark.informative_suite import INFORMATIVE_TIER_IDS, INFORMATIVE_TIERS
+
+    return isinstance(tier, str) and (
+        tier in INFORMATIVE_TIERS or tier in INFORMATIVE_TIER_IDS.values()
+    )
+
+
+def _informative(policy: Any, tier: str, obs_mode: str, episodes: Any, seed: Any,
+                 progress: Any, obs_config: Any) -> Any:  # fmt: skip
+    from auv_gym.benchmark.informative_scoring import evaluate_informative
+
+    if obs_mode != "paper":
+        raise ValueError(
+            f"obs_mode applies to the waypoint tiers; the informative tiers observe "
+            f"InformativeConfig's layout (obs_config: obs_type, patch_size, ...); got {obs_mode!r}"
+        )
+    return evaluate_informative(policy, tier, episodes, seed, progress, obs_config=obs_config)
 
 
 def _mean(xs: Sequence[np.ndarray]) -> float:
@@ -333,6 +281,10 @@ def get_normalized_score(tier: str, cost: float, track: str = "mission") -> floa
     ``track``: ``"mission"`` (mean mission cost) or ``"leg"`` (mean leg cost). ``cost``
     must be finite and ``>= 0``; one so large that the score overflows is refused too.
     """
+    if is_informative(tier):  # ``cost`` is then the mean delivered information
+        from auv_gym.benchmark.informative_scoring import informative_normalized_score
+
+        return informative_normalized_score(tier, check_range("cost", cost, 0, 1e300))
     tier = check_tier(tier)
     track = check_choice("track", track, TRACKS)
     # a cost is a sum of (1 + eps u^2) dt > 0: a negative one would score above 1 silently

@@ -161,34 +161,35 @@ def load_policy(spec: str, obs_mode: str | None = None) -> LoadedPolicy:
 
 def parse_tiers(text: str, flag: str = "--tier") -> list[str]:
     """``all`` or comma-separated tier names (or their letters a..d), in suite order."""
-    from auv_gym.benchmark import TIERS
+    from auv_gym.benchmark import INFORMATIVE_TIERS, TIERS
 
     letters = {chr(ord("a") + i): t for i, t in enumerate(TIERS)}
     wanted = [x.strip().lower() for x in text.split(",") if x.strip()]
     if wanted == ["all"]:
         return list(TIERS)
     names = [letters.get(x, x) for x in wanted]
-    bad = [x for x in names if x not in TIERS]
+    known = (*TIERS, *INFORMATIVE_TIERS)  # the informative tiers only by name, not in 'all'
+    bad = [x for x in names if x not in known]
     if not names or bad:
         what = f"unknown tier {bad[0]!r}" if bad else f"no tier in {text!r}"
         raise UsageError(
-            f"{flag}: {what}; give 'all' or comma-separated tiers of {list(TIERS)} (or a..d)"
+            f"{flag}: {what}; give 'all' or comma-separated tiers of {list(known)} (or a..d)"
         )
     if len(set(names)) < len(names):
         raise UsageError(f"{flag}: a tier is given twice in {text!r}")
-    return [t for t in TIERS if t in names]
+    return [t for t in known if t in names]
 
 
 def score_tiers(
     policy: LoadedPolicy, tiers: list[str], episodes: int | None, seed: int | None
 ) -> dict[str, Any]:
     """``{tier: BenchmarkResult}`` of ``policy`` (built once per tier's physics)."""
-    from auv_gym.benchmark import evaluate, tier_config
+    from auv_gym.benchmark import evaluate, tier_physics
 
     out = {}
     for tier in tiers:
         try:
-            predictor = policy.build(tier_config(tier))
+            predictor = policy.build(tier_physics(tier))
             out[tier] = evaluate(predictor, tier=tier, obs_mode=policy.obs_mode,
                                  episodes=episodes, seed=seed,
                                  obs_config=policy.obs_config or None)  # fmt: skip
@@ -262,7 +263,7 @@ def add_score_parser(sub: Any) -> None:
                    "heading-law")  # fmt: skip
     p.add_argument("--tier", default="all",
                    help="calm, currents, noisy, strong (or a..d), comma-separated, or all "
-                   "(default: all)")  # fmt: skip
+                   "(default: all); or informative, informative-short, informative-long")  # fmt: skip
     p.add_argument(
         "--episodes",
         type=positive_int,

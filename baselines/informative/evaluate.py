@@ -3,29 +3,21 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
+from auv_gym.benchmark.informative_suite import InformativeMission, run_mission
 from auv_gym.envs.informative_config import InformativeConfig
 from auv_gym.envs.informative_fields import draw_endpoints, make_bank
-from auv_gym.envs.informative_vector import AUVInformativeVectorEnv
 from auv_gym.fields import UncertaintyField
 from auv_gym.planning import default_endpoints
 from baselines.informative.agents import WaypointTracker
 from baselines.informative.paths import FloatArray, LegModel, information_along, sample_polyline
 from baselines.informative.planner import plan_budgeted
 
-
-@dataclass(frozen=True)
-class Mission:
-    """A fixed mission: a field and its start and end."""
-
-    name: str
-    field: UncertaintyField
-    start: FloatArray
-    end: FloatArray
+#: A fixed mission: a field and its start and end (the suite's record).
+Mission = InformativeMission
 
 
 def suite_missions(config: InformativeConfig, n_random: int = 2, seed: int = 2012) -> list[Mission]:
@@ -55,34 +47,9 @@ def rollout(
 ) -> dict[str, Any]:
     """Run ``agent`` for one episode per seed (one vector env of ``len(seeds)``); returns
     per-episode arrays ``delivered``, ``information``, ``reached``, ``reason``,
-    ``measurements``, ``bound``, ``time`` and the first episode's ``path`` and ``sites``."""
-    n = len(seeds)
-    env = AUVInformativeVectorEnv(
-        n, config=config, field=mission.field, start=mission.start, end=mission.end
-    )
-    obs, _ = env.reset(seed=list(seeds))
-    bound = np.array([env.upper_bound(i) for i in range(n)])
-    done = np.zeros(n, dtype=bool)
-    rec: dict[str, Any] = {
-        k: np.zeros(n) for k in ("delivered", "information", "measurements", "time")
-    }
-    rec["reason"] = np.empty(n, dtype=object)
-    path = [(float(env.core.x[0]), float(env.core.y[0]))]
-    while not done.all():
-        obs, _, term, _, info = env.step(agent.act(env, obs))
-        if not done[0]:
-            path.append((float(info["x"][0]), float(info["y"][0])))
-        new = term & ~done
-        if new[0]:
-            rec["sites"] = env.core.sites[0, : env.core.count[0]].copy()
-        for k in ("delivered", "information", "measurements", "time"):
-            rec[k][new] = info[k][new]
-        rec["reason"][new] = info["reason"][new]
-        done |= term
-    rec["reached"] = rec["reason"] == "reached"
-    rec["bound"] = bound
-    rec["path"] = np.array(path)
-    return rec
+    ``measurements``, ``bound``, ``time`` and the first episode's ``path`` and ``sites``
+    (the suite's rollout, :func:`auv_gym.benchmark.informative_suite.run_mission`)."""
+    return run_mission(agent.act, config, mission, seeds, bounds=True, record_path=True)
 
 
 #: Seeds of the calibration rollouts: disjoint from the evaluation seeds (0, 1, ...).
