@@ -2,14 +2,16 @@
 
 One small mission is evaluated in-process through the CLI under :func:`sys.setprofile`.
 A *stop* is a call into a project module (``auv_gym.*``, ``baselines.*``) from another
-project module (the caller: the nearest project frame below it) that carries the mission:
-an argument is its waypoints (the array or an equal copy), its name, or holds one of them
-within three levels of containers and object attributes (a dict of missions, an
-``Evaluation``, the env's reset options). Each call edge (caller function, callee
-function) counts at its first traversal with the mission only, so loops over steps,
-episodes and scopes add no stops, and the return of a call that was a stop is none; module bodies (imports) are not stops; consecutive stops in one module are
-one. The walk is the sequence of stops; the test asserts that it visits every module at
-most twice. ``python tests/test_architecture_walk.py`` prints it (docs/ARCHITECTURE.md).
+project module (the caller: the nearest project frame below it) that carries the mission
+-- an argument is its waypoints (the array or an equal copy), its name, or holds one of
+them within three levels of containers and object attributes (a dict of missions, an
+``Evaluation``, the env's reset options) -- or a return to another module whose value
+carries it (where the mission is made). Each call edge (caller function, callee function)
+counts at its first traversal with the mission only, so loops over steps, episodes and
+scopes add no stops; the return of a call that was a stop is none; module bodies
+(imports) are none; consecutive stops in one module are one. The walk is the sequence of
+stops; the test asserts that it visits every module at most twice.
+``python tests/test_architecture_walk.py`` prints it (docs/ARCHITECTURE.md).
 """
 
 from __future__ import annotations
