@@ -1,4 +1,4 @@
-"""Atomic file writing and guarded ``.npz`` reading.
+"""Atomic file writing.
 
 Writing: a result is either the old file or the complete new one. The data go to a
 temporary file beside the target, named ``.<name>.<host>-<pid>.<random>.tmp``, which is
@@ -8,8 +8,7 @@ such leftovers of this exact pattern (:func:`remove_stale_temp_files`): those wh
 process on this host is gone, and any older than :data:`STALE_TEMP_SECONDS`. Temporary
 files therefore cannot accumulate.
 
-Reading: guarded ``.npz`` reading and the file checksums live in :mod:`auv_gym.npz_archive`
-(:class:`NpzArchive`, :class:`ArchiveError`, :func:`npz_member_checksum`), re-exported here.
+Guarded ``.npz`` reading and the file checksums are in :mod:`auv_gym.npz_archive`.
 
 Regular files only, exclusive locks and folder replacement: :mod:`auv_gym.files`
 (:func:`open_regular`, :func:`read_bytes`, :func:`read_text`, :func:`exclusive_lock`,
@@ -40,14 +39,6 @@ from auv_gym.files import read_bytes as read_bytes
 from auv_gym.files import read_text as read_text
 from auv_gym.files import replace_dir as replace_dir
 from auv_gym.files import set_aside as set_aside
-
-# re-exported: the loaders import these from here
-from auv_gym.npz_archive import ArchiveAccessError as ArchiveAccessError
-from auv_gym.npz_archive import ArchiveError as ArchiveError
-from auv_gym.npz_archive import NpyHeader as NpyHeader
-from auv_gym.npz_archive import NpzArchive as NpzArchive
-from auv_gym.npz_archive import npz_checksum as npz_checksum
-from auv_gym.npz_archive import npz_member_checksum as npz_member_checksum
 
 #: A temporary file older than this (seconds) is stale even if its writer's pid is alive
 #: (pid reuse, or a writer on another host sharing the folder).

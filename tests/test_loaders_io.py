@@ -14,15 +14,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from auv_gym.files import host_tag as _host_tag
 from auv_gym.io import (
     STALE_TEMP_SECONDS,
-    ArchiveError,
-    NpzArchive,
-    _host_tag,
     remove_stale_temp_files,
     write_atomic,
     write_text_atomic,
 )
+from auv_gym.npz_archive import ArchiveError, NpzArchive
 
 _WRITER = textwrap.dedent(
     """

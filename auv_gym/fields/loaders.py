@@ -5,7 +5,7 @@ The readers return plain arrays (and, for ``.npz``, the keyword arguments of
 :class:`~auv_gym.fields.UncertaintyField`); the class validates them. Every problem with a
 file -- damage of any kind, a missing array or variable, mismatched shapes, a non-finite
 value at a sea node -- is one ``ValueError`` naming the file; a missing file is
-``FileNotFoundError``. ``.npz`` members are read through :class:`auv_gym.io.NpzArchive`,
+``FileNotFoundError``. ``.npz`` members are read through :class:`auv_gym.npz_archive.NpzArchive`,
 which checks each header (shape, dtype, sizes) before reading the data.
 """
 
@@ -19,8 +19,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from auv_gym.io import ArchiveError, NpzArchive, open_regular, write_atomic
-from auv_gym.npz_archive import npz_member_checksum
+from auv_gym.io import open_regular, write_atomic
+from auv_gym.npz_archive import ArchiveError, NpzArchive, npz_member_checksum
 
 FloatArray = NDArray[np.float64]
 

@@ -22,15 +22,13 @@ import numpy as np
 
 from auv_gym.config import AUVConfig
 from auv_gym.io import (
-    ArchiveError,
-    NpzArchive,
     read_text,
     replace_dir,
     write_atomic,
     write_json_atomic,
     write_text_atomic,
 )
-from auv_gym.npz_archive import npz_member_checksum
+from auv_gym.npz_archive import ArchiveError, NpzArchive, npz_member_checksum
 from baselines.evaluation.agents import ORACLE_AGENT, REFERENCE_AGENT, Setting
 from baselines.evaluation.figures import cost_figure, fig6
 from baselines.evaluation.missions import UNSPECIFIED
