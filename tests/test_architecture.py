@@ -180,6 +180,7 @@ def test_auv_gym_never_imports_baselines() -> None:
 HJB_ORDER = (
     "bounds",
     "archive",
+    "montecarlo",
     "relative.config",
     "relative.chain",
     "relative.policy",

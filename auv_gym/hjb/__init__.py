@@ -6,7 +6,8 @@
     (21, 16)
 
 Two systems share the generic pieces at this level (:mod:`~auv_gym.hjb.bounds`, a
-posteriori error bounds; :mod:`~auv_gym.hjb.archive`, the solution files' frame):
+posteriori error bounds; :mod:`~auv_gym.hjb.archive`, the solution files' frame;
+:mod:`~auv_gym.hjb.montecarlo`, the batched episodes):
 :mod:`auv_gym.hjb.relative`, the paper's relative ``(r, phi)`` problem (config -> chain ->
 policy -> solution -> solvers -> cache, and its Monte Carlo in ``simulate``), and
 :mod:`auv_gym.hjb.world`, the world-frame leg in a known current (kernels -> chain ->

@@ -9,11 +9,12 @@ predicts (and so to choose the environment's step ``dt``). The physics is
 from __future__ import annotations
 
 import math
-from typing import Any, NamedTuple
+from typing import Any
 
 import numpy as np
 
-from auv_gym.dynamics import euler_maruyama_step, relative_coordinates
+from auv_gym.dynamics import relative_coordinates
+from auv_gym.hjb.montecarlo import Episodes, Rollouts
 from auv_gym.hjb.relative.solution import HJBSolution
 from auv_gym.validation import check_int, check_memory, check_range
 
@@ -23,30 +24,6 @@ EPISODE_BYTES = 256
 MAX_ROLLOUT_BYTES = 2 * 2**30
 #: Most time steps of one :func:`simulate_feedback` call (``ceil(max_time / dt)``).
 MAX_STEPS = 10**7
-
-
-class FeedbackRollouts(NamedTuple):
-    """Per-episode results, each an ``(n_episodes,)`` array.
-
-    ``cost`` is eq. 9 on the discretised path plus ``boundary_penalty`` if lost; ``time``
-    the hitting (or stopping) time; ``reached`` / ``lost`` whether the episode ended in the
-    target ball or at ``r >= r_max`` (neither: truncated at ``max_time``).
-    """
-
-    cost: np.ndarray
-    time: np.ndarray
-    reached: np.ndarray
-    lost: np.ndarray
-
-    @property
-    def mean_cost(self) -> float:
-        return float(np.mean(self.cost))
-
-    @property
-    def standard_error(self) -> float:
-        """Standard error of :attr:`mean_cost` (sample std / sqrt(n))."""
-        n = self.cost.size
-        return float(np.std(self.cost, ddof=1) / math.sqrt(n)) if n > 1 else math.inf
 
 
 def _checked(
@@ -80,7 +57,7 @@ def simulate_feedback(
     rng: np.random.Generator,
     max_time: float = 60.0,
     sigma: float | None = None,
-) -> FeedbackRollouts:
+) -> Rollouts:
     """Roll out ``u = solution.control_at(r, phi)`` from ``(r0, phi0)``, batched.
 
     The vehicle starts at the origin with heading ``-phi0`` and the target at ``(r0, 0)``,
@@ -99,34 +76,13 @@ def simulate_feedback(
         r0, phi0, n_episodes, dt, rng, max_time, sigma
     )
     sig = cfg.sigma if noise_sigma is None else noise_sigma
-    x = np.zeros(n)
-    y = np.zeros(n)
-    theta = np.full(n, -float(phi0))
-    cost = np.zeros(n)
-    time = np.zeros(n)
-    reached = np.zeros(n, dtype=bool)
-    lost = np.zeros(n, dtype=bool)
-    active = np.arange(n)
-    n_steps = int(math.ceil(max_time / dt))
-    for _ in range(n_steps):
-        if active.size == 0:
+    episodes = Episodes(n, 0.0, 0.0, -float(phi0), (r0, 0.0))
+    for _ in range(int(math.ceil(max_time / dt))):
+        if episodes.active.size == 0:
             break
-        xa, ya, ta = x[active], y[active], theta[active]
-        r, phi = relative_coordinates(xa, ya, ta, r0, 0.0)
+        state = episodes.state()
+        r, phi = relative_coordinates(*state, r0, 0.0)
         u = np.clip(solution.control_at(r, phi), -1.0, 1.0)
-        cost[active] += (1.0 + cfg.epsilon * u * u) * dt
-        time[active] += dt
-        noise = rng.standard_normal((2, active.size))
-        xa, ya, ta = euler_maruyama_step(
-            xa, ya, ta, u, 0.0, 0.0, noise[0], noise[1],
-            v=cfg.v, sigma=sig, rho_min=cfg.rho_min, dt=dt,
-        )  # fmt: skip
-        x[active], y[active], theta[active] = xa, ya, ta
-        r_new = np.hypot(r0 - xa, -ya)
-        hit = r_new <= cfg.delta
-        out = ~hit & (r_new >= cfg.r_max)
-        reached[active[hit]] = True
-        lost[active[out]] = True
-        cost[active[out]] += cfg.boundary_penalty
-        active = active[~(hit | out)]
-    return FeedbackRollouts(cost=cost, time=time, reached=reached, lost=lost)
+        noise = rng.standard_normal((2, episodes.active.size))
+        episodes.step(state, u, (0.0, 0.0), (noise[0], noise[1]), physics=cfg, sigma=sig, dt=dt)
+    return episodes.result()

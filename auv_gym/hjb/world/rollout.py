@@ -16,7 +16,8 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from auv_gym.dynamics import euler_maruyama_step, relative_coordinates
+from auv_gym.dynamics import relative_coordinates
+from auv_gym.hjb.montecarlo import Episodes, Rollouts
 from auv_gym.hjb.relative.config import HJBConfig
 
 #: ``policy(x, y, theta) -> u`` on ``(n,)`` arrays.
@@ -30,16 +31,6 @@ def leg_noise(rng: np.random.Generator, n_episodes: int, max_time: float, dt: fl
     return rng.standard_normal((n_steps, 2, n_episodes))
 
 
-class LegRollouts(NamedTuple):
-    """Per-episode ``(n,)`` arrays: ``cost`` (eq. 9 plus the penalty if lost), ``time``,
-    ``reached``, ``lost`` (neither: truncated at the end of the noise)."""
-
-    cost: np.ndarray
-    time: np.ndarray
-    reached: np.ndarray
-    lost: np.ndarray
-
-
 def rollout_leg(
     policy: WorldPolicy,
     config: HJBConfig,
@@ -51,7 +42,7 @@ def rollout_leg(
     dt: float = 0.02,
     current: CurrentFn | None = None,
     relative: bool = False,
-) -> LegRollouts:
+) -> Rollouts:
     """Roll ``policy`` out from ``start`` with heading(s) ``heading`` on ``noise``.
 
     ``noise`` is ``(n_steps, 2, n)`` from :func:`leg_noise`; ``heading`` a float or
@@ -62,39 +53,21 @@ def rollout_leg(
     n_steps, _, n = noise.shape
     sx, sy = (float(c) for c in start)
     tx, ty = (float(c) for c in target)
-    x = np.full(n, sx)
-    y = np.full(n, sy)
-    theta = np.broadcast_to(np.asarray(heading, dtype=np.float64), (n,)).copy()
-    cost = np.zeros(n)
-    time = np.zeros(n)
-    reached = np.zeros(n, dtype=bool)
-    lost = np.zeros(n, dtype=bool)
-    active = np.arange(n)
+    episodes = Episodes(n, sx, sy, heading, (tx, ty))
     for step in range(n_steps):
+        active = episodes.active
         if active.size == 0:
             break
-        xa, ya, ta = x[active], y[active], theta[active]
+        state = episodes.state()
         if relative:
-            r, phi = relative_coordinates(xa, ya, ta, tx, ty)
+            r, phi = relative_coordinates(*state, tx, ty)
             u = np.clip(policy(r, phi), -1.0, 1.0)
         else:
-            u = np.clip(policy(xa, ya, ta), -1.0, 1.0)
-        cost[active] += (1.0 + config.epsilon * u * u) * dt
-        time[active] += dt
-        cx, cy = (0.0, 0.0) if current is None else current(xa, ya)
-        xa, ya, ta = euler_maruyama_step(
-            xa, ya, ta, u, cx, cy, noise[step, 0, active], noise[step, 1, active],
-            v=config.v, sigma=config.sigma, rho_min=config.rho_min, dt=dt,
-        )  # fmt: skip
-        x[active], y[active], theta[active] = xa, ya, ta
-        dist = np.hypot(tx - xa, ty - ya)
-        hit = dist <= config.delta
-        out = ~hit & (dist >= config.r_max)
-        reached[active[hit]] = True
-        lost[active[out]] = True
-        cost[active[out]] += config.boundary_penalty
-        active = active[~(hit | out)]
-    return LegRollouts(cost=cost, time=time, reached=reached, lost=lost)
+            u = np.clip(policy(*state), -1.0, 1.0)
+        flow = (0.0, 0.0) if current is None else current(state[0], state[1])
+        draws = (noise[step, 0, active], noise[step, 1, active])
+        episodes.step(state, u, flow, draws, physics=config, sigma=config.sigma, dt=dt)
+    return episodes.result()
 
 
 class PairedDifference(NamedTuple):
