@@ -30,7 +30,7 @@ try:
 except ImportError as _exc:
     raise missing_extra("stable_baselines3", "learn", "baselines.sb3_vec", _exc) from _exc
 
-_INFO_KEYS = ("reason", "waypoints_reached", "time")
+_INFO_KEYS = ("reason", "waypoints_reached", "time", "delivered", "measurements")
 
 
 class NativeVecEnv(VecEnv):
@@ -68,7 +68,7 @@ class NativeVecEnv(VecEnv):
         infos: list[dict[str, Any]] = [{} for _ in range(self.num_envs)]
         idx = np.flatnonzero(dones)
         for i in idx:
-            infos[i] = {k: info[k][i] for k in _INFO_KEYS}
+            infos[i] = {k: info[k][i] for k in _INFO_KEYS if k in info}
             infos[i]["terminal_observation"] = obs[i].copy()
             infos[i]["TimeLimit.truncated"] = bool(truncated[i] and not terminated[i])
         new_obs, _ = self.venv.reset(options={"reset_mask": dones})

@@ -29,14 +29,22 @@ def make_train_env(
     *,
     normalize_reward: bool = False,
     gamma: float = 0.99,
+    env_id: str = "AUVWaypoint-v0",
+    shaping: Mapping[str, Any] | None = None,
 ) -> Any:
     """``VecMonitor(NativeVecEnv)``, optionally inside ``VecNormalize(norm_obs=False)``.
 
     Sub-environment ``i`` is seeded with ``seed + i`` (its own generator, see
-    :class:`auv_gym.envs.vector.AUVWaypointVectorEnv`).
+    :class:`auv_gym.envs.vector.AUVWaypointVectorEnv`). ``shaping`` (training only):
+    :class:`baselines.training.shaping.DistanceShaping`'s keywords, applied inside the
+    monitor's record of the raw returns.
     """
-    venv: Any = VecMonitor(NativeVecEnv.make(n_envs, **dict(env_kwargs)))
+    venv: Any = VecMonitor(NativeVecEnv.make(n_envs, env_id, **dict(env_kwargs)))
     venv.seed(seed)
+    if shaping:
+        from baselines.training.shaping import DistanceShaping
+
+        venv = DistanceShaping(venv, gamma=gamma, **shaping)
     if normalize_reward:
         venv = VecNormalize(venv, norm_obs=False, norm_reward=True, gamma=gamma)
     return venv
@@ -51,16 +59,28 @@ def eval_env_kwargs(env_kwargs: Mapping[str, Any]) -> dict[str, Any]:
 
 
 def make_eval_env(
-    env_kwargs: Mapping[str, Any], n_envs: int, seed: int, *, wrap_normalize: bool = True
+    env_kwargs: Mapping[str, Any],
+    n_envs: int,
+    seed: int,
+    *,
+    wrap_normalize: bool = True,
+    env_id: str = "AUVWaypoint-v0",
+    shaped: bool = False,
 ) -> Any:
     """The evaluation env: raw rewards, default ``dt``, wrapped like the training env.
 
     With ``wrap_normalize`` (a reward-normalised training env) it is wrapped in a
     pass-through ``VecNormalize`` (no statistics used) so that SB3's ``EvalCallback``
-    finds the same wrapper types as in the training env.
+    finds the same wrapper types as in the training env; with ``shaped`` (a shaped
+    training env) it holds a :class:`~baselines.training.shaping.DistanceShaping` of
+    weight 0 for the same reason (the evaluation's rewards are the env's own).
     """
-    venv: Any = VecMonitor(NativeVecEnv.make(n_envs, **eval_env_kwargs(env_kwargs)))
+    venv: Any = VecMonitor(NativeVecEnv.make(n_envs, env_id, **eval_env_kwargs(env_kwargs)))
     venv.seed(seed)
+    if shaped:  # the training env's wrapper layout, with weight 0: rewards unchanged
+        from baselines.training.shaping import DistanceShaping
+
+        venv = DistanceShaping(venv, distance_weight=0.0, gamma=1.0)
     if not wrap_normalize:
         return venv
     return VecNormalize(venv, training=False, norm_obs=False, norm_reward=False)

@@ -38,7 +38,10 @@ SETTINGS: tuple[str, ...] = ("paper", "extended", "patch", "patch_strong")
 ALGOS: tuple[str, ...] = ("ppo", "sac", "td3")
 ALGO_CLASSES: dict[str, type] = {"ppo": PPO, "sac": SAC, "td3": TD3}
 #: YAML keys that are not keywords of the algorithm's class.
-_NON_PPO_KEYS = ("env_kwargs", "n_envs", "n_timesteps", "normalize_reward")
+_NON_PPO_KEYS = ("env_kwargs", "n_envs", "n_timesteps", "normalize_reward", "env_id", "shaping")
+#: The environments an entry may name with ``env_id`` (default ``AUVWaypoint-v0``).
+ENV_IDS = ("AUVWaypoint-v0", "AUVInformative-Short-v0", "AUVInformative-v0",
+           "AUVInformative-Long-v0")  # fmt: skip
 _NOISE_KEYS = ("noise_type", "noise_std")
 #: Keywords the trainer sets itself (not allowed in the YAML file).
 _RESERVED = ("self", "env", "seed", "device", "verbose", "tensorboard_log", "action_noise",
@@ -66,6 +69,8 @@ class Hyperparams:
     algo_kwargs: dict[str, Any]
     algo: str = "ppo"
     action_noise: dict[str, Any] | None = field(default=None)
+    env_id: str = "AUVWaypoint-v0"
+    shaping: dict[str, Any] | None = field(default=None)
 
     @property
     def ppo_kwargs(self) -> dict[str, Any]:
@@ -129,8 +134,10 @@ def load_hyperparams(
     check_choice("algo", algo, ALGOS)
     entry = _read_entry(setting, path)
     env_kwargs = dict(entry.get("env_kwargs") or {})
+    env_id = entry.get("env_id", "AUVWaypoint-v0")
+    check_choice(f"{path}: {setting}.env_id", env_id, ENV_IDS)
     try:
-        AUVConfig().replace(**env_kwargs)  # validates names and ranges
+        _check_env_kwargs(env_id, env_kwargs)  # validates names and ranges
     except (TypeError, ValueError) as exc:
         raise ValueError(f"{path}: {setting}.env_kwargs: {exc}") from exc
     try:
@@ -162,7 +169,37 @@ def load_hyperparams(
         algo_kwargs=algo_kwargs,
         algo=algo,
         action_noise=noise,
+        env_id=env_id,
+        shaping=_shaping(entry, env_id, f"{path}: {setting}"),
     )
+
+
+def _check_env_kwargs(env_id: str, env_kwargs: dict[str, Any]) -> None:
+    """``env_kwargs`` as the env's config fields (AUVInformative: also ``field``)."""
+    if env_id == "AUVWaypoint-v0":
+        AUVConfig().replace(**env_kwargs)
+        return
+    from auv_gym.envs.informative_config import config_from_kwargs
+
+    rest = dict(env_kwargs)
+    if rest.pop("field", "random") not in ("random", "default"):
+        raise ValueError("field must be 'random' or 'default' in a hyperparameter file")
+    config_from_kwargs(None, rest)
+
+
+def _shaping(entry: dict[str, Any], env_id: str, where: str) -> dict[str, Any] | None:
+    """The entry's training-only ``shaping: {distance_weight: w}`` (AUVInformative only)."""
+    if "shaping" not in entry:
+        return None
+    sh = entry["shaping"]
+    if env_id == "AUVWaypoint-v0" or not isinstance(sh, dict) or set(sh) != {"distance_weight"}:
+        raise ValueError(
+            f"{where}.shaping must be {{distance_weight: w}} on an AUVInformative env; got {sh!r}"
+        )
+    w = sh["distance_weight"]
+    if isinstance(w, bool) or not isinstance(w, (int, float)) or not 0 <= w <= 1e3:
+        raise ValueError(f"{where}.shaping.distance_weight must be a number in [0, 1e3]; got {w!r}")
+    return {"distance_weight": float(w)}
 
 
 def schedule(value: Any, name: str = "learning_rate") -> Any:

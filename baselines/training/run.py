@@ -75,10 +75,12 @@ def train(args: TrainArgs, command: str | None = None) -> TrainResult:
 
     # 2. Environments: training at the entry's dt, evaluation at the env's default dt.
     env = make_train_env(hp.env_kwargs, hp.n_envs, args.seed,
-                         normalize_reward=hp.normalize_reward, gamma=hp.gamma)  # fmt: skip
+                         normalize_reward=hp.normalize_reward, gamma=hp.gamma,
+                         env_id=hp.env_id, shaping=hp.shaping)  # fmt: skip
     eval_seed = args.seed + EVAL_SEED_OFFSET
     eval_env = make_eval_env(hp.env_kwargs, args.eval_envs, eval_seed,
-                             wrap_normalize=hp.normalize_reward)  # fmt: skip
+                             wrap_normalize=hp.normalize_reward, env_id=hp.env_id,
+                             shaped=bool(hp.shaping))  # fmt: skip
     with contextlib.ExitStack() as stack:
         stack.callback(eval_env.close)
         stack.callback(env.close)

@@ -1,0 +1,137 @@
+"""The learned agents of ``AUVInformative-v0`` (issue 19): the training-only shaping, the
+hyperparameter entries, the scoring statistics, and the shipped model's recorded numbers."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("stable_baselines3")
+
+from stable_baselines3.common.vec_env import VecMonitor  # noqa: E402
+
+from baselines.informative.learned import PolicyAgent, score, seed_statistics  # noqa: E402
+from baselines.sb3_vec import NativeVecEnv  # noqa: E402
+from baselines.training.hyperparams import load_hyperparams  # noqa: E402
+from baselines.training.shaping import DistanceShaping  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+HP = ROOT / "baselines" / "hyperparams"
+SHIPPED = ROOT / "baselines" / "models" / "informative" / "ppo_informative.zip"
+LEARNED = ROOT / "results" / "informative" / "learned" / "learned.json"
+
+
+def _episode_sums(gamma: float, weight: float, n: int = 3) -> tuple[list[float], list[float]]:
+    """Run random actions until every sub-env finished one episode; per sub-env the
+    discounted sum of (shaped - raw) reward over its first episode, and ``w r(s_0)``."""
+    raw = VecMonitor(NativeVecEnv.make(n, "AUVInformative-v0", field="random", dt=0.5))
+    raw.seed(3)
+    env = DistanceShaping(raw, distance_weight=weight, gamma=gamma)
+    obs = env.reset()
+    r0 = weight * obs[:, 0].astype(np.float64)
+    rng = np.random.default_rng(0)
+    acc, disc, done = np.zeros(n), np.ones(n), np.zeros(n, dtype=bool)
+    orig = raw.step_wait
+    captured: dict[str, np.ndarray] = {}
+
+    def spy() -> tuple:
+        out = orig()
+        captured["raw"] = np.asarray(out[1], dtype=np.float64)
+        return out
+
+    raw.step_wait = spy  # type: ignore[method-assign]
+    while not done.all():
+        _, shaped, dones, _ = env.step(rng.uniform(-1, 1, (n, 1)).astype(np.float32))
+        live = ~done
+        acc[live] += disc[live] * (shaped[live] - captured["raw"][live])
+        disc *= gamma
+        done |= dones
+    return acc.tolist(), r0.tolist()
+
+
+@pytest.mark.parametrize("gamma", [1.0, 0.99])
+def test_distance_shaping_telescopes_to_the_start_potential(gamma: float) -> None:
+    # sum_t gamma^t (gamma Phi(s_t+1) - Phi(s_t)) = -Phi(s_0) = w r_0 when Phi(terminal) = 0:
+    # the shaping adds a constant per episode (policy invariance). Without zeroing the
+    # terminal potential, or with the sign flipped, the sum is w (r_0 - gamma^T r_T) or
+    # -w r_0 instead (off by >= 0.1 here).
+    sums, start = _episode_sums(gamma, weight=2.0)
+    assert np.allclose(sums, start, rtol=1e-4, atol=1e-4)
+    assert min(start) > 1.0  # endpoints >= 1 apart: a non-trivial check
+
+
+def test_zero_weight_shaping_leaves_the_rewards_unchanged() -> None:
+    sums, _ = _episode_sums(1.0, weight=0.0, n=2)
+    assert sums == [0.0, 0.0]
+
+
+def test_the_informative_entries_load_and_bad_shaping_is_refused(tmp_path: Path) -> None:
+    ppo = load_hyperparams("informative", HP / "informative_ppo.yml", algo="ppo")
+    sac = load_hyperparams("informative", HP / "informative_sac.yml", algo="sac")
+    for hp in (ppo, sac):
+        assert hp.env_id == "AUVInformative-v0" and hp.env_kwargs["field"] == "random"
+        assert hp.shaping == {"distance_weight": 1.0}
+    assert load_hyperparams("paper", algo="ppo").env_id == "AUVWaypoint-v0"
+    text = (HP / "informative_ppo.yml").read_text(encoding="utf-8")
+    for old, new, match in (
+        ("distance_weight: 1.0", "distance_weight: -1", "distance_weight"),
+        ("distance_weight: 1.0", "weight: 1.0", "shaping"),
+        ("env_id: AUVInformative-v0", "env_id: AUVNope-v0", "env_id"),
+        ("dt: 0.2", "time_budget: -3", "time_budget"),
+    ):
+        bad = tmp_path / "bad.yml"
+        bad.write_text(text.replace(old, new), encoding="utf-8")
+        with pytest.raises(ValueError, match=match):
+            load_hyperparams("informative", bad, algo="ppo")
+
+
+def test_score_and_the_iqm_against_an_independent_trimmed_mean() -> None:
+    from scipy.stats import trim_mean
+
+    assert score(4.0, 4.0, 9.0) == 0.0 and score(9.0, 4.0, 9.0) == 1.0
+    with pytest.raises(ValueError, match="best"):
+        score(1.0, 3.0, 3.0)
+    x = np.random.default_rng(1).normal(size=(5, 3))
+    st = seed_statistics(x, np.zeros((1, 3)), reps=200)
+    assert st["iqm"]["estimate"] == pytest.approx(trim_mean(x.ravel(), 0.25))
+    lo, hi = st["iqm"]["ci"]
+    assert lo <= st["iqm"]["estimate"] <= hi
+    assert st["p_better_than_reference"]["estimate"] == pytest.approx(np.mean(x > 0))
+
+
+def test_policy_agent_clips_and_shapes_the_action() -> None:
+    class Env:
+        num_envs = 2
+
+    agent = PolicyAgent(lambda o: np.array([3.0, -0.5]))
+    assert agent.act(Env(), None).tolist() == [[1.0], [-0.5]]
+    with pytest.raises(TypeError, match="policy"):
+        PolicyAgent(3)
+
+
+@pytest.mark.skipif(not SHIPPED.is_file(), reason="no shipped informative model")
+def test_the_shipped_model_reproduces_its_recorded_episodes() -> None:
+    # The shipped PPO seed on the default mission, episodes 0..2 (seeded 0..2, as in
+    # learned.json): the delivered information and the end reason of each equal the
+    # recorded ones (a wrong model, observation or seed changes them), and the record's
+    # mean is the mean of its own episodes.
+    from stable_baselines3 import PPO
+
+    from auv_gym.envs.informative_config import InformativeConfig
+    from baselines.informative.evaluate import rollout, suite_missions
+
+    record = json.loads(SHIPPED.with_suffix(".json").read_text(encoding="utf-8"))
+    learned = json.loads(LEARNED.read_text(encoding="utf-8"))
+    run = next(r for r in learned["runs"] if r["algo"] == "ppo" and r["seed"] == record["seed"])
+    ep = run["missions"]["default"]
+    assert record["selection"]["missions"]["default"]["delivered_mean"] == ep["delivered_mean"]
+    assert np.mean(ep["delivered"]) == pytest.approx(ep["delivered_mean"])
+    cfg = InformativeConfig()
+    model = PPO.load(str(SHIPPED), device="cpu")
+    assert model.observation_space.shape == (346,)
+    rec = rollout(suite_missions(cfg)[0], cfg, PolicyAgent(model), [0, 1, 2])
+    assert rec["delivered"].tolist() == pytest.approx(ep["delivered"][:3], abs=1e-6)
+    assert [str(x) for x in rec["reason"]] == ep["reason"][:3]
