@@ -24,7 +24,7 @@ from auv_gym.dynamics import (
     wrap_angle,
 )
 from auv_gym.envs.informative_config import InformativeConfig
-from auv_gym.envs.informative_fields import FieldBank, draw_endpoints
+from auv_gym.envs.informative_fields import FieldBank, draw_endpoints, draw_field
 from auv_gym.envs.informative_obs import Observer
 
 RUNNING, REACHED, LAND, OUT, BUDGET = 0, 1, 2, 3, 4
@@ -57,6 +57,7 @@ class InformativeCore:
         self.reason = z(n, dtype=np.int64)
         self.total, self.pending, self.count = z(n), z(n), z(n, dtype=np.int64)
         self.sites = np.full((n, 16, 2), _FAR)
+        self.last = np.full((n, 2), _FAR)  # each vehicle's newest site (sites[i, count - 1])
         self.ar = np.arange(n)
         c = phys.noise_chunk
         self.noise = z((n, c, phys.n_substeps, 2))
@@ -71,9 +72,13 @@ class InformativeCore:
         """Start the next episode of each sub-environment in ``idx`` from its own generator
         (MODEL.md §6 order: field and endpoints, heading, current placement; then the
         noise); ``headings`` (one per entry, or ``None``) replace the drawn headings."""
+        fixed = self.fixed
         for m, i in enumerate(idx):
             rng = self.rngs[i]
-            index, s, e = draw_endpoints(rng, self.fields, self.config)
+            if fixed is None:
+                index, s, e = draw_endpoints(rng, self.fields, self.config)
+            else:  # the same draws, without building endpoints that would be discarded
+                index, (s, e) = draw_field(rng, self.fields), fixed
             drawn = float(rng.uniform(-math.pi, math.pi))
             if self.currents is not None:
                 for arr, val in zip(self.placement, self.currents.draw_placement(rng), strict=True):
@@ -82,7 +87,7 @@ class InformativeCore:
                 rng.random(PLACEMENT_DRAWS)
             self.noise_states[i] = rng.bit_generator.state
             self.field[i] = index
-            self.start[i], self.end[i] = (s, e) if self.fixed is None else self.fixed
+            self.start[i], self.end[i] = s, e
             self.theta[i] = drawn if headings is None else headings[m]
         self.theta[idx] = wrap_angle(self.theta[idx])
         self.x[idx], self.y[idx] = self.start[idx, 0], self.start[idx, 1]
@@ -91,6 +96,7 @@ class InformativeCore:
         self.noise_pos[idx] = self.phys.noise_chunk
         self.sites[idx] = _FAR
         self.sites[idx, 0] = self.start[idx]
+        self.last[idx] = self.start[idx]
         self.count[idx] = 1
         gain = self.fields.value(self.field[idx], self.x[idx], self.y[idx])
         self.total[idx] = self.pending[idx] = gain
@@ -152,7 +158,7 @@ class InformativeCore:
     def _measure(self, ok: NDArray[np.bool_]) -> NDArray[np.float64]:
         """Add a site where the new position is farther than ``d_r`` from every site."""
         d_r = self.config.d_r
-        last = self.sites[self.ar, self.count - 1]
+        last = self.last
         far = ok & (np.hypot(self.x - last[:, 0], self.y - last[:, 1]) > d_r)
         gain = np.zeros(self.n)
         if not far.any():
@@ -171,6 +177,7 @@ class InformativeCore:
         self.sites[new, self.count[new], 0] = self.x[new]
         self.sites[new, self.count[new], 1] = self.y[new]
         self.count[new] += 1
+        self.last[new, 0], self.last[new, 1] = self.x[new], self.y[new]
         gain[new] = self.fields.value(self.field[new], self.x[new], self.y[new])
         self.total[new] += gain[new]
         self.observer.add_sites(new, self.x[new], self.y[new])

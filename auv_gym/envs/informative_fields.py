@@ -134,6 +134,21 @@ def make_bank(field: Any, config: InformativeConfig) -> FieldBank:
     raise ValueError(f"field must be 'default', 'random' or an UncertaintyField; got {field!r}")
 
 
+#: Doubles an episode's field and endpoints consume (:func:`draw_endpoints`).
+ENDPOINT_DRAWS = 5
+
+
+def field_index(u: FloatArray, bank: FieldBank) -> int:
+    """The field of an episode from its endpoint draws ``u`` (:func:`draw_endpoints`)."""
+    return min(int(u[0] * bank.size), bank.size - 1)
+
+
+def draw_field(rng: np.random.Generator, bank: FieldBank) -> int:
+    """The field index of :func:`draw_endpoints`, consuming the same draws, for an env
+    whose endpoints are fixed (the drawn ones would be discarded)."""
+    return field_index(rng.random(ENDPOINT_DRAWS), bank)
+
+
 def draw_endpoints(
     rng: np.random.Generator, bank: FieldBank, config: InformativeConfig
 ) -> tuple[int, FloatArray, FloatArray]:
@@ -143,8 +158,8 @@ def draw_endpoints(
     uniform distance in ``[random_min_distance, random_max_distance]`` in a uniform
     direction, reflected back into the shrunk box (and clipped as a last resort).
     """
-    u = rng.random(5)
-    index = min(int(u[0] * bank.size), bank.size - 1)
+    u = rng.random(ENDPOINT_DRAWS)
+    index = field_index(u, bank)
     x0, x1, y0, y1 = bank.bounds
     m = RANDOM_ENDPOINT_MARGIN
     lo, hi = np.array([x0 + m, y0 + m]), np.array([x1 - m, y1 - m])
