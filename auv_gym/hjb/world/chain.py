@@ -215,7 +215,8 @@ def _evaluate_current(
 
 
 def kernel_args(config: HJBConfig, grid: LegGrid, h: float) -> tuple[Any, ...]:
-    """Positional arguments after ``value`` shared by the kernels of :mod:`world_kernels`."""
+    """Positional arguments after ``value`` shared by the kernels of
+    :mod:`auv_gym.hjb.world.kernels`."""
     n_theta = grid.thetas.size
     h_t = 2.0 * math.pi / n_theta
     return (
@@ -234,7 +235,8 @@ def kernel_args(config: HJBConfig, grid: LegGrid, h: float) -> tuple[Any, ...]:
 
 def leg_error_bound(value: np.ndarray, args: tuple[Any, ...], residual: float) -> float:
     """A proven bound on ``max |V - V*|`` over the free nodes of a leg's table, from its
-    Bellman residual ``max |min_u T_u V - V|`` (:func:`world_kernels.residual_and_control`).
+    Bellman residual ``max |min_u T_u V - V|``
+    (:func:`auv_gym.hjb.world.kernels.residual_and_control`).
 
     A step costs ``(1 + eps u^2) / D(u) >= 1 / max (Q0 + a)`` (the time step of the chain,
     running cost at least 1); :func:`auv_gym.hjb.bounds.residual_excess` and
