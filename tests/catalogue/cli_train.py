@@ -1,24 +1,24 @@
-"""Catalogue, CLI: ``train``, ``figures`` and the top level, and the shared fixtures
-(missions folders, a valid report of ``auv-gym evaluate``, a checkpoint)."""
+"""Catalogue, CLI: ``train``, ``figures`` and the top level, and the shared fixture files
+(missions folders, a checkpoint)."""
 
 from __future__ import annotations
 
 import io
 import json
 import shutil
-import subprocess
-import sys
 import zipfile
 from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
-from check_inputs_cli import BASE, Setup, _dirs, _file, cli
-from check_inputs_core import ACCEPT, EITHER, REFUSE, Case
+
+from catalogue.cli_cases import Setup, _dirs, _file, cli
+from catalogue.core import ACCEPT, EITHER, REFUSE, Case
 
 
-def make_fixtures(root: Path, pkg: Path, env: Mapping[str, str]) -> Path:
-    """Shared fixture files under ``root`` (a report is written by the CLI itself)."""
+def write_fixture_files(root: Path, pkg: Path) -> None:
+    """Shared fixture files under ``root``: missions folders and a checkpoint (the report
+    beside them is written by the CLI itself, :func:`catalogue.runner.make_fixtures`)."""
     shipped = sorted(p for p in (pkg / "missions").glob("*.json") if p.name != "manifest.json")
     bad, only, far = root / "bad_missions", root / "manifest_only", root / "far_missions"
     for d in (bad, only, far):
@@ -34,10 +34,6 @@ def make_fixtures(root: Path, pkg: Path, env: Mapping[str, str]) -> Path:
     ck.mkdir()
     shutil.copy(pkg / "models" / "ppo_paper.zip", ck / "ppo_64_steps.zip")
     (ck / "ppo_vecnormalize_64_steps.pkl").write_bytes(b"\x80\x04 not a pickle at all")
-    base = (a.replace("{sb}", str(root)) for a in BASE["evaluate"])
-    argv = [sys.executable, "-m", "baselines.cli", "evaluate", *base]
-    subprocess.run(argv, cwd=root, env=dict(env), check=True, capture_output=True, timeout=300)
-    return root / "out"
 
 
 # ----------------------------------------------------------------------------- train

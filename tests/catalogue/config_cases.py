@@ -10,10 +10,10 @@ from decimal import Decimal
 from typing import Any
 
 import numpy as np
-from check_inputs_core import ACCEPT, REFUSE, Case, Wrong
 
 from auv_gym.config import AUVConfig
 from auv_gym.hjb import HJBConfig
+from catalogue.core import ACCEPT, REFUSE, Case, Wrong
 
 # field: (a valid value, values below / above its range)
 AUV_FLOATS: dict[str, tuple[float, list[float]]] = {

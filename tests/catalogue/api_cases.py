@@ -16,9 +16,9 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
-from check_inputs_core import ACCEPT, REFUSE, Case, Wrong
 
 import auv_gym  # noqa: F401  (registers AUVWaypoint-v0)
+from catalogue.core import ACCEPT, REFUSE, Case, Wrong
 
 GP = {"current_model": "gradient", "current_grid_size": 48, "current_bank_size": 2}
 

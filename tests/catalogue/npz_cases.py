@@ -22,8 +22,9 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from check_inputs_core import ACCEPT, EITHER, REFUSE, Case, Wrong
-from check_inputs_files import NOT_FOUND, Fixtures
+
+from catalogue.core import ACCEPT, EITHER, REFUSE, Case, Wrong
+from catalogue.files import NOT_FOUND, Fixtures
 
 HeaderEdit = Callable[[dict[str, Any]], bool]
 

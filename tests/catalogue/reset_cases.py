@@ -7,8 +7,9 @@ import math
 from typing import Any
 
 import numpy as np
-from check_inputs_core import ACCEPT, EITHER, REFUSE, Case, Wrong
-from check_inputs_env import CURRENTS, MISSION, NAN, N, make_single, make_vector, probe_reset
+
+from catalogue.core import ACCEPT, EITHER, REFUSE, Case, Wrong
+from catalogue.env_cases import CURRENTS, MISSION, NAN, N, make_single, make_vector, probe_reset
 
 BIG = 1e15
 

@@ -16,9 +16,8 @@ import subprocess
 import sys
 from pathlib import Path
 
-from check_inputs_core import ACCEPT, Case, Wrong
+from catalogue.core import ACCEPT, REPO, Case, Wrong
 
-REPO = Path(__file__).resolve().parent.parent
 _TABLE = "setting,agent,seed,mission,score\n" + "".join(
     f"b,{a},{s},m{m},{v + 0.1 * s * m}\n"
     for m in range(3)

@@ -17,9 +17,9 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
-from check_inputs_core import ACCEPT, EITHER, REFUSE, Case, Wrong
 
 import auv_gym  # noqa: F401  (registers AUVWaypoint-v0)
+from catalogue.core import ACCEPT, EITHER, REFUSE, Case, Wrong
 
 N = 3  # sub-environments of the vector env
 CURRENTS = {"current_model": "gradient", "current_grid_size": 64, "current_bank_size": 2}

@@ -18,8 +18,8 @@ import time
 from collections.abc import Callable, Mapping
 from pathlib import Path
 
-from check_inputs_cli import cli
-from check_inputs_core import ACCEPT, REFUSE, Case, Wrong
+from catalogue.cli_cases import cli
+from catalogue.core import ACCEPT, REFUSE, REPO, Case, Wrong
 
 _GOOD = {"tasks": [{"key": "t", "fn": "json:dumps", "kwargs": {"obj": [1, 2]}}]}
 
@@ -176,7 +176,6 @@ def sweep_cases() -> list[Case]:
 
 
 # ------------------------------------------------------- hangs, orphans and resumes (in-process)
-_REPO = Path(__file__).resolve().parent.parent
 _TRAIN_HP = {"tiny": {"env_kwargs": {"random_mission_waypoints": 2, "v_r": 0.5, "dt": 0.05,
                                      "max_time": 4.0},
                       "n_envs": 2, "n_timesteps": 4000, "normalize_reward": False,
@@ -193,7 +192,7 @@ def _sweep(folder: Path, tasks: list[dict[str, object]], *flags: str) -> list[st
 
 def _env() -> dict[str, str]:
     env = {k: v for k, v in os.environ.items() if k != "AUV_GYM_DEBUG"}
-    return {**env, "PYTHONPATH": str(_REPO)}
+    return {**env, "PYTHONPATH": str(REPO)}
 
 
 def _alive(pid: int) -> bool:

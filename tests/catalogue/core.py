@@ -29,6 +29,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+#: The repository root (the package folders ``auv_gym`` and ``baselines`` are below it).
+REPO = Path(__file__).resolve().parents[2]
 CLEAR, OK, UNCLEAR, DEFECT = "clear", "accepted-ok", "unclear", "defect"
 CLASSES = (CLEAR, OK, UNCLEAR, DEFECT)
 REFUSE, ACCEPT, EITHER = "refuse", "accept", "either"

@@ -1,23 +1,17 @@
-"""The bad-input catalogue runner (scripts/check_inputs.py): its classification of known
-good and known bad outcomes, the twin check's power to see a changed env, the CLI
-checks (exit status, stderr lines, files written) on real subprocesses, and a small
-subset of the real catalogue."""
+"""The bad-input catalogue's own rules: its classification of known good and known bad
+outcomes, the twin check's power to see a changed env, and the CLI checks (exit status,
+stderr lines, files written) run in this process and in a real subprocess."""
 
 from __future__ import annotations
 
-import csv
-import json
-import sys
 import warnings
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "scripts"))
-
-import check_inputs as runner  # noqa: E402
-from check_inputs_core import (  # noqa: E402
+from catalogue.cases import cli_cases, library_cases, process_cases
+from catalogue.core import (
     ACCEPT,
     CLEAR,
     DEFECT,
@@ -33,7 +27,8 @@ from check_inputs_core import (  # noqa: E402
     tree_diff,
     tree_state,
 )
-from check_inputs_env import make_single, make_vector, twin_check  # noqa: E402
+from catalogue.env_cases import make_single, make_vector, twin_check
+from catalogue.runner import PackageCopy, call_main, run_in_process
 
 
 def _raise(exc: BaseException) -> object:
@@ -144,35 +139,41 @@ def test_twin_check_catches_a_consumed_generator() -> None:
         twin_check(a, b, np.zeros(1))
 
 
-def test_the_catalogue_is_large_and_its_names_unique(tmp_path: Path) -> None:
-    cases = [*runner.in_process_cases(tmp_path), *runner.cli_cases(tmp_path)]
-    assert len(cases) >= 330
+def test_the_catalogue_is_large_and_its_names_unique() -> None:
+    cases = [*library_cases(), *cli_cases(), *process_cases()]
+    assert len(cases) >= 1400
     keys = [(c.area, c.name) for c in cases]
     assert len(set(keys)) == len(keys)
     assert {c.area.split("-")[0] for c in cases} == {"env", "config", "file", "cli", "api"}
 
 
-def test_a_subset_runs_and_writes_its_report(tmp_path: Path, capsys) -> None:
-    out = tmp_path / "report"
-    rc = runner.main(["--out", str(out), "--only", "reset seed", "--only", "--method foo"])
-    summary = json.loads((out / "summary.json").read_text())
-    rows = list(csv.DictReader((out / "results.csv").open()))
-    assert len(rows) == summary["total"] >= 20
-    assert summary["per_class"][DEFECT] == 0 and rc == 0
-    by_name = {(r["area"], r["name"]): r["class"] for r in rows}
-    assert by_name[("cli-solve", "--method foo")] == CLEAR
-    assert by_name[("env-vector", "reset seed list with -1")] == CLEAR
-    assert "command: python scripts/check_inputs.py" in capsys.readouterr().out
+_VALID_PLAN = ("plan", "--count", "1", "--method", "greedy", "--n", "3", "--out", "{sb}/m")
 
 
-def test_a_known_bad_cli_case_is_a_defect(tmp_path: Path) -> None:
-    """A call that succeeds and writes files, where a refusal was expected."""
-    cli = runner.CliRunner(tmp_path)
-    case = Case("cli-plan", "valid run taken for a bad one", REFUSE, ("--count",),
-                argv=("plan", "--count", "1", "--method", "greedy", "--n", "3", "--out", "{sb}/m"))  # fmt: skip
-    res = cli.run(0, case)
-    assert res.cls == DEFECT and "wrote" in res.detail
-    ok = cli.run(
-        1, Case("cli-solve", "bad method", REFUSE, ("--method",), argv=("solve", "--method", "x"))
-    )
-    assert ok.cls == CLEAR
+@pytest.mark.parametrize("subprocess", [False, pytest.param(True, marks=pytest.mark.slow)])
+def test_a_known_bad_cli_case_is_a_defect(tmp_path: Path, subprocess: bool) -> None:
+    """A call that succeeds and writes files, where a refusal was expected, in this
+    process and in a subprocess; a real refusal is clear both ways."""
+    run = PackageCopy(tmp_path).run if subprocess else (lambda c: run_in_process(c, tmp_path))
+    case = Case("cli-plan", "valid run taken for a bad one", REFUSE, ("--count",), argv=_VALID_PLAN)
+    cls, detail = classify_proc(case, run(case))
+    assert cls == DEFECT and "wrote" in detail
+    bad = Case("cli-solve", "bad method", REFUSE, ("--method",), argv=("solve", "--method", "x"))
+    assert classify_proc(bad, run(bad))[0] == CLEAR
+
+
+def test_in_process_calls_report_what_a_process_would(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A crash is a traceback and status 1; a warning is a line on stderr; --help is 0."""
+    import baselines.cli
+
+    def crash(argv: object) -> None:
+        warnings.warn("a stray warning", UserWarning, stacklevel=1)
+        raise KeyError("boom")
+
+    assert call_main(["--help"])[0] == 0
+    monkeypatch.setattr(baselines.cli, "main", crash)
+    rc, err = call_main(["solve"])
+    assert rc == 1 and "Traceback" in err and "KeyError: 'boom'" in err
+    assert "UserWarning: a stray warning" in err
+    case = Case("cli-t", "c", REFUSE, ("--sigma",), argv=("solve",))
+    assert classify_proc(case, Proc(rc, err, [], []))[0] == DEFECT

@@ -13,8 +13,8 @@ import sys
 from collections.abc import Mapping
 from pathlib import Path
 
-from check_inputs_cli import BASE, Setup, _dirs, _file, _with, cli
-from check_inputs_core import ACCEPT, REFUSE, Case
+from catalogue.cli_cases import BASE, Setup, _dirs, _file, _with, cli
+from catalogue.core import ACCEPT, REFUSE, Case
 
 #: A path component longer than any file system allows (255 bytes).
 LONG = "n" * 300

@@ -14,7 +14,7 @@ import shutil
 from collections.abc import Callable, Mapping
 from pathlib import Path
 
-from check_inputs_core import ACCEPT, REFUSE, Case
+from catalogue.core import ACCEPT, REFUSE, Case
 
 BASE: dict[str, list[str]] = {
     "evaluate": ["--full", "--agents", "HJB", "--settings", "a", "--max-sa", "1", "--random", "0",

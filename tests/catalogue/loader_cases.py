@@ -9,8 +9,9 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from check_inputs_core import ACCEPT, EITHER, REFUSE, Case, Wrong
-from check_inputs_files import NOT_FOUND, Damage, Fixtures, _meta, _reseal, _set, generic_damages
+
+from catalogue.core import ACCEPT, EITHER, REFUSE, Case, Wrong
+from catalogue.files import NOT_FOUND, Damage, Fixtures, _meta, _reseal, _set, generic_damages
 
 HJB_CLS = "auv_gym.hjb.relative.solution.HJBSolution"
 LEG_CLS = "auv_gym.hjb.world.solution.LegSolution"
@@ -364,7 +365,7 @@ def _netcdf_files(fx: Fixtures, good: Path) -> list[Case]:
 
 
 def loader_cases(fx: Fixtures) -> list[Case]:
-    from check_inputs_npz import npz_integrity_cases
+    from catalogue.npz_cases import npz_integrity_cases
 
     return [
         *hjb_cases(fx), *field_cases(fx), *leg_cases(fx), *mission_cases(fx), *netcdf_cases(fx),
