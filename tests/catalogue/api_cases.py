@@ -66,7 +66,7 @@ def _planning_cases() -> list[Case]:
 def _resolution(kw: dict[str, Any], want: tuple[Any, ...] | None = None) -> Callable[[], None]:
     def run() -> None:
         from auv_gym.hjb import HJBConfig
-        from auv_gym.hjb.world.chain import check_resolution
+        from catalogue.internals import check_resolution
 
         got = check_resolution(HJBConfig(n_r=20, n_phi=16), **kw)
         if want is not None and (got != want or {type(v) for v in got} - {int, float, type(None)}):
@@ -78,7 +78,7 @@ def _resolution(kw: dict[str, Any], want: tuple[Any, ...] | None = None) -> Call
 def _huge_grid(h: float) -> Callable[[], None]:
     def run() -> None:
         from auv_gym.hjb import HJBConfig
-        from auv_gym.hjb.world.chain import leg_grid
+        from catalogue.internals import leg_grid
 
         tracemalloc.start()
         try:
@@ -93,8 +93,7 @@ def _huge_grid(h: float) -> Callable[[], None]:
 
 
 def _scalar_solve() -> None:
-    from auv_gym.hjb import HJBConfig
-    from auv_gym.hjb.world.solver import solve_leg
+    from auv_gym.hjb import HJBConfig, solve_leg
 
     cfg = HJBConfig(n_r=20, n_phi=16)
     kw: dict[str, Any] = {"margin": 0.35, "handover": 0.1, "coarse_to_fine": False}
@@ -130,14 +129,17 @@ def _hjb_cases() -> list[Case]:
     return out
 
 
+def _vector_env(n: int, **kw: Any) -> Any:
+    """The native vector env, as ``gym.make_vec`` gives it."""
+    return gym.make_vec("AUVWaypoint-v0", num_envs=n, vectorization_mode="vector_entry_point", **kw)
+
+
 # -- the one array coercion rule ----------------------------------------------------------
 def _step_like_float64(vector: bool, action: Any, want: Any) -> Callable[[], None]:
     """The action must be refused, or step exactly like its float64 value."""
 
     def run() -> None:
-        from auv_gym.envs.vector import AUVWaypointVectorEnv
-
-        make = (lambda: AUVWaypointVectorEnv(3)) if vector else (lambda: gym.make("AUVWaypoint-v0").unwrapped)  # fmt: skip
+        make = (lambda: _vector_env(3)) if vector else (lambda: gym.make("AUVWaypoint-v0").unwrapped)  # fmt: skip
         a, b = make(), make()
         a.reset(seed=2)
         b.reset(seed=2)
@@ -153,8 +155,8 @@ def _step_like_float64(vector: bool, action: Any, want: Any) -> Callable[[], Non
 def _predict(agent_kind: str, obs: Any, want: Any) -> Callable[[], None]:
     def run() -> None:
         from auv_gym.hjb import HJBConfig, HJBSolution
-        from baselines.classical import HeadingLawAgent
-        from baselines.hjb_agent import HJBAgent
+        from baselines import HeadingLawAgent
+        from catalogue.internals import HJBAgent
 
         if agent_kind == "hjb":
             cfg = HJBConfig(n_r=10, n_phi=8)
@@ -253,9 +255,7 @@ def _render_before_reset(mode: str) -> None:
 
 
 def _wide_missions() -> None:
-    from auv_gym.envs.vector import AUVWaypointVectorEnv
-
-    env = AUVWaypointVectorEnv(2048, noise_chunk=2)
+    env = _vector_env(2048, noise_chunk=2)
     env.reset(seed=0, options={"mission": [[0.0005 * k, 0.0] for k in range(70_000)]})
 
 
@@ -328,7 +328,7 @@ def _misc_cases() -> list[Case]:
 def _simulate(**kw: Any) -> Callable[[], None]:
     def run() -> None:
         from auv_gym.hjb import HJBConfig, solve_hjb
-        from auv_gym.hjb.relative.simulate import simulate_feedback
+        from catalogue.internals import simulate_feedback
 
         args: dict[str, Any] = {"r0": 1.0, "phi0": 0.0, "n_episodes": 2, "dt": 0.1,
                                 "rng": np.random.default_rng(0), **kw}  # fmt: skip
@@ -415,9 +415,9 @@ def _caps_cases() -> list[Case]:
 
 
 def _benchmark_cases() -> list[Case]:
-    from auv_gym.benchmark.stats import mean_halfwidth
-
     def ci(x: Any, c: float) -> Callable[[], Any]:
+        from catalogue.internals import mean_halfwidth
+
         return lambda: mean_halfwidth(x, c)
 
     def score(tier: str, cost: float) -> Callable[[], Any]:

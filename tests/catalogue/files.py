@@ -180,15 +180,14 @@ class Fixtures:
         return p.with_suffix(".json")
 
 
-def _reseal(cls_path: str, edit: Callable[[dict[str, np.ndarray]], None]) -> Damage:
+def _reseal(cls_name: str, edit: Callable[[dict[str, np.ndarray]], None]) -> Damage:
     """Edit the arrays of a solution/leg archive and recompute its checksum (a file the
     writer could have produced from bad tables)."""
 
     def damage(raw: bytes) -> bytes:
-        import importlib
+        import auv_gym.hjb
 
-        mod, cls = cls_path.rsplit(".", 1)
-        klass = getattr(importlib.import_module(mod), cls)
+        klass = getattr(auv_gym.hjb, cls_name)
         with np.load(io.BytesIO(raw), allow_pickle=False) as npz:
             data = {k: npz[k] for k in npz.files}
         edit(data)

@@ -13,8 +13,9 @@ import numpy as np
 from catalogue.core import ACCEPT, EITHER, REFUSE, Case, Wrong
 from catalogue.files import NOT_FOUND, Damage, Fixtures, _meta, _reseal, _set, generic_damages
 
-HJB_CLS = "auv_gym.hjb.relative.solution.HJBSolution"
-LEG_CLS = "auv_gym.hjb.world.solution.LegSolution"
+#: The archive classes, by their names in ``auv_gym.hjb``.
+HJB_CLS = "HJBSolution"
+LEG_CLS = "LegSolution"
 #: Damage that leaves every member intact: refusing it or loading identically are both fine.
 LOADS_IDENTICALLY = ("non-.npy member added",)
 
@@ -152,19 +153,27 @@ def hjb_cases(fx: Fixtures) -> list[Case]:
     return out
 
 
+def cache_file(config: Any, folder: Path) -> Path:
+    """The file ``load_or_solve(config)`` caches in the empty ``folder`` (found by its
+    effect, not by the cache's private naming)."""
+    from auv_gym.hjb import load_or_solve
+
+    load_or_solve(config, cache_dir=folder)
+    (path,) = Path(folder).rglob("*.npz")
+    return path
+
+
 def cache_over(fx: Fixtures, label: str, damage: Damage) -> Case:
     """``load_or_solve`` must re-solve over a damaged cache file and replace it."""
 
     def run() -> None:
-        from auv_gym.hjb import HJBConfig, load_or_solve, solve_hjb
-        from auv_gym.hjb.relative.cache import cache_path
+        from auv_gym.hjb import HJBConfig, default_cache_dir, load_or_solve, solve_hjb
 
         cfg = HJBConfig(n_r=8, n_phi=8, n_controls=5)
         old = os.environ.get("AUV_GYM_CACHE")
         os.environ["AUV_GYM_CACHE"] = str(_folder(fx.path(f"cache {label}", "")))
         try:
-            path = cache_path(cfg)
-            path.parent.mkdir(parents=True, exist_ok=True)
+            path = cache_file(cfg, default_cache_dir())
             path.write_bytes(damage(fx.valid("hjb").read_bytes()))
             sol = load_or_solve(cfg)
             if not np.allclose(sol.value, solve_hjb(cfg).value, atol=1e-8):

@@ -151,7 +151,7 @@ def _tracks_file(path: Path) -> Path:
 
 def tracks_header_cases(fx: Fixtures) -> list[Case]:
     """A report's ``trajectories.npz`` (read by ``auv-gym figures``): the same edits."""
-    from baselines.evaluation.report import _load_tracks
+    from catalogue.internals import load_tracks
 
     raw = _tracks_file(fx.root / "valid_trajectories.npz").read_bytes()
     with zipfile.ZipFile(io.BytesIO(raw)) as zf:
@@ -165,7 +165,7 @@ def tracks_header_cases(fx: Fixtures) -> list[Case]:
             dst = fx.path(f"tracks {member} {label}", ".npz")
             dst.write_bytes(data)
             out.append(Case("file-tracks-header", f"{member}: {label}", REFUSE, (dst.name,),
-                            lambda p=dst: _load_tracks(p)))  # fmt: skip
+                            lambda p=dst: load_tracks(p)))  # fmt: skip
     return out
 
 
@@ -277,9 +277,7 @@ def _leg_request(change: dict[str, Any]) -> dict[str, Any]:
 
 def leg_cache_case(fx: Fixtures, label: str, change: dict[str, Any]) -> Case:
     def run() -> None:
-        from auv_gym.hjb import LegSolution
-        from auv_gym.hjb.world.cache import leg_cache_path, load_or_solve_leg
-        from auv_gym.hjb.world.solver import solve_leg
+        from auv_gym.hjb import LegSolution, leg_cache_path, load_or_solve_leg, solve_leg
 
         folder = fx.path(f"legcache {label}", "")
         base, req = _leg_request({}), _leg_request(change)
@@ -304,12 +302,12 @@ def _hjb_cache_case(
 ) -> Case:
     def run() -> None:
         from auv_gym.hjb import HJBConfig, HJBSolution, load_or_solve, solve_hjb
-        from auv_gym.hjb.relative.cache import cache_path
+        from catalogue.loader_cases import cache_file
 
         cfg = HJBConfig(n_r=8, n_phi=8, n_controls=5)
         folder = fx.path(f"hjbcache {label}", "")
         ref = solve_hjb(cfg)
-        path = ref.save(cache_path(cfg, folder))
+        path = cache_file(cfg, folder)
         with np.load(path, allow_pickle=False) as npz:
             data = {k: npz[k] for k in npz.files if k != "checksum"}
         edit(data)
