@@ -31,8 +31,8 @@ def library_cases() -> list[Case]:
     from catalogue.loader_cases import loader_cases
     from catalogue.reset_cases import reset_cases
 
-    return [*action_cases(), *reset_cases(), *config_cases(),
-            *loader_cases(Fixtures(WORK / "files")), *api_cases()]  # fmt: skip
+    files = Fixtures(Path(tempfile.mkdtemp(prefix="files_", dir=WORK)))  # one per build
+    return [*action_cases(), *reset_cases(), *config_cases(), *loader_cases(files), *api_cases()]
 
 
 FIXTURES = WORK / "fixtures"
