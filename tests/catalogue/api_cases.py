@@ -1,5 +1,5 @@
 """Catalogue, library API: the current's strength at long length scales is covered in
-:mod:`check_inputs_config`; here the planner's land rule, the world-frame HJB arguments
+:mod:`catalogue.config_cases`; here the planner's land rule, the world-frame HJB arguments
 (NumPy scalars, grids too large to build), the one array coercion rule (actions,
 missions, agents' observations), pickling, render before reset, waypoint-buffer memory
 and the ``AUV_GYM_DEBUG`` switch."""

@@ -1,4 +1,4 @@
-"""Catalogue, file loaders: the cases (damage in :mod:`check_inputs_files`)."""
+"""Catalogue, file loaders: the cases (damage in :mod:`catalogue.files`)."""
 
 from __future__ import annotations
 

@@ -1,5 +1,5 @@
 """Catalogue, environments: seeds, reset options and make-time arguments (single and
-vector). Each refused reset is checked against a twin (see :mod:`check_inputs_env`)."""
+vector). Each refused reset is checked against a twin (see :mod:`catalogue.env_cases`)."""
 
 from __future__ import annotations
 
