@@ -4,8 +4,8 @@ Both paths train the same PPO configuration (the ``--setting`` entry of
 ``baselines/hyperparams/ppo.yml`` and the zoo file generated from it) with the same seed in
 this one process, torch on one thread:
 
-- project: :func:`baselines.train.make_train_env` (``VecMonitor(NativeVecEnv)`` with reward
-  normalisation) and :func:`baselines.train.make_model`;
+- project: :func:`baselines.training.make_train_env` (``VecMonitor(NativeVecEnv)`` with reward
+  normalisation) and :func:`baselines.training.make_model`;
 - zoo: ``rl_zoo3.exp_manager.ExperimentManager.setup_experiment()`` with the zoo file, which
   builds ``DummyVecEnv`` over ``n_envs`` single ``AUVWaypoint-v0`` envs (each in SB3's
   ``Monitor``) with the same normalisation, as ``python -m rl_zoo3.train`` does.
@@ -38,7 +38,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 def project_model(setting: str, seed: int, n_envs: int | None) -> Any:
     import dataclasses
 
-    from baselines.train import load_hyperparams, make_model, make_train_env
+    from baselines.training import load_hyperparams, make_model, make_train_env
 
     hp = load_hyperparams(setting)
     if n_envs:

@@ -17,7 +17,6 @@ from baselines.aggregate import (
     ScoreTable,
     _rliable,
     aggregate,
-    aggregate_main,
     interval_estimates,
     pairwise_improvement,
     probability_of_improvement,
@@ -25,6 +24,7 @@ from baselines.aggregate import (
     read_table_csv,
     write_aggregate,
 )
+from baselines.cli import exit_status
 
 # -- a known IQM: the equal-weight mixture of exponentials of scales LAM (one per mission)
 LAM = np.array([0.5, 1.0, 2.0])
@@ -220,7 +220,7 @@ def test_table_csv_errors_name_the_file_and_column(tmp_path):
     two = _write(tmp_path / "two.csv", "setting,agent,seed,mission,score\nb,A,0,m,0.7\n")
     assert math.isnan(read_table_csv(_write(tmp_path / "n.csv",
                       "setting,agent,seed,mission,score\nb,A,0,m,\n")).scores[("b", "A", 0, "m")])  # fmt: skip
-    assert aggregate_main(["--table", str(one), "--table", str(two), "--out",
+    assert exit_status(["aggregate", "--table", str(one), "--table", str(two), "--out",
                            str(tmp_path / "o")]) == 2  # fmt: skip
     t = ScoreTable()
     t.add(("b", "A", 0, "m"), 0.5, "one.csv")
@@ -256,15 +256,15 @@ def test_cli_writes_the_files_and_reports_bad_input_in_one_line(tmp_path, capsys
     path.write_text(_table().to_csv(), encoding="utf-8")
     out = tmp_path / "agg"
     args = ["--table", str(path), "--out", str(out), "--reps", "50", "--profile-reps", "20"]
-    assert aggregate_main(args) == 0
+    assert exit_status(["aggregate", *args]) == 0
     assert (out / "aggregate.md").is_file() and (out / "d_strong_currents_profiles.png").is_file()
     capsys.readouterr()
-    assert aggregate_main(args) == 2  # exists, no --force
+    assert exit_status(["aggregate", *args]) == 2  # exists, no --force
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "--force" in err
-    assert aggregate_main([*args, "--force", "--no-plots"]) == 0
-    assert aggregate_main(["--table", str(path)]) == 2
-    assert aggregate_main([str(tmp_path / "missing")]) == 2
+    assert exit_status(["aggregate", *args, "--force", "--no-plots"]) == 0
+    assert exit_status(["aggregate", "--table", str(path)]) == 2
+    assert exit_status(["aggregate", str(tmp_path / "missing")]) == 2
 
 
 # -- multi-seed: two PPO "seeds" -> per-seed evaluations (a real sweep) -> the table
@@ -329,7 +329,7 @@ def test_multiseed_evaluates_each_seed_on_common_noise_and_aggregates(tmp_path):
     assert {p: p.stat().st_mtime_ns for p in mtimes if p.name != "failures.json"} == {
         p: t for p, t in mtimes.items() if p.name != "failures.json"
     }  # finished: skipped
-    assert aggregate_main([str(out), "--out", str(tmp_path / "agg"), "--reps", "50",
+    assert exit_status(["aggregate", str(out), "--out", str(tmp_path / "agg"), "--reps", "50",
                            "--profile-reps", "20"]) == 0  # fmt: skip
     rows = list(csv.DictReader(open(tmp_path / "agg" / "aggregate.csv", newline="")))
     iqm = {r["agent"]: r for r in rows if r["metric"] == "iqm"}

@@ -13,12 +13,12 @@ import pytest
 from baselines.aggregate import (
     ScoreTable,
     aggregate,
-    aggregate_main,
     merge,
     read_report,
     write_aggregate,
 )
 from baselines.aggregate.report import per_seed_rows
+from baselines.cli import exit_status
 
 MISSIONS = ("m1", "m2", "m3", "m4")
 
@@ -123,7 +123,7 @@ def test_report_mission_costs_are_read_merged_and_reach_per_seed_csv(tmp_path, c
     assert t.costs[("b", "PPO", 1, "m")] == 100.0 and ("b", "PPO", 2, "n") not in t.costs
     assert merge([t]).costs == t.costs
     out = tmp_path / "agg"
-    assert aggregate_main([str(rep), "--out", str(out), "--reps", "50", "--profile-reps", "20",
+    assert exit_status(["aggregate", str(rep), "--out", str(out), "--reps", "50", "--profile-reps", "20",
                            "--no-plots"]) == 0  # fmt: skip
     with open(out / "per_seed.csv", newline="", encoding="utf-8") as fh:
         rows = {(r["agent"], r["seed"]): r for r in csv.DictReader(fh)}

@@ -1,5 +1,8 @@
-"""Import structure of the package: no import cycle inside ``auv_gym`` (module-level and
-function-level imports alike), and ``auv_gym`` never imports ``baselines``.
+"""Import structure of both packages: no import cycle in ``auv_gym`` and ``baselines``
+together (module-level and function-level imports alike), ``auv_gym`` never imports
+``baselines``, each package's layers import only downwards, nothing outside
+``baselines/cli`` imports the CLI, few function-local and cross-module private imports,
+and no shim modules.
 
 Imports are read from the source with :mod:`ast`; none is executed. An import counts
 wherever it appears (module body, function, method, ``try``/``if`` blocks) except under
@@ -19,6 +22,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = "auv_gym"
+PACKAGES = ("auv_gym", "baselines")
 
 
 def _module_names(root: Path, package: str) -> dict[str, Path]:
@@ -62,10 +66,14 @@ def _imports(tree: ast.AST, module: str, is_package: bool, modules: set[str]) ->
         stack.extend(ast.iter_child_nodes(node))
 
 
-def import_graph(root: Path = ROOT, package: str = PACKAGE) -> dict[str, set[str]]:
-    """Module -> the modules of ``package`` it imports, plus the top-level name of every
-    other package it imports (e.g. ``"baselines"``, ``"numpy"``)."""
-    modules = _module_names(root, package)
+def import_graph(
+    root: Path = ROOT, package: str | tuple[str, ...] = PACKAGE
+) -> dict[str, set[str]]:
+    """Module -> the modules of ``package`` (one name or several) it imports, plus the
+    top-level name of every other package it imports (e.g. ``"baselines"``, ``"numpy"``)."""
+    modules: dict[str, Path] = {}
+    for pkg in (package,) if isinstance(package, str) else package:
+        modules.update(_module_names(root, pkg))
     graph: dict[str, set[str]] = {}
     for name, path in modules.items():
         tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
@@ -260,6 +268,205 @@ def test_every_auv_gym_module_sits_in_a_layer_and_imports_only_downwards() -> No
     units = {_unit(m) for m in graph} - {""}
     assert units == {u for layer in LAYERS for u in layer}, "a new unit needs a layer"
     assert layer_violations(graph) == []
+
+
+# -- both packages together ------------------------------------------------------------------
+def _both() -> dict[str, set[str]]:
+    return import_graph(ROOT, PACKAGES)
+
+
+def test_no_import_cycle_across_both_packages() -> None:
+    graph = _both()
+    assert "baselines.cli" in graph and "auv_gym.hjb.solvers" in graph
+    cycles = find_cycles({m: {e for e in edges if e in graph} for m, edges in graph.items()})
+    assert cycles == [], f"import cycles: {cycles}"
+
+
+#: ``baselines``' layers, lowest first: the agents, the evaluation of agents, training,
+#: the experiments built on both (sweeps, aggregates over seeds, zoo files), the CLI.
+BASELINES_LAYERS: tuple[tuple[str, ...], ...] = (
+    ("", "hjb_agent", "classical", "oracle", "sb3_predict", "sb3_vec", "shipped", "informative"),
+    ("evaluation", "suite", "leaderboard"),
+    ("training",),
+    ("sweep", "aggregate", "zoo", "experiments"),
+    ("cli",),
+)
+
+
+def _baselines_unit(module: str) -> str | None:
+    """``baselines.training.run`` -> ``training``; ``baselines`` -> ``""``; else None."""
+    parts = module.split(".")
+    if parts[0] != "baselines":
+        return None
+    return parts[1] if len(parts) > 1 else ""
+
+
+def baselines_layer_violations(graph: dict[str, set[str]]) -> list[tuple[str, str]]:
+    """(importer, imported) pairs of ``baselines`` where a lower layer imports a higher one
+    (units of one layer may import each other; the cycle test keeps that acyclic)."""
+    rank = {unit: i for i, layer in enumerate(BASELINES_LAYERS) for unit in layer}
+    bad = []
+    for module, edges in graph.items():
+        src = _baselines_unit(module)
+        for target in edges:
+            dst = _baselines_unit(target)
+            if src in rank and dst in rank and rank[dst] > rank[src]:
+                bad.append((module, target))
+    return sorted(bad)
+
+
+def test_baselines_layer_check_catches_an_upward_import() -> None:
+    graph = {"baselines.training.args": {"baselines.cli", "baselines.sb3_vec", "auv_gym.io"}}
+    assert baselines_layer_violations(graph) == [("baselines.training.args", "baselines.cli")]
+
+
+def test_every_baselines_module_sits_in_a_layer_and_imports_only_downwards() -> None:
+    graph = _both()
+    units = {u for m in graph if (u := _baselines_unit(m)) is not None}
+    known = {u for layer in BASELINES_LAYERS for u in layer}
+    assert units <= known, f"a new unit needs a layer: {sorted(units - known)}"
+    assert baselines_layer_violations(graph) == []
+
+
+def test_nothing_outside_baselines_cli_imports_it() -> None:
+    offenders = sorted(
+        (m, t)
+        for m, edges in _both().items()
+        if not (m == "baselines.cli" or m.startswith("baselines.cli."))
+        for t in edges
+        if t == "baselines.cli" or t.startswith("baselines.cli.")
+    )
+    assert offenders == [], offenders
+
+
+def _project_import_nodes(tree: ast.AST) -> Iterator[tuple[ast.stmt, bool]]:
+    """Every import of ``auv_gym`` / ``baselines`` (relative ones included) in ``tree``
+    outside ``if TYPE_CHECKING:``, with whether it sits inside a function."""
+    stack: list[tuple[ast.AST, bool]] = [(tree, False)]
+    while stack:
+        node, local = stack.pop()
+        if isinstance(node, ast.If) and _is_type_checking(node.test):
+            stack.extend((n, local) for n in node.orelse)
+            continue
+        if isinstance(node, ast.Import) and any(
+            a.name.split(".")[0] in PACKAGES for a in node.names
+        ):
+            yield node, local
+        elif isinstance(node, ast.ImportFrom) and (
+            node.level or (node.module or "").split(".")[0] in PACKAGES
+        ):
+            yield node, local
+        inner = local or isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.Lambda))
+        stack.extend((child, inner) for child in ast.iter_child_nodes(node))
+
+
+def local_imports(source: str) -> int:
+    """Function-local imports of ``auv_gym`` / ``baselines`` in a module's source."""
+    return sum(local for _, local in _project_import_nodes(ast.parse(source)))
+
+
+def private_imports(source: str, modules: frozenset[str] = frozenset()) -> list[str]:
+    """``module:_name`` of every private name (one leading underscore, not a dunder) that
+    a module's source takes from another project module with ``from ... import``; a
+    private submodule (``from pkg import _impl``, one of ``modules``) is the package's own."""
+    out = []
+    for node, _ in _project_import_nodes(ast.parse(source)):
+        if isinstance(node, ast.ImportFrom):
+            where = f"{'.' * node.level}{node.module or ''}"
+            for alias in node.names:
+                name = alias.name
+                private = name.startswith("_") and not name.startswith("__")
+                if private and f"{where}.{name}" not in modules:
+                    out.append(f"{where}:{name}")
+    return sorted(out)
+
+
+def test_local_and_private_import_counters_on_sources() -> None:
+    src = (
+        "from typing import TYPE_CHECKING\nimport numpy\nfrom auv_gym.io import _x, y\n"
+        "if TYPE_CHECKING:\n    from baselines.cli import _z\n"
+        "def f():\n    import torch\n    from baselines.training import run\n"
+        "    from .sibling import _w\n    return run\n"
+        "class C:\n    def g(self):\n        import auv_gym.dynamics\n"
+    )
+    assert local_imports(src) == 3  # baselines.training, .sibling, auv_gym.dynamics
+    assert private_imports(src) == [".sibling:_w", "auv_gym.io:_x"]
+    assert private_imports(src, frozenset({"auv_gym.io._x"})) == [".sibling:_w"]
+
+
+#: The most function-local project imports ``baselines`` may hold outside its CLI: a lazy
+#: import defers an optional dependency (torch, stable-baselines3, Ray, matplotlib) that
+#: the imported module needs, never an import cycle.
+#: Target 10; today's count while the evaluation modules are being reworked.
+MAX_LOCAL_IMPORTS = 51
+#: The most cross-module imports of private names, over both packages (target 5; today's
+#: count: auv_gym.hjb.world_chain._point, evaluation.score_report, classical's helpers).
+MAX_PRIVATE_IMPORTS = 8
+
+
+def _package_files() -> list[Path]:
+    return sorted(p for pkg in PACKAGES for p in (ROOT / pkg).rglob("*.py"))
+
+
+def test_few_function_local_imports_in_baselines_outside_its_cli() -> None:
+    counts = {
+        str(p.relative_to(ROOT)): n
+        for p in sorted((ROOT / "baselines").rglob("*.py"))
+        if "cli" not in p.relative_to(ROOT / "baselines").parts[:1]
+        and (n := local_imports(p.read_text(encoding="utf-8")))
+    }
+    assert sum(counts.values()) <= MAX_LOCAL_IMPORTS, counts
+
+
+def test_few_cross_module_private_imports() -> None:
+    modules = frozenset(_both())
+    found = {
+        str(p.relative_to(ROOT)): names
+        for p in _package_files()
+        if (names := private_imports(p.read_text(encoding="utf-8"), modules))
+    }
+    assert sum(map(len, found.values())) <= MAX_PRIVATE_IMPORTS, found
+
+
+def is_shim(source: str) -> bool:
+    """A module that only re-exports: docstring, imports and ``__all__``, nothing else."""
+    body = ast.parse(source).body
+    if body and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant):
+        body = body[1:]
+    imports = [n for n in body if isinstance(n, (ast.Import, ast.ImportFrom))]
+    rest = [
+        n
+        for n in body
+        if not isinstance(n, (ast.Import, ast.ImportFrom))
+        and not (
+            isinstance(n, (ast.Assign, ast.AnnAssign))
+            and all(
+                isinstance(t, ast.Name) and t.id == "__all__"
+                for t in (n.targets if isinstance(n, ast.Assign) else [n.target])
+            )
+        )
+    ]
+    project = [
+        n
+        for n in imports
+        if isinstance(n, ast.ImportFrom) and (n.level or (n.module or "").split(".")[0] in PACKAGES)
+    ]
+    return bool(project) and not rest
+
+
+def test_shim_detector() -> None:
+    assert is_shim('"""Old path."""\nfrom baselines.training import *\n__all__ = ["x"]\n')
+    assert not is_shim("from baselines.training import train\n\ndef f():\n    return train\n")
+    assert not is_shim('"""Empty."""\n')
+
+
+def test_no_shim_modules() -> None:
+    shims = [
+        str(p.relative_to(ROOT))
+        for p in _package_files()
+        if p.name != "__init__.py" and is_shim(p.read_text(encoding="utf-8"))
+    ]
+    assert shims == [], shims
 
 
 # -- size rules (a module stays readable) -----------------------------------------------------

@@ -102,7 +102,7 @@ def _tiny_report(out: Path) -> None:
     """A real report of ``auv-gym evaluate``'s writer: one agent, one short mission."""
     import numpy as np
 
-    from baselines.evaluate import FIG6_SETTINGS, Agent, evaluate, write_report
+    from baselines.evaluation import FIG6_SETTINGS, Agent, evaluate, write_report
 
     agents = {"pursuit": Agent.fixed("pursuit", _Pursuit(), "paper")}
     missions = {"hop": np.array([[1.0, 1.0], [1.3, 1.2]])}
@@ -256,7 +256,7 @@ def test_version_prints_the_package_version(tmp_path: Path) -> None:
 
 
 def test_a_damaged_report_is_one_value_error_naming_the_file(files: dict[str, Path]) -> None:
-    from baselines.evaluate import load_evaluation
+    from baselines.evaluation import load_evaluation
 
     culprit = {"tracks": "trajectories.npz", "summary": "summary.json"}
     for name in REPORT_DAMAGE:
@@ -388,7 +388,7 @@ def test_argument_types(kind: Any, good: dict[str, float], bad: list[str]) -> No
 def test_train_parser_defaults_are_the_train_args_defaults() -> None:
     import dataclasses
 
-    from baselines.train import TrainArgs
+    from baselines.training import TrainArgs
 
     args = cli.build_parser().parse_args(["train"])
     names = {f.name for f in dataclasses.fields(TrainArgs)}

@@ -458,7 +458,7 @@ def test_two_concurrent_scores_into_one_out_file_one_is_refused(
 def test_demo_out_is_not_replaced_without_force_nor_by_a_concurrent_demo(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    import baselines.evaluate as bev
+    import baselines.evaluation as bev
 
     monkeypatch.setenv("MPLCONFIGDIR", str(tmp_path / "mpl"))
     out = tmp_path / "figs" / "d.png"

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from auv_gym.config import AUVConfig
-from baselines.evaluate import (
+from baselines.evaluation import (
     FIG6_SETTINGS,
     Agent,
     Setting,

@@ -16,6 +16,7 @@ from pathlib import Path
 
 import pytest
 
+from baselines.cli import exit_status
 from baselines.sweep import (
     FAILURES,
     Task,
@@ -23,7 +24,6 @@ from baselines.sweep import (
     load_result,
     ray_available,
     run_sweep,
-    sweep_main,
     tasks_from_spec,
 )
 from baselines.sweep.spec import load_spec
@@ -105,7 +105,7 @@ def test_a_spec_with_list_kwargs_names_the_file_and_the_task(tmp_path: Path) -> 
     spec.write_text("tasks: [unclosed\n")
     with pytest.raises(ValueError, match="sweep.yml"):
         load_spec(spec)
-    assert sweep_main([str(tmp_path / "out"), "--spec", str(spec)]) == 2
+    assert exit_status(["sweep", str(tmp_path / "out"), "--spec", str(spec)]) == 2
     assert not (tmp_path / "out").exists()
 
 
@@ -183,12 +183,12 @@ def test_a_dead_worker_is_charged_to_its_task_only(tmp_path: Path) -> None:
 
 
 def start_sweep(tasks: list[Task], out: Path, workers: int) -> subprocess.Popen[bytes]:
-    """``python -m baselines.sweep out`` on the process pool in a subprocess, the leader of
+    """``python -m baselines.cli sweep out`` on the process pool in a subprocess, the leader of
     a new session (process group) holding the driver and its workers."""
     spec = out.parent / "spec.json"
     spec.write_text(json.dumps({"tasks": [t.spec() for t in tasks]}))
     return subprocess.Popen(
-        [sys.executable, "-m", "baselines.sweep", str(out), "--spec", str(spec),
+        [sys.executable, "-m", "baselines.cli", "sweep", str(out), "--spec", str(spec),
          "--backend", "process", "--workers", str(workers)],
         cwd=ROOT, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
     )  # fmt: skip
@@ -281,10 +281,10 @@ def test_sigterm_to_the_driver_stops_its_workers_too(tmp_path: Path) -> None:
 def test_cli_bad_input_is_one_line_and_status_2(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    assert sweep_main([str(tmp_path), "--spec", str(tmp_path / "missing.yml")]) == 2
+    assert exit_status(["sweep", str(tmp_path), "--spec", str(tmp_path / "missing.yml")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "spec must be an existing" in err[0]
-    assert sweep_main([str(tmp_path), "--backend", "process", "--address", "auto"]) == 2
+    assert exit_status(["sweep", str(tmp_path), "--backend", "process", "--address", "auto"]) == 2
     assert "address" in capsys.readouterr().err
 
 
@@ -296,7 +296,7 @@ def test_cli_runs_a_spec_and_reports_failures(tmp_path: Path) -> None:
     )
     out = tmp_path / "out"
     argv = [str(out), "--spec", str(spec), "--backend", "process", "--workers", "1", "--quiet"]
-    assert sweep_main([*argv, "--retries", "0"]) == 1
+    assert exit_status(["sweep", *argv, "--retries", "0"]) == 1
     assert load_result(out, "r1") == rollout(1, n_steps=30)
     (failure,) = json.loads((out / FAILURES).read_text())
     assert failure["key"] == "bad" and "sigma" in failure["error"]
@@ -319,7 +319,7 @@ def test_a_training_sweep_trains_one_run_per_task(tmp_path: Path) -> None:
     from stable_baselines3 import PPO
 
     from baselines.sweep import train_tasks
-    from baselines.train import load_hyperparams
+    from baselines.training import load_hyperparams
 
     (task,) = train_tasks([3], ["ppo"], ["paper"], total_timesteps=1, runs_dir=str(tmp_path),
                           eval_freq=0, checkpoint_freq=0, tensorboard=False)  # fmt: skip

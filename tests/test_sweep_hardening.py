@@ -161,7 +161,7 @@ def start_sweep(tmp_path: Path, n: int) -> tuple[subprocess.Popen[bytes], list[P
     spec.write_text(json.dumps({"tasks": [
         {"key": f"t{i}", "fn": CALL, "kwargs": sleeper(f)} for i, f in enumerate(files)]}))  # fmt: skip
     proc = subprocess.Popen(
-        [sys.executable, "-m", "baselines.sweep", str(tmp_path / "out"), "--spec", str(spec),
+        [sys.executable, "-m", "baselines.cli", "sweep", str(tmp_path / "out"), "--spec", str(spec),
          "--backend", "process", "--workers", str(n), "--quiet"],
         cwd=tmp_path, env=env(), start_new_session=True,
         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,

@@ -3,7 +3,7 @@ newest checkpoint, or restarts from a clean folder (the stale one moved aside); 
 completed run is returned as it is, never retrained or deleted; another run's folder is
 left alone.
 
-Each sweep is a subprocess (``python -m baselines.sweep``) training tiny PPO runs (2 envs
+Each sweep is a subprocess (``python -m baselines.cli sweep``) training tiny PPO runs (2 envs
 x 32 steps a rollout, a 16-unit net, 50 rollouts); the rerun has a wall-clock limit, so a
 regression fails instead of hanging.
 """
@@ -47,7 +47,7 @@ def write_spec(tmp_path: Path, checkpoint_freq: int) -> Path:
 
 
 def sweep_argv(tmp_path: Path, spec: Path) -> list[str]:
-    return [sys.executable, "-m", "baselines.sweep", str(tmp_path / "out"), "--spec", str(spec),
+    return [sys.executable, "-m", "baselines.cli", "sweep", str(tmp_path / "out"), "--spec", str(spec),
             "--backend", "process", "--workers", "1", "--retries", "0", "--quiet"]  # fmt: skip
 
 

@@ -15,10 +15,9 @@ from stable_baselines3 import PPO
 
 import auv_gym  # noqa: F401
 from auv_gym.config import AUVConfig
-from baselines.train import (
+from baselines.training import (
     SETTINGS,
     TrainArgs,
-    args_parser,
     load_hyperparams,
     shipped_model_path,
     train,
@@ -91,9 +90,10 @@ def test_training_smoke_writes_the_run_folder_and_resumes(tmp_path: Path) -> Non
 
 
 def test_train_args_parser_round_trips_and_validates() -> None:
-    parser = args_parser(TrainArgs, "test")
-    args = TrainArgs(**vars(parser.parse_args(["--setting", "extended", "--seed", "3",
-                                              "--no-progress-bar"])))  # fmt: skip
+    from baselines.cli import build_parser, train_args
+
+    args = train_args(build_parser().parse_args(["train", "--setting", "extended", "--seed", "3",
+                                                 "--no-progress-bar"]))  # fmt: skip
     assert args.setting == "extended" and args.seed == 3 and args.progress_bar is False
     assert args.name == "ppo-extended-s3"
     with pytest.raises(ValueError, match="seed"):
@@ -140,7 +140,7 @@ def test_shipped_model_loads_with_ppo_load_alone_and_acts_on_raw_observations(se
 
 
 def test_linear_schedule_strings_and_their_errors() -> None:
-    from baselines.train import schedule
+    from baselines.training import schedule
 
     f = schedule("lin_1e-3")
     assert f(1.0) == pytest.approx(1e-3) and f(0.25) == pytest.approx(2.5e-4) and f(0.0) == 0.0
@@ -150,7 +150,7 @@ def test_linear_schedule_strings_and_their_errors() -> None:
 
 
 def test_seeded_eval_callback_repeats_the_same_episodes(tmp_path: Path) -> None:
-    from baselines.train import SeededEvalCallback, make_eval_env, make_train_env
+    from baselines.training import SeededEvalCallback, make_eval_env, make_train_env
 
     kw = TINY["tiny"]["env_kwargs"]
     from stable_baselines3.common.logger import configure
@@ -192,7 +192,7 @@ def _ret_count(path: Path) -> float:
 
 
 def test_resume_continues_evaluations_best_model_statistics_and_wall_time(tmp_path: Path) -> None:
-    from baselines.train import checkpoint_wall_time, vecnormalize_path
+    from baselines.training import checkpoint_wall_time, vecnormalize_path
 
     common = _tiny_common(tmp_path, "r")
     res = train(TrainArgs(**common, total_timesteps=512), command="pytest")
@@ -252,7 +252,7 @@ def test_resume_continues_evaluations_best_model_statistics_and_wall_time(tmp_pa
 
 
 def test_eval_callback_resume_keeps_the_earlier_curve_and_best(tmp_path: Path) -> None:
-    from baselines.train import SeededEvalCallback, make_eval_env
+    from baselines.training import SeededEvalCallback, make_eval_env
 
     eval_dir = tmp_path / "eval"
     eval_dir.mkdir()
@@ -282,7 +282,7 @@ class _Saver:
 
 
 def test_saves_are_atomic_and_clean_up_on_failure(tmp_path: Path) -> None:
-    from baselines.train import save_model_atomic, ship_model
+    from baselines.training import save_model_atomic, ship_model
 
     path = tmp_path / "model.zip"
     path.write_bytes(b"good model")

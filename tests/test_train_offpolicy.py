@@ -15,7 +15,7 @@ from stable_baselines3 import PPO, SAC, TD3
 from stable_baselines3.common.noise import NormalActionNoise
 
 import auv_gym  # noqa: F401
-from baselines.train import (
+from baselines.training import (
     ALGOS,
     EVAL_SEED_OFFSET,
     HYPERPARAMS_PATH,

@@ -54,7 +54,7 @@ def test_hyperparameter_file_errors_name_the_file(tmp_path: Path) -> None:
 
 
 def test_damaged_statistics_and_checkpoints_are_value_errors(tmp_path: Path) -> None:
-    from baselines.train import load_checkpoint, load_vecnormalize, make_train_env
+    from baselines.training import load_checkpoint, load_vecnormalize, make_train_env
 
     env = make_train_env(TINY["tiny"]["env_kwargs"], 2, 0)
     stats = tmp_path / "vecnormalize.pkl"
@@ -80,7 +80,7 @@ def test_train_args_refuse_what_would_ship_a_stale_model() -> None:
 
 
 def test_command_line_is_recorded_without_the_interpreter_path() -> None:
-    from baselines.train import command_line
+    from baselines.training import command_line
 
     here = Path(__file__).resolve().parents[1]
     assert command_line(["/usr/x/bin/auv-gym", "train", "--seed", "1"]) == "auv-gym train --seed 1"
@@ -91,18 +91,10 @@ def test_command_line_is_recorded_without_the_interpreter_path() -> None:
     assert command_line([main_py, "plan"]) == "python -m baselines.cli plan"
 
 
-def test_the_old_import_path_re_exports_the_training_package() -> None:
-    import baselines.train as old
-    import baselines.training as new
-
-    assert set(new.__all__) <= set(dir(old))
-    assert old.train is new.train and old.TrainArgs is new.TrainArgs
-
-
 def test_a_run_name_is_never_reused_silently(tmp_path: Path) -> None:
     """An existing run is refused, --force starts it over (old files gone), --resume of a
     foreign checkpoint into it is refused, and ship_best ships this run's best model."""
-    from baselines.train import check_run_dir
+    from baselines.training import check_run_dir
 
     common = {**_tiny_common(tmp_path, "x"), "eval_freq": 0}
     run = tmp_path / "runs" / "x"

@@ -11,12 +11,11 @@
 - :mod:`~baselines.aggregate.curves` -- learning curves over seeds (evaluation return
   against env steps and wall time), grouped by (algorithm, setting);
   ``scripts/figure_learning.py`` draws them.
-- :mod:`~baselines.aggregate.cli` -- ``auv-gym aggregate``.
 
 rliable is imported on first use, so importing this package needs only the core install.
+``auv-gym aggregate`` (:mod:`baselines.cli.aggregate`) is its command line.
 """
 
-from baselines.aggregate.cli import add_aggregate_arguments, aggregate_main, cmd_aggregate
 from baselines.aggregate.compute import (
     METRICS,
     POI,
@@ -58,11 +57,8 @@ __all__ = [
     "Estimate",
     "ScoreTable",
     "SettingAggregate",
-    "add_aggregate_arguments",
     "aggregate",
-    "aggregate_main",
     "aggregate_setting",
-    "cmd_aggregate",
     "discover_runs",
     "evaluate_seed",
     "evaluate_seeds",

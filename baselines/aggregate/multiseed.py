@@ -1,7 +1,7 @@
 """Multi-seed evaluation: trained models per seed -> per-seed reports -> the score table.
 
 Each seed's model (a training run folder ``<agent>-s<seed>/model.zip``, as
-``auv-gym sweep`` / ``baselines.train`` write them) is evaluated beside the blind HJB and
+``auv-gym sweep`` / ``baselines.training`` write them) is evaluated beside the blind HJB and
 the oracle (:func:`evaluate_seed`, one :class:`~baselines.sweep.Task` per seed, so a
 sweep backend spreads them and a rerun skips the finished ones). Episode seeds depend on
 the evaluation seed and the mission only (common random numbers,

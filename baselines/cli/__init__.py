@@ -41,6 +41,7 @@ from __future__ import annotations
 import argparse
 import sys
 from collections.abc import Sequence
+from typing import Any
 
 from auv_gym.validation import env_flag
 from baselines.cli.aggregate import add_aggregate_arguments, cmd_aggregate
@@ -66,6 +67,7 @@ from baselines.cli.commands import (
     cmd_plan,
     cmd_solve,
     cmd_train,
+    train_args,
 )
 from baselines.cli.evaluate import (
     DEFAULT_AGENTS,
@@ -83,6 +85,7 @@ from baselines.cli.leaderboard import add_leaderboard_parser
 from baselines.cli.score import add_score_parser
 from baselines.cli.suite import DEFAULT_SUITE_DIR, SUITE_WORKERS, add_suite_parser
 from baselines.cli.suite import cmd_evaluate as cmd_evaluate_main
+from baselines.cli.sweep import add_sweep_arguments, cmd_sweep
 
 #: The agents and settings of ``auv-gym demo`` (one episode each, no oracle solves).
 DEMO_AGENTS = "HJB,PPO-paper,PPO-extended"
@@ -196,7 +199,7 @@ def add_train_arguments(p: argparse.ArgumentParser) -> None:
                    help="where --ship writes (default: the shipped baselines/models)")
 
 
-def _add_plan_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+def _add_plan_parser(sub: Any) -> None:
     """``auv-gym plan``'s arguments."""
     p = sub.add_parser("plan", help="plan SA missions on the default field")
     p.add_argument("--count", type=positive_int, default=3,
@@ -218,10 +221,8 @@ def _add_plan_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The ``auv-gym`` parser with its eight subcommands (it imports no library module but
-    the sweep's argument definitions)."""
-    from baselines.sweep.cli import add_sweep_arguments
-
+    """The ``auv-gym`` parser with its subcommands (it imports no library module but the
+    sweep's backends)."""
     parser = ArgumentParser(
         prog="auv-gym", description="AUVWaypoint-v0 benchmark: PPO vs the paper's HJB feedback"
     )
@@ -289,16 +290,6 @@ def package_version() -> str:
         return __version__
 
 
-def cmd_sweep(args: argparse.Namespace) -> int:
-    """:func:`baselines.sweep.cmd_sweep`; a ``TypeError`` of its task specs is a user error."""
-    from baselines.sweep import cmd_sweep as run
-
-    try:
-        return run(args)
-    except TypeError as exc:
-        raise UsageError(str(exc)) from exc
-
-
 def main(argv: Sequence[str] | None = None) -> None:
     """Run one subcommand; a user error (:data:`USER_ERRORS`) exits 2 with one line; a
     subcommand that returns a nonzero status (``sweep`` with failed tasks) exits with it."""
@@ -314,6 +305,15 @@ def main(argv: Sequence[str] | None = None) -> None:
         parser.exit(2, f"auv-gym {args.command}: error: {one_line(exc)}\n")
     if isinstance(status, int) and status:
         sys.exit(status)
+
+
+def exit_status(argv: Sequence[str]) -> int:
+    """The status ``auv-gym ARGV`` exits with (0, 2 for a user error, a subcommand's own)."""
+    try:
+        main(argv)
+    except SystemExit as exc:
+        return exc.code if isinstance(exc.code, int) else 1
+    return 0
 
 
 __all__ = [
@@ -346,6 +346,7 @@ __all__ = [
     "cmd_solve",
     "cmd_sweep",
     "cmd_train",
+    "exit_status",
     "in_package",
     "main",
     "nonneg_float",
@@ -353,4 +354,5 @@ __all__ = [
     "nonneg_int",
     "positive_float",
     "positive_int",
+    "train_args",
 ]

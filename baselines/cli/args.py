@@ -178,6 +178,13 @@ def claim_new_file(path: str, force: bool, suffix: str, flag: str = "--out") -> 
         yield check_new_file(path, force, suffix, flag)  # again: one may have just written it
 
 
+def set_torch_threads(n: int) -> None:
+    """Small MLP forward passes are fastest on one thread (and the machine is shared)."""
+    import torch
+
+    torch.set_num_threads(max(1, n))
+
+
 def in_package(path: str | os.PathLike[str]) -> bool:
     """Whether ``path`` lies in the installed package folder (shipped data)."""
     return Path(path).resolve().is_relative_to(PACKAGE_DIR)

@@ -8,50 +8,18 @@ import time
 from pathlib import Path
 from typing import Any
 
-from baselines.cli.args import UsageError, check_new_file, check_out_dir, claim_new_file, in_package
-from baselines.cli.evaluate import agent_paths, benchmark_settings, build_agents
-from baselines.cli.evaluate import cmd_evaluate as cmd_evaluate  # its earlier import path
+from baselines.cli.args import (
+    UsageError,
+    check_new_file,
+    check_out_dir,
+    claim_new_file,
+    in_package,
+    set_torch_threads,
+)
+from baselines.cli.evaluate import agent_paths, benchmark_settings, build_agents, missions_from_args
 
 
 # ------------------------------------------------------------------ shared pieces
-def _settings(names: str) -> list[Any]:
-    return benchmark_settings(names)
-
-
-def _agent_paths(names: str, models_dir: str | None) -> dict[str, Path | None]:
-    return agent_paths(names, models_dir)
-
-
-def _agents(paths: dict[str, Path | None]) -> dict[str, Any]:
-    return build_agents(paths, {})
-
-
-def _missions(args: argparse.Namespace) -> dict[str, Any]:
-    from baselines.evaluate import MANIFEST, MISSIONS_DIR, random_missions, shipped_missions
-
-    folder = Path(args.missions_dir) if args.missions_dir is not None else MISSIONS_DIR
-    if not folder.is_dir():
-        raise UsageError(f"--missions-dir {str(folder)!r} is not a folder")
-    if not [p for p in folder.glob("*.json") if p.name != MANIFEST]:
-        raise UsageError(f"--missions-dir {str(folder)!r} holds no mission (*.json) files")
-    missions: dict[str, Any] = {}
-    if args.max_sa != 0:
-        missions = dict(shipped_missions(folder))
-        if args.max_sa is not None:
-            missions = dict(list(missions.items())[: args.max_sa])
-    missions.update(random_missions(args.random, args.mission_seed))
-    if not missions:
-        raise UsageError("no missions: use SA missions (--max-sa > 0) or pass --random N")
-    return missions
-
-
-def _torch_threads(n: int) -> None:
-    """Small MLP forward passes are fastest on one thread (and the machine is shared)."""
-    import torch
-
-    torch.set_num_threads(max(1, n))
-
-
 def _base_config(dt: float | None) -> Any:
     from auv_gym.config import AUVConfig
 
@@ -59,26 +27,13 @@ def _base_config(dt: float | None) -> Any:
 
 
 # ------------------------------------------------------------------ commands
-def _model_records(paths: dict[str, Path | None]) -> dict[str, Any]:
-    import json
-
-    from auv_gym.io import read_text
-
-    out = {}
-    for name, path in paths.items():
-        sidecar = None if path is None else path.with_suffix(".json")
-        if sidecar is not None and sidecar.exists():
-            out[name] = json.loads(read_text(sidecar))
-    return out
-
-
 def _old_manifest(out: Path) -> tuple[dict[str, Any], list[Any]]:
     """The parameters and mission entries of ``out``'s existing manifest (none: empty);
     read before anything is written, so that a damaged manifest stops ``plan`` at once."""
     import json
 
     from auv_gym.io import read_text
-    from baselines.evaluate import MANIFEST
+    from baselines.evaluation import MANIFEST
 
     path = out / MANIFEST
     if not path.exists():
@@ -123,7 +78,7 @@ def _save_mission(
     lock (the manifest read, changed and written there), so that concurrent ``plan``
     calls into one folder neither replace each other's missions nor lose entries."""
     from auv_gym.io import exclusive_lock, write_json_atomic
-    from baselines.evaluate import MANIFEST
+    from baselines.evaluation import MANIFEST
 
     with exclusive_lock(out / MANIFEST):
         if (out / f"{name}.json").exists() and not args.force:  # written since the check
@@ -186,16 +141,25 @@ def cmd_solve(args: argparse.Namespace) -> None:
     )
 
 
+def train_args(args: argparse.Namespace) -> Any:
+    """The :class:`~baselines.training.args.TrainArgs` of ``auv-gym train`` 's arguments."""
+    import dataclasses
+
+    from baselines.training.args import TrainArgs
+
+    names = {f.name for f in dataclasses.fields(TrainArgs)}
+    return TrainArgs(**{k: v for k, v in vars(args).items() if k in names})
+
+
 def cmd_train(args: argparse.Namespace) -> None:
     import dataclasses
 
     check_out_dir(args.runs_dir, "--runs-dir")
     if args.ship and args.models_dir:  # every output folder checked before the run starts
         check_out_dir(args.models_dir, "--models-dir", shipped_ok=True)
-    from baselines.training import TrainArgs, train
+    from baselines.training.run import train
 
-    names = {f.name for f in dataclasses.fields(TrainArgs)}
-    targs = TrainArgs(**{k: v for k, v in vars(args).items() if k in names})
+    targs = train_args(args)
     print(f"run {targs.name}: {dataclasses.asdict(targs)}")
     result = train(targs, command=shlex.join(["auv-gym", *args.argv]))
     print(
@@ -206,7 +170,7 @@ def cmd_train(args: argparse.Namespace) -> None:
 
 def cmd_figures(args: argparse.Namespace) -> None:
     from auv_gym.fields import UncertaintyField
-    from baselines.evaluate import cost_figure, fig6, load_evaluation
+    from baselines.evaluation import cost_figure, fig6, load_evaluation
 
     out = Path(args.report)
     for name in ("summary.json", "episodes.csv", "trajectories.npz"):
@@ -229,18 +193,18 @@ def cmd_figures(args: argparse.Namespace) -> None:
 
 def cmd_demo(args: argparse.Namespace) -> None:
     from auv_gym.fields import UncertaintyField
-    from baselines.evaluate import evaluate, fig6
+    from baselines.evaluation import evaluate, fig6
 
-    settings = _settings(args.settings)
+    settings = benchmark_settings(args.settings)
     base = _base_config(args.dt)
     check_new_file(args.out, args.force, ".png")  # at once; again under the lock below
-    missions = _missions(args)
+    missions = missions_from_args(args)
     name = args.mission or next(iter(missions))
     if name not in missions:
         raise UsageError(f"--mission: unknown mission {name!r}; allowed: {sorted(missions)}")
-    paths = _agent_paths(args.agents, args.models_dir)
-    _torch_threads(args.torch_threads)
-    agents = _agents(paths)
+    paths = agent_paths(args.agents, args.models_dir)
+    set_torch_threads(args.torch_threads)
+    agents = build_agents(paths, {})
     with claim_new_file(args.out, args.force, ".png") as out:  # held through the write
         ev = evaluate(agents, {name: missions[name]}, settings, 1, args.seed, base_config=base)
         fig6(ev, name, out, background=UncertaintyField.default())

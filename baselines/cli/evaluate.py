@@ -33,7 +33,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from baselines.cli.args import PACKAGE_DIR, UsageError, check_out_dir, claim
+from baselines.cli.args import PACKAGE_DIR, UsageError, check_out_dir, claim, set_torch_threads
 
 #: Defaults of ``auv-gym evaluate --full`` (the full evaluation).
 DEFAULT_EPISODES = 16
@@ -86,6 +86,40 @@ def benchmark_settings(names: str, flag: str = "--settings") -> list[Any]:
         if by_name[n] in out:
             raise UsageError(f"{flag}: {by_name[n].name} given twice in {names!r}")
         out.append(by_name[n])
+    return out
+
+
+def missions_from_args(args: argparse.Namespace) -> dict[str, Any]:
+    """The missions of ``--missions-dir`` / ``--max-sa`` / ``--random`` / ``--mission-seed``."""
+    from baselines.evaluation import MANIFEST, MISSIONS_DIR, random_missions, shipped_missions
+
+    folder = Path(args.missions_dir) if args.missions_dir is not None else MISSIONS_DIR
+    if not folder.is_dir():
+        raise UsageError(f"--missions-dir {str(folder)!r} is not a folder")
+    if not [p for p in folder.glob("*.json") if p.name != MANIFEST]:
+        raise UsageError(f"--missions-dir {str(folder)!r} holds no mission (*.json) files")
+    missions: dict[str, Any] = {}
+    if args.max_sa != 0:
+        missions = dict(shipped_missions(folder))
+        if args.max_sa is not None:
+            missions = dict(list(missions.items())[: args.max_sa])
+    missions.update(random_missions(args.random, args.mission_seed))
+    if not missions:
+        raise UsageError("no missions: use SA missions (--max-sa > 0) or pass --random N")
+    return missions
+
+
+def model_records(paths: dict[str, Path | None]) -> dict[str, Any]:
+    """Agent name -> the JSON record beside its model file (where there is one)."""
+    import json
+
+    from auv_gym.io import read_text
+
+    out = {}
+    for name, path in paths.items():
+        sidecar = None if path is None else path.with_suffix(".json")
+        if sidecar is not None and sidecar.exists():
+            out[name] = json.loads(read_text(sidecar))
     return out
 
 
@@ -161,7 +195,7 @@ def check_model_file(item: str, path: Path) -> None:
 def build_agents(paths: dict[str, Path | None], oracle: dict[str, Any]) -> dict[str, Any]:
     """The :class:`~baselines.evaluation.Agent` of each name; ``oracle``: its options."""
     from baselines.aggregate.multiseed import model_agent
-    from baselines.evaluate import Agent
+    from baselines.evaluation import Agent
 
     builtin: dict[str, Any] = {"HJB": Agent.hjb, "heading-law": Agent.heading_law,
                "compensating": Agent.compensating}  # fmt: skip
@@ -263,7 +297,7 @@ def _evaluate(
     settings: list[Any], episodes: int, base: Any, notes: list[str],
     agent_missions: dict[str, list[str]], agent_settings: dict[str, list[str]],
 ) -> Any:  # fmt: skip
-    from baselines.evaluate import evaluate
+    from baselines.evaluation import evaluate
 
     print(
         f"evaluating {list(agents)} on {len(missions)} missions x {len(settings)} settings x "
@@ -280,8 +314,7 @@ def _evaluate(
 def cmd_evaluate(args: argparse.Namespace) -> None:
     from auv_gym.config import AUVConfig
     from auv_gym.fields import UncertaintyField
-    from baselines.cli.commands import _missions, _model_records, _torch_threads
-    from baselines.evaluate import write_report
+    from baselines.evaluation import write_report
 
     t0 = time.perf_counter()
     args = full_defaults(args)
@@ -289,7 +322,7 @@ def cmd_evaluate(args: argparse.Namespace) -> None:
     base = AUVConfig() if args.dt is None else AUVConfig(dt=args.dt)
     out = check_out_dir(args.out)
     existing_report(out, args.force)
-    missions = _missions(args)
+    missions = missions_from_args(args)
     paths = agent_paths(args.agents, args.models_dir)
     episodes = args.episodes or (FULL_EPISODES if args.all_legs else DEFAULT_EPISODES)
     notes: list[str] = []
@@ -303,14 +336,14 @@ def cmd_evaluate(args: argparse.Namespace) -> None:
             missions = {m: missions[m] for m in agent_missions["oracle"]}
             agent_missions = {}
             notes.append("Only the oracle's missions were evaluated (--oracle-missions-only).")
-    _torch_threads(args.torch_threads)
+    set_torch_threads(args.torch_threads)
     agents = build_agents(paths, options)
     with claim(out / "summary.json", f"--out {str(out)!r}"):  # two runs never share a folder
         existing_report(out, args.force)  # again: a run that just ended may have written one
         ev = _evaluate(args, agents, missions, settings, episodes, base, notes,
                        agent_missions, agent_settings)  # fmt: skip
         extra = {"command": shlex.join(["auv-gym", *args.argv]),
-                 "models": _model_records(paths), "notes": notes,
+                 "models": model_records(paths), "notes": notes,
                  "wall_time_s": round(time.perf_counter() - t0, 1)}  # fmt: skip
         # --force: staged, then swapped in; the old report goes once the new one is complete
         write_report(ev, out, figures=not args.no_figures,

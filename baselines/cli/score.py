@@ -36,7 +36,7 @@ from pathlib import Path
 from typing import Any
 
 from auv_gym.config import AUVConfig
-from baselines.cli.args import UsageError, claim_new_file
+from baselines.cli.args import UsageError, claim_new_file, set_torch_threads
 
 #: The policies ``auv-gym score`` knows by name (lower case) -> their display name.
 NAMED_POLICIES = {"hjb": "HJB", "heading-law": "heading-law"}
@@ -239,9 +239,7 @@ def _score(args: argparse.Namespace, out: Path | None, t0: float) -> None:
     tiers = parse_tiers(args.tier)
     policy = load_policy(args.policy, args.obs_mode)
     if policy.source.endswith(".zip"):
-        from baselines.cli.commands import _torch_threads
-
-        _torch_threads(args.torch_threads)
+        set_torch_threads(args.torch_threads)
     if sys.stderr.isatty():  # progress for a person; piped, stderr holds only an error line
         print(f"scoring {policy.source} ({policy.obs_mode} observation) on {', '.join(tiers)}",
               file=sys.stderr, flush=True)  # fmt: skip

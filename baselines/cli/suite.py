@@ -27,7 +27,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from baselines.cli.args import UsageError, check_out_dir
+from baselines.cli.args import UsageError, check_out_dir, set_torch_threads
 
 #: The agents the main job scores (shipped PPO models: every ``ppo_*.zip``).
 SUITE_AGENTS = "HJB,heading-law,PPO-*"
@@ -201,9 +201,7 @@ def cmd_evaluate_suite(args: argparse.Namespace) -> None:
     tiers = parse_tiers(args.settings, "--settings")
     agents = suite_agents(args.agents, args.models_dir)
     if any(p.source.endswith(".zip") for p in agents.values()):
-        from baselines.cli.commands import _torch_threads
-
-        _torch_threads(args.torch_threads)
+        set_torch_threads(args.torch_threads)
     print(f"suite {SUITE_VERSION}: {', '.join(agents)} on {', '.join(tiers)}, against the "
           "shipped references (no oracle solve; --full for the full evaluation)", flush=True)  # fmt: skip
     results = score_pairs(agents, tiers, args)

@@ -2,7 +2,7 @@
 # observation setting. `env_kwargs` are AUVConfig fields passed to gym.make; every other
 # key except n_envs / n_timesteps / normalize_reward is a stable_baselines3.PPO keyword.
 #
-# Why these values (see baselines/train.py and the README):
+# Why these values (see baselines/training/ and the README):
 # - dt = 0.05 while training: a 2-unit leg takes ~14 time units, ~700 control steps at
 #   the env's default dt (0.02) and ~2800 at 0.005, too long a credit-assignment horizon;
 #   the learned feedback is a smooth function of the observation and is evaluated (by the

@@ -11,8 +11,7 @@ threads), so a training sweep scales with the number of runs, not within one.
 
 Backends (:func:`make_backend`): Ray (``pip install 'auv_gym[ray]'``) on a local cluster
 started for the sweep, or an existing one with ``address``; a ``concurrent.futures``
-process pool otherwise. Command line: ``auv-gym sweep`` / ``python -m baselines.sweep``
-(:func:`sweep_main`).
+process pool otherwise. Command line: ``auv-gym sweep`` (:mod:`baselines.cli.sweep`).
 """
 
 from baselines.sweep.backends import (
@@ -22,7 +21,6 @@ from baselines.sweep.backends import (
     make_backend,
     ray_available,
 )
-from baselines.sweep.cli import add_sweep_arguments, cmd_sweep, sweep_main, sweep_tasks
 from baselines.sweep.engine import FAILURES, SweepReport, load_result, result_path, run_sweep
 from baselines.sweep.spec import grid_tasks, load_spec, tasks_from_spec, train_tasks
 from baselines.sweep.tasks import MAX_TASKS, Task, execute, resolve
@@ -35,8 +33,6 @@ __all__ = [
     "RayBackend",
     "SweepReport",
     "Task",
-    "add_sweep_arguments",
-    "cmd_sweep",
     "execute",
     "grid_tasks",
     "load_result",
@@ -46,8 +42,6 @@ __all__ = [
     "resolve",
     "result_path",
     "run_sweep",
-    "sweep_main",
-    "sweep_tasks",
     "tasks_from_spec",
     "train_tasks",
 ]

@@ -9,7 +9,7 @@ Built-in task functions (the sweep's own; others plug in theirs by name):
 
 - :func:`rollout`: a short seeded episode sequence of ``AUVWaypoint-v0`` under a
   proportional steering law, a cheap deterministic task;
-- :func:`train_run`: one training run of :func:`baselines.train.train` (PPO, SAC or TD3);
+- :func:`train_run`: one training run of :func:`baselines.training.train` (PPO, SAC or TD3);
 - :func:`flaky`: fails its first attempts, then succeeds (retries and fault handling).
 """
 
@@ -146,7 +146,7 @@ def rollout(
 
 
 def _train_args(named: Mapping[str, Any], options: Mapping[str, Any]) -> Any:
-    """The :class:`baselines.train.TrainArgs` of a :func:`train_run` task (checked):
+    """The :class:`baselines.training.TrainArgs` of a :func:`train_run` task (checked):
     ``named`` holds its named parameters, ``options`` the further ``TrainArgs`` fields."""
     import dataclasses
 
@@ -165,7 +165,7 @@ def _train_args(named: Mapping[str, Any], options: Mapping[str, Any]) -> Any:
 
 def check_train_run(kwargs: Mapping[str, Any], local: bool = True) -> None:
     """Check a :func:`train_run` task's keywords in the driver, before it is submitted:
-    the :class:`~baselines.train.TrainArgs` fields and ranges, the hyperparameter entry
+    the :class:`~baselines.training.TrainArgs` fields and ranges, the hyperparameter entry
     (the setting exists for the algorithm) and, when the tasks run on this machine
     (``local``), the runs folder."""
     import inspect
@@ -217,9 +217,9 @@ def train_run(
     run_name: str = "",
     **options: Any,
 ) -> dict[str, Any]:
-    """One run of :func:`baselines.train.train` (one process, ``torch_threads`` threads).
+    """One run of :func:`baselines.training.train` (one process, ``torch_threads`` threads).
 
-    ``options`` are further :class:`baselines.train.TrainArgs` fields. The run is written
+    ``options`` are further :class:`baselines.training.TrainArgs` fields. The run is written
     under ``<runs_dir>/<run_name or algo-setting-s<seed>>/`` on the worker's machine; the
     task's result is the run's record (steps, wall time, evaluation summary, paths).
     A rerun after an interrupted attempt resumes the run from its newest checkpoint,
@@ -228,9 +228,9 @@ def train_run(
     """
     import dataclasses
 
-    from baselines.train import train
     from baselines.training.artifacts import ship_run
     from baselines.training.resume import rerun_args
+    from baselines.training.run import train
 
     named = {"setting": setting, "seed": seed, "algo": algo, "total_timesteps": total_timesteps,
              "runs_dir": runs_dir, "run_name": run_name}  # fmt: skip

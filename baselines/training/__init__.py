@@ -8,7 +8,7 @@
 - :mod:`~baselines.training.args` -- :class:`TrainArgs`, :class:`TrainResult`;
 - :mod:`~baselines.training.run` -- :func:`train`, one run top to bottom.
 
-``scripts/train.py`` and ``auv-gym train`` call :func:`train`.
+``auv-gym train`` and the sweeps' training tasks call :func:`train`.
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ try:  # one clear message for every training module
 except ImportError as _exc:
     raise missing_extra(_exc.name or "stable_baselines3", "learn", "training", _exc) from _exc
 
-from baselines.training.args import TrainArgs, TrainResult, args_parser
+from baselines.training.args import TrainArgs, TrainResult
 from baselines.training.artifacts import (
     MODELS_DIR,
     WallClock,
@@ -89,7 +89,6 @@ __all__ = [
     "TrainArgs",
     "TrainResult",
     "WallClock",
-    "args_parser",
     "check_best_is_this_runs",
     "check_run_dir",
     "check_ship_setting",

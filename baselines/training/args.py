@@ -1,7 +1,6 @@
 """The arguments of one training run, and what it returns.
 
-The command-line parser for them is ``auv-gym train`` 's (:func:`baselines.cli` builds
-every parser by hand, with the same defaults as :class:`TrainArgs`).
+``auv-gym train`` (:mod:`baselines.cli`) parses its command line into a :class:`TrainArgs`.
 """
 
 from __future__ import annotations
@@ -95,16 +94,3 @@ class TrainResult:
     total_timesteps: int
     wall_time: float
     record: dict[str, Any]
-
-
-def args_parser(
-    cls: type | None = None, description: str = "train PPO, SAC or TD3 on AUVWaypoint-v0"
-) -> Any:
-    """The training argument parser: the same as ``auv-gym train`` 's."""
-    from baselines.cli import ArgumentParser, add_train_arguments
-
-    if cls is not None and cls is not TrainArgs:
-        raise TypeError(f"args_parser builds the parser of TrainArgs; got {cls!r}")
-    parser = ArgumentParser(description=description)
-    add_train_arguments(parser)
-    return parser

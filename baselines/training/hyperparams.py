@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 import yaml
 from stable_baselines3 import PPO, SAC, TD3
+from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.noise import NormalActionNoise
 from stable_baselines3.common.utils import LinearSchedule
 
@@ -36,7 +37,7 @@ HYPERPARAMS_PATH = HYPERPARAMS_DIR / "ppo.yml"
 SETTINGS: tuple[str, ...] = ("paper", "extended", "patch", "patch_strong")
 #: The algorithms the trainer trains, and their stable-baselines3 classes.
 ALGOS: tuple[str, ...] = ("ppo", "sac", "td3")
-ALGO_CLASSES: dict[str, type] = {"ppo": PPO, "sac": SAC, "td3": TD3}
+ALGO_CLASSES: dict[str, type[BaseAlgorithm]] = {"ppo": PPO, "sac": SAC, "td3": TD3}
 #: YAML keys that are not keywords of the algorithm's class.
 _NON_PPO_KEYS = ("env_kwargs", "n_envs", "n_timesteps", "normalize_reward", "env_id", "shaping")
 #: The environments an entry may name with ``env_id`` (default ``AUVWaypoint-v0``).
@@ -101,7 +102,7 @@ def _read_entry(setting: str, path: Path) -> dict[str, Any]:
 
 
 def _algo_keywords(algo: str) -> set[str]:
-    params = inspect.signature(ALGO_CLASSES[algo].__init__).parameters
+    params = inspect.signature(ALGO_CLASSES[algo]).parameters
     return set(params) - set(_RESERVED)
 
 

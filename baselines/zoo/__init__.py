@@ -18,7 +18,7 @@ setting of the project's files (``ppo.yml``, ``sac.yml``, ``td3.yml``) gets its 
 ``--eval-env-kwargs`` matters: the zoo passes a file's ``env_kwargs`` to the training envs
 only, and builds its evaluation env (``EvalCallback``, Optuna trials) with none, i.e. the
 default config, whose observation differs from the extended setting's. The keywords given
-are the training ones less the control step ``dt`` (:func:`baselines.train.eval_env_kwargs`):
+are the training ones less the control step ``dt`` (:func:`baselines.training.eval_env_kwargs`):
 the project evaluates at the env's default ``dt``, as this trainer's ``EvalCallback`` does.
 
 Optuna tuning (``-optimize``): each trial trains with PPO keywords drawn by the zoo's PPO
@@ -120,7 +120,7 @@ def eval_kwargs(
     setting: str, path: str | os.PathLike[str] | None = None, algo: str = "ppo"
 ) -> dict[str, Any]:
     """The evaluation env's keywords: the training ones without ``dt``."""
-    from baselines.train import eval_env_kwargs
+    from baselines.training.envs import eval_env_kwargs
 
     return eval_env_kwargs(zoo_entry(setting, path, algo)["env_kwargs"])
 

@@ -186,7 +186,7 @@ _TRAIN_HP = {"tiny": {"env_kwargs": {"random_mission_waypoints": 2, "v_r": 0.5, 
 def _sweep(folder: Path, tasks: list[dict[str, object]], *flags: str) -> list[str]:
     spec = folder / "spec.json"
     spec.write_text(json.dumps({"tasks": tasks}))
-    return [sys.executable, "-m", "baselines.sweep", str(folder / "out"), "--spec", str(spec),
+    return [sys.executable, "-m", "baselines.cli", "sweep", str(folder / "out"), "--spec", str(spec),
             "--backend", "process", "--quiet", *flags]  # fmt: skip
 
 

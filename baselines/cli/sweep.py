@@ -9,12 +9,10 @@ from __future__ import annotations
 
 import argparse
 import sys
-from collections.abc import Sequence
+from typing import Any
 
+from baselines.cli.args import UsageError
 from baselines.sweep.backends import BACKENDS
-from baselines.sweep.engine import run_sweep
-from baselines.sweep.spec import load_spec, train_tasks
-from baselines.sweep.tasks import Task
 
 
 def add_sweep_arguments(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
@@ -78,8 +76,10 @@ def add_sweep_arguments(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
     return p  # fmt: skip
 
 
-def sweep_tasks(args: argparse.Namespace) -> list[Task]:
+def sweep_tasks(args: argparse.Namespace) -> list[Any]:
     """The tasks ``args`` describe: the spec file's, or the training grid."""
+    from baselines.sweep.spec import load_spec, train_tasks
+
     if args.spec:
         return load_spec(args.spec, "--spec")
     return train_tasks(
@@ -89,24 +89,17 @@ def sweep_tasks(args: argparse.Namespace) -> list[Task]:
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
-    """Run the sweep ``args`` describe; 0 when every task finished, 1 when some failed."""
-    report = run_sweep(
-        sweep_tasks(args), args.out, backend=args.backend, workers=args.workers,
-        address=args.address, cpus_per_task=args.cpus_per_task, retries=args.retries,
-        task_timeout=args.task_timeout,
-        overwrite=args.overwrite, log=None if args.quiet else sys.stderr,
-    )  # fmt: skip
-    return 0 if report.ok else 1
+    """Run the sweep ``args`` describe; 0 when every task finished, 1 when some failed. A
+    ``TypeError`` of its task specs is a user error."""
+    from baselines.sweep.engine import run_sweep
 
-
-def sweep_main(argv: Sequence[str] | None = None) -> int:
-    """``auv-gym sweep`` / ``python -m baselines.sweep``; bad input: one line, status 2."""
-    parser = add_sweep_arguments(argparse.ArgumentParser(
-        prog="auv-gym sweep", description=__doc__.split("\n\n")[0],
-    ))  # fmt: skip
-    args = parser.parse_args(argv)
     try:
-        return cmd_sweep(args)
-    except (ValueError, TypeError) as exc:
-        print(f"auv-gym sweep: error: {exc}", file=sys.stderr)
-        return 2
+        report = run_sweep(
+            sweep_tasks(args), args.out, backend=args.backend, workers=args.workers,
+            address=args.address, cpus_per_task=args.cpus_per_task, retries=args.retries,
+            task_timeout=args.task_timeout,
+            overwrite=args.overwrite, log=None if args.quiet else sys.stderr,
+        )  # fmt: skip
+    except TypeError as exc:
+        raise UsageError(str(exc)) from exc
+    return 0 if report.ok else 1
