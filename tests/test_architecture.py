@@ -277,7 +277,7 @@ def _both() -> dict[str, set[str]]:
 
 def test_no_import_cycle_across_both_packages() -> None:
     graph = _both()
-    assert "baselines.cli" in graph and "auv_gym.hjb.solvers" in graph
+    assert "baselines.cli" in graph and "auv_gym.dynamics" in graph
     cycles = find_cycles({m: {e for e in edges if e in graph} for m, edges in graph.items()})
     assert cycles == [], f"import cycles: {cycles}"
 
@@ -400,8 +400,8 @@ def test_local_and_private_import_counters_on_sources() -> None:
 #: Target 10; today's count while the evaluation modules are being reworked.
 MAX_LOCAL_IMPORTS = 51
 #: The most cross-module imports of private names, over both packages (target 5; today's
-#: count: auv_gym.hjb.world_chain._point, evaluation.score_report, classical's helpers).
-MAX_PRIVATE_IMPORTS = 8
+#: count: evaluation.report takes score_report's, oracle takes classical's).
+MAX_PRIVATE_IMPORTS = 6
 
 
 def _package_files() -> list[Path]:
