@@ -6,7 +6,7 @@
 
 ``ppo_<setting>`` are the PPO models of training seed 0 (``baselines/models/``, the ones
 the evaluation tables were made with); ``best/<algo>_<setting>`` is each learned agent's
-best training seed (``baselines/models/best/``, chosen by ``scripts/ship_best.py``; its
+best training seed (``baselines/models/best/``, chosen by ``auv-gym ship-best``; its
 JSON record says which seed). :func:`load_shipped` loads one with stable-baselines3
 (``pip install "auv_gym[learn]"``); the table itself needs nothing beyond the core install.
 """

@@ -6,7 +6,8 @@ and no shim modules.
 
 Imports are read from the source with :mod:`ast`; none is executed. An import counts
 wherever it appears (module body, function, method, ``try``/``if`` blocks) except under
-``if TYPE_CHECKING:``, which never runs. ``from package import name`` is an edge to the
+``if TYPE_CHECKING:``, which never runs; a package's ``_LAZY = {name: module}`` table of
+names re-exported on first use counts as importing those modules. ``from package import name`` is an edge to the
 submodule ``package.name`` when that is a module, else to ``package``. Importing a
 submodule does not count as importing its parent package's ``__init__`` (Python runs it,
 but a package re-exporting its submodules is not a cycle of design).
@@ -42,6 +43,16 @@ def _is_type_checking(test: ast.expr) -> bool:
     )
 
 
+def _is_lazy_table(node: ast.AST) -> bool:
+    """``_LAZY = {"name": "module", ...}``: a package's lazily re-exported names, each
+    imported from its module on first use (PEP 562), so an edge to that module."""
+    return (
+        isinstance(node, ast.Assign)
+        and any(isinstance(t, ast.Name) and t.id == "_LAZY" for t in node.targets)
+        and isinstance(node.value, ast.Dict)
+    )
+
+
 def _imports(tree: ast.AST, module: str, is_package: bool, modules: set[str]) -> Iterator[str]:
     """Absolute dotted names imported anywhere in ``tree``: ``import A`` gives ``A``;
     ``from A import B`` gives ``A.B`` if that is one of ``modules``, else ``A``."""
@@ -51,6 +62,9 @@ def _imports(tree: ast.AST, module: str, is_package: bool, modules: set[str]) ->
         if isinstance(node, ast.If) and _is_type_checking(node.test):
             stack.extend(node.orelse)
             continue
+        if _is_lazy_table(node):
+            assert isinstance(node, ast.Assign) and isinstance(node.value, ast.Dict)
+            yield from (v.value for v in node.value.values if isinstance(v, ast.Constant))
         if isinstance(node, ast.Import):
             yield from (alias.name for alias in node.names)
         elif isinstance(node, ast.ImportFrom):
@@ -161,12 +175,15 @@ def test_the_import_graph_sees_function_level_and_relative_imports(tmp_path: Pat
         "from .. import a\nimport baselines.cli\n"
     )
     (pkg / "c.py").write_text("from .sub.b import x\n")
+    (pkg / "lazy").mkdir()
+    (pkg / "lazy" / "__init__.py").write_text('_LAZY = {"f": "pkg.a"}\n')
     graph = import_graph(tmp_path, "pkg")
     assert graph["pkg"] == {"pkg.a"}
     assert graph["pkg.a"] == {"pkg.sub.b"}  # a submodule, not its package
     # Not pkg.c: imported under TYPE_CHECKING only.
     assert graph["pkg.sub.b"] == {"pkg.a", "typing", "baselines"}
     assert graph["pkg.c"] == {"pkg.sub.b"}
+    assert graph["pkg.lazy"] == {"pkg.a"}  # its lazy re-exports
     assert find_cycles(graph) == [["pkg.a", "pkg.sub.b"]]
 
 

@@ -397,6 +397,45 @@ def test_train_parser_defaults_are_the_train_args_defaults() -> None:
     assert TrainArgs(**parsed) == TrainArgs()
 
 
+def test_the_train_options_are_generated_from_the_train_args_fields(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """A field added to TrainArgs is an option at once, typed and ranged by its metadata."""
+    import dataclasses
+
+    from baselines.training import args as targs
+
+    @dataclasses.dataclass(frozen=True)
+    class Wider(targs.TrainArgs):
+        n_widgets: int = targs._arg(3, "widgets per run", min=1)
+        dry_run: bool = targs._arg(False, "plan only", negatable=False)
+
+    monkeypatch.setattr(cli, "TrainArgs", Wider)
+    parser = cli.build_parser()
+    got = parser.parse_args(["train", "--n-widgets", "5", "--dry-run", "--no-tensorboard"])
+    assert (got.n_widgets, got.dry_run, got.tensorboard) == (5, True, False)
+    assert parser.parse_args(["train"]).n_widgets == 3
+    with pytest.raises(SystemExit) as exc:
+        parser.parse_args(["train", "--n-widgets", "0"])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--n-widgets" in err[0] and ">= 1" in err[0]
+    with pytest.raises(SystemExit):
+        parser.parse_args(["train", "--no-dry-run"])  # a plain flag has no negation
+    with pytest.raises(SystemExit):
+        parser.parse_args(["train", "--algo", "a2c"])  # choices from the field
+
+
+def test_train_args_range_checks_come_from_the_field_metadata() -> None:
+    from baselines.training import TrainArgs
+
+    with pytest.raises(ValueError, match="eval_envs"):
+        TrainArgs(eval_envs=4097)
+    with pytest.raises(ValueError, match="n_eval_episodes"):
+        TrainArgs(n_eval_episodes=0)
+    assert TrainArgs(eval_envs=4096, checkpoint_freq=0).eval_envs == 4096
+
+
 def test_demo_draws_one_episode_per_agent(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:

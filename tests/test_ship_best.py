@@ -1,11 +1,10 @@
-"""scripts/ship_best.py: the best seed per agent is chosen by its mean score over the
+"""``auv-gym ship-best`` (:mod:`baselines.aggregate.ship_best`): the best seed per agent is chosen by its mean score over the
 settings (checked by brute force on random tables), shipped with its record, and nothing
 shipped is replaced without --force."""
 
 from __future__ import annotations
 
 import csv
-import importlib.util
 import json
 import subprocess
 import sys
@@ -15,14 +14,7 @@ import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
-SCRIPT = ROOT / "scripts" / "ship_best.py"
-
-
-def _script():
-    spec = importlib.util.spec_from_file_location("ship_best", SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+SCRIPT = [sys.executable, "-m", "baselines.cli", "ship-best"]
 
 
 def write_per_seed(path: Path, rows: list[tuple[str, str, int, float]]) -> None:
@@ -43,7 +35,8 @@ def make_run(root: Path, name: str) -> None:
 
 
 def test_best_seed_is_the_brute_force_argmax_of_the_mean_over_settings() -> None:
-    mod = _script()
+    from baselines.aggregate import ship_best as mod
+
     rng = np.random.default_rng(0)
     for _ in range(200):
         n_seeds, n_set = int(rng.integers(1, 6)), int(rng.integers(1, 4))
@@ -72,7 +65,7 @@ def test_ships_the_best_run_with_its_record_and_refuses_to_overwrite(tmp_path: P
     make_run(others, "td3-paper-s0")
     make_run(others, "td3-paper-s2")
     out = tmp_path / "best"
-    cmd = [sys.executable, str(SCRIPT), str(per_seed), str(seed0), str(others), "--out", str(out)]
+    cmd = [*SCRIPT, str(per_seed), str(seed0), str(others), "--out", str(out)]
     res = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
     assert res.returncode == 0, res.stderr
     assert (out / "ppo_patch.zip").read_bytes() == b"zip of ppo-patch-s4"
@@ -101,7 +94,7 @@ def test_bad_input_is_one_line_and_status_2(setup: str, fragment: str, tmp_path:
     if setup != "missing_csv":
         write_per_seed(per_seed, [("b", "td3-paper", 2, 0.1)])
     res = subprocess.run(
-        [sys.executable, str(SCRIPT), str(per_seed), str(tmp_path), "--out", str(tmp_path / "o")],
+        [*SCRIPT, str(per_seed), str(tmp_path), "--out", str(tmp_path / "o")],
         capture_output=True, text=True, timeout=120,
     )  # fmt: skip
     assert res.returncode == 2 and res.stderr.count("\n") == 1 and fragment in res.stderr

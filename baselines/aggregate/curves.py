@@ -40,7 +40,7 @@ from typing import Any
 
 import numpy as np
 
-from auv_gym.io import open_regular, read_text
+from auv_gym.io import open_regular, read_text, write_atomic, write_text_atomic
 from auv_gym.validation import require_extra
 
 #: A checkpoint sidecar ``<algo>_<n>_steps.json``.
@@ -361,8 +361,6 @@ def write_curves(
     matplotlib = require_extra("matplotlib", "plot", "learning-curve figures")
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-
-    from auv_gym.io import write_atomic, write_text_atomic
 
     if band not in BANDS:
         raise ValueError(f"band must be one of {list(BANDS)}; got {band!r}")

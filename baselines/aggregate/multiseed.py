@@ -29,7 +29,12 @@ from typing import IO, Any
 from auv_gym.io import open_regular, read_text
 from auv_gym.validation import require_extra
 from baselines.aggregate.table import SEED_SUFFIX, ScoreTable, merge, read_report, split_agent
-from baselines.evaluation.agents import ORACLE_AGENT, REFERENCE_AGENT
+from baselines.evaluation import evaluate, write_report
+from baselines.evaluation.agents import BENCHMARK_SETTINGS, ORACLE_AGENT, REFERENCE_AGENT, Agent
+from baselines.evaluation.missions import random_missions, shipped_missions
+from baselines.sweep.engine import run_sweep
+from baselines.sweep.tasks import Task, resolve
+from baselines.training.args import ALGOS
 
 TASK_FN = "baselines.aggregate.multiseed:evaluate_seed"
 GROUP_TASK_FN = "baselines.aggregate.multiseed:evaluate_seeds"
@@ -39,7 +44,6 @@ DEFAULT_BLIND: dict[str, Any] = {"fn": "hjb"}
 DEFAULT_ORACLE: dict[str, Any] = {"fn": "baselines.oracle:HJBOracleAgent", "kwargs": {}}
 #: Where per-seed reports go inside a multi-seed output folder.
 REPORTS = "reports"
-ALGOS = ("ppo", "sac", "td3")
 
 
 def _algo(model: Path, record: Mapping[str, Any], agent: str) -> str:
@@ -67,7 +71,6 @@ def model_agent(name: str, model: str | os.PathLike[str]) -> Any:
     """An :class:`~baselines.evaluation.Agent` of a saved SB3 PPO / SAC / TD3 model; the
     algorithm and observation from its record ``model.json`` (else the name, the space)."""
     sb3 = require_extra("stable_baselines3", "learn", "a saved SB3 model")
-    from baselines.evaluation.agents import Agent
 
     path = Path(model)
     if not path.is_file():
@@ -89,8 +92,6 @@ def model_agent(name: str, model: str | os.PathLike[str]) -> Any:
 
 def spec_agent(name: str, spec: Mapping[str, Any]) -> Any:
     """The :class:`~baselines.evaluation.Agent` of a spec (module docstring)."""
-    from baselines.evaluation.agents import Agent
-    from baselines.sweep.tasks import resolve
 
     if not isinstance(spec, Mapping) or "fn" not in spec:
         raise ValueError(f"agent {name!r}: a spec needs 'fn' ('module:callable' or 'hjb')")
@@ -107,7 +108,6 @@ def spec_agent(name: str, spec: Mapping[str, Any]) -> Any:
 def _missions(
     missions: Mapping[str, Any] | None, max_sa: int | None, random: int, mission_seed: int
 ) -> dict[str, Any]:
-    from baselines.evaluation.missions import random_missions, shipped_missions
 
     if missions is not None:
         out: dict[str, Any] = {str(k): v for k, v in missions.items()}
@@ -122,7 +122,6 @@ def _missions(
 
 
 def _settings(names: Sequence[str]) -> list[Any]:
-    from baselines.evaluation.agents import BENCHMARK_SETTINGS
 
     by = {s.name: s for s in BENCHMARK_SETTINGS}
     bad = [n for n in names if n not in by]
@@ -170,7 +169,6 @@ def evaluate_seeds(
     ``missions``: name -> ``(n, 2)`` waypoints (default: the shipped missions, the first
     ``max_sa``), plus ``random`` random missions drawn from ``mission_seed``.
     """
-    from baselines.evaluation import evaluate, write_report
 
     bad = [a for a in models if not SEED_SUFFIX.match(a)]
     if bad or not models:
@@ -224,7 +222,6 @@ def seed_tasks(models: Mapping[str, str | os.PathLike[str]], out: str | os.PathL
     """One :func:`evaluate_seed` task per model, keyed by its agent name, or with
     ``group`` one :func:`evaluate_seeds` task per agent (all its seeds in one evaluation),
     keyed by the agent; reports under ``<out>/reports``; ``options`` are their keywords."""
-    from baselines.sweep.tasks import Task
 
     reports = str(Path(out) / REPORTS)
     if not group:
@@ -261,7 +258,6 @@ def run_multiseed(
 ) -> ScoreTable:
     """Evaluate every seed (a resumable sweep in ``out``; ``group``: one evaluation per
     agent holding all its seeds), then :func:`seed_table`."""
-    from baselines.sweep.engine import run_sweep
 
     tasks = seed_tasks(models, out, group=group, **options)
     report = run_sweep(tasks, out, backend=backend,

@@ -8,10 +8,13 @@ auv-gym suite info               # the suite's version, tiers, sizes and checksu
 auv-gym leaderboard              # docs/LEADERBOARD.md from results/leaderboard/*.json
 auv-gym plan --count 3           # SA-planned missions -> runs/missions/
 auv-gym solve --sigma 0.25       # solve (and cache) the HJB feedback
-auv-gym train --setting paper    # train PPO (--algo sac / td3: off-policy; see scripts/train.py)
+auv-gym train --setting paper    # train PPO (--algo sac / td3: off-policy)
 auv-gym figures reports/evaluation   # re-draw Fig. 6 and the cost distributions
 auv-gym demo                     # one episode of each agent on one mission, as a PNG
 auv-gym sweep runs/sweep --seeds 0 1 2   # resumable sweeps on Ray or a process pool
+auv-gym aggregate reports/evaluation     # rliable IQM, profiles, P(improvement) of reports
+auv-gym multiseed RUNS --out DIR         # evaluate every training seed, then aggregate
+auv-gym ship-best per_seed.csv RUNS      # ship each agent's best seed (baselines/models/best)
 
 Errors. A mistake in the command line, or in a file it names, is reported argparse style:
 one line ``auv-gym <command>: error: <message>`` on stderr and exit status 2 (``aggregate``
@@ -39,7 +42,9 @@ of ``plan`` or an existing training run is not overwritten without ``--force``.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
+import typing
 from collections.abc import Sequence
 from typing import Any
 
@@ -81,11 +86,13 @@ from baselines.cli.evaluate import (
     FULL_EPISODES,
     cmd_evaluate,
 )
+from baselines.cli.experiments import add_experiment_parsers
 from baselines.cli.leaderboard import add_leaderboard_parser
 from baselines.cli.score import add_score_parser
 from baselines.cli.suite import DEFAULT_SUITE_DIR, SUITE_WORKERS, add_suite_parser
 from baselines.cli.suite import cmd_evaluate as cmd_evaluate_main
 from baselines.cli.sweep import add_sweep_arguments, cmd_sweep
+from baselines.training.args import TrainArgs
 
 #: The agents and settings of ``auv-gym demo`` (one episode each, no oracle solves).
 DEMO_AGENTS = "HJB,PPO-paper,PPO-extended"
@@ -158,45 +165,23 @@ def _add_evaluate_args(p: argparse.ArgumentParser) -> None:
 
 
 def add_train_arguments(p: argparse.ArgumentParser) -> None:
-    """The arguments of ``auv-gym train`` / ``scripts/train.py`` (the fields of
-    :class:`baselines.training.TrainArgs`, with the same defaults)."""
-    flag = argparse.BooleanOptionalAction
-    p.add_argument("--algo", default="ppo", choices=("ppo", "sac", "td3"),
-                   help="stable-baselines3 algorithm: %(choices)s (default: ppo)")
-    p.add_argument("--setting", default="paper",
-                   help="observation setting: an entry of the YAML file (default: paper)")
-    p.add_argument("--hyperparams", default="",
-                   help="hyperparameter YAML file (default: the shipped <algo>.yml, "
-                   f"e.g. {HYPERPARAMS_FILE.name})")
-    p.add_argument("--seed", type=nonneg_int, default=0,
-                   help="seed of the algorithm and of sub-environment i (seed + i)")
-    p.add_argument("--total-timesteps", type=nonneg_int, default=0,
-                   help="env steps to train; 0 = the YAML's n_timesteps")
-    p.add_argument("--run-name", default="",
-                   help="folder under runs-dir; '' = <algo>-<setting>-s<seed>")
-    p.add_argument("--runs-dir", default="runs", help="root folder of the runs (default: runs)")
-    p.add_argument("--resume", default="", help="checkpoint .zip to continue from")
-    p.add_argument("--force", action="store_true",
-                   help="clear an existing run folder of the same name first")
-    p.add_argument("--checkpoint-freq", type=nonneg_int, default=100_000,
-                   help="env steps between checkpoints (0 = none)")
-    p.add_argument("--eval-freq", type=nonneg_int, default=100_000,
-                   help="env steps between evaluations at the default dt (0 = none)")
-    p.add_argument("--n-eval-episodes", type=positive_int, default=64,
-                   help="episodes per evaluation (= eval-envs: one each, CRN)")
-    p.add_argument("--eval-envs", type=positive_int, default=64,
-                   help="sub-environments of the evaluation env")
-    p.add_argument("--progress-bar", action=flag, default=True, help="SB3's progress bar")
-    p.add_argument("--tensorboard", action=flag, default=True,
-                   help="write TensorBoard logs to <run>/tb")
-    p.add_argument("--torch-threads", type=positive_int, default=1,
-                   help="torch intra-op threads (1 is fastest for small MLPs)")
-    p.add_argument("--ship", action=flag, default=False,
-                   help="copy the model to baselines/models/<algo>_<setting>.zip")
-    p.add_argument("--ship-best", action=flag, default=False,
-                   help="ship this run's best evaluated model instead of the final one")
-    p.add_argument("--models-dir", default="",
-                   help="where --ship writes (default: the shipped baselines/models)")
+    """``auv-gym train`` 's options: one ``--<field>`` per :class:`TrainArgs` field, with its
+    type (an integer's range from the field's ``min``), default, choices and help."""
+    hints = typing.get_type_hints(TrainArgs)
+    for f in dataclasses.fields(TrainArgs):
+        meta, flag = f.metadata, "--" + f.name.replace("_", "-")
+        if hints[f.name] is bool:
+            negatable = meta.get("negatable", True)
+            action = argparse.BooleanOptionalAction if negatable else "store_true"
+            p.add_argument(flag, action=action, default=f.default, help=meta["help"])
+            continue
+        kind = str
+        if hints[f.name] is int:
+            kind = positive_int if meta.get("min", 0) >= 1 else nonneg_int
+        choices = meta.get("choices")
+        p.add_argument(flag, type=kind, default=f.default, choices=choices,
+                       help=meta["help"] + (": %(choices)s" if choices else "")
+                       + " (default: %(default)r)")
 
 
 def _add_plan_parser(sub: Any) -> None:
@@ -251,7 +236,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--n-controls", type=nonneg_int, default=0, help="controls (0: default)")
     p.set_defaults(func=cmd_solve)
 
-    p = sub.add_parser("train", help="train PPO, SAC or TD3 (see scripts/train.py)")
+    p = sub.add_parser("train", help="train PPO, SAC or TD3 on AUVWaypoint-v0")
     add_train_arguments(p)
     p.set_defaults(func=cmd_train)
 
@@ -273,6 +258,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("aggregate", help="rliable IQM, profiles and P(improvement) of reports")
     add_aggregate_arguments(p)
     p.set_defaults(func=cmd_aggregate)
+    add_experiment_parsers(sub)
     return parser
 # fmt: on
 

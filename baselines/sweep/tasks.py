@@ -15,7 +15,9 @@ Built-in task functions (the sweep's own; others plug in theirs by name):
 
 from __future__ import annotations
 
+import dataclasses
 import importlib
+import inspect
 import json
 import re
 import time
@@ -25,7 +27,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import auv_gym  # noqa: F401  (registers AUVWaypoint-v0)
 from auv_gym.validation import check_range
+from baselines.training.args import ALGOS, TrainArgs
 
 #: Keys name result files ``<key>.json``: letters, digits, ``. _ = + -``, no leading dot.
 KEY_PATTERN = re.compile(r"[A-Za-z0-9_=+\-][A-Za-z0-9._=+\-]{0,199}")
@@ -120,8 +124,6 @@ def rollout(
     import gymnasium as gym
     import numpy as np
 
-    import auv_gym  # noqa: F401  (registers AUVWaypoint-v0)
-
     env = gym.make("AUVWaypoint-v0", **dict(env_kwargs or {}))
     obs, _ = env.reset(seed=int(seed))
     total, ep_return, returns, reasons = 0.0, 0.0, [], []
@@ -148,11 +150,6 @@ def rollout(
 def _train_args(named: Mapping[str, Any], options: Mapping[str, Any]) -> Any:
     """The :class:`baselines.training.TrainArgs` of a :func:`train_run` task (checked):
     ``named`` holds its named parameters, ``options`` the further ``TrainArgs`` fields."""
-    import dataclasses
-
-    from baselines.training.args import TrainArgs
-    from baselines.training.hyperparams import ALGOS
-
     algo, setting, seed = named["algo"], named["setting"], named["seed"]
     if algo not in ALGOS:
         raise ValueError(f"algo must be one of {ALGOS}; got {algo!r}")
@@ -168,10 +165,7 @@ def check_train_run(kwargs: Mapping[str, Any], local: bool = True) -> None:
     the :class:`~baselines.training.TrainArgs` fields and ranges, the hyperparameter entry
     (the setting exists for the algorithm) and, when the tasks run on this machine
     (``local``), the runs folder."""
-    import inspect
-
-    from baselines.training.hyperparams import load_hyperparams
-    from baselines.training.run import check_out_folder
+    from baselines.training import check_out_folder, load_hyperparams  # torch, SB3
 
     bound = inspect.signature(train_run).bind(**kwargs)
     bound.apply_defaults()
@@ -188,8 +182,6 @@ def check_tasks(tasks: Iterable[Any], local: bool = True) -> None:
     training runs); other functions are checked by their own call in the worker.
     ``local``: the tasks run on this machine (no Ray cluster address), so the folders
     they write are checked here too."""
-    import inspect
-
     for t in tasks:
         module, _, name = t.fn.partition(":")
         if module != __name__ or name not in _BUILTINS:
@@ -226,11 +218,7 @@ def train_run(
     restarts it in a clean folder, or returns it when it is complete
     (:func:`baselines.training.resume.rerun_args`).
     """
-    import dataclasses
-
-    from baselines.training.artifacts import ship_run
-    from baselines.training.resume import rerun_args
-    from baselines.training.run import train
+    from baselines.training import rerun_args, ship_run, train  # torch, SB3
 
     named = {"setting": setting, "seed": seed, "algo": algo, "total_timesteps": total_timesteps,
              "runs_dir": runs_dir, "run_name": run_name}  # fmt: skip

@@ -1,4 +1,5 @@
-"""The arguments of one training run, and what it returns.
+"""The arguments of one training run, and what it returns (no stable-baselines3 import:
+the command line builds its ``train`` options from :class:`TrainArgs`).
 
 ``auv-gym train`` (:mod:`baselines.cli`) parses its command line into a :class:`TrainArgs`.
 """
@@ -6,64 +7,73 @@
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass
+from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
 from auv_gym.validation import check_choice, check_int
-from baselines.training.hyperparams import ALGOS, hyperparams_path
+
+#: The folder of the versioned hyperparameter files ``<algo>.yml``.
+HYPERPARAMS_DIR = Path(__file__).resolve().parent.parent / "hyperparams"
+#: The algorithms the trainer trains (their stable-baselines3 classes:
+#: :data:`baselines.training.hyperparams.ALGO_CLASSES`).
+ALGOS: tuple[str, ...] = ("ppo", "sac", "td3")
+
+
+def hyperparams_path(algo: str = "ppo") -> Path:
+    """``baselines/hyperparams/<algo>.yml``."""
+    check_choice("algo", algo, ALGOS)
+    return HYPERPARAMS_DIR / f"{algo}.yml"
+
+
+def _arg(default: Any, help: str, **cli: Any) -> Any:
+    """A :class:`TrainArgs` field: its default, and the help (and ``cli`` options: ``min``
+    and ``max`` of an integer, checked here too; ``choices``; ``negatable=False`` for a
+    plain ``--flag``) of the ``auv-gym train`` option generated from it."""
+    return field(default=default, metadata={"help": help, **cli})
 
 
 @dataclass(frozen=True)
 class TrainArgs:
-    """Arguments of one training run (``auv-gym train --help`` describes each):
-
-    - ``algo`` -- ``"ppo"``, ``"sac"`` or ``"td3"`` (stable-baselines3's classes);
-    - ``setting``, ``hyperparams`` -- the YAML file (``''``: the algorithm's shipped
-      ``baselines/hyperparams/<algo>.yml``) and its entry;
-    - ``seed`` -- of the algorithm and of sub-environment ``i`` (``seed + i``); the evaluation env
-      uses ``seed + 1_000_000``;
-    - ``total_timesteps`` -- env steps to train (0: the entry's ``n_timesteps``);
-    - ``run_name``, ``runs_dir`` -- the run folder ``<runs_dir>/<run_name>`` (default name
-      ``<algo>-<setting>-s<seed>``);
-    - ``resume`` -- a checkpoint ``.zip`` to continue from; ``force`` -- delete an existing
-      run folder of the same name first (an existing run is refused otherwise);
-    - ``checkpoint_freq``, ``eval_freq`` -- env steps between checkpoints / evaluations at
-      the default ``dt`` (0: none); ``n_eval_episodes``, ``eval_envs`` -- per evaluation;
-    - ``progress_bar``, ``tensorboard``, ``torch_threads`` -- logging and threads;
-    - ``ship``, ``ship_best``, ``models_dir`` -- copy the final (or this run's best
-      evaluated) model to ``<models_dir>/<algo>_<setting>.zip`` ('' = ``baselines/models``).
+    """Arguments of one training run; ``auv-gym train`` has one option per field (dashes
+    for underscores), generated from the fields' types, defaults and help below. The
+    evaluation env uses ``seed + 1_000_000``; ``run_name``, ``runs_dir`` give the run folder
+    ``<runs_dir>/<run_name>``; an existing run is refused unless ``force`` (or ``resume``).
     """
 
-    setting: str = "paper"
-    hyperparams: str = ""
-    seed: int = 0
-    total_timesteps: int = 0
-    run_name: str = ""
-    runs_dir: str = "runs"
-    resume: str = ""
-    force: bool = False
-    checkpoint_freq: int = 100_000
-    eval_freq: int = 100_000
-    n_eval_episodes: int = 64
-    eval_envs: int = 64
-    progress_bar: bool = True
-    tensorboard: bool = True
-    torch_threads: int = 1
-    ship: bool = False
-    ship_best: bool = False
-    models_dir: str = ""
-    algo: str = "ppo"
+    setting: str = _arg("paper", "observation setting: an entry of the YAML file")
+    hyperparams: str = _arg(
+        "", "hyperparameter YAML file ('': the shipped <algo>.yml, e.g. ppo.yml)"
+    )
+    seed: int = _arg(0, "seed of the algorithm and of sub-environment i (seed + i)", min=0)
+    total_timesteps: int = _arg(0, "env steps to train; 0 = the YAML's n_timesteps", min=0)
+    run_name: str = _arg("", "folder under runs-dir; '' = <algo>-<setting>-s<seed>")
+    runs_dir: str = _arg("runs", "root folder of the runs")
+    resume: str = _arg("", "checkpoint .zip to continue from")
+    force: bool = _arg(
+        False, "clear an existing run folder of the same name first", negatable=False
+    )
+    checkpoint_freq: int = _arg(100_000, "env steps between checkpoints (0 = none)", min=0)
+    eval_freq: int = _arg(
+        100_000, "env steps between evaluations at the default dt (0 = none)", min=0
+    )
+    n_eval_episodes: int = _arg(64, "episodes per evaluation (= eval-envs: one each, CRN)", min=1)
+    eval_envs: int = _arg(64, "sub-environments of the evaluation env", min=1, max=4096)
+    progress_bar: bool = _arg(True, "SB3's progress bar")
+    tensorboard: bool = _arg(True, "write TensorBoard logs to <run>/tb")
+    torch_threads: int = _arg(
+        1, "torch intra-op threads (1 is fastest for small MLPs)", min=1, max=256
+    )
+    ship: bool = _arg(False, "copy the model to <models-dir>/<algo>_<setting>.zip")
+    ship_best: bool = _arg(False, "ship this run's best evaluated model, not the final one")
+    models_dir: str = _arg("", "where --ship writes ('': the shipped baselines/models)")
+    algo: str = _arg("ppo", "stable-baselines3 algorithm", choices=ALGOS)
 
     def __post_init__(self) -> None:
         check_choice("algo", self.algo, ALGOS)
-        check_int("seed", self.seed, 0)
-        check_int("total_timesteps", self.total_timesteps, 0)
-        check_int("checkpoint_freq", self.checkpoint_freq, 0)
-        check_int("eval_freq", self.eval_freq, 0)
-        check_int("n_eval_episodes", self.n_eval_episodes, 1)
-        check_int("eval_envs", self.eval_envs, 1, 4096)
-        check_int("torch_threads", self.torch_threads, 1, 256)
+        for f in fields(self):
+            if "min" in f.metadata:
+                check_int(f.name, getattr(self, f.name), f.metadata["min"], f.metadata.get("max"))
         name = self.name
         if name in (".", "..") or "/" in name or os.sep in name or not name.strip():
             raise ValueError(f"run_name must be a plain folder name (no '/'); got {name!r}")

@@ -28,15 +28,13 @@ from stable_baselines3.common.utils import LinearSchedule
 from auv_gym.config import AUVConfig
 from auv_gym.io import read_text
 from auv_gym.validation import check_choice, check_int
+from baselines.training.args import ALGOS, HYPERPARAMS_DIR, hyperparams_path
 
-#: The folder of the versioned hyperparameter files ``<algo>.yml``.
-HYPERPARAMS_DIR = Path(__file__).resolve().parent.parent / "hyperparams"
 #: PPO's hyperparameter file (one entry per observation setting).
 HYPERPARAMS_PATH = HYPERPARAMS_DIR / "ppo.yml"
 #: Observation settings with an entry in the PPO file and a shipped model.
 SETTINGS: tuple[str, ...] = ("paper", "extended", "patch", "patch_strong")
-#: The algorithms the trainer trains, and their stable-baselines3 classes.
-ALGOS: tuple[str, ...] = ("ppo", "sac", "td3")
+#: The stable-baselines3 class of each algorithm the trainer trains.
 ALGO_CLASSES: dict[str, type[BaseAlgorithm]] = {"ppo": PPO, "sac": SAC, "td3": TD3}
 #: YAML keys that are not keywords of the algorithm's class.
 _NON_PPO_KEYS = ("env_kwargs", "n_envs", "n_timesteps", "normalize_reward", "env_id", "shaping")
@@ -49,12 +47,6 @@ _RESERVED = ("self", "env", "seed", "device", "verbose", "tensorboard_log", "act
              "_init_setup_model")  # fmt: skip
 #: Keywords that may be schedules (``"lin_<x>"``), per algorithm.
 _SCHEDULES = ("learning_rate", "clip_range")
-
-
-def hyperparams_path(algo: str = "ppo") -> Path:
-    """``baselines/hyperparams/<algo>.yml``."""
-    check_choice("algo", algo, ALGOS)
-    return HYPERPARAMS_DIR / f"{algo}.yml"
 
 
 @dataclass(frozen=True)

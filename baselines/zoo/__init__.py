@@ -41,7 +41,9 @@ import os
 from pathlib import Path
 from typing import Any
 
-from auv_gym.validation import missing_extra
+from auv_gym.io import read_text, write_text_atomic
+from auv_gym.validation import check_choice, missing_extra
+from baselines.training.args import ALGOS, hyperparams_path
 
 try:
     import yaml
@@ -52,11 +54,6 @@ except ImportError as _exc:
 ENV_ID = "AUVWaypoint-v0"
 #: Folder of the zoo files (beside the project's ``ppo.yml``).
 ZOO_DIR = Path(__file__).resolve().parent.parent / "hyperparams"
-#: The algorithms with a project hyperparameter file, hence zoo files: the trainer's
-#: ``baselines.training.ALGOS`` (a test keeps them equal), spelled out here so that this
-#: module imports without stable-baselines3.
-ALGOS = ("ppo", "sac", "td3")
-
 _HEADER = """\
 # rl-baselines3-zoo hyperparameters for {env_id}, algo {algo}, setting {setting!r}. GENERATED
 # from baselines/hyperparams/{algo}.yml by `python -m baselines.zoo --write`: edit {algo}.yml,
@@ -67,18 +64,12 @@ _HEADER = """\
 
 
 def _check_algo(algo: str) -> None:
-    from auv_gym.validation import check_choice
-
     check_choice("algo", algo, ALGOS)
 
 
 def settings(path: str | os.PathLike[str] | None = None, algo: str = "ppo") -> list[str]:
     """The settings (entries) of the project's hyperparameter file (``<algo>.yml``)."""
-    from baselines.training.hyperparams import hyperparams_path
-
     _check_algo(algo)
-    from auv_gym.io import read_text
-
     return list(yaml.safe_load(read_text(path or hyperparams_path(algo))))
 
 
@@ -98,7 +89,7 @@ def zoo_entry(
     ``lin_<x>`` schedules keep their zoo spelling; an off-policy entry's action noise keeps
     the zoo's ``noise_type`` / ``noise_std``.
     """
-    from baselines.training.hyperparams import load_hyperparams
+    from baselines.training import load_hyperparams  # stable-baselines3
 
     _check_algo(algo)
     hp = load_hyperparams(setting, path, algo=algo)
@@ -120,7 +111,7 @@ def eval_kwargs(
     setting: str, path: str | os.PathLike[str] | None = None, algo: str = "ppo"
 ) -> dict[str, Any]:
     """The evaluation env's keywords: the training ones without ``dt``."""
-    from baselines.training.envs import eval_env_kwargs
+    from baselines.training import eval_env_kwargs  # stable-baselines3
 
     return eval_env_kwargs(zoo_entry(setting, path, algo)["env_kwargs"])
 
@@ -146,8 +137,6 @@ def _all() -> list[tuple[str, str]]:
 
 def write_files(folder: str | os.PathLike[str] | None = None) -> list[Path]:
     """(Re)write every algorithm's and setting's zoo file atomically; returns their paths."""
-    from auv_gym.io import write_text_atomic
-
     return [
         write_text_atomic(zoo_path(s, folder, algo), render_file(s, algo=algo))
         for algo, s in _all()
@@ -156,8 +145,6 @@ def write_files(folder: str | os.PathLike[str] | None = None) -> list[Path]:
 
 def stale_files(folder: str | os.PathLike[str] | None = None) -> list[Path]:
     """The zoo files that are missing or differ from :func:`render_file`."""
-    from auv_gym.io import read_text
-
     out = []
     for algo, s in _all():
         p = zoo_path(s, folder, algo)

@@ -1,0 +1,82 @@
+"""``auv-gym multiseed`` and ``auv-gym ship-best``: the multi-seed workflow's two steps
+(the work is in :mod:`baselines.aggregate.multiseed` and
+:mod:`baselines.aggregate.ship_best`; building these parsers imports neither).
+
+auv-gym multiseed runs/multiseed --out reports/multiseed --max-sa 3 --episodes 16 --workers 2
+auv-gym ship-best results/multiseed/per_seed.csv runs/seed0 runs/multiseed [--force]
+"""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+from baselines.cli.args import UsageError, nonneg_int, positive_int
+
+
+def cmd_multiseed(args: argparse.Namespace) -> int:
+    """Evaluate every seed's model (a resumable sweep in ``--out``), then aggregate them
+    with rliable and print the Markdown table."""
+    from baselines.aggregate.compute import aggregate
+    from baselines.aggregate.multiseed import DEFAULT_SETTINGS, discover_runs, run_multiseed
+    from baselines.aggregate.report import markdown, write_aggregate
+
+    try:
+        models = discover_runs(args.runs)
+        table = run_multiseed(
+            models, args.out, backend=args.backend, workers=args.workers, address=args.address,
+            settings=args.settings or list(DEFAULT_SETTINGS), episodes=args.episodes,
+            seed=args.seed, max_sa=args.max_sa, random=args.random,
+            mission_seed=args.mission_seed, group=args.group,
+        )  # fmt: skip
+        result = aggregate(table, 0, reps=args.reps)
+        write_aggregate(result, table, args.out, force=args.force)
+    except (TypeError, ImportError, RuntimeError) as exc:
+        raise UsageError(str(exc)) from exc
+    print(markdown(result))
+    return 0
+
+
+def cmd_ship_best(args: argparse.Namespace) -> int:
+    """Ship each trained agent's best seed of ``per_seed.csv``."""
+    from baselines.aggregate.ship_best import BEST_DIR, ship_best
+
+    out = BEST_DIR if args.out is None else args.out
+    for agent, dest in ship_best(args.per_seed, args.runs, out, args.force).items():
+        print(f"{agent}: -> {dest}")
+    return 0
+
+
+# fmt: off
+def add_experiment_parsers(sub: Any) -> None:
+    """The ``multiseed`` and ``ship-best`` sub-commands."""
+    p = sub.add_parser("multiseed", help="evaluate every training seed, then aggregate them")
+    p.add_argument("runs", nargs="+", help="run folders <agent>-s<seed>/ or folders of them")
+    p.add_argument("--out", required=True, help="output folder (sweep results, reports, aggregate)")
+    p.add_argument("--settings", nargs="+", default=None,
+                   help="evaluation settings (default: b_gp_current c_gp_sigma025 "
+                   "d_strong_currents)")
+    p.add_argument("--episodes", type=positive_int, default=16, help="episodes per mission")
+    p.add_argument("--seed", type=nonneg_int, default=0, help="evaluation seed (episode seeds)")
+    p.add_argument("--max-sa", type=nonneg_int, default=None,
+                   help="first N shipped missions (0: none)")
+    p.add_argument("--random", type=nonneg_int, default=0, help="random missions added")
+    p.add_argument("--mission-seed", type=nonneg_int, default=0)
+    p.add_argument("--backend", choices=["auto", "process", "ray"], default="process")
+    p.add_argument("--workers", type=positive_int, default=1)
+    p.add_argument("--address", default=None, help="an existing Ray cluster")
+    p.add_argument("--reps", type=positive_int, default=10_000, help="bootstrap resamples")
+    p.add_argument("--force", action="store_true", help="replace existing aggregate files")
+    p.add_argument("--group", action="store_true",
+                   help="one evaluation per agent holding all its seeds (the blind HJB and "
+                   "the oracle run once per agent instead of once per seed)")
+    p.set_defaults(func=cmd_multiseed)
+
+    p = sub.add_parser("ship-best", help="ship each trained agent's best seed")
+    p.add_argument("per_seed", help="per_seed.csv of auv-gym aggregate")
+    p.add_argument("runs", nargs="+", help="folders holding <agent>-s<seed>/ runs")
+    p.add_argument("--out", default=None,
+                   help="where to ship (default: the shipped baselines/models/best)")
+    p.add_argument("--force", action="store_true", help="replace shipped files")
+    p.set_defaults(func=cmd_ship_best)
+# fmt: on
