@@ -414,11 +414,9 @@ def test_local_and_private_import_counters_on_sources() -> None:
 #: The most function-local project imports ``baselines`` may hold outside its CLI: a lazy
 #: import defers an optional dependency (torch, stable-baselines3, Ray, matplotlib) that
 #: the imported module needs, never an import cycle.
-#: Target 10; today's count while the evaluation modules are being reworked.
-MAX_LOCAL_IMPORTS = 51
-#: The most cross-module imports of private names, over both packages (target 5; today's
-#: count: evaluation.report takes score_report's, oracle takes classical's).
-MAX_PRIVATE_IMPORTS = 6
+MAX_LOCAL_IMPORTS = 10
+#: The most cross-module imports of private names, over both packages.
+MAX_PRIVATE_IMPORTS = 5
 
 
 def _package_files() -> list[Path]:
