@@ -157,7 +157,7 @@ def cmd_train(args: argparse.Namespace) -> None:
     check_out_dir(args.runs_dir, "--runs-dir")
     if args.ship and args.models_dir:  # every output folder checked before the run starts
         check_out_dir(args.models_dir, "--models-dir", shipped_ok=True)
-    from baselines.training.run import train
+    from baselines.training import train  # a missing extra: an error naming it
 
     targs = train_args(args)
     print(f"run {targs.name}: {dataclasses.asdict(targs)}")

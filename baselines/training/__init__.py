@@ -189,9 +189,10 @@ def __getattr__(name: str) -> Any:
     try:
         module = importlib.import_module(_LAZY[name])
     except ImportError as exc:  # one clear message for every training module
-        if exc.name not in ("stable_baselines3", "torch", "yaml"):
+        top = (exc.name or "").split(".")[0]
+        if top not in ("stable_baselines3", "torch", "yaml"):
             raise
-        raise missing_extra(exc.name, "learn", "training", exc) from exc
+        raise missing_extra(top, "learn", "training", exc) from exc
     value = getattr(module, name)
     globals()[name] = value
     return value
