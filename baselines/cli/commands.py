@@ -157,9 +157,9 @@ def cmd_train(args: argparse.Namespace) -> None:
     check_out_dir(args.runs_dir, "--runs-dir")
     if args.ship and args.models_dir:  # every output folder checked before the run starts
         check_out_dir(args.models_dir, "--models-dir", shipped_ok=True)
+    targs = train_args(args)  # checked before torch is imported
     from baselines.training import train  # a missing extra: an error naming it
 
-    targs = train_args(args)
     print(f"run {targs.name}: {dataclasses.asdict(targs)}")
     result = train(targs, command=shlex.join(["auv-gym", *args.argv]))
     print(
