@@ -301,11 +301,13 @@ def test_no_import_cycle_across_both_packages() -> None:
 
 #: ``baselines``' layers, lowest first: the agents, the evaluation of agents, training,
 #: the experiments built on both (sweeps, aggregates over seeds, zoo files), the CLI.
+#: ``informative/`` (the AUVInformative-v0 baselines: planners, agents, their evaluation and
+#: the learned agents' aggregate) imports only auv_gym and aggregate, so it sits there.
 BASELINES_LAYERS: tuple[tuple[str, ...], ...] = (
-    ("", "hjb_agent", "classical", "oracle", "sb3_predict", "sb3_vec", "shipped", "informative"),
+    ("", "hjb_agent", "classical", "oracle", "sb3_predict", "sb3_vec", "shipped"),
     ("evaluation", "suite", "leaderboard"),
     ("training",),
-    ("sweep", "aggregate", "zoo", "experiments"),
+    ("sweep", "aggregate", "zoo", "informative"),
     ("cli",),
 )
 

@@ -74,13 +74,8 @@ def train(args: TrainArgs, command: str | None = None) -> TrainResult:
     command = command or command_line()
 
     # 2. Environments: training at the entry's dt, evaluation at the env's default dt.
-    env = make_train_env(hp.env_kwargs, hp.n_envs, args.seed,
-                         normalize_reward=hp.normalize_reward, gamma=hp.gamma,
-                         env_id=hp.env_id, shaping=hp.shaping)  # fmt: skip
     eval_seed = args.seed + EVAL_SEED_OFFSET
-    eval_env = make_eval_env(hp.env_kwargs, args.eval_envs, eval_seed,
-                             wrap_normalize=hp.normalize_reward, env_id=hp.env_id,
-                             shaped=bool(hp.shaping))  # fmt: skip
+    env, eval_env = _make_envs(args, hp, eval_seed)
     with contextlib.ExitStack() as stack:
         stack.callback(eval_env.close)
         stack.callback(env.close)
@@ -125,6 +120,18 @@ def train(args: TrainArgs, command: str | None = None) -> TrainResult:
         ship_run(run_dir, args.setting, record, best=args.ship_best, models_dir=args.models_dir,
                  algo=args.algo)  # fmt: skip
     return TrainResult(run_dir, model_path, int(model.num_timesteps), wall, record)
+
+
+def _make_envs(args: TrainArgs, hp: Hyperparams, eval_seed: int) -> tuple[Any, Any]:
+    """The training env (the entry's dt, shaping, reward normalisation) and the evaluation
+    env (the env's default dt, unshaped)."""
+    env = make_train_env(hp.env_kwargs, hp.n_envs, args.seed,
+                         normalize_reward=hp.normalize_reward, gamma=hp.gamma,
+                         env_id=hp.env_id, shaping=hp.shaping)  # fmt: skip
+    eval_env = make_eval_env(hp.env_kwargs, args.eval_envs, eval_seed,
+                             wrap_normalize=hp.normalize_reward, env_id=hp.env_id,
+                             shaped=bool(hp.shaping))  # fmt: skip
+    return env, eval_env
 
 
 def _check_inputs(args: TrainArgs, hp: Hyperparams, total: int) -> Path | None:
