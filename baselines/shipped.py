@@ -7,7 +7,9 @@
 ``ppo_<setting>`` are the PPO models of training seed 0 (``baselines/models/``, the ones
 the evaluation tables were made with); ``best/<algo>_<setting>`` is each learned agent's
 best training seed (``baselines/models/best/``, chosen by ``auv-gym ship-best``; its
-JSON record says which seed). :func:`load_shipped` loads one with stable-baselines3
+JSON record says which seed); ``informative/ppo_informative`` acts on ``AUVInformative-v0``'s
+flat observation (``obs_mode`` ``"informative"``; issue 19, ``results/informative/learned``).
+:func:`load_shipped` loads one with stable-baselines3
 (``pip install "auv_gym[learn]"``); the table itself needs nothing beyond the core install.
 """
 
@@ -68,6 +70,7 @@ SHIPPED_MODELS: Mapping[str, ShippedModel] = MappingProxyType(
             ("best/sac_extended", "extended"),
             ("best/td3_paper", "paper"),
             ("best/td3_extended", "extended"),
+            ("informative/ppo_informative", "informative"),
         )
     )
 )

@@ -204,7 +204,9 @@ def figure(data: dict[str, Any], path: Path) -> None:
         ax.set_xlabel("")
     axes[1, 0].set_xlabel("env steps")
     axes[1, 1].set_xlabel("wall minutes (nice 19, shared 2-core machine)")
-    fig.suptitle("AUVInformative-v0 learned agents (blue PPO x 5, red SAC x 3)")
+    n_ppo = sum(k.startswith("ppo") for k in data)
+    fig.suptitle(f"AUVInformative-v0 learned agents (blue PPO x {n_ppo}, "
+                 f"red SAC x {len(data) - n_ppo})")  # fmt: skip
     fig.tight_layout()
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=110)
@@ -243,6 +245,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--force", action="store_true")
     ap.add_argument("--ship", action="store_true")
     ap.add_argument("--baselines", default="results/informative/baselines.json")
+    ap.add_argument("--reuse", type=Path, default=None,
+                    help="an earlier learned.json of the same episodes: keep its references "
+                         "and runs, evaluate only the runs it lacks")  # fmt: skip
     args = ap.parse_args(argv)
     if args.episodes < 2:
         print("eval_informative_learned: --episodes must be >= 2", file=sys.stderr)
@@ -256,6 +261,9 @@ def main(argv: list[str] | None = None) -> int:
     if not run_dirs:
         print(f"eval_informative_learned: no finished runs in {args.runs}", file=sys.stderr)
         return 2
+    import torch
+
+    torch.set_num_threads(1)  # a shared machine: extra threads only spin
     t0 = time.perf_counter()
     cfg = InformativeConfig()
     missions = suite_missions(cfg)
@@ -267,8 +275,17 @@ def main(argv: list[str] | None = None) -> int:
         print(f"eval_informative_learned: --episodes must be <= {baselines['episodes']}, the "
               f"episodes of {args.baselines} (common noise)", file=sys.stderr)  # fmt: skip
         return 2
-    refs = references(missions, cfg, seeds, baselines)
-    runs = evaluate_runs(run_dirs, missions, cfg, seeds, refs)
+    old: dict[str, Any] = {"runs": []}
+    if args.reuse is not None:
+        old = json.loads(args.reuse.read_text(encoding="utf-8"))
+        if old["episodes"] != args.episodes:
+            print(f"eval_informative_learned: {args.reuse} has {old['episodes']} episodes",
+                  file=sys.stderr)  # fmt: skip
+            return 2
+    refs = old["references"] if args.reuse else references(missions, cfg, seeds, baselines)
+    done = {r["run"] for r in old["runs"]}
+    todo = [(p, a) for p, a in run_dirs if p.name not in done]
+    runs = [*old["runs"], *(evaluate_runs(todo, missions, cfg, seeds, refs) if todo else [])]
     names = [m.name for m in missions]
     summary = summarise(runs, names)
     curves_csv, data = curves(run_dirs)

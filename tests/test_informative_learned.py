@@ -112,7 +112,6 @@ def test_policy_agent_clips_and_shapes_the_action() -> None:
         PolicyAgent(3)
 
 
-@pytest.mark.skipif(not SHIPPED.is_file(), reason="no shipped informative model")
 def test_the_shipped_model_reproduces_its_recorded_episodes() -> None:
     # The shipped PPO seed on the default mission, episodes 0..2 (seeded 0..2, as in
     # learned.json): the delivered information and the end reason of each equal the

@@ -28,7 +28,8 @@ def test_each_entry_matches_its_training_record(name: str) -> None:
     model = baselines.SHIPPED_MODELS[name]
     record = json.loads(model.path.with_suffix(".json").read_text(encoding="utf-8"))
     assert model.record == record
-    assert model.obs_mode == record["env_kwargs"]["obs_mode"]
+    informative = record.get("env_id", "").startswith("AUVInformative")
+    assert model.obs_mode == ("informative" if informative else record["env_kwargs"]["obs_mode"])
     assert record.get("algo", "ppo") == model.algo
 
 
