@@ -417,10 +417,8 @@ def test_local_and_private_import_counters_on_sources() -> None:
 #: import defers an optional dependency (torch, stable-baselines3, Ray, matplotlib) that
 #: the imported module needs, never an import cycle.
 MAX_LOCAL_IMPORTS = 10
-#: The most cross-module imports of private names, over both packages. Target 5; today 11,
-#: all in auv_gym/benchmark (scoring and informative_scoring take policies' _PolicyPredictor,
-#: _check_policy, _f, _jsonable, _say; informative_suite takes suite's _read_verified).
-MAX_PRIVATE_IMPORTS = 11
+#: The most cross-module imports of private names, over both packages (0 today).
+MAX_PRIVATE_IMPORTS = 5
 
 
 def _package_files() -> list[Path]:

@@ -31,7 +31,13 @@ from auv_gym.benchmark.informative_suite import (
     load_informative_suite,
     run_mission,
 )
-from auv_gym.benchmark.policies import _check_policy, _f, _jsonable, _PolicyPredictor, _say
+from auv_gym.benchmark.policies import (
+    PolicyPredictor,
+    check_policy,
+    fmt_float,
+    jsonable,
+    progress_printer,
+)
 from auv_gym.benchmark.stats import ratio_ci, stratified_halfwidth
 from auv_gym.validation import check_int
 
@@ -77,12 +83,12 @@ class InformativeResult:
 
     def to_dict(self) -> dict[str, Any]:
         """The fields as JSON-able values (tuples as lists, an infinite bound as ``None``)."""
-        return _jsonable(asdict(self))
+        return jsonable(asdict(self))
 
     def summary_line(self) -> str:
         """``"<tier>: score S [lo, hi], information I (F % of bound), reached R %"``."""
         return (
-            f"{self.tier}: score {self.score:.3f} [{_f(self.ci[0])}, {_f(self.ci[1])}], "
+            f"{self.tier}: score {self.score:.3f} [{fmt_float(self.ci[0])}, {fmt_float(self.ci[1])}], "
             f"information {self.information:.3f} ({100 * self.fraction_of_bound:.1f} % of "
             f"bound), reached {100 * self.reached_rate:.1f} %"
         )
@@ -136,16 +142,16 @@ def evaluate_informative(
     t0 = time.perf_counter()
     tier = check_informative_tier(tier)
     fields = _check_obs_config(obs_config)
-    deterministic = _check_policy(policy, seed)
+    deterministic = check_policy(policy, seed)
     tiers, _ = load_informative_suite()
     t = tiers[tier]
     k = len(t.seeds) if episodes is None else check_int("episodes", episodes, 1, len(t.seeds))
     refs = load_informative_references(tier)
     cfg = t.config.replace(**fields) if fields else t.config
-    say = _say(progress)
+    say = progress_printer(progress)
     got, rows = [], []
     for m in t.missions:
-        rec = run_mission(_act(_PolicyPredictor(policy, deterministic)), cfg, m, t.seeds[:k])
+        rec = run_mission(_act(PolicyPredictor(policy, deterministic)), cfg, m, t.seeds[:k])
         say(f"{tier}: {m.name} ({k} episodes): {time.perf_counter() - t0:.1f} s")
         got.append(rec)
     names = [m.name for m in t.missions]
@@ -169,7 +175,7 @@ def evaluate_informative(
     )  # fmt: skip
 
 
-def _act(predictor: _PolicyPredictor) -> Any:
+def _act(predictor: PolicyPredictor) -> Any:
     def act(_env: Any, obs: Any) -> np.ndarray:
         return predictor.predict(obs)[0]
 

@@ -26,7 +26,7 @@ from typing import Any
 
 import numpy as np
 
-from auv_gym.benchmark.suite import DATA_DIR, _read_verified
+from auv_gym.benchmark.suite import DATA_DIR, read_verified
 from auv_gym.envs.informative_config import InformativeConfig
 from auv_gym.fields import UncertaintyField
 from auv_gym.validation import check_choice
@@ -136,7 +136,7 @@ def informative_dir() -> Path:
 def load_informative_suite() -> tuple[dict[str, InformativeTier], str]:
     """The shipped tiers and the suite file's SHA-256, verified."""
     path = informative_dir() / "suite.json"
-    content = _read_verified(path)
+    content = read_verified(path)
     if content.get("suite_version") != INFORMATIVE_VERSION:
         raise ValueError(f"{path}: suite_version is not {INFORMATIVE_VERSION!r}")
     if set(content["tiers"]) != set(INFORMATIVE_TIERS):
@@ -187,7 +187,7 @@ def load_informative_references(tier: str) -> InformativeReferences:
     tier = check_informative_tier(tier)
     tiers, suite_sha = load_informative_suite()
     path = informative_dir() / "references" / f"{tier}.json"
-    content = _read_verified(path)
+    content = read_verified(path)
     if content.get("tier") != tier or content.get("suite_sha256") != suite_sha:
         raise ValueError(f"{path}: built for another tier or suite definition")
     refs = references_from_content(content)

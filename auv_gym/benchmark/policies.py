@@ -15,21 +15,21 @@ import numpy as np
 from auv_gym.validation import check_int
 
 
-def _f(x: float) -> str:
+def fmt_float(x: float) -> str:
     return f"{x:.3f}" if math.isfinite(x) else ("inf" if x > 0 else "-inf")
 
 
-def _jsonable(x: Any) -> Any:
+def jsonable(x: Any) -> Any:
     if isinstance(x, dict):
-        return {k: _jsonable(v) for k, v in x.items()}
+        return {k: jsonable(v) for k, v in x.items()}
     if isinstance(x, (list, tuple)):
-        return [_jsonable(v) for v in x]
+        return [jsonable(v) for v in x]
     if isinstance(x, float) and not math.isfinite(x):
         return None
     return x
 
 
-class _PolicyPredictor:
+class PolicyPredictor:
     """A policy as the rollout's predictor: ``predict(obs) -> ((n, 1) float32, None)``.
 
     A plain callable gets the ``(n, d)`` observation batch; an object with ``predict``
@@ -67,7 +67,7 @@ class _PolicyPredictor:
         return a.reshape(n, 1), None
 
 
-def _check_policy(policy: Any, seed: int | None) -> bool:
+def check_policy(policy: Any, seed: int | None) -> bool:
     """Whether the policy acts deterministically; seeds it (SB3's ``set_random_seed``)."""
     if not callable(policy) and not callable(getattr(policy, "predict", None)):
         raise TypeError(
@@ -89,7 +89,7 @@ def _check_policy(policy: Any, seed: int | None) -> bool:
     return False
 
 
-def _say(progress: Any) -> Callable[[str], None]:
+def progress_printer(progress: Any) -> Callable[[str], None]:
     if callable(progress):
         return progress
     if progress:

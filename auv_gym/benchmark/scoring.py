@@ -28,7 +28,13 @@ from typing import Any
 
 import numpy as np
 
-from auv_gym.benchmark.policies import _check_policy, _f, _jsonable, _PolicyPredictor, _say
+from auv_gym.benchmark.policies import (
+    PolicyPredictor,
+    check_policy,
+    fmt_float,
+    jsonable,
+    progress_printer,
+)
 from auv_gym.benchmark.runs import ItemRun, run_items, track_config, track_items
 from auv_gym.benchmark.stats import ratio_ci, stratified_halfwidth
 from auv_gym.benchmark.suite import SUITE_VERSION, TRACKS, load_references, load_suite
@@ -115,13 +121,13 @@ class BenchmarkResult:
 
     def to_dict(self) -> dict[str, Any]:
         """The fields as JSON-able values (tuples as lists, an infinite bound as ``None``)."""
-        return _jsonable(asdict(self))
+        return jsonable(asdict(self))
 
     def summary_line(self) -> str:
         """``"<tier>: score S [lo, hi], leg L [lo, hi], reached R %, cost C"``."""
         return (
-            f"{self.tier}: score {self.score:.3f} [{_f(self.ci[0])}, {_f(self.ci[1])}], "
-            f"leg {self.leg_score:.3f} [{_f(self.leg_ci[0])}, {_f(self.leg_ci[1])}], "
+            f"{self.tier}: score {self.score:.3f} [{fmt_float(self.ci[0])}, {fmt_float(self.ci[1])}], "
+            f"leg {self.leg_score:.3f} [{fmt_float(self.leg_ci[0])}, {fmt_float(self.leg_ci[1])}], "
             f"reached {100 * self.reached_rate:.1f} %, cost {self.cost:.2f}"
         )
 
@@ -209,18 +215,18 @@ def evaluate(
     tier = check_tier(tier)
     obs_mode = check_choice("obs_mode", obs_mode, OBS_MODES)
     obs_fields = _check_obs_config(obs_config)
-    deterministic = _check_policy(policy, seed)
+    deterministic = check_policy(policy, seed)
     suite = load_suite()
     k = _check_episodes(episodes, suite.mission_episodes)
     refs = load_references(tier)
-    say = _say(progress)
+    say = progress_printer(progress)
     out: dict[str, Any] = {}
     for track in TRACKS:
         items = track_items(suite, tier, track)
         cfg = track_config(suite, tier, track, obs_mode=obs_mode, **obs_fields)
         ke = min(k, suite.leg_episodes if track == "leg" else suite.mission_episodes)
         t1 = time.perf_counter()
-        runs = run_items(_PolicyPredictor(policy, deterministic), cfg, items, ke)
+        runs = run_items(PolicyPredictor(policy, deterministic), cfg, items, ke)
         say(f"{tier}: {track}s ({len(items)} x {ke} episodes): {time.perf_counter() - t1:.1f} s")
         names = [it.name for it in items]
         b, o = refs.of("blind", track, names, ke), refs.of("oracle", track, names, ke)

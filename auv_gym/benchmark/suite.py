@@ -49,7 +49,7 @@ def with_sha256(content: Mapping[str, Any]) -> dict[str, Any]:
     return {**content, "sha256": canonical_sha256(content)}
 
 
-def _read_verified(path: Path) -> dict[str, Any]:
+def read_verified(path: Path) -> dict[str, Any]:
     try:
         content = json.loads(path.read_text(encoding="utf-8"))
     except (OSError, ValueError) as exc:
@@ -155,7 +155,7 @@ def load_suite(version: str = SUITE_VERSION) -> Suite:
     if version != SUITE_VERSION:
         raise ValueError(f"suite version must be {SUITE_VERSION!r}; got {version!r}")
     path = suite_dir(version) / "suite.json"
-    content = _read_verified(path)
+    content = read_verified(path)
     if content.get("suite_version") != version:
         raise ValueError(f"{path}: suite_version {content.get('suite_version')!r} != {version!r}")
     if set(content["tiers"]) != set(TIERS):
@@ -213,7 +213,7 @@ def load_references(tier: str, version: str = SUITE_VERSION) -> References:
     tier = check_tier(tier)
     suite = load_suite(version)
     path = references_path(tier, version)
-    refs = references_from_content(_read_verified(path))
+    refs = references_from_content(read_verified(path))
     if refs.suite_version != version or refs.tier != tier:
         raise ValueError(
             f"{path}: built for {refs.suite_version}/{refs.tier}, not {version}/{tier}"
