@@ -10,9 +10,7 @@ files therefore cannot accumulate.
 
 Guarded ``.npz`` reading and the file checksums are in :mod:`auv_gym.npz_archive`.
 
-Regular files only, exclusive locks and folder replacement: :mod:`auv_gym.files`
-(:func:`open_regular`, :func:`read_bytes`, :func:`read_text`, :func:`exclusive_lock`,
-:func:`replace_dir`, :func:`set_aside`), re-exported here.
+Regular files only, exclusive locks and folder replacement: :mod:`auv_gym.files`.
 """
 
 from __future__ import annotations
@@ -26,19 +24,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import IO, Any
 
-# re-exported: loaders and commands import these from here
-from auv_gym.files import LockedError as LockedError
-from auv_gym.files import SpecialFileError as SpecialFileError
-from auv_gym.files import check_regular as check_regular
-from auv_gym.files import exclusive_lock as exclusive_lock
-from auv_gym.files import host_tag as _host_tag
-from auv_gym.files import lock_path as lock_path
-from auv_gym.files import open_regular as open_regular
-from auv_gym.files import pid_alive as _pid_alive
-from auv_gym.files import read_bytes as read_bytes
-from auv_gym.files import read_text as read_text
-from auv_gym.files import replace_dir as replace_dir
-from auv_gym.files import set_aside as set_aside
+from auv_gym.files import host_tag, pid_alive
 
 #: A temporary file older than this (seconds) is stale even if its writer's pid is alive
 #: (pid reuse, or a writer on another host sharing the folder).
@@ -58,7 +44,7 @@ def remove_stale_temp_files(folder: str | os.PathLike[str], now: float | None = 
     that age).
     """
     now = time.time() if now is None else now
-    host = _host_tag()
+    host = host_tag()
     removed: list[Path] = []
     try:
         entries = list(os.scandir(folder))
@@ -72,7 +58,7 @@ def remove_stale_temp_files(folder: str | os.PathLike[str], now: float | None = 
             if not entry.is_file(follow_symlinks=False):
                 continue
             old = now - entry.stat(follow_symlinks=False).st_mtime > STALE_TEMP_SECONDS
-            dead = m["host"] == host and not _pid_alive(int(m["pid"]))
+            dead = m["host"] == host and not pid_alive(int(m["pid"]))
             if old or dead:
                 os.unlink(entry.path)
                 removed.append(Path(entry.path))
@@ -90,7 +76,7 @@ def write_atomic(path: str | os.PathLike[str], write: Callable[[IO[bytes]], Any]
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     remove_stale_temp_files(path.parent)
-    prefix = f".{path.name}.{_host_tag()}-{os.getpid()}."
+    prefix = f".{path.name}.{host_tag()}-{os.getpid()}."
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=prefix, suffix=".tmp")
     try:
         with os.fdopen(fd, "wb") as fh:

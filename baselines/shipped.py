@@ -22,7 +22,7 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
-from auv_gym.io import read_text
+from auv_gym.files import read_text
 from auv_gym.validation import require_extra
 
 #: The folder of the shipped model files.

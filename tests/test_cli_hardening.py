@@ -355,7 +355,7 @@ def test_train_force_keeps_the_old_run_when_saving_fails_and_a_claimed_run_is_re
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
     import baselines.training.run as run
-    from auv_gym.io import exclusive_lock
+    from auv_gym.files import exclusive_lock
 
     argv = _tiny_train(tmp_path)
     folder = tmp_path / "runs" / "r"

@@ -11,7 +11,7 @@ from typing import Any
 
 import pytest
 
-from auv_gym.io import (
+from auv_gym.files import (
     LockedError,
     SpecialFileError,
     exclusive_lock,

@@ -19,7 +19,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from auv_gym.io import open_regular, write_atomic
+from auv_gym.files import open_regular
+from auv_gym.io import write_atomic
 from auv_gym.npz_archive import ArchiveError, NpzArchive, npz_member_checksum
 
 FloatArray = NDArray[np.float64]

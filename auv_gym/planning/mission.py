@@ -22,7 +22,8 @@ from typing import Any
 import numpy as np
 
 from auv_gym.config import MAX_COORDINATE
-from auv_gym.io import read_bytes, write_text_atomic
+from auv_gym.files import read_bytes
+from auv_gym.io import write_text_atomic
 from auv_gym.planning.objective import PAPER_D_R, PAPER_V_R, FloatArray
 from auv_gym.validation import as_real, check_int, check_range
 

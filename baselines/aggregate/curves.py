@@ -40,7 +40,8 @@ from typing import Any
 
 import numpy as np
 
-from auv_gym.io import open_regular, read_text, write_atomic, write_text_atomic
+from auv_gym.files import open_regular, read_text
+from auv_gym.io import write_atomic, write_text_atomic
 from auv_gym.validation import require_extra
 
 #: A checkpoint sidecar ``<algo>_<n>_steps.json``.

@@ -26,7 +26,7 @@ from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import IO, Any
 
-from auv_gym.io import open_regular, read_text
+from auv_gym.files import open_regular, read_text
 from auv_gym.validation import require_extra
 from baselines.aggregate.table import SEED_SUFFIX, ScoreTable, merge, read_report, split_agent
 from baselines.evaluation import evaluate, write_report

@@ -18,7 +18,7 @@ In the output folder:
   ``<setting>_improvement.png`` (rliable's ``plot_utils``).
 
 Existing files are replaced only with ``force``; the files are written into a staging
-folder and swapped in once complete (:func:`auv_gym.io.replace_dir`), so a failed write
+folder and swapped in once complete (:func:`auv_gym.files.replace_dir`), so a failed write
 leaves the earlier aggregate as it was.
 """
 
@@ -34,7 +34,8 @@ from typing import Any
 
 import numpy as np
 
-from auv_gym.io import replace_dir, write_atomic, write_json_atomic, write_text_atomic
+from auv_gym.files import replace_dir
+from auv_gym.io import write_atomic, write_json_atomic, write_text_atomic
 from baselines.aggregate import _rliable
 from baselines.aggregate.compute import METRICS, Aggregate, Estimate, SettingAggregate
 from baselines.aggregate.table import ScoreTable

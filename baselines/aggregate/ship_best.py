@@ -23,7 +23,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from auv_gym.io import read_text
+from auv_gym.files import read_text
 from baselines.training.artifacts import MODELS_DIR, ship_model
 
 #: Where ``auv-gym ship-best`` ships by default.

@@ -34,7 +34,7 @@ from typing import Any
 
 import numpy as np
 
-from auv_gym.io import read_text
+from auv_gym.files import read_text
 
 #: Columns of a score table CSV (input and ``aggregate_scores.csv``).
 TABLE_COLUMNS = ("setting", "agent", "seed", "mission", "score")

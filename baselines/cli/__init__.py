@@ -32,7 +32,7 @@ Concurrent commands: ``evaluate`` and ``aggregate`` claim their output folder wi
 exclusive lock for the whole run (a second command into the same folder is refused at
 once), and ``plan`` writes each mission and its manifest entry under the manifest's lock
 (read, changed and written there). A report that ``evaluate --force`` replaces is kept
-until the new one is complete (:func:`auv_gym.io.replace_dir`).
+until the new one is complete (:func:`auv_gym.files.replace_dir`).
 
 Nothing shipped in the package (``baselines/missions``, ``baselines/models``) is written
 without an explicit flag (``plan --force``, ``train --ship``), and an existing output file

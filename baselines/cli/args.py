@@ -144,9 +144,9 @@ def check_out_file(path: str | os.PathLike[str], suffix: str, flag: str = "--out
 
 @contextlib.contextmanager
 def claim(path: str | os.PathLike[str], what: str) -> Iterator[None]:
-    """Hold the exclusive lock of ``path`` (:func:`auv_gym.io.exclusive_lock`) for the
+    """Hold the exclusive lock of ``path`` (:func:`auv_gym.files.exclusive_lock`) for the
     block; if another command holds it, a :class:`UsageError` naming ``what`` at once."""
-    from auv_gym.io import LockedError, exclusive_lock
+    from auv_gym.files import LockedError, exclusive_lock
 
     stack = contextlib.ExitStack()
     try:

@@ -32,7 +32,7 @@ def _old_manifest(out: Path) -> tuple[dict[str, Any], list[Any]]:
     read before anything is written, so that a damaged manifest stops ``plan`` at once."""
     import json
 
-    from auv_gym.io import read_text
+    from auv_gym.files import read_text
     from baselines.evaluation import MANIFEST
 
     path = out / MANIFEST
@@ -77,7 +77,8 @@ def _save_mission(
     """Write one mission and add it to the folder's manifest, both under the manifest's
     lock (the manifest read, changed and written there), so that concurrent ``plan``
     calls into one folder neither replace each other's missions nor lose entries."""
-    from auv_gym.io import exclusive_lock, write_json_atomic
+    from auv_gym.files import exclusive_lock
+    from auv_gym.io import write_json_atomic
     from baselines.evaluation import MANIFEST
 
     with exclusive_lock(out / MANIFEST):

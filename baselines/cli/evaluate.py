@@ -113,7 +113,7 @@ def model_records(paths: dict[str, Path | None]) -> dict[str, Any]:
     """Agent name -> the JSON record beside its model file (where there is one)."""
     import json
 
-    from auv_gym.io import read_text
+    from auv_gym.files import read_text
 
     out = {}
     for name, path in paths.items():
@@ -175,7 +175,7 @@ def check_model_file(item: str, path: Path) -> None:
     else a :class:`UsageError` naming the ``--agents`` item and the file."""
     import zipfile
 
-    from auv_gym.io import check_regular
+    from auv_gym.files import check_regular
 
     try:
         st = path.stat()

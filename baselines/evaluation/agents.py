@@ -27,8 +27,8 @@ import numpy as np
 from auv_gym.benchmark.rollout import Predictor
 from auv_gym.benchmark.tiers import TIER_LABELS, check_tier, tier_overrides
 from auv_gym.config import AUVConfig
+from auv_gym.files import open_regular, read_text
 from auv_gym.hjb import HJBConfig
-from auv_gym.io import open_regular, read_text
 from auv_gym.validation import require_extra
 from baselines.classical import CurrentCompensatingAgent, HeadingLawAgent
 from baselines.hjb_agent import HJBAgent

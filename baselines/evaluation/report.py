@@ -21,13 +21,8 @@ from typing import Any
 import numpy as np
 
 from auv_gym.config import AUVConfig
-from auv_gym.io import (
-    read_text,
-    replace_dir,
-    write_atomic,
-    write_json_atomic,
-    write_text_atomic,
-)
+from auv_gym.files import read_text, replace_dir
+from auv_gym.io import write_atomic, write_json_atomic, write_text_atomic
 from auv_gym.npz_archive import ArchiveError, NpzArchive, npz_member_checksum
 from baselines.evaluation.agents import ORACLE_AGENT, REFERENCE_AGENT, Setting
 from baselines.evaluation.figures import cost_figure, fig6
@@ -181,7 +176,7 @@ def write_report(
     stated in the table's preamble.
 
     The report is written into a staging folder first and swapped in only once complete
-    (:func:`auv_gym.io.replace_dir`): a failed write (a full disk, a file-size limit)
+    (:func:`auv_gym.files.replace_dir`): a failed write (a full disk, a file-size limit)
     leaves the folder's earlier report as it was. The earlier report's files
     (:func:`is_report_file`) that the new one lacks, such as the figure of a mission no
     longer evaluated, are removed; other files in the folder are kept.

@@ -27,7 +27,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO, Any
 
-from auv_gym.io import read_text, write_json_atomic
+from auv_gym.files import read_text
+from auv_gym.io import write_json_atomic
 from baselines.sweep.backends import check_backend_args, make_backend
 from baselines.sweep.tasks import Task, check_tasks, check_timeout
 

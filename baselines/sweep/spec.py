@@ -15,7 +15,7 @@ from collections.abc import Iterable, Mapping, Sized
 from pathlib import Path
 from typing import Any
 
-from auv_gym.io import read_text
+from auv_gym.files import read_text
 from baselines.sweep.tasks import MAX_SPEC_VALUES, MAX_TASKS, Task, check_timeout
 
 

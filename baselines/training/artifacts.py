@@ -26,7 +26,8 @@ from typing import Any
 import numpy as np
 from stable_baselines3.common.vec_env import VecNormalize
 
-from auv_gym.io import open_regular, read_bytes, read_text, write_atomic, write_json_atomic
+from auv_gym.files import open_regular, read_bytes, read_text
+from auv_gym.io import write_atomic, write_json_atomic
 from auv_gym.validation import check_choice
 from baselines.training.hyperparams import ALGO_CLASSES, ALGOS, SETTINGS
 

@@ -19,7 +19,7 @@ from stable_baselines3.common.callbacks import (
     EvalCallback,
 )
 
-from auv_gym.io import open_regular, read_text
+from auv_gym.files import open_regular, read_text
 from baselines.training.artifacts import (
     WallClock,
     checkpoint_meta,

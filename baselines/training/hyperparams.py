@@ -26,7 +26,7 @@ from stable_baselines3.common.noise import NormalActionNoise
 from stable_baselines3.common.utils import LinearSchedule
 
 from auv_gym.config import AUVConfig
-from auv_gym.io import read_text
+from auv_gym.files import read_text
 from auv_gym.validation import check_choice, check_int
 from baselines.training.args import ALGOS, HYPERPARAMS_DIR, hyperparams_path
 

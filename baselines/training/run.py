@@ -27,7 +27,8 @@ import torch
 
 import auv_gym  # noqa: F401  (registers AUVWaypoint-v0)
 from auv_gym.config import AUVConfig
-from auv_gym.io import exclusive_lock, set_aside, write_json_atomic
+from auv_gym.files import exclusive_lock, set_aside
+from auv_gym.io import write_json_atomic
 from baselines.training.args import TrainArgs, TrainResult
 from baselines.training.artifacts import (
     MODELS_DIR,
@@ -214,7 +215,7 @@ def check_out_folder(folder: Path, field: str) -> None:
 def check_run_dir(run_dir: Path, *, resume: Path | None, force: bool) -> bool:
     """Make sure a run never mixes with another run's files in ``run_dir``; ``True`` if
     the folder's old run must be replaced: :func:`train` sets it aside
-    (:func:`auv_gym.io.set_aside`) and deletes it only once the new run is saved (a failed
+    (:func:`auv_gym.files.set_aside`) and deletes it only once the new run is saved (a failed
     or interrupted run puts it back).
 
     A missing or empty folder is fine. A folder holding files is accepted only to resume

@@ -41,7 +41,8 @@ import os
 from pathlib import Path
 from typing import Any
 
-from auv_gym.io import read_text, write_text_atomic
+from auv_gym.files import read_text
+from auv_gym.io import write_text_atomic
 from auv_gym.validation import check_choice, missing_extra
 from baselines.training.args import ALGOS, hyperparams_path
 
