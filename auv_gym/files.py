@@ -1,5 +1,5 @@
-"""Regular-file reading, exclusive locks and folder replacement (re-exported by
-:mod:`auv_gym.io`, beside the atomic writers).
+"""Regular-file reading, exclusive locks and folder replacement (the atomic writers are in
+:mod:`auv_gym.io`).
 
 Reading: every loader opens its file with :func:`open_regular` (or :func:`read_bytes` /
 :func:`read_text`): the path is checked with ``stat`` first, opened non-blocking and
