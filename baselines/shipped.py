@@ -4,8 +4,8 @@
     >>> SHIPPED_MODELS["ppo_patch"].obs_mode
     'patch'
 
-``ppo_<setting>`` are the PPO models of training seed 0 (``baselines/models/``, the ones
-the evaluation tables were made with); ``best/<algo>_<setting>`` is each learned agent's
+``ppo_<preset>`` are the PPO models of training seed 0 (``baselines/models/``, the ones
+the evaluation tables were made with); ``best/<algo>_<preset>`` is each learned agent's
 best training seed (``baselines/models/best/``, chosen by ``auv-gym ship-best``; its
 JSON record says which seed); ``informative/ppo_informative`` acts on ``AUVInformative-v0``'s
 flat observation (``obs_mode`` ``"informative"``; issue 19, ``results/informative/learned``).
@@ -44,8 +44,26 @@ class ShippedModel:
     @property
     def record(self) -> dict[str, Any]:
         """The training record beside the zip (command, seed, steps, wall time, curve)."""
-        data: dict[str, Any] = json.loads(read_text(self.path.with_suffix(".json")))
+        path = self.path.with_suffix(".json")
+        data: dict[str, Any] = json.loads(read_text(path))
+        check_record_keys(data, str(path))
         return data
+
+
+#: Record keys renamed in v0.1.0: the training YAML entry is a "preset" (a "setting" is
+#: an evaluation tier).
+RENAMED_KEYS: Mapping[str, str] = MappingProxyType({"setting": "preset"})
+
+
+def check_record_keys(data: Mapping[str, Any], where: str) -> None:
+    """``ValueError`` naming the key if the training record ``data`` (or its ``hyperparams``
+    or ``args``) still carries a key of :data:`RENAMED_KEYS` (a record older than v0.1.0)."""
+    for part, sub in (("", data), ("hyperparams.", data.get("hyperparams")),
+                      ("args.", data.get("args"))):  # fmt: skip
+        for old, new in RENAMED_KEYS.items():
+            if isinstance(sub, Mapping) and old in sub:
+                raise ValueError(f"{where}: key {part + old!r} was renamed {new!r} in v0.1.0 "
+                                 f"(the training preset); rename it in the record")  # fmt: skip
 
 
 def _entry(name: str, obs_mode: str) -> tuple[str, ShippedModel]:

@@ -1,6 +1,6 @@
 """PPO training throughput: the project's trainer on its native vector adapter vs rl-zoo3.
 
-Both paths train the same PPO configuration (the ``--setting`` entry of
+Both paths train the same PPO configuration (the ``--preset`` entry of
 ``baselines/hyperparams/ppo.yml`` and the zoo file generated from it) with the same seed in
 this one process, torch on one thread:
 
@@ -17,7 +17,7 @@ steps, ``--repeats`` times; the medians of steps / wall second and their ratio a
 actions through each path's vector env, no learning), which shows where a difference comes
 from. Needs ``pip install 'auv_gym[zoo]'``.
 
-    python scripts/bench_train_throughput.py --setting paper --steps 16384 --repeats 3
+    python scripts/bench_train_throughput.py --preset paper --steps 16384 --repeats 3
 """
 
 from __future__ import annotations
@@ -35,12 +35,12 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 
-def project_model(setting: str, seed: int, n_envs: int | None) -> Any:
+def project_model(preset: str, seed: int, n_envs: int | None) -> Any:
     import dataclasses
 
     from baselines.training import load_hyperparams, make_model, make_train_env
 
-    hp = load_hyperparams(setting)
+    hp = load_hyperparams(preset)
     if n_envs:
         hp = dataclasses.replace(hp, n_envs=n_envs)
     gamma = float(hp.ppo_kwargs.get("gamma", 0.99))
@@ -50,7 +50,7 @@ def project_model(setting: str, seed: int, n_envs: int | None) -> Any:
     return make_model(hp, env, seed)
 
 
-def zoo_model(setting: str, seed: int, n_envs: int | None, log_folder: str) -> Any:
+def zoo_model(preset: str, seed: int, n_envs: int | None, log_folder: str) -> Any:
     import contextlib
     import io
 
@@ -61,7 +61,7 @@ def zoo_model(setting: str, seed: int, n_envs: int | None, log_folder: str) -> A
 
     em = ExperimentManager(
         argparse.Namespace(), "ppo", zoo.ENV_ID, log_folder, eval_freq=-1, save_freq=-1,
-        config=str(zoo.zoo_path(setting)), seed=seed, verbose=0, device="cpu",
+        config=str(zoo.zoo_path(preset)), seed=seed, verbose=0, device="cpu",
         hyperparams={"n_envs": n_envs} if n_envs else None,
     )  # fmt: skip
     with contextlib.redirect_stdout(io.StringIO()):  # the zoo prints its hyperparameters
@@ -95,7 +95,7 @@ def env_rate(venv: Any, steps: int, seed: int) -> tuple[float, float]:
 
 def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("--setting", default="paper", help="entry of ppo.yml (and its zoo file)")
+    p.add_argument("--preset", default="paper", help="entry of ppo.yml (and its zoo file)")
     p.add_argument(
         "--steps",
         type=int,
@@ -113,8 +113,8 @@ def main(argv: list[str] | None = None) -> None:
     torch.set_num_threads(1)
     with tempfile.TemporaryDirectory() as logs:
         models = {
-            "project (NativeVecEnv)": project_model(args.setting, args.seed, args.n_envs or None),
-            "zoo (DummyVecEnv)": zoo_model(args.setting, args.seed, args.n_envs or None, logs),
+            "project (NativeVecEnv)": project_model(args.preset, args.seed, args.n_envs or None),
+            "zoo (DummyVecEnv)": zoo_model(args.preset, args.seed, args.n_envs or None, logs),
         }
         rollout = {k: m.n_steps * m.n_envs for k, m in models.items()}
         assert len(set(rollout.values())) == 1, rollout
@@ -128,7 +128,7 @@ def main(argv: list[str] | None = None) -> None:
                 rates[k].append(learn_rate(m, steps))
                 envs[k].append(env_rate(m.get_env(), steps, args.seed))
     n_envs = next(iter(models.values())).n_envs
-    print(f"setting {args.setting}, {n_envs} envs, {steps} steps x {args.repeats} per path, "
+    print(f"preset {args.preset}, {n_envs} envs, {steps} steps x {args.repeats} per path, "
           f"torch 1 thread; medians, steps per wall second and per CPU second of this process")  # fmt: skip
     med = {k: _medians(v) for k, v in rates.items()}
     env_med = {k: _medians(v) for k, v in envs.items()}

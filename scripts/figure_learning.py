@@ -5,12 +5,12 @@
     python scripts/figure_learning.py runs/multiseed/*-paper-s* --out-dir docs/figures/curves
         [--band minmax|se] [--reference "LABEL=-16.4"] [--force]
 
-Several runs (or ``--out-dir``): the runs are grouped by (algorithm, setting) and each
+Several runs (or ``--out-dir``): the runs are grouped by (algorithm, preset) and each
 group's mean over seeds is drawn with a band (min-max over seeds by default, or ``--band
 se``: +- 1 standard error over seeds), every seed as a thin line, against env steps and
-against the mean wall time at each evaluation step; one PNG per setting
-(``learning_<setting>.png``) and one CSV per group with the per-seed curves
-(``learning_<algo>_<setting>.csv``). Seeds that did not evaluate at the same steps are
+against the mean wall time at each evaluation step; one PNG per preset
+(``learning_<preset>.png``) and one CSV per group with the per-seed curves
+(``learning_<algo>_<preset>.csv``). Seeds that did not evaluate at the same steps are
 interpolated onto their common range (flagged in the CSV and the legend); see
 :mod:`baselines.aggregate.curves`.
 
@@ -127,9 +127,9 @@ def parser() -> argparse.ArgumentParser:
     ap.add_argument("runs", type=Path, nargs="+",
                     help="training run folders (each holds eval/evaluations.npz, args.json)")  # fmt: skip
     ap.add_argument("--out", type=Path, default=None,
-                    help="one run: PNG to write (default docs/figures/learning_<setting>.png)")  # fmt: skip
+                    help="one run: PNG to write (default docs/figures/learning_<preset>.png)")  # fmt: skip
     ap.add_argument("--out-dir", type=Path, default=None,
-                    help="several runs: folder for one PNG per setting and one CSV per group")  # fmt: skip
+                    help="several runs: folder for one PNG per preset and one CSV per group")  # fmt: skip
     ap.add_argument("--band", choices=BANDS, default="minmax",
                     help="several runs: the band over seeds (default %(default)s)")  # fmt: skip
     ap.add_argument("--reference", type=parse_reference, action="append", default=[],
@@ -146,7 +146,7 @@ def one_run(args: argparse.Namespace) -> Path:
     out = args.out
     if out is None:
         meta = json.loads((run / "args.json").read_text(encoding="utf-8"))
-        out = Path("docs/figures") / f"learning_{meta['args']['setting']}.png"
+        out = Path("docs/figures") / f"learning_{meta['args']['preset']}.png"
     if out.exists() and not args.force:
         raise ValueError(f"{out} exists; pass --force to overwrite it")
     fig = draw(run, args.reference, hjb=args.hjb)
@@ -156,9 +156,9 @@ def one_run(args: argparse.Namespace) -> Path:
 
 
 def several_runs(args: argparse.Namespace) -> list[Path]:
-    """The per-setting figures and per-group CSVs; returns the files written."""
+    """The per-preset figures and per-group CSVs; returns the files written."""
     if args.out_dir is None:
-        raise ValueError("several runs need --out-dir (one PNG per setting, a CSV per group)")
+        raise ValueError("several runs need --out-dir (one PNG per preset, a CSV per group)")
     if args.out is not None or args.hjb:
         raise ValueError("--out and --hjb are for one run; with several runs use --out-dir")
     paths = write_curves(args.runs, args.out_dir, band=args.band, force=args.force,

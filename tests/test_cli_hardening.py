@@ -346,7 +346,7 @@ def _tiny_train(tmp_path: Path) -> list[str]:
         "  n_envs: 2\n  n_timesteps: 128\n  n_steps: 64\n  batch_size: 64\n  n_epochs: 1\n"
         "  policy_kwargs: {net_arch: [8]}\n"
     )
-    return ["train", "--setting", "tiny", "--hyperparams", str(hp), "--runs-dir",
+    return ["train", "--preset", "tiny", "--hyperparams", str(hp), "--runs-dir",
             str(tmp_path / "runs"), "--run-name", "r", "--eval-freq", "0", "--checkpoint-freq",
             "0", "--no-progress-bar", "--no-tensorboard"]  # fmt: skip
 

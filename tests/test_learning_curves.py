@@ -38,7 +38,7 @@ def make_run(
     root: Path,
     name: str,
     *,
-    setting: str = "paper",
+    preset: str = "paper",
     seed: int = 0,
     algo: str = "ppo",
     algo_field: bool = False,
@@ -53,7 +53,7 @@ def make_run(
     run = root / name
     (run / "eval").mkdir(parents=True)
     (run / "checkpoints").mkdir()
-    args = {"setting": setting, "seed": seed, **({"algo": algo} if algo_field else {})}
+    args = {"preset": preset, "seed": seed, **({"algo": algo} if algo_field else {})}
     (run / "args.json").write_text(json.dumps({"args": args, "hyperparams": {}}))
     steps = np.asarray(steps)
     if results is None:
@@ -64,20 +64,20 @@ def make_run(
         meta = {"num_timesteps": n, "wall_time_s": wall}
         (run / "checkpoints" / f"{algo}_{n}_steps.json").write_text(json.dumps(meta))
     if final is not None:
-        rec = {"setting": setting, "seed": seed, "total_timesteps": final[0],
+        rec = {"preset": preset, "seed": seed, "total_timesteps": final[0],
                "wall_time_s": final[1]}  # fmt: skip
         (run / "model.json").write_text(json.dumps(rec))
     return run
 
 
-def test_runs_are_grouped_by_algorithm_and_setting_seeds_ascending(tmp_path):
+def test_runs_are_grouped_by_algorithm_and_preset_seeds_ascending(tmp_path):
     runs = [
         make_run(tmp_path, "ppo-paper-s2", seed=2),
         make_run(tmp_path, "ppo-paper-s0", seed=0),
         make_run(tmp_path, "sac-paper-s1", seed=1, algo="sac", algo_field=True),
         # no algo field: named by its sidecars sac_<n>_steps.json
         make_run(tmp_path, "sac-paper-s0", seed=0, algo="sac", sidecars={100: 3.0}),
-        make_run(tmp_path, "ppo-extended-s0", setting="extended", seed=0),
+        make_run(tmp_path, "ppo-extended-s0", preset="extended", seed=0),
         make_run(tmp_path, "td3-paper-s0", algo="td3", algo_field=True),
     ]
     assert run_info(runs[3]) == ("sac", "paper", 0)
@@ -89,6 +89,17 @@ def test_runs_are_grouped_by_algorithm_and_setting_seeds_ascending(tmp_path):
     twin = make_run(tmp_path, "again-ppo-paper-s0", seed=0)
     with pytest.raises(ValueError, match="seed 0 twice.*ppo-paper-s0.*again-ppo-paper-s0"):
         group_runs(load_run(r) for r in [runs[1], twin])
+
+
+def test_a_run_recorded_before_the_preset_rename_is_refused_naming_the_key(tmp_path):
+    old = make_run(tmp_path, "ppo-paper-s0")
+    (old / "args.json").write_text(json.dumps({"args": {"setting": "paper", "seed": 0}}))
+    with pytest.raises(ValueError, match="args.json: key 'args.setting' was renamed 'preset'"):
+        run_info(old)
+    rec = make_run(tmp_path, "ppo-paper-s1", seed=1, final=(300, 9.0))
+    (rec / "model.json").write_text(json.dumps({"setting": "paper", "seed": 1}))
+    with pytest.raises(ValueError, match="model.json: key 'setting' was renamed 'preset'"):
+        run_info(rec)
 
 
 def _hand_mean(rows):
@@ -174,7 +185,7 @@ def test_write_curves_files_csv_columns_and_overwrite_refusal(tmp_path, capsys):
     runs = [make_run(tmp_path / "runs", f"ppo-paper-s{s}", seed=s, rng=rng,
                      sidecars={100: 1.0 + s, 300: 3.0 + s}) for s in (0, 1)]  # fmt: skip
     runs.append(make_run(tmp_path / "runs", "sac-paper-s0", algo="sac", algo_field=True, rng=rng))
-    runs.append(make_run(tmp_path / "runs", "ppo-extended-s0", setting="extended", rng=rng))
+    runs.append(make_run(tmp_path / "runs", "ppo-extended-s0", preset="extended", rng=rng))
     out = tmp_path / "fig"
     paths = write_curves(runs, out, band="se")
     assert sorted(p.name for p in out.iterdir()) == [

@@ -104,7 +104,7 @@ def test_bad_input_is_one_line_and_status_2(setup: str, fragment: str, tmp_path:
 def test_the_shipped_best_models_are_the_best_seeds_of_the_shipped_results() -> None:
     """baselines/models/best holds one model per trained agent of results/multiseed, each
     the seed with the highest mean score over the settings (recomputed here with numpy),
-    and each loads with its algorithm and acts on its setting's observation."""
+    and each loads with its algorithm and acts on its preset's observation."""
     import gymnasium as gym
     from stable_baselines3 import PPO, SAC, TD3
 
@@ -125,11 +125,11 @@ def test_the_shipped_best_models_are_the_best_seeds_of_the_shipped_results() -> 
         order = sorted(seeds)
         means = np.array([np.mean(list(seeds[s].values())) for s in order])
         want = order[int(np.argmax(means))]
-        algo, setting = agent.split("-", 1)
-        rec = json.loads((best / f"{algo}_{setting}.json").read_text())
+        algo, preset = agent.split("-", 1)
+        rec = json.loads((best / f"{algo}_{preset}.json").read_text())
         assert rec["selection"]["seed"] == want and rec["seed"] == want, agent
-        assert rec["setting"] == setting and rec.get("algo", "ppo") == algo
-        model = classes[algo].load(best / f"{algo}_{setting}.zip", device="cpu")
+        assert rec["preset"] == preset and rec.get("algo", "ppo") == algo
+        model = classes[algo].load(best / f"{algo}_{preset}.zip", device="cpu")
         env = gym.make("AUVWaypoint-v0", **rec["eval_env_kwargs"])
         obs, _ = env.reset(seed=0)
         assert model.observation_space.shape == obs.shape, agent

@@ -50,3 +50,26 @@ def test_an_unknown_name_is_refused_with_the_list_of_names(bad: object) -> None:
         baselines.load_shipped(bad)  # type: ignore[arg-type]
     for name in baselines.SHIPPED_MODELS:
         assert name in str(info.value)
+
+
+def test_no_shipped_record_carries_the_old_setting_key() -> None:
+    """Since v0.1.0 a record names its training YAML entry ``preset`` ("setting" is an
+    evaluation tier); an old record is refused naming the key, not read silently."""
+    for name, model in baselines.SHIPPED_MODELS.items():
+        rec = model.record
+        assert "setting" not in rec and "setting" not in rec["hyperparams"], name
+        assert rec["preset"] == rec["hyperparams"]["preset"] == Path(name).name.split("_", 1)[1]
+
+
+def test_a_record_with_the_old_setting_key_is_refused_naming_it(tmp_path: Path) -> None:
+    src = baselines.SHIPPED_MODELS["ppo_paper"]
+    rec = src.record
+    old = {("setting" if k == "preset" else k): v for k, v in rec.items()}
+    (tmp_path / "ppo_paper.json").write_text(json.dumps(old), encoding="utf-8")
+    model = baselines.ShippedModel("ppo_paper", "ppo", "paper", tmp_path / "ppo_paper.zip")
+    with pytest.raises(ValueError, match="key 'setting' was renamed 'preset'"):
+        _ = model.record
+    nested = {**rec, "hyperparams": {"setting": "paper"}}
+    (tmp_path / "ppo_paper.json").write_text(json.dumps(nested), encoding="utf-8")
+    with pytest.raises(ValueError, match="key 'hyperparams.setting' was renamed 'preset'"):
+        _ = model.record

@@ -260,7 +260,7 @@ def test_a_bad_key_template_is_one_line_and_exit_2(template: str, tmp_path: Path
 
 @pytest.mark.parametrize(("args", "names"), [
     (["--seeds", "4", "-2"], ("seed", ">= 0")),
-    (["--settings", "paper", "nosuch_setting"], ("setting", "nosuch_setting", "paper")),
+    (["--presets", "paper", "nosuch_setting"], ("preset", "nosuch_setting", "paper")),
     (["--algos", "a2c"], ("algo", "a2c")),
     (["--total-timesteps", "-64"], ("total_timesteps",)),
 ])  # fmt: skip
@@ -292,7 +292,7 @@ def test_the_runs_folder_is_checked_only_where_the_runs_are_written(tmp_path: Pa
     machines: the driver checks it only for a local sweep."""
     (tmp_path / "afile").write_text("x")
     task = Task("t", "baselines.sweep.tasks:train_run",
-                {"setting": "paper", "seed": 0, "runs_dir": str(tmp_path / "afile" / "runs")})  # fmt: skip
+                {"preset": "paper", "seed": 0, "runs_dir": str(tmp_path / "afile" / "runs")})  # fmt: skip
     with pytest.raises(ValueError, match="runs_dir .*afile.*not a folder"):
         check_tasks([task])
     check_tasks([task], local=False)

@@ -38,7 +38,7 @@ RUN = "ppo-tiny-s1"
 def write_spec(tmp_path: Path, checkpoint_freq: int) -> Path:
     hp = tmp_path / "ppo_tiny.yml"
     hp.write_text(yaml.safe_dump(TINY))
-    kwargs = {"setting": "tiny", "seed": 1, "hyperparams": str(hp), "total_timesteps": TOTAL,
+    kwargs = {"preset": "tiny", "seed": 1, "hyperparams": str(hp), "total_timesteps": TOTAL,
               "runs_dir": str(tmp_path / "runs"), "checkpoint_freq": checkpoint_freq,
               "eval_freq": 0, "tensorboard": False}  # fmt: skip
     spec = tmp_path / "spec.json"
@@ -129,7 +129,7 @@ def test_another_runs_folder_is_left_alone(tmp_path: Path) -> None:
     spec = write_spec(tmp_path, checkpoint_freq=0)
     run = tmp_path / "runs" / RUN
     run.mkdir(parents=True)
-    other = {"args": {"setting": "tiny", "seed": 99}, "note": "someone else's run"}
+    other = {"args": {"preset": "tiny", "seed": 99}, "note": "someone else's run"}
     (run / "args.json").write_text(json.dumps(other))
     (run / "keep.txt").write_text("mine")
     res = subprocess.run(sweep_argv(tmp_path, spec), cwd=tmp_path, env=env(),
@@ -149,7 +149,7 @@ def test_is_this_run_compares_every_field(tmp_path: Path, field: str) -> None:
     from baselines.training.args import TrainArgs
     from baselines.training.resume import is_this_run
 
-    args = TrainArgs(setting="tiny", seed=1, total_timesteps=64, runs_dir=str(tmp_path))
+    args = TrainArgs(preset="tiny", seed=1, total_timesteps=64, runs_dir=str(tmp_path))
     run = tmp_path / args.name
     run.mkdir()
     recorded = dataclasses.asdict(dataclasses.replace(args, resume="x.zip", force=True))

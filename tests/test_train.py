@@ -16,7 +16,7 @@ from stable_baselines3 import PPO
 import auv_gym  # noqa: F401
 from auv_gym.config import AUVConfig
 from baselines.training import (
-    SETTINGS,
+    PRESETS,
     TrainArgs,
     load_hyperparams,
     shipped_model_path,
@@ -40,14 +40,14 @@ TINY: dict[str, dict[str, Any]] = {
 }
 
 
-def test_every_setting_has_hyperparameters_with_valid_env_keywords() -> None:
-    for s in SETTINGS:
+def test_every_preset_has_hyperparameters_with_valid_env_keywords() -> None:
+    for s in PRESETS:
         hp = load_hyperparams(s)
-        assert s.startswith(hp.env_kwargs["obs_mode"])  # "patch_strong" is a patch setting
+        assert s.startswith(hp.env_kwargs["obs_mode"])  # "patch_strong" is a patch preset
         assert hp.n_envs >= 1 and hp.n_timesteps >= 1
         assert "env_kwargs" not in hp.ppo_kwargs and "n_envs" not in hp.ppo_kwargs
-    with pytest.raises(ValueError, match="setting"):
-        load_hyperparams("no-such-setting")
+    with pytest.raises(ValueError, match="preset"):
+        load_hyperparams("no-such-preset")
 
 
 def test_bad_env_keyword_in_yaml_fails_at_load(tmp_path: Path) -> None:
@@ -63,7 +63,7 @@ def test_bad_env_keyword_in_yaml_fails_at_load(tmp_path: Path) -> None:
 def test_training_smoke_writes_the_run_folder_and_resumes(tmp_path: Path) -> None:
     hp = tmp_path / "hp.yml"
     hp.write_text(yaml.safe_dump(TINY))
-    common: dict[str, Any] = dict(setting="tiny", hyperparams=str(hp), runs_dir=str(tmp_path / "runs"),
+    common: dict[str, Any] = dict(preset="tiny", hyperparams=str(hp), runs_dir=str(tmp_path / "runs"),
                   checkpoint_freq=128, eval_freq=128, n_eval_episodes=2, eval_envs=2,
                   progress_bar=False, run_name="smoke")  # fmt: skip
     res = train(TrainArgs(**common, total_timesteps=256), command="pytest")
@@ -78,7 +78,7 @@ def test_training_smoke_writes_the_run_folder_and_resumes(tmp_path: Path) -> Non
     assert record["total_timesteps"] == res.total_timesteps >= 256
     assert record["seed"] == 0 and record["command"] == "pytest"
     saved = json.loads((run / "args.json").read_text())
-    assert saved["args"]["setting"] == "tiny" and saved["hyperparams"]["n_envs"] == 2
+    assert saved["args"]["preset"] == "tiny" and saved["hyperparams"]["n_envs"] == 2
     # The evaluation env runs at the env's default dt, not the training dt.
     assert "dt" not in record["eval_env_kwargs"] and record["train_dt"] == 0.05
 
@@ -92,17 +92,17 @@ def test_training_smoke_writes_the_run_folder_and_resumes(tmp_path: Path) -> Non
 def test_train_args_parser_round_trips_and_validates() -> None:
     from baselines.cli import build_parser, train_args
 
-    args = train_args(build_parser().parse_args(["train", "--setting", "extended", "--seed", "3",
+    args = train_args(build_parser().parse_args(["train", "--preset", "extended", "--seed", "3",
                                                  "--no-progress-bar"]))  # fmt: skip
-    assert args.setting == "extended" and args.seed == 3 and args.progress_bar is False
+    assert args.preset == "extended" and args.seed == 3 and args.progress_bar is False
     assert args.name == "ppo-extended-s3"
     with pytest.raises(ValueError, match="seed"):
         TrainArgs(seed=-1)
 
 
-@pytest.mark.parametrize("setting", SETTINGS)
-def test_shipped_model_loads_with_ppo_load_alone_and_acts_on_raw_observations(setting: str) -> None:
-    path = shipped_model_path(setting)
+@pytest.mark.parametrize("preset", PRESETS)
+def test_shipped_model_loads_with_ppo_load_alone_and_acts_on_raw_observations(preset: str) -> None:
+    path = shipped_model_path(preset)
     record = json.loads(path.with_suffix(".json").read_text())
     for key in ("command", "seed", "total_timesteps", "wall_time_s"):
         assert key in record
@@ -174,7 +174,7 @@ def test_seeded_eval_callback_repeats_the_same_episodes(tmp_path: Path) -> None:
 def _tiny_common(tmp_path: Path, run_name: str) -> dict[str, Any]:
     hp = tmp_path / "hp.yml"
     hp.write_text(yaml.safe_dump(TINY))
-    return dict(setting="tiny", hyperparams=str(hp), runs_dir=str(tmp_path / "runs"),
+    return dict(preset="tiny", hyperparams=str(hp), runs_dir=str(tmp_path / "runs"),
                 checkpoint_freq=128, eval_freq=128, n_eval_episodes=2, eval_envs=2,
                 progress_bar=False, tensorboard=False, run_name=run_name)  # fmt: skip
 

@@ -51,7 +51,7 @@ CLASSES = {"sac": SAC, "td3": TD3}
 def tiny_args(tmp_path: Path, algo: str, **kw: Any) -> TrainArgs:
     hp = tmp_path / f"{algo}.yml"
     hp.write_text(yaml.safe_dump(TINY[algo]))
-    base: dict[str, Any] = dict(algo=algo, setting="tiny", hyperparams=str(hp),
+    base: dict[str, Any] = dict(algo=algo, preset="tiny", hyperparams=str(hp),
                                 runs_dir=str(tmp_path / "runs"), checkpoint_freq=500,
                                 eval_freq=500, n_eval_episodes=2, eval_envs=2,
                                 progress_bar=False, tensorboard=False)  # fmt: skip
@@ -194,10 +194,10 @@ def test_bad_algorithm_and_bad_keys_are_value_errors(tmp_path: Path) -> None:
 
 def test_shipped_off_policy_files_load_with_ppos_env_keywords() -> None:
     for algo in ("sac", "td3"):
-        for setting in ("paper", "extended"):
-            hp = load_hyperparams(setting, algo=algo)
+        for preset in ("paper", "extended"):
+            hp = load_hyperparams(preset, algo=algo)
             assert hp.algo == algo
-            assert hp.env_kwargs == load_hyperparams(setting).env_kwargs
+            assert hp.env_kwargs == load_hyperparams(preset).env_kwargs
             assert hp.algo_kwargs["buffer_size"] >= hp.n_timesteps
     td3 = load_hyperparams("paper", algo="td3")
     env = make_train_env(td3.env_kwargs, td3.n_envs, 0)
@@ -212,7 +212,7 @@ def test_cli_takes_algo_and_refuses_an_unknown_one(tmp_path: Path) -> None:
     from baselines.cli import main
 
     args = tiny_args(tmp_path, "td3")  # writes the YAML file
-    main(["train", "--algo", "td3", "--setting", "tiny", "--hyperparams",
+    main(["train", "--algo", "td3", "--preset", "tiny", "--hyperparams",
                  args.hyperparams, "--runs-dir", str(tmp_path / "cli"), "--total-timesteps",
                  "300", "--eval-freq", "0", "--checkpoint-freq", "0", "--no-progress-bar",
           "--no-tensorboard"])  # fmt: skip
@@ -228,7 +228,7 @@ def test_a_sweep_task_trains_sac(tmp_path: Path) -> None:
 
     args = tiny_args(tmp_path, "sac")
     out = execute("baselines.sweep.tasks:train_run", dict(
-        setting="tiny", seed=3, algo="sac", total_timesteps=400, runs_dir=str(tmp_path / "sw"),
+        preset="tiny", seed=3, algo="sac", total_timesteps=400, runs_dir=str(tmp_path / "sw"),
         hyperparams=args.hyperparams, eval_freq=0, checkpoint_freq=0, eval_envs=2,
         n_eval_episodes=2,
     ))  # fmt: skip
@@ -236,4 +236,4 @@ def test_a_sweep_task_trains_sac(tmp_path: Path) -> None:
     assert out["result"]["algo"] == "sac" and out["result"]["seed"] == 3
     assert type(load_model(out["result"]["model_path"])) is SAC
     with pytest.raises(ValueError, match="algo must be one of"):
-        train_run(setting="tiny", seed=0, algo="a2c", runs_dir=str(tmp_path / "sw"))
+        train_run(preset="tiny", seed=0, algo="a2c", runs_dir=str(tmp_path / "sw"))

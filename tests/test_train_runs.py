@@ -30,7 +30,7 @@ TINY: dict[str, dict[str, Any]] = {
 def _tiny_common(tmp_path: Path, run_name: str) -> dict[str, Any]:
     hp = tmp_path / "hp.yml"
     hp.write_text(yaml.safe_dump(TINY))
-    return dict(setting="tiny", hyperparams=str(hp), runs_dir=str(tmp_path / "runs"),
+    return dict(preset="tiny", hyperparams=str(hp), runs_dir=str(tmp_path / "runs"),
                 checkpoint_freq=128, eval_freq=128, n_eval_episodes=2, eval_envs=2,
                 progress_bar=False, tensorboard=False, run_name=run_name)  # fmt: skip
 
@@ -41,7 +41,7 @@ def test_hyperparameter_file_errors_name_the_file(tmp_path: Path) -> None:
     with pytest.raises(ValueError, match="bad.yml.*not valid YAML"):
         load_hyperparams("paper", bad)
     bad.write_text("- 1\n- 2\n")
-    with pytest.raises(ValueError, match="setting must be one of"):
+    with pytest.raises(ValueError, match="preset must be one of"):
         load_hyperparams("paper", bad)
     bad.write_text("paper: 3\n")
     with pytest.raises(ValueError, match="bad.yml: entry 'paper' must be a mapping"):

@@ -26,15 +26,15 @@ needs_zoo = pytest.mark.skipif(
 
 
 @pytest.mark.parametrize("algo", zoo.ALGOS)
-def test_every_setting_has_a_current_zoo_file(algo: str) -> None:
+def test_every_preset_has_a_current_zoo_file(algo: str) -> None:
     from baselines.training.hyperparams import hyperparams_path
 
     assert zoo.stale_files() == [], "run: python -m baselines.zoo --write"
     with open(hyperparams_path(algo), encoding="utf-8") as fh:
         project = yaml.safe_load(fh)
-    assert set(zoo.settings(algo=algo)) == set(project) and len(project) >= 2
-    for setting, entry in project.items():
-        with open(zoo.zoo_path(setting, algo=algo), encoding="utf-8") as fh:
+    assert set(zoo.presets(algo=algo)) == set(project) and len(project) >= 2
+    for preset, entry in project.items():
+        with open(zoo.zoo_path(preset, algo=algo), encoding="utf-8") as fh:
             data = yaml.safe_load(fh)
         assert list(data) == [zoo.ENV_ID]
         z = dict(data[zoo.ENV_ID])
@@ -46,7 +46,7 @@ def test_every_setting_has_a_current_zoo_file(algo: str) -> None:
             assert norm is None
         want = {k: v for k, v in entry.items() if k != "normalize_reward"}
         assert float(z.pop("n_timesteps")) == float(want.pop("n_timesteps"))
-        assert z == want, (algo, setting)
+        assert z == want, (algo, preset)
 
 
 def test_zoo_arguments_are_checked() -> None:
@@ -55,7 +55,7 @@ def test_zoo_arguments_are_checked() -> None:
     assert zoo.ALGOS == ALGOS  # every algorithm the trainer has gets zoo files
     with pytest.raises(ValueError, match="algo must be one of"):
         zoo.zoo_path("paper", algo="a2c")
-    with pytest.raises(ValueError, match="setting must be one of"):
+    with pytest.raises(ValueError, match="preset must be one of"):
         zoo.zoo_entry("patch", algo="sac")  # sac.yml has paper and extended only
     res = _run(["-m", "baselines.zoo", "--command", "paper", "--algo", "a2c"], 60)
     assert res.returncode == 2 and res.stderr.count("\n") == 1 and "--algo" in res.stderr
@@ -81,23 +81,23 @@ def _run(args: list[str], timeout: float) -> subprocess.CompletedProcess[str]:
 
 
 @needs_zoo
-@pytest.mark.parametrize("setting", ["paper", "extended"])
-def test_zoo_train_and_enjoy_run_end_to_end(setting: str, tmp_path: Path) -> None:
+@pytest.mark.parametrize("preset", ["paper", "extended"])
+def test_zoo_train_and_enjoy_run_end_to_end(preset: str, tmp_path: Path) -> None:
     from stable_baselines3 import PPO
 
     logs = str(tmp_path / "logs")
     small = ["-params", "n_envs:2", "n_steps:64", "batch_size:64", "--eval-freq", "-1"]
-    res = _run(zoo.train_command(setting, logs, n_timesteps=256, seed=1, extra=small), 600)
+    res = _run(zoo.train_command(preset, logs, n_timesteps=256, seed=1, extra=small), 600)
     assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
     run = tmp_path / "logs" / "ppo" / f"{zoo.ENV_ID}_1"
     with open(run / zoo.ENV_ID / "config.yml", encoding="utf-8") as fh:
         config = dict(yaml.unsafe_load(fh))  # the zoo writes it with its own YAML tags
-    assert config["env_kwargs"] == zoo.zoo_entry(setting)["env_kwargs"]
+    assert config["env_kwargs"] == zoo.zoo_entry(preset)["env_kwargs"]
     assert (run / zoo.ENV_ID / "vecnormalize.pkl").is_file()
     model = PPO.load(run / f"{zoo.ENV_ID}.zip", device="cpu")
-    n_obs = 2 if setting == "paper" else 11
+    n_obs = 2 if preset == "paper" else 11
     assert model.observation_space.shape == (n_obs,) and model.num_timesteps == 256
-    entry = zoo.zoo_entry(setting)
+    entry = zoo.zoo_entry(preset)
     assert model.gamma == entry["gamma"] and model.n_epochs == entry["n_epochs"]
     assert model.policy.net_arch == entry["policy_kwargs"]["net_arch"]
 
@@ -114,24 +114,24 @@ def test_zoo_train_and_enjoy_run_end_to_end(setting: str, tmp_path: Path) -> Non
 
 
 @needs_zoo
-@pytest.mark.parametrize(("algo", "setting"), [("sac", "paper"), ("td3", "extended")])
+@pytest.mark.parametrize(("algo", "preset"), [("sac", "paper"), ("td3", "extended")])
 def test_zoo_offpolicy_train_and_enjoy_run_end_to_end(
-    algo: str, setting: str, tmp_path: Path
+    algo: str, preset: str, tmp_path: Path
 ) -> None:
     from stable_baselines3 import SAC, TD3
 
     logs = str(tmp_path / "logs")
     small = ["-params", "n_envs:2", "learning_starts:64", "batch_size:32", "--eval-freq", "-1"]
-    cmd = zoo.train_command(setting, logs, n_timesteps=256, seed=2, extra=small, algo=algo)
+    cmd = zoo.train_command(preset, logs, n_timesteps=256, seed=2, extra=small, algo=algo)
     res = _run(cmd, 600)
     assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
     run = tmp_path / "logs" / algo / f"{zoo.ENV_ID}_1"
     with open(run / zoo.ENV_ID / "config.yml", encoding="utf-8") as fh:
         config = dict(yaml.unsafe_load(fh))
-    entry = zoo.zoo_entry(setting, algo=algo)
+    entry = zoo.zoo_entry(preset, algo=algo)
     assert config["env_kwargs"] == entry["env_kwargs"]
     model = (SAC if algo == "sac" else TD3).load(run / f"{zoo.ENV_ID}.zip", device="cpu")
-    n_obs = 2 if setting == "paper" else 11
+    n_obs = 2 if preset == "paper" else 11
     assert model.observation_space.shape == (n_obs,) and model.num_timesteps == 256
     assert model.gamma == entry["gamma"] and model.tau == entry["tau"]
     assert model.policy.net_arch == entry["policy_kwargs"]["net_arch"]

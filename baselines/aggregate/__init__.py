@@ -9,7 +9,7 @@
 - :mod:`~baselines.aggregate.multiseed` -- per-seed evaluations of trained models as
   sweep tasks, read back into one table.
 - :mod:`~baselines.aggregate.curves` -- learning curves over seeds (evaluation return
-  against env steps and wall time), grouped by (algorithm, setting);
+  against env steps and wall time), grouped by (algorithm, preset);
   ``scripts/figure_learning.py`` draws them.
 
 rliable is imported on first use, so importing this package needs only the core install.

@@ -5,8 +5,8 @@ A training run folder (``auv-gym train``, :func:`baselines.training.train`) hold
 - ``eval/evaluations.npz`` (SB3's ``EvalCallback`` format): ``timesteps`` ``(E,)`` and
   ``results`` ``(E, N)``, the returns of the same ``N`` seeded evaluation episodes at
   each of the ``E`` evaluations;
-- ``args.json``: ``args.setting``, ``args.seed`` and, for an off-policy run, ``args.algo``
-  (``model.json``'s ``setting``, ``seed``, ``algo`` are the fallback; a run without an
+- ``args.json``: ``args.preset``, ``args.seed`` and, for an off-policy run, ``args.algo``
+  (``model.json``'s ``preset``, ``seed``, ``algo`` are the fallback; a run without an
   algorithm field is named by its checkpoint sidecars, else it is PPO);
 - the recorded ``(steps, cumulative wall seconds)`` pairs: the checkpoint sidecars
   ``checkpoints/<algo>_<n>_steps.json`` and ``eval/best_model.json`` (``num_timesteps``,
@@ -16,7 +16,7 @@ One run: ``R_e = mean_i results[e, i]``, ``SE_e = std_i(results[e]) / sqrt(N)`` 
 and the wall time at ``n`` steps ``t(n)``, linear in the recorded pairs starting from
 ``(0, 0)``; past the last recorded pair ``t`` is NaN (not extrapolated).
 
-A group, one ``(algo, setting)`` with ``S`` seeds, on the step grid ``G``: the seeds'
+A group, one ``(algo, preset)`` with ``S`` seeds, on the step grid ``G``: the seeds'
 common evaluation steps when they all evaluated at the same steps; otherwise the union
 of their steps inside ``[max_s first_s, min_s last_s]`` (the range every seed covers),
 each seed's ``R_s`` linearly interpolated there (the points flagged ``interpolated``).
@@ -43,6 +43,7 @@ import numpy as np
 from auv_gym.files import open_regular, read_text
 from auv_gym.io import write_atomic, write_text_atomic
 from auv_gym.validation import require_extra
+from baselines.shipped import check_record_keys
 
 #: A checkpoint sidecar ``<algo>_<n>_steps.json``.
 SIDECAR = re.compile(r"^(?P<algo>[a-z0-9]+)_(?P<steps>[0-9]+)_steps\.json$")
@@ -133,7 +134,7 @@ class RunCurve:
 
     run: Path
     algo: str
-    setting: str
+    preset: str
     seed: int
     steps: np.ndarray
     mean: np.ndarray
@@ -143,10 +144,12 @@ class RunCurve:
 
 
 def run_info(run: Path) -> tuple[str, str, int]:
-    """``(algo, setting, seed)`` of a run folder (module docstring)."""
+    """``(algo, preset, seed)`` of a run folder (module docstring)."""
     run = Path(run)
     args = read_json(run / "args.json")
     record = read_json(run / "model.json") if (run / "model.json").is_file() else {}
+    check_record_keys(args, str(run / "args.json"))
+    check_record_keys(record, str(run / "model.json"))
     fields = dict(record)
     fields.update({k: v for k, v in (args.get("hyperparams") or {}).items() if v is not None})
     fields.update({k: v for k, v in (args.get("args") or {}).items() if v is not None})
@@ -156,7 +159,7 @@ def run_info(run: Path) -> tuple[str, str, int]:
         if len(named) > 1:
             raise ValueError(f"{run}: checkpoints of several algorithms {named} and no 'algo'")
         algo = named[0] if named else "ppo"
-    for key in ("setting", "seed"):
+    for key in ("preset", "seed"):
         if key not in fields:
             raise ValueError(f"{run / 'args.json'}: no {key!r} in 'args' (nor in model.json)")
     try:
@@ -164,7 +167,7 @@ def run_info(run: Path) -> tuple[str, str, int]:
     except (TypeError, ValueError):
         raise ValueError(f"{run / 'args.json'}: seed must be an integer; got "
                          f"{fields['seed']!r}") from None  # fmt: skip
-    return algo, str(fields["setting"]), seed
+    return algo, str(fields["preset"]), seed
 
 
 def load_run(run: str | Path) -> RunCurve:
@@ -172,34 +175,34 @@ def load_run(run: str | Path) -> RunCurve:
     run = Path(run)
     if not run.is_dir():
         raise ValueError(f"{run}: not a run folder")
-    algo, setting, seed = run_info(run)
+    algo, preset, seed = run_info(run)
     steps, mean, se = load_curve(run)
     with open_regular(run / "eval" / "evaluations.npz") as fh, np.load(fh) as data:
         n = int(np.asarray(data["results"]).reshape(steps.size, -1).shape[1])
-    return RunCurve(run, algo, setting, seed, steps, mean, se, n, wall_clock(run, algo))
+    return RunCurve(run, algo, preset, seed, steps, mean, se, n, wall_clock(run, algo))
 
 
 def group_runs(runs: Iterable[RunCurve]) -> dict[tuple[str, str], list[RunCurve]]:
-    """Runs by ``(algo, setting)``, in order of first appearance, seeds ascending; a seed
+    """Runs by ``(algo, preset)``, in order of first appearance, seeds ascending; a seed
     given twice in a group is a ``ValueError`` naming both runs."""
     groups: dict[tuple[str, str], list[RunCurve]] = {}
     for r in runs:
-        group = groups.setdefault((r.algo, r.setting), [])
+        group = groups.setdefault((r.algo, r.preset), [])
         twin = next((o for o in group if o.seed == r.seed), None)
         if twin is not None:
-            raise ValueError(f"{r.algo} {r.setting} seed {r.seed} twice: {twin.run} and {r.run}")
+            raise ValueError(f"{r.algo} {r.preset} seed {r.seed} twice: {twin.run} and {r.run}")
         group.append(r)
     return {k: sorted(v, key=lambda r: r.seed) for k, v in groups.items()}
 
 
 @dataclass(frozen=True)
 class GroupCurve:
-    """One ``(algo, setting)`` over its seeds on the grid ``steps`` ``(G,)``: ``returns``
+    """One ``(algo, preset)`` over its seeds on the grid ``steps`` ``(G,)``: ``returns``
     and ``wall`` ``(S, G)`` per seed; ``mean``, ``low``, ``high``, ``wall_mean`` ``(G,)``;
     ``interpolated`` ``(G,)``: a seed did not evaluate at that step."""
 
     algo: str
-    setting: str
+    preset: str
     band: str
     runs: list[RunCurve]
     steps: np.ndarray
@@ -227,7 +230,7 @@ def common_grid(runs: Sequence[RunCurve]) -> tuple[np.ndarray, np.ndarray]:
     grid = union[(union >= lo) & (union <= hi)]
     if grid.size == 0:
         spans = {str(r.run): [float(r.steps[0]), float(r.steps[-1])] for r in runs}
-        raise ValueError(f"{runs[0].algo} {runs[0].setting}: the seeds' evaluation steps do "
+        raise ValueError(f"{runs[0].algo} {runs[0].preset}: the seeds' evaluation steps do "
                          f"not overlap ({spans})")  # fmt: skip
     missing = np.array([any(not np.isin(g, r.steps) for r in runs) for g in grid], dtype=bool)
     return grid, missing
@@ -239,8 +242,8 @@ def combine(runs: Sequence[RunCurve], band: str = "minmax") -> GroupCurve:
         raise ValueError(f"band must be one of {list(BANDS)}; got {band!r}")
     if not runs:
         raise ValueError("combine: no runs")
-    if len({(r.algo, r.setting) for r in runs}) != 1:
-        raise ValueError("combine: runs of several (algo, setting) groups; group_runs first")
+    if len({(r.algo, r.preset) for r in runs}) != 1:
+        raise ValueError("combine: runs of several (algo, preset) groups; group_runs first")
     grid, interpolated = common_grid(runs)
     returns = np.stack([np.interp(grid, r.steps, r.mean) for r in runs])
     wall = np.stack([wall_at(r.clock, grid) for r in runs])
@@ -251,7 +254,7 @@ def combine(runs: Sequence[RunCurve], band: str = "minmax") -> GroupCurve:
         s = len(runs)
         se = returns.std(axis=0, ddof=1) / math.sqrt(s) if s > 1 else np.full(grid.size, np.nan)
         low, high = mean - se, mean + se
-    return GroupCurve(runs[0].algo, runs[0].setting, band, list(runs), grid, returns, wall,
+    return GroupCurve(runs[0].algo, runs[0].preset, band, list(runs), grid, returns, wall,
                       interpolated, mean, low, high, wall.mean(axis=0))  # fmt: skip
 
 
@@ -284,13 +287,13 @@ def file_stem(text: str) -> str:
 
 
 def output_paths(groups: Iterable[GroupCurve], out_dir: Path) -> dict[str, Path]:
-    """``learning_<setting>.png`` per setting and ``learning_<algo>_<setting>.csv`` per
-    group, keyed ``png:<setting>`` / ``csv:<algo>:<setting>``."""
+    """``learning_<preset>.png`` per preset and ``learning_<algo>_<preset>.csv`` per
+    group, keyed ``png:<preset>`` / ``csv:<algo>:<preset>``."""
     out: dict[str, Path] = {}
     for g in groups:
-        out[f"png:{g.setting}"] = out_dir / f"learning_{file_stem(g.setting)}.png"
-        out[f"csv:{g.algo}:{g.setting}"] = out_dir / f"learning_{file_stem(g.algo)}_" \
-            f"{file_stem(g.setting)}.csv"  # fmt: skip
+        out[f"png:{g.preset}"] = out_dir / f"learning_{file_stem(g.preset)}.png"
+        out[f"csv:{g.algo}:{g.preset}"] = out_dir / f"learning_{file_stem(g.algo)}_" \
+            f"{file_stem(g.preset)}.csv"  # fmt: skip
     return out
 
 
@@ -306,8 +309,8 @@ def _label(g: GroupCurve) -> str:
             f"({'/'.join(map(str, eps))} episodes per evaluation{note})")  # fmt: skip
 
 
-def draw_setting(groups: Sequence[GroupCurve], references: Sequence[tuple[str, float]] = ()) -> Any:
-    """One setting's figure: the groups' mean and band against env steps (left) and the
+def draw_preset(groups: Sequence[GroupCurve], references: Sequence[tuple[str, float]] = ()) -> Any:
+    """One preset's figure: the groups' mean and band against env steps (left) and the
     mean wall time (right), each seed as a thin line; ``references`` as dashed lines."""
     import matplotlib.pyplot as plt
 
@@ -342,7 +345,7 @@ def draw_setting(groups: Sequence[GroupCurve], references: Sequence[tuple[str, f
         ax.grid(alpha=0.3)
     handles, labels = axes[0].get_legend_handles_labels()
     fig.legend(handles, labels, fontsize=7, loc="lower center", ncol=1, frameon=False)
-    fig.suptitle(f"setting {groups[0].setting}: deterministic evaluation, thin lines one seed each",
+    fig.suptitle(f"preset {groups[0].preset}: deterministic evaluation, thin lines one seed each",
                  fontsize=9)  # fmt: skip
     fig.tight_layout(rect=(0.0, 0.04 + 0.035 * len(labels), 1.0, 1.0))
     return fig
@@ -356,7 +359,7 @@ def write_curves(
     force: bool = False,
     references: Sequence[tuple[str, float]] = (),
 ) -> dict[str, Path]:
-    """Load, group and combine ``runs``; write one PNG per setting and one CSV per group
+    """Load, group and combine ``runs``; write one PNG per preset and one CSV per group
     (:func:`output_paths`) into ``out_dir``, each atomically. Every check comes first:
     a ``ValueError`` names a bad run file, or the first output that exists unless ``force``."""
     matplotlib = require_extra("matplotlib", "plot", "learning-curve figures")
@@ -377,13 +380,13 @@ def write_curves(
         raise ValueError(f"{existing[0]} exists; pass --force to overwrite it")
     out_dir.mkdir(parents=True, exist_ok=True)
     for g in groups:
-        write_text_atomic(paths[f"csv:{g.algo}:{g.setting}"], curves_csv(g))
-    for setting in dict.fromkeys(g.setting for g in groups):
-        fig = draw_setting([g for g in groups if g.setting == setting], references)
+        write_text_atomic(paths[f"csv:{g.algo}:{g.preset}"], curves_csv(g))
+    for preset in dict.fromkeys(g.preset for g in groups):
+        fig = draw_preset([g for g in groups if g.preset == preset], references)
         buf = io.BytesIO()
         fig.savefig(buf, dpi=130, format="png")
         plt.close(fig)
-        write_atomic(paths[f"png:{setting}"], _writer(buf.getvalue()))
+        write_atomic(paths[f"png:{preset}"], _writer(buf.getvalue()))
     return paths
 
 

@@ -1,9 +1,9 @@
-"""Ship each trained agent's best seed: ``<out>/<algo>_<setting>.zip`` (``auv-gym ship-best``).
+"""Ship each trained agent's best seed: ``<out>/<algo>_<preset>.zip`` (``auv-gym ship-best``).
 
-The best seed of an agent (``<algo>-<setting>`` in ``per_seed.csv``, written by ``auv-gym
+The best seed of an agent (``<algo>-<preset>`` in ``per_seed.csv``, written by ``auv-gym
 aggregate``) is the one with the highest mean normalised score averaged over the
 evaluation settings in the file (each setting's score is itself the mean over its missions;
-ties go to the lower seed). Its run folder ``<algo>-<setting>-s<seed>/`` is looked up in
+ties go to the lower seed). Its run folder ``<algo>-<preset>-s<seed>/`` is looked up in
 the given run roots, and its ``model.zip`` is shipped with the run's record
 (``model.json``) plus a ``selection`` entry: the seed, the rule, every seed's scores and
 the per-seed file. The selection is made on the evaluation missions themselves, so the
@@ -33,7 +33,7 @@ RULE = "highest mean over settings of the per-setting mean normalised score; tie
 
 def read_scores(path: str | os.PathLike[str]) -> dict[str, dict[int, dict[str, float]]]:
     """``{agent: {seed: {setting: mean_score}}}`` of the trained agents in ``per_seed.csv``
-    (agents named ``<algo>-<setting>``; the blind HJB and the oracle are left out)."""
+    (agents named ``<algo>-<preset>``; the blind HJB and the oracle are left out)."""
     path = Path(path)
     if not path.is_file():
         raise ValueError(f"per_seed: {path} is not a file")
@@ -87,8 +87,8 @@ def ship_plan(
     for agent in sorted(scores):
         seed = best_seed(scores[agent])
         run = find_run(agent, seed, roots)
-        algo, setting = agent.split("-", 1)
-        dest = Path(out) / f"{algo}_{setting}.zip"
+        algo, preset = agent.split("-", 1)
+        dest = Path(out) / f"{algo}_{preset}.zip"
         if not force and (dest.exists() or dest.with_suffix(".json").exists()):
             raise ValueError(f"--out: {dest} exists; pass --force to replace it")
         sel = {"seed": seed, "rule": RULE, "per_seed_file": str(per_seed),
@@ -108,8 +108,8 @@ def ship_best(
     Path(out).mkdir(parents=True, exist_ok=True)
     shipped = {}
     for agent, run, sel in plan:
-        algo, setting = agent.split("-", 1)
+        algo, preset = agent.split("-", 1)
         record = {**json.loads(read_text(run / "model.json")),
                   "shipped": str(run / "model.zip"), "selection": sel}  # fmt: skip
-        shipped[agent] = ship_model(run / "model.zip", setting, record, out, algo)
+        shipped[agent] = ship_model(run / "model.zip", preset, record, out, algo)
     return shipped

@@ -8,7 +8,7 @@ auv-gym suite info               # the suite's version, tiers, sizes and checksu
 auv-gym leaderboard              # docs/LEADERBOARD.md from results/leaderboard/*.json
 auv-gym plan --count 3           # SA-planned missions -> runs/missions/
 auv-gym solve --sigma 0.25       # solve (and cache) the HJB feedback
-auv-gym train --setting paper    # train PPO (--algo sac / td3: off-policy)
+auv-gym train --preset paper     # train PPO (--algo sac / td3: off-policy)
 auv-gym figures reports/evaluation   # re-draw Fig. 6 and the cost distributions
 auv-gym demo                     # one episode of each agent on one mission, as a PNG
 auv-gym sweep runs/sweep --seeds 0 1 2   # resumable sweeps on Ray or a process pool

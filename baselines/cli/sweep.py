@@ -1,6 +1,6 @@
 """``auv-gym sweep``: the command-line face of :func:`baselines.sweep.run_sweep`.
 
-auv-gym sweep runs/sweep --seeds 0 1 2 3 4 --settings paper extended   # PPO runs
+auv-gym sweep runs/sweep --seeds 0 1 2 3 4 --presets paper extended   # PPO runs
 auv-gym sweep runs/rollouts --spec sweep.yml --backend process --workers 2
 auv-gym sweep runs/sweep --seeds 0 1 --address auto                   # an existing cluster
 """
@@ -22,15 +22,15 @@ def add_sweep_arguments(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
         "--spec",
         default=None,
         help="JSON/YAML sweep file (tasks or fn + grid + key); "
-        "else a training grid from --seeds/--algos/--settings",
+        "else a training grid from --seeds/--algos/--presets",
     )
     p.add_argument("--seeds", type=int, nargs="+", default=[0], help="training seeds")
     p.add_argument("--algos", nargs="+", default=["ppo"], help="training algorithms")
     p.add_argument(
-        "--settings",
+        "--presets",
         nargs="+",
         default=["paper"],
-        help="observation settings (entries of the hyperparameter file)",
+        help="observation presets (entries of the hyperparameter file)",
     )
     p.add_argument(
         "--total-timesteps",
@@ -83,7 +83,7 @@ def sweep_tasks(args: argparse.Namespace) -> list[Any]:
     if args.spec:
         return load_spec(args.spec, "--spec")
     return train_tasks(
-        args.seeds, args.algos, args.settings,
+        args.seeds, args.algos, args.presets,
         total_timesteps=args.total_timesteps, runs_dir=args.runs_dir,
     )  # fmt: skip
 

@@ -1,5 +1,5 @@
 # PPO hyperparameters for AUVWaypoint-v0, rl-baselines3-zoo style: one entry per
-# observation setting. `env_kwargs` are AUVConfig fields passed to gym.make; every other
+# observation preset. `env_kwargs` are AUVConfig fields passed to gym.make; every other
 # key except n_envs / n_timesteps / normalize_reward is a stable_baselines3.PPO keyword.
 #
 # Why these values (see baselines/training/ and the README):
@@ -75,7 +75,7 @@ extended:
     log_std_init: -1.0
     net_arch: [128, 128]
 
-# patch / patch_strong: the extended setting's env and PPO keywords with obs_mode = patch
+# patch / patch_strong: the extended preset's env and PPO keywords with obs_mode = patch
 # (the extended vector plus a 5 x 5 egocentric patch of local currents, spacing 0.1 = the
 # current length scale: 61 inputs), at RMS current 0.4 v (the env's default strength) and
 # 0.8 v (the benchmark's strong-current tier). [128, 128] as for extended (the input is

@@ -1,5 +1,5 @@
 # SAC hyperparameters for AUVWaypoint-v0, rl-baselines3-zoo style: one entry per
-# observation setting (paper, extended). `env_kwargs` are AUVConfig fields passed to
+# observation preset (paper, extended). `env_kwargs` are AUVConfig fields passed to
 # gym.make, the same as ppo.yml's entries; every other key except n_envs / n_timesteps /
 # normalize_reward is a stable_baselines3.SAC keyword.
 #
@@ -30,8 +30,8 @@
 #   run. More gradient steps per transition cost proportionally more wall time.
 # - buffer_size >= n_timesteps: nothing is discarded within the budget.
 # - learning_starts 1000: uniform random actions first (a few full legs of data).
-# - net_arch [64, 64] for both settings (the learned feedback is a smooth, low-dimensional
-#   map, as for PPO's paper setting); wider nets cost wall time the budget does not have.
+# - net_arch [64, 64] for both presets (the learned feedback is a smooth, low-dimensional
+#   map, as for PPO's paper preset); wider nets cost wall time the budget does not have.
 # - normalize_reward false: SAC's entropy temperature is tuned automatically (target
 #   entropy -1 for the 1-D action) and adapts to the reward scale; the running return
 #   statistics of VecNormalize would rescale old transitions as they drift.

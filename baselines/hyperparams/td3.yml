@@ -1,5 +1,5 @@
 # TD3 hyperparameters for AUVWaypoint-v0, rl-baselines3-zoo style: one entry per
-# observation setting (paper, extended). `env_kwargs` are AUVConfig fields passed to
+# observation preset (paper, extended). `env_kwargs` are AUVConfig fields passed to
 # gym.make, the same as ppo.yml's entries; noise_type / noise_std are the zoo's action
 # noise (Gaussian N(0, noise_std^2) added to the deterministic action while collecting);
 # every other key except n_envs / n_timesteps / normalize_reward is a

@@ -1,4 +1,4 @@
-# rl-baselines3-zoo hyperparameters for AUVWaypoint-v0, algo ppo, setting 'extended'. GENERATED
+# rl-baselines3-zoo hyperparameters for AUVWaypoint-v0, algo ppo, preset 'extended'. GENERATED
 # from baselines/hyperparams/ppo.yml by `python -m baselines.zoo --write`: edit ppo.yml,
 # not this. Use (see baselines/zoo/__init__.py for why --eval-env-kwargs):
 #   python -m rl_zoo3.train --algo ppo --env AUVWaypoint-v0 --gym-packages auv_gym \

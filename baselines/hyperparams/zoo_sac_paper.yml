@@ -1,4 +1,4 @@
-# rl-baselines3-zoo hyperparameters for AUVWaypoint-v0, algo sac, setting 'paper'. GENERATED
+# rl-baselines3-zoo hyperparameters for AUVWaypoint-v0, algo sac, preset 'paper'. GENERATED
 # from baselines/hyperparams/sac.yml by `python -m baselines.zoo --write`: edit sac.yml,
 # not this. Use (see baselines/zoo/__init__.py for why --eval-env-kwargs):
 #   python -m rl_zoo3.train --algo sac --env AUVWaypoint-v0 --gym-packages auv_gym \

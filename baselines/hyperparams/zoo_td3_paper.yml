@@ -1,4 +1,4 @@
-# rl-baselines3-zoo hyperparameters for AUVWaypoint-v0, algo td3, setting 'paper'. GENERATED
+# rl-baselines3-zoo hyperparameters for AUVWaypoint-v0, algo td3, preset 'paper'. GENERATED
 # from baselines/hyperparams/td3.yml by `python -m baselines.zoo --write`: edit td3.yml,
 # not this. Use (see baselines/zoo/__init__.py for why --eval-env-kwargs):
 #   python -m rl_zoo3.train --algo td3 --env AUVWaypoint-v0 --gym-packages auv_gym \

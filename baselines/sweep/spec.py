@@ -65,7 +65,7 @@ def grid_tasks(
 ) -> list[Task]:
     """The Cartesian product of ``grid`` (name -> values), each point merged into ``kwargs``.
 
-    ``key`` is a ``str.format`` template over the grid names, e.g. ``"{algo}-{setting}-s{seed}"``
+    ``key`` is a ``str.format`` template over the grid names, e.g. ``"{algo}-{preset}-s{seed}"``
     (plain names only). A grid of more than :data:`MAX_TASKS` points is refused by its size.
     """
     if not isinstance(grid, Mapping):
@@ -203,13 +203,13 @@ def load_spec(path: str | Path, name: str = "spec") -> list[Task]:
 def train_tasks(
     seeds: Iterable[int],
     algos: Iterable[str],
-    settings: Iterable[str],
+    presets: Iterable[str],
     **options: Any,
 ) -> list[Task]:
-    """Seeds x algorithms x settings runs of :func:`train_run`, keyed ``<algo>-<setting>-s<seed>``."""
+    """Seeds x algorithms x presets runs of :func:`train_run`, keyed ``<algo>-<preset>-s<seed>``."""
     grid: dict[str, list[Any]] = {
         "algo": list(algos),
-        "setting": list(settings),
+        "preset": list(presets),
         "seed": [int(s) for s in seeds],
     }
-    return grid_tasks("baselines.sweep.tasks:train_run", grid, "{algo}-{setting}-s{seed}", options)
+    return grid_tasks("baselines.sweep.tasks:train_run", grid, "{algo}-{preset}-s{seed}", options)

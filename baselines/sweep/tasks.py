@@ -150,20 +150,20 @@ def rollout(
 def _train_args(named: Mapping[str, Any], options: Mapping[str, Any]) -> Any:
     """The :class:`baselines.training.TrainArgs` of a :func:`train_run` task (checked):
     ``named`` holds its named parameters, ``options`` the further ``TrainArgs`` fields."""
-    algo, setting, seed = named["algo"], named["setting"], named["seed"]
+    algo, preset, seed = named["algo"], named["preset"], named["seed"]
     if algo not in ALGOS:
         raise ValueError(f"algo must be one of {ALGOS}; got {algo!r}")
     unknown = set(options) - {f.name for f in dataclasses.fields(TrainArgs)}
     if unknown:
         raise ValueError(f"train_run: unknown TrainArgs fields {sorted(unknown)}")
     values = {"progress_bar": False, **options, **named}
-    return TrainArgs(**{**values, "run_name": named["run_name"] or f"{algo}-{setting}-s{seed}"})
+    return TrainArgs(**{**values, "run_name": named["run_name"] or f"{algo}-{preset}-s{seed}"})
 
 
 def check_train_run(kwargs: Mapping[str, Any], local: bool = True) -> None:
     """Check a :func:`train_run` task's keywords in the driver, before it is submitted:
     the :class:`~baselines.training.TrainArgs` fields and ranges, the hyperparameter entry
-    (the setting exists for the algorithm) and, when the tasks run on this machine
+    (the preset exists for the algorithm) and, when the tasks run on this machine
     (``local``), the runs folder."""
     from baselines.training import check_out_folder, load_hyperparams  # torch, SB3
 
@@ -171,7 +171,7 @@ def check_train_run(kwargs: Mapping[str, Any], local: bool = True) -> None:
     bound.apply_defaults()
     named = dict(bound.arguments)
     args = _train_args(named, named.pop("options"))
-    load_hyperparams(args.setting, args.hyperparams_file, algo=args.algo)
+    load_hyperparams(args.preset, args.hyperparams_file, algo=args.algo)
     if local:
         check_out_folder(Path(args.runs_dir), "runs_dir")
 
@@ -201,7 +201,7 @@ def check_tasks(tasks: Iterable[Any], local: bool = True) -> None:
 
 
 def train_run(
-    setting: str,
+    preset: str,
     seed: int,
     algo: str = "ppo",
     total_timesteps: int = 0,
@@ -212,7 +212,7 @@ def train_run(
     """One run of :func:`baselines.training.train` (one process, ``torch_threads`` threads).
 
     ``options`` are further :class:`baselines.training.TrainArgs` fields. The run is written
-    under ``<runs_dir>/<run_name or algo-setting-s<seed>>/`` on the worker's machine; the
+    under ``<runs_dir>/<run_name or algo-preset-s<seed>>/`` on the worker's machine; the
     task's result is the run's record (steps, wall time, evaluation summary, paths).
     A rerun after an interrupted attempt resumes the run from its newest checkpoint,
     restarts it in a clean folder, or returns it when it is complete
@@ -220,13 +220,13 @@ def train_run(
     """
     from baselines.training import rerun_args, ship_run, train  # torch, SB3
 
-    named = {"setting": setting, "seed": seed, "algo": algo, "total_timesteps": total_timesteps,
+    named = {"preset": preset, "seed": seed, "algo": algo, "total_timesteps": total_timesteps,
              "runs_dir": runs_dir, "run_name": run_name}  # fmt: skip
     args, record = rerun_args(_train_args(named, options))
     run_dir = Path(args.runs_dir) / args.name
     if record is not None:  # completed by an attempt whose result never reached the driver
         if args.ship:
-            ship_run(run_dir, args.setting, record, best=args.ship_best,
+            ship_run(run_dir, args.preset, record, best=args.ship_best,
                      models_dir=args.models_dir, algo=args.algo)  # fmt: skip
         return {"run_dir": str(run_dir), "model_path": str(run_dir / "model.zip"), **record}
     res = train(args, command=f"sweep train_run {json.dumps(dataclasses.asdict(args))}")

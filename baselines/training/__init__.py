@@ -1,7 +1,7 @@
 """PPO, SAC and TD3 (stable-baselines3) on ``AUVWaypoint-v0``: the pieces of a training run.
 
 - :mod:`~baselines.training.hyperparams` -- the versioned YAML files ``<algo>.yml`` (one
-  entry per observation setting), schedules, action noise, :func:`make_model`;
+  entry per observation preset), schedules, action noise, :func:`make_model`;
 - :mod:`~baselines.training.envs` -- the training and evaluation environments;
 - :mod:`~baselines.training.callbacks` -- atomic checkpoints, seeded evaluation;
 - :mod:`~baselines.training.artifacts` -- model files, JSON sidecars, statistics, shipping;
@@ -27,7 +27,7 @@ if TYPE_CHECKING:
         MODELS_DIR,
         WallClock,
         check_best_is_this_runs,
-        check_ship_setting,
+        check_ship_preset,
         checkpoint_meta,
         checkpoint_steps,
         checkpoint_wall_time,
@@ -58,7 +58,7 @@ if TYPE_CHECKING:
         ALGOS,
         HYPERPARAMS_DIR,
         HYPERPARAMS_PATH,
-        SETTINGS,
+        PRESETS,
         Hyperparams,
         hyperparams_path,
         load_hyperparams,
@@ -84,7 +84,7 @@ _LAZY = {
     "MODELS_DIR": "baselines.training.artifacts",
     "WallClock": "baselines.training.artifacts",
     "check_best_is_this_runs": "baselines.training.artifacts",
-    "check_ship_setting": "baselines.training.artifacts",
+    "check_ship_preset": "baselines.training.artifacts",
     "checkpoint_meta": "baselines.training.artifacts",
     "checkpoint_steps": "baselines.training.artifacts",
     "checkpoint_wall_time": "baselines.training.artifacts",
@@ -113,7 +113,7 @@ _LAZY = {
     "ALGOS": "baselines.training.hyperparams",
     "HYPERPARAMS_DIR": "baselines.training.hyperparams",
     "HYPERPARAMS_PATH": "baselines.training.hyperparams",
-    "SETTINGS": "baselines.training.hyperparams",
+    "PRESETS": "baselines.training.hyperparams",
     "Hyperparams": "baselines.training.hyperparams",
     "hyperparams_path": "baselines.training.hyperparams",
     "load_hyperparams": "baselines.training.hyperparams",
@@ -139,7 +139,7 @@ __all__ = [
     "HYPERPARAMS_PATH",
     "Hyperparams",
     "MODELS_DIR",
-    "SETTINGS",
+    "PRESETS",
     "SeededEvalCallback",
     "TrainArgs",
     "TrainResult",
@@ -147,7 +147,7 @@ __all__ = [
     "check_best_is_this_runs",
     "check_out_folder",
     "check_run_dir",
-    "check_ship_setting",
+    "check_ship_preset",
     "checkpoint_meta",
     "checkpoint_steps",
     "checkpoint_wall_time",

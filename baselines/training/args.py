@@ -41,13 +41,13 @@ class TrainArgs:
     ``<runs_dir>/<run_name>``; an existing run is refused unless ``force`` (or ``resume``).
     """
 
-    setting: str = _arg("paper", "observation setting: an entry of the YAML file")
+    preset: str = _arg("paper", "observation preset: an entry of the YAML file")
     hyperparams: str = _arg(
         "", "hyperparameter YAML file ('': the shipped <algo>.yml, e.g. ppo.yml)"
     )
     seed: int = _arg(0, "seed of the algorithm and of sub-environment i (seed + i)", min=0)
     total_timesteps: int = _arg(0, "env steps to train; 0 = the YAML's n_timesteps", min=0)
-    run_name: str = _arg("", "folder under runs-dir; '' = <algo>-<setting>-s<seed>")
+    run_name: str = _arg("", "folder under runs-dir; '' = <algo>-<preset>-s<seed>")
     runs_dir: str = _arg("runs", "root folder of the runs")
     resume: str = _arg("", "checkpoint .zip to continue from")
     force: bool = _arg(
@@ -64,7 +64,7 @@ class TrainArgs:
     torch_threads: int = _arg(
         1, "torch intra-op threads (1 is fastest for small MLPs)", min=1, max=256
     )
-    ship: bool = _arg(False, "copy the model to <models-dir>/<algo>_<setting>.zip")
+    ship: bool = _arg(False, "copy the model to <models-dir>/<algo>_<preset>.zip")
     ship_best: bool = _arg(False, "ship this run's best evaluated model, not the final one")
     models_dir: str = _arg("", "where --ship writes ('': the shipped baselines/models)")
     algo: str = _arg("ppo", "stable-baselines3 algorithm", choices=ALGOS)
@@ -87,7 +87,7 @@ class TrainArgs:
 
     @property
     def name(self) -> str:
-        return self.run_name or f"{self.algo}-{self.setting}-s{self.seed}"
+        return self.run_name or f"{self.algo}-{self.preset}-s{self.seed}"
 
     @property
     def hyperparams_file(self) -> str:

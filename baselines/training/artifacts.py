@@ -8,7 +8,7 @@
   ``<algo>_replay_buffer_<n>_steps.pkl``, so a resumed run samples the same transitions. Every file is written atomically, the sidecar
   and the statistics first, so a reader never finds a model without them.
 - Loading a damaged checkpoint or statistics file is a ``ValueError`` naming the file.
-- :func:`ship_model` copies a model into ``baselines/models/<algo>_<setting>.zip`` with its
+- :func:`ship_model` copies a model into ``baselines/models/<algo>_<preset>.zip`` with its
   JSON record (the JSON first); :func:`check_best_is_this_runs` refuses to ship a
   ``best_model.zip`` that is not the best of the run's own evaluations.
 """
@@ -29,9 +29,9 @@ from stable_baselines3.common.vec_env import VecNormalize
 from auv_gym.files import open_regular, read_bytes, read_text
 from auv_gym.io import write_atomic, write_json_atomic
 from auv_gym.validation import check_choice
-from baselines.training.hyperparams import ALGO_CLASSES, ALGOS, SETTINGS
+from baselines.training.hyperparams import ALGO_CLASSES, ALGOS, PRESETS
 
-#: Where shipped models live (``<algo>_<setting>.zip`` + ``<algo>_<setting>.json``).
+#: Where shipped models live (``<algo>_<preset>.zip`` + ``<algo>_<preset>.json``).
 MODELS_DIR = Path(__file__).resolve().parent.parent / "models"
 
 
@@ -200,31 +200,31 @@ def check_best_is_this_runs(best: Path, record: Mapping[str, Any]) -> None:
         )
 
 
-def check_ship_setting(setting: str, folder: Path) -> None:
-    """A shipped model's setting: one of :data:`SETTINGS` in :data:`MODELS_DIR`, any plain
+def check_ship_preset(preset: str, folder: Path) -> None:
+    """A shipped model's preset: one of :data:`PRESETS` in :data:`MODELS_DIR`, any plain
     name elsewhere."""
     if folder.resolve() == MODELS_DIR:
-        check_choice("setting", setting, SETTINGS)
-    elif not setting or "/" in setting or os.sep in setting:
-        raise ValueError(f"setting must be a plain name to ship; got {setting!r}")
+        check_choice("preset", preset, PRESETS)
+    elif not preset or "/" in preset or os.sep in preset:
+        raise ValueError(f"preset must be a plain name to ship; got {preset!r}")
 
 
 def ship_model(
     model_path: str | os.PathLike[str],
-    setting: str,
+    preset: str,
     record: Mapping[str, Any],
     models_dir: str | os.PathLike[str] | None = None,
     algo: str = "ppo",
 ) -> Path:
-    """Copy ``model_path`` to ``<models_dir>/<algo>_<setting>.zip`` with its JSON record.
+    """Copy ``model_path`` to ``<models_dir>/<algo>_<preset>.zip`` with its JSON record.
 
     Both files are written atomically (unique temporary names, removed on failure), the
     JSON first: a reader never finds a new zip beside an old record or no record.
     """
     folder = Path(models_dir) if models_dir is not None else MODELS_DIR
-    check_ship_setting(setting, folder)
+    check_ship_preset(preset, folder)
     check_choice("algo", algo, ALGOS)
-    dest = folder / f"{algo}_{setting}.zip"
+    dest = folder / f"{algo}_{preset}.zip"
     data = read_bytes(model_path)
     write_json_atomic(dest.with_suffix(".json"), dict(record))
     write_atomic(dest, lambda fh: fh.write(data))
@@ -233,7 +233,7 @@ def ship_model(
 
 def ship_run(
     run_dir: Path,
-    setting: str,
+    preset: str,
     record: Mapping[str, Any],
     *,
     best: bool,
@@ -245,7 +245,7 @@ def ship_run(
     wall time)."""
     folder = models_dir or None
     if not best:
-        return ship_model(run_dir / "model.zip", setting, {**record, "shipped": "model.zip"},
+        return ship_model(run_dir / "model.zip", preset, {**record, "shipped": "model.zip"},
                           folder, algo)  # fmt: skip
     path = run_dir / "eval" / "best_model.zip"
     check_best_is_this_runs(path, record)
@@ -253,24 +253,24 @@ def ship_run(
     shipped = {**record, "shipped": "eval/best_model.zip",
                "total_timesteps": record["best_eval_timesteps"],
                "wall_time_s": None if wall is None else round(wall, 1)}  # fmt: skip
-    return ship_model(path, setting, shipped, folder, algo)
+    return ship_model(path, preset, shipped, folder, algo)
 
 
 def shipped_model_path(
-    setting: str, models_dir: str | os.PathLike[str] | None = None, algo: str = "ppo"
+    preset: str, models_dir: str | os.PathLike[str] | None = None, algo: str = "ppo"
 ) -> Path:
-    """``baselines/models/<algo>_<setting>.zip``."""
-    check_choice("setting", setting, SETTINGS)
+    """``baselines/models/<algo>_<preset>.zip``."""
+    check_choice("preset", preset, PRESETS)
     check_choice("algo", algo, ALGOS)
     folder = Path(models_dir) if models_dir is not None else MODELS_DIR
-    return folder / f"{algo}_{setting}.zip"
+    return folder / f"{algo}_{preset}.zip"
 
 
 def load_shipped_model(
-    setting: str, models_dir: str | os.PathLike[str] | None = None, algo: str = "ppo"
+    preset: str, models_dir: str | os.PathLike[str] | None = None, algo: str = "ppo"
 ) -> Any:
     """``<ALGO>.load`` of a shipped model on the CPU (``FileNotFoundError`` if absent)."""
-    path = shipped_model_path(setting, models_dir, algo)
+    path = shipped_model_path(preset, models_dir, algo)
     if not path.is_file():
         raise FileNotFoundError(f"no shipped model at {path}; train one with auv-gym train")
     with open_regular(path) as fh:

@@ -1,7 +1,7 @@
 """Hyperparameters: one entry of a versioned, rl-baselines3-zoo-style YAML file.
 
 ``baselines/hyperparams/<algo>.yml`` (``ppo.yml``, ``sac.yml``, ``td3.yml``) holds one
-entry per observation setting. An entry's ``env_kwargs`` are :class:`auv_gym.AUVConfig`
+entry per observation preset. An entry's ``env_kwargs`` are :class:`auv_gym.AUVConfig`
 fields; ``n_envs``, ``n_timesteps`` and ``normalize_reward`` configure the run;
 ``noise_type`` / ``noise_std`` (zoo style, off-policy only) give Gaussian action noise
 ``N(0, noise_std^2)`` per action component; every other key is a keyword of the
@@ -30,10 +30,10 @@ from auv_gym.files import read_text
 from auv_gym.validation import check_choice, check_int
 from baselines.training.args import ALGOS, HYPERPARAMS_DIR, hyperparams_path
 
-#: PPO's hyperparameter file (one entry per observation setting).
+#: PPO's hyperparameter file (one entry per observation preset).
 HYPERPARAMS_PATH = HYPERPARAMS_DIR / "ppo.yml"
-#: Observation settings with an entry in the PPO file and a shipped model.
-SETTINGS: tuple[str, ...] = ("paper", "extended", "patch", "patch_strong")
+#: Observation presets with an entry in the PPO file and a shipped model.
+PRESETS: tuple[str, ...] = ("paper", "extended", "patch", "patch_strong")
 #: The stable-baselines3 class of each algorithm the trainer trains.
 ALGO_CLASSES: dict[str, type[BaseAlgorithm]] = {"ppo": PPO, "sac": SAC, "td3": TD3}
 #: YAML keys that are not keywords of the algorithm's class.
@@ -54,7 +54,7 @@ class Hyperparams:
     """One YAML entry: environment keywords, batch size in envs, budget, the algorithm's
     keywords (``algo_kwargs``) and, off-policy, the action noise (``{"type", "std"}``)."""
 
-    setting: str
+    preset: str
     env_kwargs: dict[str, Any]
     n_envs: int
     n_timesteps: int
@@ -79,17 +79,17 @@ class Hyperparams:
         return dataclasses.asdict(self)
 
 
-def _read_entry(setting: str, path: Path) -> dict[str, Any]:
+def _read_entry(preset: str, path: Path) -> dict[str, Any]:
     try:
         data = yaml.safe_load(read_text(path))
     except yaml.YAMLError as exc:
         raise ValueError(f"{path} is not valid YAML: {' '.join(str(exc).split())}") from exc
-    if not isinstance(data, dict) or setting not in data:
+    if not isinstance(data, dict) or preset not in data:
         allowed = sorted(map(str, data)) if isinstance(data, dict) else []
-        raise ValueError(f"setting must be one of {allowed} (entries of {path}); got {setting!r}")
-    entry = data[setting]
+        raise ValueError(f"preset must be one of {allowed} (entries of {path}); got {preset!r}")
+    entry = data[preset]
     if not isinstance(entry, dict) or not isinstance(entry.get("env_kwargs") or {}, dict):
-        raise ValueError(f"{path}: entry {setting!r} must be a mapping with a mapping env_kwargs")
+        raise ValueError(f"{path}: entry {preset!r} must be a mapping with a mapping env_kwargs")
     return entry
 
 
@@ -113,9 +113,9 @@ def _action_noise(entry: dict[str, Any], algo: str, where: str) -> dict[str, Any
 
 
 def load_hyperparams(
-    setting: str, path: str | os.PathLike[str] | None = None, algo: str = "ppo"
+    preset: str, path: str | os.PathLike[str] | None = None, algo: str = "ppo"
 ) -> Hyperparams:
-    """The entry ``setting`` of the YAML file ``path`` (default ``<algo>.yml``,
+    """The entry ``preset`` of the YAML file ``path`` (default ``<algo>.yml``,
     :func:`hyperparams_path`).
 
     Everything is validated at once -- ``env_kwargs`` as :class:`auv_gym.AUVConfig`
@@ -125,36 +125,36 @@ def load_hyperparams(
     """
     path = Path(path) if path is not None else hyperparams_path(algo)
     check_choice("algo", algo, ALGOS)
-    entry = _read_entry(setting, path)
+    entry = _read_entry(preset, path)
     env_kwargs = dict(entry.get("env_kwargs") or {})
     env_id = entry.get("env_id", "AUVWaypoint-v0")
-    check_choice(f"{path}: {setting}.env_id", env_id, ENV_IDS)
+    check_choice(f"{path}: {preset}.env_id", env_id, ENV_IDS)
     try:
         _check_env_kwargs(env_id, env_kwargs)  # validates names and ranges
     except (TypeError, ValueError) as exc:
-        raise ValueError(f"{path}: {setting}.env_kwargs: {exc}") from exc
+        raise ValueError(f"{path}: {preset}.env_kwargs: {exc}") from exc
     try:
         n_timesteps = int(float(entry.get("n_timesteps", 1e6)))
     except (TypeError, ValueError, OverflowError):
         raise ValueError(
-            f"{path}: {setting}.n_timesteps must be a number; got {entry.get('n_timesteps')!r}"
+            f"{path}: {preset}.n_timesteps must be a number; got {entry.get('n_timesteps')!r}"
         ) from None
     n_envs = entry.get("n_envs", 8)
     check_int("n_envs", n_envs, 1, 4096)
     check_int("n_timesteps", n_timesteps, 1)
-    noise = _action_noise(entry, algo, f"{path}: {setting}")
+    noise = _action_noise(entry, algo, f"{path}: {preset}")
     algo_kwargs = {k: v for k, v in entry.items() if k not in (*_NON_PPO_KEYS, *_NOISE_KEYS)}
     unknown = sorted(set(algo_kwargs) - _algo_keywords(algo))
     if unknown:
         raise ValueError(
-            f"{path}: {setting}: {unknown} are not stable_baselines3.{algo.upper()} keywords "
+            f"{path}: {preset}: {unknown} are not stable_baselines3.{algo.upper()} keywords "
             f"(nor one of {[*_NON_PPO_KEYS, *_NOISE_KEYS]})"
         )
     for key in _SCHEDULES:
         if key in algo_kwargs:
             schedule(algo_kwargs[key], key)
     return Hyperparams(
-        setting=setting,
+        preset=preset,
         env_kwargs=env_kwargs,
         n_envs=n_envs,
         n_timesteps=n_timesteps,
@@ -163,7 +163,7 @@ def load_hyperparams(
         algo=algo,
         action_noise=noise,
         env_id=env_id,
-        shaping=_shaping(entry, env_id, f"{path}: {setting}"),
+        shaping=_shaping(entry, env_id, f"{path}: {preset}"),
     )
 
 

@@ -87,7 +87,7 @@ def rerun_args(args: TrainArgs) -> tuple[TrainArgs, dict[str, Any] | None]:
     model, record = run_dir / "model.zip", run_dir / "model.json"
     if model.is_file() and record.is_file():
         return args, json.loads(record.read_text(encoding="utf-8"))
-    hp = load_hyperparams(args.setting, args.hyperparams_file, algo=args.algo)
+    hp = load_hyperparams(args.preset, args.hyperparams_file, algo=args.algo)
     checkpoint = latest_checkpoint(run_dir, args.algo, args.total_timesteps or hp.n_timesteps)
     if checkpoint is not None:
         return dataclasses.replace(args, resume=str(checkpoint), force=False), None

@@ -33,7 +33,7 @@ from baselines.training.args import TrainArgs, TrainResult
 from baselines.training.artifacts import (
     MODELS_DIR,
     WallClock,
-    check_ship_setting,
+    check_ship_preset,
     checkpoint_meta,
     checkpoint_steps,
     checkpoint_wall_time,
@@ -67,7 +67,7 @@ def train(args: TrainArgs, command: str | None = None) -> TrainResult:
     """
     # 1. Every check before any work: hyperparameters, the run folder, what to resume.
     torch.set_num_threads(args.torch_threads)
-    hp = load_hyperparams(args.setting, args.hyperparams_file, algo=args.algo)
+    hp = load_hyperparams(args.preset, args.hyperparams_file, algo=args.algo)
     total = args.total_timesteps or hp.n_timesteps
     run_dir = Path(args.runs_dir) / args.name
     resume = _check_inputs(args, hp, total)
@@ -118,7 +118,7 @@ def train(args: TrainArgs, command: str | None = None) -> TrainResult:
         model_path = run_dir / "model.zip"
         save_checkpoint(model, model_path, run_dir / "vecnormalize.pkl", {**meta, **record})
     if args.ship:
-        ship_run(run_dir, args.setting, record, best=args.ship_best, models_dir=args.models_dir,
+        ship_run(run_dir, args.preset, record, best=args.ship_best, models_dir=args.models_dir,
                  algo=args.algo)  # fmt: skip
     return TrainResult(run_dir, model_path, int(model.num_timesteps), wall, record)
 
@@ -144,7 +144,7 @@ def _check_inputs(args: TrainArgs, hp: Hyperparams, total: int) -> Path | None:
         )
     check_out_folder(Path(args.runs_dir), "runs_dir")
     if args.ship:
-        check_ship_setting(args.setting, Path(args.models_dir or MODELS_DIR))
+        check_ship_preset(args.preset, Path(args.models_dir or MODELS_DIR))
         check_out_folder(Path(args.models_dir or MODELS_DIR), "models_dir")
     if not args.resume:
         return None
@@ -161,7 +161,7 @@ def _check_inputs(args: TrainArgs, hp: Hyperparams, total: int) -> Path | None:
         raise ValueError(
             f"resume: {resume} has no reward-normalisation statistics beside it "
             f"({vecnormalize_candidates(resume)[0].name} or vecnormalize.pkl), and "
-            f"setting {args.setting!r} normalises rewards"
+            f"preset {args.preset!r} normalises rewards"
         )
     return resume
 
@@ -267,7 +267,7 @@ def run_record(
     machine, commit) and its evaluations (:func:`~baselines.training.artifacts.eval_record`)."""
     return {
         "algo": args.algo,
-        "setting": args.setting,
+        "preset": args.preset,
         "command": command,
         "seed": args.seed,
         "total_timesteps": int(model.num_timesteps),

@@ -1,8 +1,8 @@
 """rl-baselines3-zoo files for ``AUVWaypoint-v0``, derived from ``baselines/hyperparams/<algo>.yml``.
 
 The zoo keys its hyperparameter files by env id, one entry per id, so each observation
-setting of the project's files (``ppo.yml``, ``sac.yml``, ``td3.yml``) gets its own zoo file
-``baselines/hyperparams/zoo_<algo>_<setting>.yml`` with the single key ``AUVWaypoint-v0``
+preset of the project's files (``ppo.yml``, ``sac.yml``, ``td3.yml``) gets its own zoo file
+``baselines/hyperparams/zoo_<algo>_<preset>.yml`` with the single key ``AUVWaypoint-v0``
 (:func:`zoo_entry` converts; ``python -m baselines.zoo --write`` regenerates them,
 ``--check`` tells whether they are current). Training and replaying (``pip install
 'auv_gym[zoo]'``; ``--algo sac`` / ``td3`` with their files alike)::
@@ -14,10 +14,10 @@ setting of the project's files (``ppo.yml``, ``sac.yml``, ``td3.yml``) gets its 
     python -m rl_zoo3.enjoy --algo ppo --env AUVWaypoint-v0 --gym-packages auv_gym \\
         -f logs/ --no-render -n 2000
 
-(:func:`train_command` / :func:`enjoy_command` give these argument lists for any setting.)
+(:func:`train_command` / :func:`enjoy_command` give these argument lists for any preset.)
 ``--eval-env-kwargs`` matters: the zoo passes a file's ``env_kwargs`` to the training envs
 only, and builds its evaluation env (``EvalCallback``, Optuna trials) with none, i.e. the
-default config, whose observation differs from the extended setting's. The keywords given
+default config, whose observation differs from the extended preset's. The keywords given
 are the training ones less the control step ``dt`` (:func:`baselines.training.eval_env_kwargs`):
 the project evaluates at the env's default ``dt``, as this trainer's ``EvalCallback`` does.
 
@@ -56,7 +56,7 @@ ENV_ID = "AUVWaypoint-v0"
 #: Folder of the zoo files (beside the project's ``ppo.yml``).
 ZOO_DIR = Path(__file__).resolve().parent.parent / "hyperparams"
 _HEADER = """\
-# rl-baselines3-zoo hyperparameters for {env_id}, algo {algo}, setting {setting!r}. GENERATED
+# rl-baselines3-zoo hyperparameters for {env_id}, algo {algo}, preset {preset!r}. GENERATED
 # from baselines/hyperparams/{algo}.yml by `python -m baselines.zoo --write`: edit {algo}.yml,
 # not this. Use (see baselines/zoo/__init__.py for why --eval-env-kwargs):
 #   python -m rl_zoo3.train --algo {algo} --env {env_id} --gym-packages auv_gym \\
@@ -68,22 +68,22 @@ def _check_algo(algo: str) -> None:
     check_choice("algo", algo, ALGOS)
 
 
-def settings(path: str | os.PathLike[str] | None = None, algo: str = "ppo") -> list[str]:
-    """The settings (entries) of the project's hyperparameter file (``<algo>.yml``)."""
+def presets(path: str | os.PathLike[str] | None = None, algo: str = "ppo") -> list[str]:
+    """The presets (entries) of the project's hyperparameter file (``<algo>.yml``)."""
     _check_algo(algo)
     return list(yaml.safe_load(read_text(path or hyperparams_path(algo))))
 
 
-def zoo_path(setting: str, folder: str | os.PathLike[str] | None = None, algo: str = "ppo") -> Path:
-    """``<folder>/zoo_<algo>_<setting>.yml`` (default folder :data:`ZOO_DIR`)."""
+def zoo_path(preset: str, folder: str | os.PathLike[str] | None = None, algo: str = "ppo") -> Path:
+    """``<folder>/zoo_<algo>_<preset>.yml`` (default folder :data:`ZOO_DIR`)."""
     _check_algo(algo)
-    return Path(folder or ZOO_DIR) / f"zoo_{algo}_{setting}.yml"
+    return Path(folder or ZOO_DIR) / f"zoo_{algo}_{preset}.yml"
 
 
 def zoo_entry(
-    setting: str, path: str | os.PathLike[str] | None = None, algo: str = "ppo"
+    preset: str, path: str | os.PathLike[str] | None = None, algo: str = "ppo"
 ) -> dict[str, Any]:
-    """The zoo entry of ``setting``: the same env keywords, envs, budget and keywords.
+    """The zoo entry of ``preset``: the same env keywords, envs, budget and keywords.
 
     Reward normalisation becomes the zoo's ``normalize: {norm_obs: false, norm_reward:
     true}`` (the zoo passes ``gamma`` to ``VecNormalize`` itself, as this trainer does);
@@ -93,7 +93,7 @@ def zoo_entry(
     from baselines.training import load_hyperparams  # stable-baselines3
 
     _check_algo(algo)
-    hp = load_hyperparams(setting, path, algo=algo)
+    hp = load_hyperparams(preset, path, algo=algo)
     entry: dict[str, Any] = {
         "env_kwargs": dict(hp.env_kwargs),
         "n_envs": hp.n_envs,
@@ -109,12 +109,12 @@ def zoo_entry(
 
 
 def eval_kwargs(
-    setting: str, path: str | os.PathLike[str] | None = None, algo: str = "ppo"
+    preset: str, path: str | os.PathLike[str] | None = None, algo: str = "ppo"
 ) -> dict[str, Any]:
     """The evaluation env's keywords: the training ones without ``dt``."""
     from baselines.training import eval_env_kwargs  # stable-baselines3
 
-    return eval_env_kwargs(zoo_entry(setting, path, algo)["env_kwargs"])
+    return eval_env_kwargs(zoo_entry(preset, path, algo)["env_kwargs"])
 
 
 def kwargs_args(kwargs: dict[str, Any]) -> list[str]:
@@ -122,22 +122,22 @@ def kwargs_args(kwargs: dict[str, Any]) -> list[str]:
     return [f"{k}:{v!r}" for k, v in kwargs.items()]
 
 
-def render_file(setting: str, path: str | os.PathLike[str] | None = None, algo: str = "ppo") -> str:
-    """The text of ``zoo_<algo>_<setting>.yml``."""
-    conf = f"baselines/hyperparams/{zoo_path(setting, algo=algo).name}"
+def render_file(preset: str, path: str | os.PathLike[str] | None = None, algo: str = "ppo") -> str:
+    """The text of ``zoo_<algo>_<preset>.yml``."""
+    conf = f"baselines/hyperparams/{zoo_path(preset, algo=algo).name}"
     ev = " ".join(f'{k}:"{v!r}"' if isinstance(v, str) else f"{k}:{v!r}"
-                  for k, v in eval_kwargs(setting, path, algo).items())  # fmt: skip
-    header = _HEADER.format(env_id=ENV_ID, algo=algo, setting=setting, conf=conf, eval_kwargs=ev)
-    body = yaml.safe_dump({ENV_ID: zoo_entry(setting, path, algo)}, sort_keys=False)
+                  for k, v in eval_kwargs(preset, path, algo).items())  # fmt: skip
+    header = _HEADER.format(env_id=ENV_ID, algo=algo, preset=preset, conf=conf, eval_kwargs=ev)
+    body = yaml.safe_dump({ENV_ID: zoo_entry(preset, path, algo)}, sort_keys=False)
     return header + "\n" + body
 
 
 def _all() -> list[tuple[str, str]]:
-    return [(algo, s) for algo in ALGOS for s in settings(algo=algo)]
+    return [(algo, s) for algo in ALGOS for s in presets(algo=algo)]
 
 
 def write_files(folder: str | os.PathLike[str] | None = None) -> list[Path]:
-    """(Re)write every algorithm's and setting's zoo file atomically; returns their paths."""
+    """(Re)write every algorithm's and preset's zoo file atomically; returns their paths."""
     return [
         write_text_atomic(zoo_path(s, folder, algo), render_file(s, algo=algo))
         for algo, s in _all()
@@ -155,7 +155,7 @@ def stale_files(folder: str | os.PathLike[str] | None = None) -> list[Path]:
 
 
 def train_command(
-    setting: str,
+    preset: str,
     log_folder: str,
     *,
     n_timesteps: int | None = None,
@@ -163,10 +163,10 @@ def train_command(
     extra: list[str] | None = None,
     algo: str = "ppo",
 ) -> list[str]:
-    """``python -m rl_zoo3.train`` arguments (without the interpreter) for ``setting``."""
+    """``python -m rl_zoo3.train`` arguments (without the interpreter) for ``preset``."""
     args = ["-m", "rl_zoo3.train", "--algo", algo, "--env", ENV_ID, "--gym-packages",
-            "auv_gym", "-conf", str(zoo_path(setting, algo=algo)), "-f", log_folder,
-            "--eval-env-kwargs", *kwargs_args(eval_kwargs(setting, algo=algo))]  # fmt: skip
+            "auv_gym", "-conf", str(zoo_path(preset, algo=algo)), "-f", log_folder,
+            "--eval-env-kwargs", *kwargs_args(eval_kwargs(preset, algo=algo))]  # fmt: skip
     if n_timesteps is not None:
         args += ["-n", str(int(n_timesteps))]
     if seed is not None:

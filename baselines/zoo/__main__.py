@@ -1,4 +1,4 @@
-"""``python -m baselines.zoo [--write | --check | --command SETTING [--algo ALGO]]``."""
+"""``python -m baselines.zoo [--write | --check | --command PRESET [--algo ALGO]]``."""
 
 from __future__ import annotations
 
@@ -17,7 +17,7 @@ def main(argv: list[str] | None = None) -> int:
     g = p.add_mutually_exclusive_group(required=True)
     g.add_argument("--write", action="store_true", help="regenerate the zoo files from <algo>.yml")
     g.add_argument("--check", action="store_true", help="exit 1 if a zoo file is stale")
-    g.add_argument("--command", metavar="SETTING", help="print the zoo train command of SETTING")
+    g.add_argument("--command", metavar="PRESET", help="print the zoo train command of PRESET")
     p.add_argument(
         "--algo", default="ppo", help=f"algorithm of --command: one of {list(zoo.ALGOS)}"
     )
@@ -34,9 +34,9 @@ def main(argv: list[str] | None = None) -> int:
     if args.algo not in zoo.ALGOS:
         print(f"--algo: must be one of {list(zoo.ALGOS)}; got {args.algo!r}", file=sys.stderr)
         return 2
-    if args.command not in zoo.settings(algo=args.algo):
+    if args.command not in zoo.presets(algo=args.algo):
         print(
-            f"--command: setting must be one of {zoo.settings(algo=args.algo)}"
+            f"--command: preset must be one of {zoo.presets(algo=args.algo)}"
             f" ({args.algo}.yml); got {args.command!r}",
             file=sys.stderr,
         )

@@ -1,8 +1,8 @@
 fn: baselines.sweep.tasks:train_run
-key: "{algo}-{setting}-s{seed}"
+key: "{algo}-{preset}-s{seed}"
 grid:
   algo: [sac, td3]
-  setting: [paper, extended]
+  preset: [paper, extended]
   seed: [0, 1, 2]
 kwargs:
   runs_dir: runs/offpolicy300k

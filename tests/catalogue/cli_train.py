@@ -66,12 +66,12 @@ def train_cases(fixtures: Path) -> list[Case]:
     s = "train"
     ck = _copy(fixtures, "ckpt")
     bad: list[tuple[str, dict[str, str | None], tuple[str, ...], Setup | None]] = [
-        ("--setting bogus", {"--setting": "bogus"}, ("bogus",), None),
+        ("--preset bogus", {"--preset": "bogus"}, ("bogus",), None),
         ("--hyperparams /nonexistent.yml", {"--hyperparams": "/nonexistent.yml"}, ("/nonexistent.yml",), None),
         ("--hyperparams unparsable YAML", {"--hyperparams": "{bad_yml}"}, ("bad.yml",), _yaml),
         ("--hyperparams a YAML list", {"--hyperparams": "{list_yml}"}, ("list.yml",), _yaml),
         ("--hyperparams an empty YAML", {"--hyperparams": "{empty_yml}"}, ("empty.yml",), _yaml),
-        ("--hyperparams without the setting", {"--hyperparams": "{other_yml}"}, ("paper", "other.yml"), _yaml),
+        ("--hyperparams without the preset", {"--hyperparams": "{other_yml}"}, ("paper", "other.yml"), _yaml),
         ("--hyperparams bad values", {"--hyperparams": "{values_yml}"}, ("n_envs", "n_steps"), _yaml),
         ("--hyperparams a folder", {"--hyperparams": "{empty}"}, ("--hyperparams", "empty"), _dirs),
         ("--resume /nonexistent.zip", {"--resume": "/nonexistent.zip"}, ("/nonexistent.zip",), None),
@@ -195,7 +195,7 @@ _EDITS: dict[str, object] = {
     "summary null": _write("summary.json", "null"), "summary a list": _write("summary.json", "[]"),
     "summary {}": _write("summary.json", "{}"), "summary without agents": _summary(lambda s: s.pop("agents")),
     "summary base_config dt=-1": _summary(lambda s: s["base_config"].__setitem__("dt", -1)),
-    "summary settings garbage": _summary(lambda s: s.__setitem__("settings", [{"bogus": 1}])),
+    "summary presets garbage": _summary(lambda s: s.__setitem__("presets", [{"bogus": 1}])),
     "summary a mission with no track": _summary(lambda s: s["missions"].__setitem__("ghost", [[0, 0], [1, 1]])),
     "episodes.csv empty": _write("episodes.csv", ""), "episodes.csv garbage": _write("episodes.csv", "a,b\n1,2\n"),
     "episodes.csv cost not a number": lambda d: _csv_cell(d / "episodes.csv", "cost", "x"),

@@ -81,7 +81,7 @@ def _aggregate_race(root: Path) -> None:
 def _train_race(root: Path) -> None:
     d = _fresh(root, "train")
     (d / "hp.yml").write_text(_HP)
-    argv = ["train", "--setting", "tiny", "--hyperparams", "hp.yml", "--runs-dir", "runs",
+    argv = ["train", "--preset", "tiny", "--hyperparams", "hp.yml", "--runs-dir", "runs",
             "--run-name", "same", "--eval-freq", "0", "--checkpoint-freq", "0",
             "--no-progress-bar", "--no-tensorboard"]  # fmt: skip
     res = _together([[*argv, "--seed", str(s)] for s in (0, 1)], d)

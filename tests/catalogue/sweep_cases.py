@@ -76,10 +76,10 @@ _SPECS: dict[str, tuple[str, tuple[str, ...]]] = {
         ("sed",)),
     "spec train_run with a negative seed": (
         "tasks:\n  - {key: t, fn: 'baselines.sweep.tasks:train_run',"
-        " kwargs: {setting: paper, seed: -4}}\n", ("seed",)),
-    "spec train_run with an unknown setting": (
+        " kwargs: {preset: paper, seed: -4}}\n", ("seed",)),
+    "spec train_run with an unknown preset": (
         "tasks:\n  - {key: t, fn: 'baselines.sweep.tasks:train_run',"
-        " kwargs: {setting: not_a_setting, seed: 0}}\n", ("not_a_setting", "setting")),
+        " kwargs: {preset: not_a_setting, seed: 0}}\n", ("not_a_setting", "preset")),
 }  # fmt: skip
 
 
@@ -124,8 +124,8 @@ def _grid_cases() -> list[Case]:
         ("--seeds -5", {"--seeds": "-5"}, ("seed",), ()),
         ("--seeds 2 -9", {}, ("seed",), ("--seeds", "2", "-9")),
         ("--seeds 3 3", {}, ("unique",), ("--seeds", "3", "3")),
-        ("--settings bogus_entry", {"--settings": "bogus_entry"}, ("bogus_entry",), ()),
-        ("--settings paper no_such", {}, ("no_such",), ("--settings", "paper", "no_such")),
+        ("--presets bogus_entry", {"--presets": "bogus_entry"}, ("bogus_entry",), ()),
+        ("--presets paper no_such", {}, ("no_such",), ("--presets", "paper", "no_such")),
         ("--algos dqn", {"--algos": "dqn"}, ("algo", "dqn"), ()),
         ("--algos ppo a2c", {}, ("algo", "a2c"), ("--algos", "ppo", "a2c")),
         ("--total-timesteps -1", {"--total-timesteps": "-1"}, ("total_timesteps",), ()),
@@ -279,7 +279,7 @@ def _resume() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
         (folder / "hp.yml").write_text(yaml.safe_dump(_TRAIN_HP))
-        kwargs = {"setting": "tiny", "seed": 2, "hyperparams": str(folder / "hp.yml"),
+        kwargs = {"preset": "tiny", "seed": 2, "hyperparams": str(folder / "hp.yml"),
                   "total_timesteps": 4096, "runs_dir": str(folder / "runs"),
                   "checkpoint_freq": 128, "eval_freq": 0, "tensorboard": False}  # fmt: skip
         argv = _sweep(folder, [{"key": "run", "fn": "baselines.sweep.tasks:train_run",

@@ -7,49 +7,49 @@
 tasks:
   - key: ppo-informative-s0
     fn: baselines.sweep.tasks:train_run
-    kwargs: {algo: ppo, setting: informative, seed: 0, total_timesteps: 300000,
+    kwargs: {algo: ppo, preset: informative, seed: 0, total_timesteps: 300000,
              hyperparams: baselines/hyperparams/informative_ppo.yml, runs_dir: runs/informative,
              eval_freq: 150000, n_eval_episodes: 16, eval_envs: 16, checkpoint_freq: 0,
              torch_threads: 1}
   - key: ppo-informative-s1
     fn: baselines.sweep.tasks:train_run
-    kwargs: {algo: ppo, setting: informative, seed: 1, total_timesteps: 300000,
+    kwargs: {algo: ppo, preset: informative, seed: 1, total_timesteps: 300000,
              hyperparams: baselines/hyperparams/informative_ppo.yml, runs_dir: runs/informative,
              eval_freq: 150000, n_eval_episodes: 16, eval_envs: 16, checkpoint_freq: 0,
              torch_threads: 1}
   - key: ppo-informative-s2
     fn: baselines.sweep.tasks:train_run
-    kwargs: {algo: ppo, setting: informative, seed: 2, total_timesteps: 300000,
+    kwargs: {algo: ppo, preset: informative, seed: 2, total_timesteps: 300000,
              hyperparams: baselines/hyperparams/informative_ppo.yml, runs_dir: runs/informative,
              eval_freq: 150000, n_eval_episodes: 16, eval_envs: 16, checkpoint_freq: 0,
              torch_threads: 1}
   - key: ppo-informative-s3
     fn: baselines.sweep.tasks:train_run
-    kwargs: {algo: ppo, setting: informative, seed: 3, total_timesteps: 300000,
+    kwargs: {algo: ppo, preset: informative, seed: 3, total_timesteps: 300000,
              hyperparams: baselines/hyperparams/informative_ppo.yml, runs_dir: runs/informative,
              eval_freq: 150000, n_eval_episodes: 16, eval_envs: 16, checkpoint_freq: 0,
              torch_threads: 1}
   - key: ppo-informative-s4
     fn: baselines.sweep.tasks:train_run
-    kwargs: {algo: ppo, setting: informative, seed: 4, total_timesteps: 300000,
+    kwargs: {algo: ppo, preset: informative, seed: 4, total_timesteps: 300000,
              hyperparams: baselines/hyperparams/informative_ppo.yml, runs_dir: runs/informative,
              eval_freq: 150000, n_eval_episodes: 16, eval_envs: 16, checkpoint_freq: 0,
              torch_threads: 1}
   - key: sac-informative-s0
     fn: baselines.sweep.tasks:train_run
-    kwargs: {algo: sac, setting: informative, seed: 0, total_timesteps: 30000,
+    kwargs: {algo: sac, preset: informative, seed: 0, total_timesteps: 30000,
              hyperparams: baselines/hyperparams/informative_sac.yml, runs_dir: runs/informative,
              eval_freq: 15000, n_eval_episodes: 16, eval_envs: 16, checkpoint_freq: 0,
              torch_threads: 1}
   - key: sac-informative-s1
     fn: baselines.sweep.tasks:train_run
-    kwargs: {algo: sac, setting: informative, seed: 1, total_timesteps: 30000,
+    kwargs: {algo: sac, preset: informative, seed: 1, total_timesteps: 30000,
              hyperparams: baselines/hyperparams/informative_sac.yml, runs_dir: runs/informative,
              eval_freq: 15000, n_eval_episodes: 16, eval_envs: 16, checkpoint_freq: 0,
              torch_threads: 1}
   - key: sac-informative-s2
     fn: baselines.sweep.tasks:train_run
-    kwargs: {algo: sac, setting: informative, seed: 2, total_timesteps: 30000,
+    kwargs: {algo: sac, preset: informative, seed: 2, total_timesteps: 30000,
              hyperparams: baselines/hyperparams/informative_sac.yml, runs_dir: runs/informative,
              eval_freq: 15000, n_eval_episodes: 16, eval_envs: 16, checkpoint_freq: 0,
              torch_threads: 1}
