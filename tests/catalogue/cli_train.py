@@ -195,7 +195,7 @@ _EDITS: dict[str, object] = {
     "summary null": _write("summary.json", "null"), "summary a list": _write("summary.json", "[]"),
     "summary {}": _write("summary.json", "{}"), "summary without agents": _summary(lambda s: s.pop("agents")),
     "summary base_config dt=-1": _summary(lambda s: s["base_config"].__setitem__("dt", -1)),
-    "summary presets garbage": _summary(lambda s: s.__setitem__("presets", [{"bogus": 1}])),
+    "summary settings garbage": _summary(lambda s: s.__setitem__("settings", [{"bogus": 1}])),
     "summary a mission with no track": _summary(lambda s: s["missions"].__setitem__("ghost", [[0, 0], [1, 1]])),
     "episodes.csv empty": _write("episodes.csv", ""), "episodes.csv garbage": _write("episodes.csv", "a,b\n1,2\n"),
     "episodes.csv cost not a number": lambda d: _csv_cell(d / "episodes.csv", "cost", "x"),
