@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Mapping, Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -33,9 +33,8 @@ from auv_gym.benchmark.informative_suite import (
 )
 from auv_gym.benchmark.policies import (
     PolicyPredictor,
+    TierResult,
     check_policy,
-    fmt_float,
-    jsonable,
     progress_printer,
 )
 from auv_gym.benchmark.stats import ratio_ci, stratified_halfwidth
@@ -52,7 +51,7 @@ INFORMATIVE_CI_METHOD = (
 
 
 @dataclass(frozen=True)
-class InformativeResult:
+class InformativeResult(TierResult):
     """What :func:`evaluate_informative` measured on one informative tier.
 
     ``score``, ``ci``: 0 = the paper's decoupled method, 1 = ``strongest``; ``information``
@@ -81,16 +80,12 @@ class InformativeResult:
     references_sha256: str
     wall_time_s: float
 
-    def to_dict(self) -> dict[str, Any]:
-        """The fields as JSON-able values (tuples as lists, an infinite bound as ``None``)."""
-        return jsonable(asdict(self))
-
-    def summary_line(self) -> str:
-        """``"<tier>: score S [lo, hi], information I (F % of bound), reached R %"``."""
+    def _summary_parts(self) -> tuple[str, ...]:
+        """``summary_line()``: ``"<tier>: score S [lo, hi], information I (F % of bound),
+        reached R %"``."""
         return (
-            f"{self.tier}: score {self.score:.3f} [{fmt_float(self.ci[0])}, {fmt_float(self.ci[1])}], "
-            f"information {self.information:.3f} ({100 * self.fraction_of_bound:.1f} % of "
-            f"bound), reached {100 * self.reached_rate:.1f} %"
+            f"information {self.information:.3f} ({100 * self.fraction_of_bound:.1f} % of bound)",
+            f"reached {100 * self.reached_rate:.1f} %",
         )
 
 

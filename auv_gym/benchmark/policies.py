@@ -8,6 +8,7 @@ from __future__ import annotations
 import math
 import sys
 from collections.abc import Callable
+from dataclasses import asdict
 from typing import Any
 
 import numpy as np
@@ -27,6 +28,30 @@ def jsonable(x: Any) -> Any:
     if isinstance(x, float) and not math.isfinite(x):
         return None
     return x
+
+
+class TierResult:
+    """What a frozen result dataclass of one tier shares (the waypoint tiers'
+    ``BenchmarkResult``, the informative tiers' ``InformativeResult``): its JSON form and
+    its one-line summary ``"<tier>: score S [lo, hi], <parts>"``, the parts its own
+    :meth:`_summary_parts`."""
+
+    tier: str
+    score: float
+    ci: tuple[float, float]
+
+    def to_dict(self) -> dict[str, Any]:
+        """The fields as JSON-able values (tuples as lists, an infinite bound as ``None``)."""
+        return jsonable(asdict(self))  # type: ignore[call-overload]
+
+    def summary_line(self) -> str:
+        """``"<tier>: score S [lo, hi], "`` then the record's parts, comma separated."""
+        lo, hi = self.ci
+        head = f"{self.tier}: score {self.score:.3f} [{fmt_float(lo)}, {fmt_float(hi)}]"
+        return ", ".join((head, *self._summary_parts()))
+
+    def _summary_parts(self) -> tuple[str, ...]:
+        raise NotImplementedError
 
 
 class PolicyPredictor:

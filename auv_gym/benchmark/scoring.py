@@ -23,16 +23,16 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Mapping, Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from auv_gym.benchmark.policies import (
     PolicyPredictor,
+    TierResult,
     check_policy,
     fmt_float,
-    jsonable,
     progress_printer,
 )
 from auv_gym.benchmark.runs import ItemRun, run_items, track_config, track_items
@@ -81,7 +81,7 @@ def track_score(
 
 
 @dataclass(frozen=True)
-class BenchmarkResult:
+class BenchmarkResult(TierResult):
     """What :func:`evaluate` measured on one tier (``to_dict()`` gives JSON-able values).
 
     Mission track: ``score`` and ``ci`` (95 %), ``cost`` (mean mission cost: eq. 9 of a
@@ -119,16 +119,13 @@ class BenchmarkResult:
     references_sha256: str
     wall_time_s: float
 
-    def to_dict(self) -> dict[str, Any]:
-        """The fields as JSON-able values (tuples as lists, an infinite bound as ``None``)."""
-        return jsonable(asdict(self))
-
-    def summary_line(self) -> str:
-        """``"<tier>: score S [lo, hi], leg L [lo, hi], reached R %, cost C"``."""
+    def _summary_parts(self) -> tuple[str, ...]:
+        """``summary_line()``: ``"<tier>: score S [lo, hi], leg L [lo, hi], reached R %, cost C"``."""
+        lo, hi = self.leg_ci
         return (
-            f"{self.tier}: score {self.score:.3f} [{fmt_float(self.ci[0])}, {fmt_float(self.ci[1])}], "
-            f"leg {self.leg_score:.3f} [{fmt_float(self.leg_ci[0])}, {fmt_float(self.leg_ci[1])}], "
-            f"reached {100 * self.reached_rate:.1f} %, cost {self.cost:.2f}"
+            f"leg {self.leg_score:.3f} [{fmt_float(lo)}, {fmt_float(hi)}]",
+            f"reached {100 * self.reached_rate:.1f} %",
+            f"cost {self.cost:.2f}",
         )
 
 
