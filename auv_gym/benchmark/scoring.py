@@ -22,12 +22,17 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
+from auv_gym.benchmark.informative_scoring import (
+    evaluate_informative,
+    informative_normalized_score,
+)
+from auv_gym.benchmark.informative_suite import INFORMATIVE_TIER_IDS, INFORMATIVE_TIERS
 from auv_gym.benchmark.policies import (
     PolicyPredictor,
     TierResult,
@@ -206,12 +211,19 @@ def evaluate(
 
     ``progress``: a callable given one line per stage, or ``True`` for stderr.
     """
-    if is_informative(tier):
-        return _informative(policy, tier, obs_mode, episodes, seed, progress, obs_config)
+    family = _FAMILIES[_family(tier)]
+    return family.evaluate(policy, tier, episodes, seed, progress,
+                           **family.check_options(obs_mode, obs_config))  # fmt: skip
+
+
+def _evaluate_waypoint(
+    policy: Any, tier: str, episodes: int | None, seed: int | None, progress: Any, *,
+    obs_mode: str, obs_config: Mapping[str, Any],
+) -> BenchmarkResult:  # fmt: skip
+    """:func:`evaluate` on a waypoint tier (``obs_mode``, ``obs_config`` checked)."""
     t0 = time.perf_counter()
     tier = check_tier(tier)
-    obs_mode = check_choice("obs_mode", obs_mode, OBS_MODES)
-    obs_fields = _check_obs_config(obs_config)
+    obs_fields = dict(obs_config)
     deterministic = check_policy(policy, seed)
     suite = load_suite()
     k = _check_episodes(episodes, suite.mission_episodes)
@@ -234,23 +246,32 @@ def evaluate(
 
 def is_informative(tier: Any) -> bool:
     """Whether ``tier`` names an informative tier (or its registered id)."""
-    from auv_gym.benchmark.informative_suite import INFORMATIVE_TIER_IDS, INFORMATIVE_TIERS
-
     return isinstance(tier, str) and (
         tier in INFORMATIVE_TIERS or tier in INFORMATIVE_TIER_IDS.values()
     )
 
 
-def _informative(policy: Any, tier: str, obs_mode: str, episodes: Any, seed: Any,
-                 progress: Any, obs_config: Any) -> Any:  # fmt: skip
-    from auv_gym.benchmark.informative_scoring import evaluate_informative
+def _family(tier: Any) -> str:
+    return "informative" if is_informative(tier) else "waypoint"
 
+
+def _waypoint_options(obs_mode: str, obs_config: Mapping[str, Any] | None) -> dict[str, Any]:
+    obs_mode = check_choice("obs_mode", obs_mode, OBS_MODES)
+    return {"obs_mode": obs_mode, "obs_config": _check_obs_config(obs_config)}
+
+
+def _informative_options(obs_mode: str, obs_config: Mapping[str, Any] | None) -> dict[str, Any]:
     if obs_mode != "paper":
         raise ValueError(
             f"obs_mode applies to the waypoint tiers; the informative tiers observe "
             f"InformativeConfig's layout (obs_config: obs_type, patch_size, ...); got {obs_mode!r}"
         )
-    return evaluate_informative(policy, tier, episodes, seed, progress, obs_config=obs_config)
+    return {"obs_config": obs_config}  # evaluate_informative checks its fields
+
+
+def _informative_score(tier: str, cost: float, _track: str) -> float:
+    """``cost`` is then the tier's mean delivered information (any ``track``)."""
+    return informative_normalized_score(tier, check_range("cost", cost, 0, 1e300))
 
 
 def _mean(xs: Sequence[np.ndarray]) -> float:
@@ -284,10 +305,10 @@ def get_normalized_score(tier: str, cost: float, track: str = "mission") -> floa
     ``track``: ``"mission"`` (mean mission cost) or ``"leg"`` (mean leg cost). ``cost``
     must be finite and ``>= 0``; one so large that the score overflows is refused too.
     """
-    if is_informative(tier):  # ``cost`` is then the mean delivered information
-        from auv_gym.benchmark.informative_scoring import informative_normalized_score
+    return _FAMILIES[_family(tier)].normalise(tier, cost, track)
 
-        return informative_normalized_score(tier, check_range("cost", cost, 0, 1e300))
+
+def _waypoint_score(tier: str, cost: float, track: str) -> float:
     tier = check_tier(tier)
     track = check_choice("track", track, TRACKS)
     # a cost is a sum of (1 + eps u^2) dt > 0: a negative one would score above 1 silently
@@ -301,3 +322,21 @@ def get_normalized_score(tier: str, cost: float, track: str = "mission") -> floa
     if not math.isfinite(score):  # a finite cost near the float limit overflows to -inf
         raise ValueError(f"cost {c!r} is too large: its normalized score overflows to {score}")
     return score
+
+
+@dataclass(frozen=True)
+class _Family:
+    """How :func:`evaluate` and :func:`get_normalized_score` treat one family of tiers:
+    ``check_options(obs_mode, obs_config)`` gives ``evaluate``'s observation keywords,
+    ``evaluate(policy, tier, episodes, seed, progress, **options)``,
+    ``normalise(tier, cost, track)``."""
+
+    check_options: Callable[[str, Mapping[str, Any] | None], dict[str, Any]]
+    evaluate: Callable[..., Any]
+    normalise: Callable[[str, float, str], float]
+
+
+_FAMILIES = {
+    "waypoint": _Family(_waypoint_options, _evaluate_waypoint, _waypoint_score),
+    "informative": _Family(_informative_options, evaluate_informative, _informative_score),
+}
