@@ -18,10 +18,7 @@ from typing import Any, NamedTuple, Protocol
 import numpy as np
 
 from auv_gym.config import AUVConfig
-from auv_gym.envs.common import REASON_LOST, REASON_TIME
-
-#: A current placement ``(field index, shift_x, shift_y, symmetry)`` (``None`` without currents).
-PlacementTuple = tuple[int, float, float, int]
+from auv_gym.envs.common import REASON_LOST, REASON_TIME, PlacementTuple
 
 
 class Predictor(Protocol):

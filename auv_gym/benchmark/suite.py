@@ -24,8 +24,8 @@ from typing import Any
 
 import numpy as np
 
-from auv_gym.benchmark.rollout import PlacementTuple
 from auv_gym.benchmark.tiers import TIERS, check_tier
+from auv_gym.envs.common import PlacementTuple
 
 #: The suite's version (the folder of its package data).
 SUITE_VERSION = "waypoint-v1"
