@@ -89,8 +89,13 @@ def test_monotone_and_one_site_per_step(small_env):
     ("kwargs", "heading", "policy", "reason"),
     [
         ({"start": (-122.4, 36.8), "harbour_radius": 0.0}, 0.0, lambda o: np.zeros(1), "land"),
-        ({"field": "random", "time_budget": 200.0}, None, lambda o: np.zeros(1), "out_of_bounds"),
-        ({"field": "random", "time_budget": 3.0}, None, circling, "budget"),
+        (
+            {"field": "random", "time_budget": 200.0, "random_land": 0.0},
+            None,
+            lambda o: np.zeros(1),
+            "out_of_bounds",
+        ),
+        ({"field": "random", "time_budget": 3.0, "random_land": 0.0}, None, circling, "budget"),
     ],
 )
 def test_failure_takes_back_everything(kwargs, heading, policy, reason):
@@ -104,13 +109,14 @@ def test_failure_takes_back_everything(kwargs, heading, policy, reason):
 
 def test_reaching_the_end_delivers_the_information():
     start, end = np.array([1.0, 1.0]), np.array([2.2, 1.6])
-    env = AUVInformativeEnv(field="random", start=start, end=end, time_budget=40.0)
+    kw = {"field": "random", "start": start, "end": end, "random_land": 0.0}
+    env = AUVInformativeEnv(**kw, time_budget=40.0)
     positions, infos, rewards = run(env, homing, 5)
     assert infos[-1]["reason"] == "reached"
     assert math.dist(positions[-1], end) <= env.config.physics.delta
     assert rewards.sum() == pytest.approx(infos[-1]["information"], rel=1e-12)
     assert infos[-1]["delivered"] == infos[-1]["information"]
-    lam = AUVInformativeEnv(field="random", start=start, end=end, energy_weight=0.5)
+    lam = AUVInformativeEnv(**kw, energy_weight=0.5)
     _, infos2, rewards2 = run(lam, homing, 5)
     assert infos2[-1]["reason"] == "reached"
     eps, dt = lam.config.physics.epsilon, lam.config.physics.dt

@@ -54,6 +54,8 @@ class InformativeConfig:
       about 0.10 x 0.12 degrees on the default field).
     - ``random_fields`` ([1, 4096]), ``random_field_seed`` ([0, 2^63)) -- the bank of random
       multi-peak fields for ``field="random"``.
+    - ``random_land`` -- the chance that a field of that bank has land (a random coast
+      from one side and up to 2 islands, MODEL.md §6), [0, 1] (default 0.5; 0: no land).
     - ``random_min_distance``, ``random_max_distance`` -- distance between the random start
       and end, map units, ``0 < min <= max <= 7`` (the random box is 5 x 6).
     """
@@ -70,6 +72,7 @@ class InformativeConfig:
     map_block: int = 3
     random_fields: int = 64
     random_field_seed: int = 0
+    random_land: float = 0.5
     random_min_distance: float = 1.0
     random_max_distance: float = 3.0
 
@@ -87,6 +90,7 @@ class InformativeConfig:
         set_int(self, "map_block", 1, 32)
         set_int(self, "random_fields", 1, 4096)
         set_int(self, "random_field_seed", 0, 2**63 - 1)
+        set_range(self, "random_land", 0.0, 1.0)
         set_range(self, "random_min_distance", 0.0, 7.0, lo_open=True)
         set_range(
             self, "random_max_distance", self.random_min_distance, 7.0,

@@ -12,7 +12,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from auv_gym.envs.informative_config import InformativeConfig
-from auv_gym.fields import UncertaintyField, random_peaks_field
+from auv_gym.envs.informative_water import WaterMap, draw_connected, reflect_into
+from auv_gym.fields import UncertaintyField, add_random_land, random_peaks_field
 from auv_gym.fields.grid import vector_lookup
 
 #: The box of the random fields (lon0, lon1, lat0, lat1): 5 x 6, as the default field's.
@@ -43,6 +44,8 @@ class FieldBank:
     def __init__(
         self, fields: list[UncertaintyField], config: InformativeConfig, *, random: bool
     ) -> None:
+        self.harbour_radius = config.harbour_radius
+        self._water: dict[int, WaterMap] = {}
         f0 = fields[0]
         for f in fields[1:]:
             if not (np.array_equal(f.lon, f0.lon) and np.array_equal(f.lat, f0.lat)):
@@ -85,6 +88,12 @@ class FieldBank:
         self.__dict__.update(state)
         self._build_lookups()
 
+    def water(self, index: int) -> WaterMap:
+        """Field ``index``'s navigable water (built on first use, then kept)."""
+        if index not in self._water:
+            self._water[index] = WaterMap(self.fields[index], self.harbour_radius)
+        return self._water[index]
+
     def offset(self, index: IntArray) -> IntArray:
         return np.asarray(index, dtype=np.intp) * self._stride
 
@@ -115,10 +124,20 @@ def _raster(f: UncertaintyField, cx: FloatArray, cy: FloatArray) -> FloatArray:
     return np.where(f.land_at(pts), FORBIDDEN, f(pts))
 
 
+def random_field(seed: np.random.SeedSequence, land_probability: float) -> UncertaintyField:
+    """One field of the random bank: peaks from ``seed``'s generator
+    (:func:`~auv_gym.fields.random_peaks_field`, :data:`RANDOM_RECIPE`), then, with
+    chance ``land_probability``, land from its first child's
+    (:func:`~auv_gym.fields.add_random_land`): the peaks do not depend on the land."""
+    peaks = random_peaks_field(np.random.default_rng(seed), **RANDOM_RECIPE)
+    land_rng = np.random.default_rng(seed.spawn(1)[0])
+    return add_random_land(peaks, land_rng, probability=land_probability)
+
+
 @lru_cache(maxsize=4)
-def _random_fields(count: int, seed: int) -> tuple[UncertaintyField, ...]:
+def _random_fields(count: int, seed: int, land_probability: float) -> tuple[UncertaintyField, ...]:
     seeds = np.random.SeedSequence(seed).spawn(count)
-    return tuple(random_peaks_field(np.random.default_rng(s), **RANDOM_RECIPE) for s in seeds)
+    return tuple(random_field(s, land_probability) for s in seeds)
 
 
 def make_bank(field: Any, config: InformativeConfig) -> FieldBank:
@@ -129,7 +148,9 @@ def make_bank(field: Any, config: InformativeConfig) -> FieldBank:
     if field == "default":
         return FieldBank([UncertaintyField.default()], config, random=False)
     if field == "random":
-        fs = list(_random_fields(config.random_fields, config.random_field_seed))
+        fs = list(
+            _random_fields(config.random_fields, config.random_field_seed, config.random_land)
+        )
         return FieldBank(fs, config, random=True)
     raise ValueError(f"field must be 'default', 'random' or an UncertaintyField; got {field!r}")
 
@@ -150,25 +171,31 @@ def draw_field(rng: np.random.Generator, bank: FieldBank) -> int:
 
 
 def draw_endpoints(
-    rng: np.random.Generator, bank: FieldBank, config: InformativeConfig
+    rng: np.random.Generator, bank: FieldBank, config: InformativeConfig, index: int | None = None
 ) -> tuple[int, FloatArray, FloatArray]:
-    """Field index, start and end of a random episode. Always consumes 1 + 4 doubles.
+    """Field index (``index`` if given), start and end of a random episode. Always
+    consumes :data:`ENDPOINT_DRAWS` doubles ``u``.
 
-    Start uniform in the box shrunk by :data:`RANDOM_ENDPOINT_MARGIN`; the end at a
-    uniform distance in ``[random_min_distance, random_max_distance]`` in a uniform
-    direction, reflected back into the shrunk box (and clipped as a last resort).
+    Endpoints keep :data:`RANDOM_ENDPOINT_MARGIN` from the box edge and are
+    ``random_min_distance..random_max_distance`` apart. On a field without land: the start
+    uniform, the end at a uniform distance in a uniform direction, reflected back into the
+    box (and clipped as a last resort), from ``u[1:]``. On a field with land: each a dock
+    or a point in water, redrawn until a water path joins them
+    (:func:`~auv_gym.envs.informative_water.draw_connected`, from a generator seeded by
+    ``u[1:]``).
     """
     u = rng.random(ENDPOINT_DRAWS)
-    index = field_index(u, bank)
+    index = field_index(u, bank) if index is None else int(index)
     x0, x1, y0, y1 = bank.bounds
     m = RANDOM_ENDPOINT_MARGIN
     lo, hi = np.array([x0 + m, y0 + m]), np.array([x1 - m, y1 - m])
+    dist = (config.random_min_distance, config.random_max_distance)
+    if bank.fields[index].land.any():
+        child = np.random.default_rng(np.frombuffer(u[1:].tobytes(), dtype=np.uint32))
+        s, e = draw_connected(child, bank.water(index), (lo, hi), dist)
+        return index, s, e
     start = lo + u[1:3] * (hi - lo)
-    d = config.random_min_distance + u[3] * (
-        config.random_max_distance - config.random_min_distance
-    )
+    d = dist[0] + u[3] * (dist[1] - dist[0])
     a = 2.0 * math.pi * u[4]
-    end = start + d * np.array([math.cos(a), math.sin(a)])
-    end = np.where(end < lo, 2 * lo - end, end)
-    end = np.clip(np.where(end > hi, 2 * hi - end, end), lo, hi)
+    end = reflect_into(start + d * np.array([math.cos(a), math.sin(a)]), lo, hi)
     return index, start, end

@@ -27,6 +27,7 @@ synthetic field and benchmark fields), in that import order.
 
 from __future__ import annotations
 
+from auv_gym.fields.coast import add_random_land, random_land_mask
 from auv_gym.fields.field import DEFAULT_FIELD_FILE, BoolArray, FloatArray, UncertaintyField
 from auv_gym.fields.synthetic import (
     CALIFORNIA_BOX,
@@ -50,6 +51,8 @@ __all__ = [
     "BoolArray",
     "FloatArray",
     "UncertaintyField",
+    "add_random_land",
     "make_california_field",
+    "random_land_mask",
     "random_peaks_field",
 ]

@@ -29,7 +29,7 @@ def suite_missions(config: InformativeConfig, n_random: int = 2, seed: int = 201
     bank = make_bank("random", config)
     rng = np.random.default_rng(seed)
     for j in range(n_random):
-        _, s, e = draw_endpoints(rng, bank, config)
+        _, s, e = draw_endpoints(rng, bank, config, index=j % bank.size)
         out.append(Mission(f"random-{j}", bank.fields[j % bank.size], s, e))
     return out
 
