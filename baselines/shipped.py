@@ -109,6 +109,8 @@ def load_shipped(name: str) -> Any:
     It acts on raw observations of its ``obs_mode`` (``SHIPPED_MODELS[name].obs_mode``);
     rewards were normalised during training only. ``ValueError`` for an unknown name (the
     message lists the shipped ones), ``ImportError`` naming the ``learn`` extra without SB3.
+    Loading leaves torch's thread count alone; :func:`auv_gym.benchmark.evaluate` runs the
+    model on one thread by default (its ``torch_threads``; ``None`` keeps torch's).
     """
     model = shipped(name)
     sb3 = require_extra("stable_baselines3", "learn", "loading a shipped model")

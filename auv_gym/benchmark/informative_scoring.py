@@ -32,9 +32,12 @@ from auv_gym.benchmark.informative_suite import (
     run_mission,
 )
 from auv_gym.benchmark.policies import (
+    TORCH_THREADS,
     PolicyPredictor,
     TierResult,
     check_policy,
+    check_torch_threads,
+    limit_torch_threads,
     progress_printer,
 )
 from auv_gym.benchmark.stats import ratio_ci, stratified_halfwidth
@@ -125,6 +128,7 @@ def evaluate_informative(
     progress: Any = None,
     *,
     obs_config: Mapping[str, Any] | None = None,
+    torch_threads: int | None = TORCH_THREADS,
 ) -> InformativeResult:
     """Score ``policy`` on one informative tier (the module docstring).
 
@@ -132,10 +136,12 @@ def evaluate_informative(
     observations (the flat ``Box``, or with ``obs_config={"obs_type": "dict"}`` the
     ``Dict``) returning ``(n,)`` or ``(n, 1)`` actions, or an SB3-style ``predict``.
     ``episodes``: ``None`` = all (32 per mission), ``k`` = the first ``k`` of each,
-    paired with the references' first ``k``. ``seed``: as for the waypoint tiers.
+    paired with the references' first ``k``. ``seed``, ``torch_threads``: as for the
+    waypoint tiers.
     """
     t0 = time.perf_counter()
     tier = check_informative_tier(tier)
+    threads = check_torch_threads(torch_threads)
     fields = _check_obs_config(obs_config)
     deterministic = check_policy(policy, seed)
     tiers, _ = load_informative_suite()
@@ -146,7 +152,8 @@ def evaluate_informative(
     say = progress_printer(progress)
     got, rows = [], []
     for m in t.missions:
-        rec = run_mission(_act(PolicyPredictor(policy, deterministic)), cfg, m, t.seeds[:k])
+        with limit_torch_threads(threads):
+            rec = run_mission(_act(PolicyPredictor(policy, deterministic)), cfg, m, t.seeds[:k])
         say(f"{tier}: {m.name} ({k} episodes): {time.perf_counter() - t0:.1f} s")
         got.append(rec)
     names = [m.name for m in t.missions]

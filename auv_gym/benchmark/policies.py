@@ -5,15 +5,22 @@ JSON conversion of results, the progress callback."""
 
 from __future__ import annotations
 
+import contextlib
 import math
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import asdict
 from typing import Any
 
 import numpy as np
 
 from auv_gym.validation import check_int
+
+#: Torch's threads while the benchmark queries a policy (``evaluate(..., torch_threads=)``):
+#: a small MLP's forward pass on a batch of a few hundred observations is no faster on more,
+#: and on a loaded machine extra threads only contend (the shipped ``ppo_paper`` on ``calm``,
+#: 4 episodes, 2 cores at load 8: 84 s on torch's default 2 threads, 8.5 s on 1).
+TORCH_THREADS = 1
 
 
 def fmt_float(x: float) -> str:
@@ -52,6 +59,28 @@ class TierResult:
 
     def _summary_parts(self) -> tuple[str, ...]:
         raise NotImplementedError
+
+
+def check_torch_threads(n: int | None) -> int | None:
+    """``n`` (``None``: leave torch's setting) or a ``ValueError`` naming ``torch_threads``."""
+    return None if n is None else check_int("torch_threads", n, 1, 4096)
+
+
+@contextlib.contextmanager
+def limit_torch_threads(n: int | None) -> Iterator[None]:
+    """Torch on ``n`` threads inside the block, its own setting restored after; nothing
+    when ``n`` is ``None`` or torch was never imported (then the policy is no torch model,
+    and the benchmark never imports torch itself)."""
+    torch = sys.modules.get("torch")
+    if n is None or torch is None:
+        yield
+        return
+    before = torch.get_num_threads()
+    torch.set_num_threads(n)
+    try:
+        yield
+    finally:
+        torch.set_num_threads(before)
 
 
 class PolicyPredictor:

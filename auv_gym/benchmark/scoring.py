@@ -34,10 +34,13 @@ from auv_gym.benchmark.informative_scoring import (
 )
 from auv_gym.benchmark.informative_suite import INFORMATIVE_TIER_IDS, INFORMATIVE_TIERS
 from auv_gym.benchmark.policies import (
+    TORCH_THREADS,
     PolicyPredictor,
     TierResult,
     check_policy,
+    check_torch_threads,
     fmt_float,
+    limit_torch_threads,
     progress_printer,
 )
 from auv_gym.benchmark.runs import ItemRun, run_items, track_config, track_items
@@ -183,6 +186,7 @@ def evaluate(
     progress: Any = None,
     *,
     obs_config: Mapping[str, Any] | None = None,
+    torch_threads: int | None = TORCH_THREADS,
 ) -> BenchmarkResult:
     """Score ``policy`` on one tier of the suite ``waypoint-v1`` (module docstring).
 
@@ -210,19 +214,26 @@ def evaluate(
     callable it is a ``ValueError`` (seed the callable's own Generator instead).
 
     ``progress``: a callable given one line per stage, or ``True`` for stderr.
+
+    ``torch_threads``: torch's thread count while the policy runs, restored afterwards
+    (default :data:`~auv_gym.benchmark.policies.TORCH_THREADS` = 1: an SB3 MLP is fastest
+    on one, and far faster on a loaded machine); ``None`` leaves torch's setting. Without
+    torch imported (a numpy policy) it does nothing; the benchmark never imports torch.
     """
     family = _FAMILIES[_family(tier)]
+    options = family.check_options(obs_mode, obs_config)
     return family.evaluate(policy, tier, episodes, seed, progress,
-                           **family.check_options(obs_mode, obs_config))  # fmt: skip
+                           torch_threads=torch_threads, **options)  # fmt: skip
 
 
 def _evaluate_waypoint(
     policy: Any, tier: str, episodes: int | None, seed: int | None, progress: Any, *,
-    obs_mode: str, obs_config: Mapping[str, Any],
+    obs_mode: str, obs_config: Mapping[str, Any], torch_threads: int | None = TORCH_THREADS,
 ) -> BenchmarkResult:  # fmt: skip
     """:func:`evaluate` on a waypoint tier (``obs_mode``, ``obs_config`` checked)."""
     t0 = time.perf_counter()
     tier = check_tier(tier)
+    threads = check_torch_threads(torch_threads)
     obs_fields = dict(obs_config)
     deterministic = check_policy(policy, seed)
     suite = load_suite()
@@ -235,7 +246,8 @@ def _evaluate_waypoint(
         cfg = track_config(suite, tier, track, obs_mode=obs_mode, **obs_fields)
         ke = min(k, suite.leg_episodes if track == "leg" else suite.mission_episodes)
         t1 = time.perf_counter()
-        runs = run_items(PolicyPredictor(policy, deterministic), cfg, items, ke)
+        with limit_torch_threads(threads):
+            runs = run_items(PolicyPredictor(policy, deterministic), cfg, items, ke)
         say(f"{tier}: {track}s ({len(items)} x {ke} episodes): {time.perf_counter() - t1:.1f} s")
         names = [it.name for it in items]
         b, o = refs.of("blind", track, names, ke), refs.of("oracle", track, names, ke)

@@ -192,7 +192,8 @@ def score_tiers(
             predictor = policy.build(tier_physics(tier))
             out[tier] = evaluate(predictor, tier=tier, obs_mode=policy.obs_mode,
                                  episodes=episodes, seed=seed,
-                                 obs_config=policy.obs_config or None)  # fmt: skip
+                                 obs_config=policy.obs_config or None,
+                                 torch_threads=None)  # --torch-threads set them  # fmt: skip
         except Exception as exc:  # the user's policy failed: one line, not a traceback
             if policy.code_file is None or not _raised_in(exc, policy.code_file):
                 raise  # the library's own failure: a bug, with its traceback
