@@ -3,6 +3,7 @@ polyline, land checks along it, and leg times from the HJB feedback's ``E[T]``."
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import Any
@@ -76,16 +77,24 @@ def crosses_land(
 @dataclass(frozen=True)
 class LegModel:
     """The paper's feedback for ``physics`` and its expected hitting time ``E[T](r, phi)``
-    (MODEL.md §2, Fig. 5), as two bilinear tables."""
+    (MODEL.md §2, Fig. 5), as two bilinear tables. The ``E[T]`` table (:attr:`times`, one
+    sparse solve) is computed on first use: a tracker that only steers never pays for it.
+    ``_times`` gives it instead (a table already at hand)."""
 
     feedback: HJBSolution
-    times: HJBSolution
+    _times: HJBSolution | None = None
 
     @classmethod
     def for_physics(cls, physics: AUVConfig) -> LegModel:
-        sol = load_or_solve(HJBConfig.from_env_config(physics))
-        times = HJBSolution.from_tables(sol.config, sol.hitting_time(), sol.control)
-        return cls(sol, times)
+        return cls(load_or_solve(HJBConfig.from_env_config(physics)))
+
+    @functools.cached_property
+    def times(self) -> HJBSolution:
+        """``E[T]`` under :attr:`feedback` as a table (``value_at``), computed once."""
+        if self._times is not None:
+            return self._times
+        sol = self.feedback
+        return HJBSolution.from_tables(sol.config, sol.hitting_time(), sol.control)
 
     def control(self, r: Any, phi: Any) -> FloatArray:
         return np.clip(self.feedback.control_at(r, phi), -1.0, 1.0)
