@@ -157,3 +157,24 @@ def test_is_this_run_compares_every_field(tmp_path: Path, field: str) -> None:
     assert is_this_run(run, args)  # resume and force aside
     (run / "args.json").write_text(json.dumps({"args": {**recorded, field: 2}}))
     assert not is_this_run(run, args)
+
+
+def test_an_args_json_from_before_the_preset_rename_is_refused_naming_the_key(
+    tmp_path: Path,
+) -> None:
+    import dataclasses
+
+    from baselines.training.args import TrainArgs
+    from baselines.training.resume import is_this_run, rerun_args
+
+    args = TrainArgs(preset="tiny", seed=1, total_timesteps=64, runs_dir=str(tmp_path))
+    run = tmp_path / args.name
+    run.mkdir()
+    recorded = dataclasses.asdict(args)
+    old = {("setting" if k == "preset" else k): v for k, v in recorded.items()}
+    (run / "args.json").write_text(json.dumps({"args": old}))
+    for call in (lambda: is_this_run(run, args), lambda: rerun_args(args)):
+        with pytest.raises(ValueError, match=r"'args\.setting' was renamed 'preset'") as err:
+            call()
+        assert "\n" not in str(err.value) and "args.json" in str(err.value)
+    assert sorted(p.name for p in run.iterdir()) == ["args.json"]  # nothing moved or deleted

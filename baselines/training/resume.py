@@ -22,6 +22,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+from baselines.shipped import check_record_keys
 from baselines.training.args import TrainArgs
 from baselines.training.artifacts import checkpoint_steps
 from baselines.training.hyperparams import load_hyperparams
@@ -32,14 +33,18 @@ _IGNORED = ("resume", "force")
 
 
 def _recorded_args(run_dir: Path) -> dict[str, Any] | None:
-    """The ``args`` of ``run_dir/args.json``; ``None`` if it is missing or unreadable."""
+    """The ``args`` of ``run_dir/args.json``; ``None`` if it is missing or unreadable. One
+    written before a key was renamed (``args.setting``, now ``preset``) is a ``ValueError``
+    naming the key, not silently another run."""
     path = run_dir / "args.json"
     if not path.is_file():
         return None
     try:
-        args = json.loads(path.read_text(encoding="utf-8"))["args"]
+        data = json.loads(path.read_text(encoding="utf-8"))
+        args = data["args"]
     except (OSError, ValueError, KeyError, TypeError):
         return None
+    check_record_keys(data, str(path))
     return args if isinstance(args, dict) else None
 
 
