@@ -5,9 +5,7 @@ callable (and ``auv-gym score --tier informative``) against them."""
 
 from __future__ import annotations
 
-import json
-import shutil
-from collections.abc import Iterator
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -15,14 +13,12 @@ import pytest
 
 from auv_gym.benchmark import evaluate, get_normalized_score
 from auv_gym.benchmark import informative_suite as isuite
-from auv_gym.benchmark import suite as suite_mod
 from auv_gym.benchmark.informative_suite import (
     INFORMATIVE_TIERS,
     REFERENCE_AGENTS,
     load_informative_references,
     load_informative_suite,
 )
-from auv_gym.benchmark.suite import canonical_sha256
 
 
 def home(obs: np.ndarray) -> np.ndarray:
@@ -31,34 +27,21 @@ def home(obs: np.ndarray) -> np.ndarray:
 
 
 @pytest.fixture
-def data_copy(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Iterator[Path]:
-    """A copy of the package data that the informative loaders read instead."""
-    dest = tmp_path / "suite"
-    shutil.copytree(suite_mod.DATA_DIR, dest)
-    monkeypatch.setattr(isuite, "DATA_DIR", dest)
-    load_informative_suite.cache_clear()
-    load_informative_references.cache_clear()
-    yield dest / isuite.INFORMATIVE_VERSION
-    load_informative_suite.cache_clear()
-    load_informative_references.cache_clear()
+def data_copy(suite_data: Path) -> Path:
+    """The ``informative-v1`` folder of the loaders' copy of the package data (conftest)."""
+    return suite_data / isuite.INFORMATIVE_VERSION
 
 
-def _edit(path: Path, change: object, rehash: bool = False) -> None:
-    content = json.loads(path.read_text(encoding="utf-8"))
-    change(content)  # type: ignore[operator]
-    if rehash:
-        content["sha256"] = canonical_sha256(content)
-    path.write_text(json.dumps(content), encoding="utf-8")
-
-
-def test_an_edited_reference_or_suite_is_refused(data_copy: Path) -> None:
+def test_an_edited_reference_or_suite_is_refused(
+    data_copy: Path, edit_json: Callable[..., None]
+) -> None:
     path = data_copy / "references" / "informative.json"
     load_informative_references("informative")
 
     def more(c: dict) -> None:  # type: ignore[type-arg]
         c["agents"]["paper"]["delivered"]["default"][0] += 1e-9
 
-    _edit(path, more)
+    edit_json(path, more)
     load_informative_references.cache_clear()
     with pytest.raises(ValueError, match="informative.json: checksum mismatch"):
         load_informative_references("informative")
@@ -66,19 +49,19 @@ def test_an_edited_reference_or_suite_is_refused(data_copy: Path) -> None:
     def reseed(c: dict) -> None:  # type: ignore[type-arg]
         c["tiers"]["informative-long"]["seeds"][0] += 100
 
-    _edit(data_copy / "suite.json", reseed, rehash=True)
+    edit_json(data_copy / "suite.json", reseed, rehash=True)
     load_informative_suite.cache_clear()
     with pytest.raises(ValueError, match="another tier or suite definition"):
         load_informative_references("informative-long")
 
 
-def test_a_changed_random_field_is_refused(data_copy: Path) -> None:
+def test_a_changed_random_field_is_refused(data_copy: Path, edit_json: Callable[..., None]) -> None:
     def other_field(c: dict) -> None:  # type: ignore[type-arg]
         for m in c["missions"]:
             if m["field"] == "random":
                 m["field_index"] += 1
 
-    _edit(data_copy / "suite.json", other_field, rehash=True)
+    edit_json(data_copy / "suite.json", other_field, rehash=True)
     with pytest.raises(ValueError, match="field differs from the suite's"):
         load_informative_suite()
 

@@ -7,11 +7,9 @@ the shipped ones to the bit, the oracle's to its solver's tolerance.
 
 from __future__ import annotations
 
-import json
-import shutil
 import subprocess
 import sys
-from collections.abc import Iterator
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -19,31 +17,17 @@ import pytest
 
 from auv_gym.benchmark import load_references, load_suite
 from auv_gym.benchmark import suite as suite_mod
-from auv_gym.benchmark.suite import canonical_sha256
 
 
 @pytest.fixture
-def data_copy(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Iterator[Path]:
-    """A copy of the suite's package data that the loaders read instead."""
-    dest = tmp_path / "suite"
-    shutil.copytree(suite_mod.DATA_DIR, dest)
-    monkeypatch.setattr(suite_mod, "DATA_DIR", dest)
-    load_suite.cache_clear()
-    load_references.cache_clear()
-    yield dest / suite_mod.SUITE_VERSION
-    load_suite.cache_clear()
-    load_references.cache_clear()
+def data_copy(suite_data: Path) -> Path:
+    """The ``waypoint-v1`` folder of the loaders' copy of the package data (conftest)."""
+    return suite_data / suite_mod.SUITE_VERSION
 
 
-def _edit(path: Path, change: object, rehash: bool = False) -> None:
-    content = json.loads(path.read_text(encoding="utf-8"))
-    change(content)  # type: ignore[operator]
-    if rehash:
-        content["sha256"] = canonical_sha256(content)
-    path.write_text(json.dumps(content), encoding="utf-8")
-
-
-def test_an_edited_reference_cost_is_refused(data_copy: Path) -> None:
+def test_an_edited_reference_cost_is_refused(
+    data_copy: Path, edit_json: Callable[..., None]
+) -> None:
     path = data_copy / "references" / "strong.json"
     load_references("strong")  # the untouched copy loads
 
@@ -51,24 +35,26 @@ def test_an_edited_reference_cost_is_refused(data_copy: Path) -> None:
         name = next(iter(c["oracle"]["mission"]))
         c["oracle"]["mission"][name][0] -= 1e-9
 
-    _edit(path, lower)
+    edit_json(path, lower)
     load_references.cache_clear()
     with pytest.raises(ValueError, match="strong.json: checksum mismatch"):
         load_references("strong")
 
 
-def test_an_edited_suite_or_a_reference_of_another_suite_is_refused(data_copy: Path) -> None:
+def test_an_edited_suite_or_a_reference_of_another_suite_is_refused(
+    data_copy: Path, edit_json: Callable[..., None]
+) -> None:
     def reseed(c: dict) -> None:  # type: ignore[type-arg]
         c["tiers"]["calm"]["legs"][0]["seeds"][0] += 1
 
     suite_json = data_copy / "suite.json"
     original = suite_json.read_text(encoding="utf-8")
-    _edit(suite_json, reseed)
+    edit_json(suite_json, reseed)
     with pytest.raises(ValueError, match="suite.json: checksum mismatch"):
         load_suite()
     # a consistently re-hashed suite no longer matches the references built on the old one
     suite_json.write_text(original, encoding="utf-8")
-    _edit(suite_json, reseed, rehash=True)
+    edit_json(suite_json, reseed, rehash=True)
     load_suite.cache_clear()
     with pytest.raises(ValueError, match="another suite definition"):
         load_references("calm")
