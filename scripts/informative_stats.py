@@ -5,7 +5,7 @@
     python scripts/informative_stats.py reach --tier informative --mission default
         --episodes 64 --out results/informative/reach_default.json
 
-From the shipped references of ``informative-v1`` (32 episodes per mission, common noise):
+From the shipped references of ``informative-v2`` (32 episodes per mission, common noise):
 per tier and agent the mean over missions and the pooled IQM of the delivered
 information, the paired ratio to the paper's decoupled method, the score (0 = paper,
 1 = the tier's strongest baseline), the fraction of the certified bound and the reach
@@ -33,6 +33,7 @@ from auv_gym.benchmark.bootstrap import pooled_iqm, stratified_bootstrap, strati
 from auv_gym.benchmark.informative_scoring import paired_score
 from auv_gym.benchmark.informative_suite import (
     INFORMATIVE_TIERS,
+    INFORMATIVE_VERSION,
     REFERENCE_AGENTS,
     load_informative_references,
     load_informative_suite,
@@ -216,7 +217,7 @@ def main(argv: list[str] | None = None) -> int:
                   f"reach {r['reach']:.3f}", flush=True)  # fmt: skip
     reach = pooled_reach(rows, [json.loads(p.read_text(encoding="utf-8")) for p in args.reach])
     args.out.mkdir(parents=True, exist_ok=True)
-    write_json_atomic(out_json, {"suite_version": "informative-v1", "reps": args.reps,
+    write_json_atomic(out_json, {"suite_version": INFORMATIVE_VERSION, "reps": args.reps,
                                  "rows": rows, "reach_runs": reach})  # fmt: skip
     buf = io.StringIO()
     w = csv.DictWriter(buf, fieldnames=list(rows[0]))

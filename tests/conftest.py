@@ -23,7 +23,7 @@ def _clear_suite_caches() -> None:
 
 @pytest.fixture
 def suite_data(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Iterator[Path]:
-    """A copy of the benchmark's package data (``waypoint-v1/``, ``informative-v1/``) that
+    """A copy of the benchmark's package data (``waypoint-v1/``, ``informative-v2/``) that
     both suites' loaders read instead, their caches cleared before and after: the place to
     tamper with a shipped suite definition or reference."""
     dest = tmp_path / "suite"

@@ -1,10 +1,12 @@
-"""The informative suite ``informative-v1`` (issue 19): its shipped references are
-tamper-proof and reproducible by a reduced rebuild, every baseline reaches the end, the
-certified bound is above every agent on every mission, and ``evaluate`` scores a plain
-callable (and ``auv-gym score --tier informative``) against them."""
+"""The informative suite ``informative-v2`` (issue 19): its random fields are not the
+training bank's, its shipped references are tamper-proof and reproducible by a reduced
+rebuild, every baseline reaches the end, the certified bound is above every agent on every
+mission, and ``evaluate`` scores a plain callable (and ``auv-gym score --tier
+informative``) against them."""
 
 from __future__ import annotations
 
+import json
 from collections.abc import Callable
 from pathlib import Path
 
@@ -28,7 +30,7 @@ def home(obs: np.ndarray) -> np.ndarray:
 
 @pytest.fixture
 def data_copy(suite_data: Path) -> Path:
-    """The ``informative-v1`` folder of the loaders' copy of the package data (conftest)."""
+    """The ``informative-v2`` folder of the loaders' copy of the package data (conftest)."""
     return suite_data / isuite.INFORMATIVE_VERSION
 
 
@@ -63,6 +65,41 @@ def test_a_changed_random_field_is_refused(data_copy: Path, edit_json: Callable[
 
     edit_json(data_copy / "suite.json", other_field, rehash=True)
     with pytest.raises(ValueError, match="field differs from the suite's"):
+        load_informative_suite()
+
+
+def test_no_suite_field_is_a_training_field() -> None:
+    """The random missions come from another bank than the training bank (the default
+    ``field="random"``): no suite field's SHA-256 is any training field's, and one of them
+    has land. Power: the same indices of a bank from the training seed (informative-v1's
+    definition) are training fields."""
+    from auv_gym.envs.informative_config import InformativeConfig
+    from auv_gym.envs.informative_fields import make_bank
+
+    training = {isuite.field_sha256(f) for f in make_bank("random", InformativeConfig()).fields}
+    tiers, _ = load_informative_suite()
+    fields = {m.name: m.field for t in tiers.values() for m in t.missions}
+    random = [f for name, f in fields.items() if name != "default"]
+    assert len(random) >= 2
+    assert not {isuite.field_sha256(f) for f in random} & training
+    assert any(f.land.any() for f in random)
+    content = json.loads((isuite.informative_dir() / "suite.json").read_text(encoding="utf-8"))
+    assert content["random_field_seed"] != InformativeConfig().random_field_seed
+    leak = {**content, "random_field_seed": InformativeConfig().random_field_seed,
+            "random_fields": InformativeConfig().random_fields}  # fmt: skip
+    for spec in content["missions"]:
+        if spec["field"] == "random":
+            assert isuite.field_sha256(isuite.mission_field(spec, leak)) in training
+
+
+def test_an_unknown_suite_version_is_refused_by_name(
+    data_copy: Path, edit_json: Callable[..., None]
+) -> None:
+    def old(c: dict) -> None:  # type: ignore[type-arg]
+        c["suite_version"] = "informative-v1"
+
+    edit_json(data_copy / "suite.json", old, rehash=True)
+    with pytest.raises(ValueError, match="'informative-v1' is not 'informative-v2'"):
         load_informative_suite()
 
 

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from auv_gym.envs.informative_config import InformativeConfig
+from auv_gym.envs.informative_fields import draw_endpoints, make_bank
 from auv_gym.fields import UncertaintyField
 from auv_gym.planning import default_endpoints
 from baselines.informative.agents import GreedyAgent, WaypointTracker
@@ -18,7 +19,6 @@ from baselines.informative.evaluate import (
     calibrated_plan,
     rollout,
     straight_reference,
-    suite_missions,
 )
 from baselines.informative.paths import (
     CLEARANCE,
@@ -34,9 +34,12 @@ SEEDS = [0, 1, 2, 3]
 
 @pytest.fixture(scope="module")
 def setting():
-    """A random-field mission whose budget fits the paper's plan (1.4 E[T] + 5)."""
+    """A random-field mission whose budget fits the paper's plan (1.4 E[T] + 5): field 0
+    of the training bank (land-free) with endpoints drawn from seed 2012."""
     base = InformativeConfig()
-    mission = suite_missions(base, n_random=1)[1]
+    bank = make_bank("random", base)
+    _, s, e = draw_endpoints(np.random.default_rng(2012), bank, base, index=0)
+    mission = Mission("random", bank.fields[0], s, e)
     model = LegModel.for_physics(base.physics)
     pp = paper_plan(mission.field, mission.start, mission.end)
     cfg = base.replace(time_budget=round(1.4 * model.path_time(pp) + 5.0))

@@ -1,4 +1,4 @@
-"""Score a policy on the informative suite ``informative-v1``: :func:`evaluate_informative`
+"""Score a policy on the informative suite ``informative-v2``: :func:`evaluate_informative`
 (reached through :func:`auv_gym.benchmark.evaluate` with ``tier="informative"``, or a budget
 tier ``"informative-short"`` / ``"informative-long"``).
 

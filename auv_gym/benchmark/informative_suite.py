@@ -1,9 +1,10 @@
-"""The informative suite ``informative-v1`` (``AUVInformative-v0``, docs/MODEL.md §6): its
+"""The informative suite ``informative-v2`` (``AUVInformative-v0``, docs/MODEL.md §6): its
 fixed missions and seeds, and the shipped per-episode references, as checksummed package
-data beside the waypoint suite (``auv_gym/data/suite/informative-v1/``).
+data beside the waypoint suite (``auv_gym/data/suite/informative-v2/``).
 
 ``suite.json`` fixes the missions (a field -- ``"default"`` or index ``j`` of the random
-bank of ``random_fields`` fields from ``random_field_seed`` -- with its start and end; a
+bank of ``random_fields`` fields from ``random_field_seed`` with land chance
+``random_land``, a seed other than the training bank's -- with its start and end; a
 random field's values carry their SHA-256, so a changed generator is refused) and, per
 tier, the time budget, the missions and the episode seeds. ``references/<tier>.json``
 holds, per reference agent and mission, the delivered information and the reach flag of
@@ -32,7 +33,7 @@ from auv_gym.fields import UncertaintyField
 from auv_gym.validation import check_choice
 
 #: The informative suite's version (the folder of its package data).
-INFORMATIVE_VERSION = "informative-v1"
+INFORMATIVE_VERSION = "informative-v2"
 #: The informative tiers: the default budget and the two budget tiers.
 INFORMATIVE_TIERS: tuple[str, ...] = ("informative", "informative-short", "informative-long")
 #: Each informative tier's registered Gymnasium id.
@@ -103,6 +104,7 @@ def mission_field(spec: Mapping[str, Any], content: Mapping[str, Any]) -> Uncert
     cfg = InformativeConfig(
         random_fields=int(content["random_fields"]),
         random_field_seed=int(content["random_field_seed"]),
+        random_land=float(content["random_land"]),
     )
     return make_bank("random", cfg).fields[int(spec["field_index"])]
 
@@ -138,7 +140,10 @@ def load_informative_suite() -> tuple[dict[str, InformativeTier], str]:
     path = informative_dir() / "suite.json"
     content = read_verified(path)
     if content.get("suite_version") != INFORMATIVE_VERSION:
-        raise ValueError(f"{path}: suite_version is not {INFORMATIVE_VERSION!r}")
+        raise ValueError(
+            f"{path}: suite_version {content.get('suite_version')!r} is not "
+            f"{INFORMATIVE_VERSION!r}, the one informative suite this auv_gym reads"
+        )
     if set(content["tiers"]) != set(INFORMATIVE_TIERS):
         raise ValueError(f"{path}: tiers {sorted(content['tiers'])} != {list(INFORMATIVE_TIERS)}")
     return tiers_from_content(content, path), str(content["sha256"])

@@ -20,17 +20,34 @@ from baselines.informative.planner import plan_budgeted
 Mission = InformativeMission
 
 
+#: The bank the suite's random missions come from (``InformativeConfig`` fields, stated in
+#: suite.json): another ``random_field_seed`` than the training bank's (0), with land.
+SUITE_BANK: dict[str, Any] = {"random_fields": 8, "random_field_seed": 2027, "random_land": 0.5}
+
+
+def suite_field_indices(config: InformativeConfig, n_random: int) -> list[int]:
+    """The suite bank's fields of the random missions: land-free and with land in turn
+    (``random-0`` on the first land-free field, ``random-1`` on the first with land, ...)."""
+    bank = make_bank("random", config.replace(**SUITE_BANK))
+    kinds = ([i for i, f in enumerate(bank.fields) if not f.land.any()],
+             [i for i, f in enumerate(bank.fields) if f.land.any()])  # fmt: skip
+    order = [k[j] for j in range(bank.size) for k in kinds if j < len(k)]
+    return order[:n_random]
+
+
 def suite_missions(config: InformativeConfig, n_random: int = 2, seed: int = 2012) -> list[Mission]:
-    """The default coastal mission and ``n_random`` missions on random fields (the bank's
-    fields ``0..``, endpoints drawn from ``seed``)."""
+    """The default coastal mission and ``n_random`` missions on the fields
+    :func:`suite_field_indices` of the suite bank :data:`SUITE_BANK` (disjoint from the
+    training bank), endpoints drawn from ``seed``."""
     f = UncertaintyField.default()
     s, e = default_endpoints(f)
     out = [Mission("default", f, s, e)]
-    bank = make_bank("random", config)
+    cfg = config.replace(**SUITE_BANK)
+    bank = make_bank("random", cfg)
     rng = np.random.default_rng(seed)
-    for j in range(n_random):
-        _, s, e = draw_endpoints(rng, bank, config, index=j % bank.size)
-        out.append(Mission(f"random-{j}", bank.fields[j % bank.size], s, e))
+    for j, index in enumerate(suite_field_indices(config, n_random)):
+        _, s, e = draw_endpoints(rng, bank, cfg, index=index)
+        out.append(Mission(f"random-{j}", bank.fields[index], s, e))
     return out
 
 

@@ -1,4 +1,4 @@
-"""Build and check the informative suite ``informative-v1`` (auv_gym.benchmark.informative_suite).
+"""Build and check the informative suite ``informative-v2`` (auv_gym.benchmark.informative_suite).
 
     python -m baselines.informative.suite define [--force]        # suite.json
     python -m baselines.informative.suite rebuild [--tiers T ...] [--out DIR] [--force]
@@ -41,7 +41,13 @@ from auv_gym.benchmark.suite import with_sha256
 from auv_gym.envs.informative_config import BUDGET_TIERS, InformativeConfig
 from auv_gym.io import write_json_atomic
 from baselines.informative.agents import GreedyAgent, WaypointTracker
-from baselines.informative.evaluate import budget_tracker, calibrated_plan, suite_missions
+from baselines.informative.evaluate import (
+    SUITE_BANK,
+    budget_tracker,
+    calibrated_plan,
+    suite_field_indices,
+    suite_missions,
+)
 from baselines.informative.paths import LegModel
 from baselines.informative.planner import adaptive_plan, paper_plan
 
@@ -59,12 +65,13 @@ def define_suite(episodes: int = EPISODES) -> dict[str, Any]:
     """The suite definition's content (with its checksum)."""
     base = InformativeConfig()
     missions = []
+    indices = iter(suite_field_indices(base, 2))
     for m in suite_missions(base):
         spec: dict[str, Any] = {"name": m.name, "start": m.start.tolist(), "end": m.end.tolist()}
         if m.name == "default":
             spec["field"] = "default"
         else:
-            spec.update(field="random", field_index=int(m.name.split("-")[1]),
+            spec.update(field="random", field_index=next(indices),
                         field_sha256=field_sha256(m.field))  # fmt: skip
         missions.append(spec)
     budgets = {env_id: b for env_id, b in BUDGET_TIERS}
@@ -74,8 +81,8 @@ def define_suite(episodes: int = EPISODES) -> dict[str, Any]:
         for t in INFORMATIVE_TIERS
     }  # fmt: skip
     return with_sha256({
-        "suite_version": INFORMATIVE_VERSION, "random_fields": base.random_fields,
-        "random_field_seed": base.random_field_seed, "missions": missions, "tiers": tiers,
+        "suite_version": INFORMATIVE_VERSION, **SUITE_BANK, "missions": missions,
+        "tiers": tiers,
     })  # fmt: skip
 
 
