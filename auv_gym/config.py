@@ -14,7 +14,7 @@ import dataclasses
 from dataclasses import dataclass
 from typing import Any, ClassVar, Literal
 
-from auv_gym.validation import check_choice, check_int, check_memory, check_range
+from auv_gym.validation import check_bool, check_choice, check_int, check_memory, check_range
 
 CurrentModel = Literal["none", "gradient", "stream"]
 StrengthUnits = Literal["vehicle_speed", "absolute"]
@@ -178,6 +178,13 @@ class AUVConfig(Physics):
       in ``[min_step, v_r)`` with uniformly random directions (V_R = 2, paper).
     - ``noise_chunk`` -- steps of noise drawn at once from an episode's generator.
 
+    Training reward (opt-in; the default keeps the paper's reward):
+
+    - ``failure_charge`` -- ``False`` (default) or ``True``: the last step of a failed
+      episode (lost, or stopped by the time limit) is charged so that the episode's rewards
+      sum to ``-failure_cost(n)`` (:meth:`failure_cost`), the benchmark's mission cost of a
+      failure (docs/MODEL.md §4). Left out of :meth:`to_dict` while ``False``.
+
     Allowed ranges (a ``ValueError`` names the field otherwise; every real NumPy scalar is
     accepted and stored as a Python ``float`` / ``int``, a ``bool`` is refused). They are
     physical bounds far outside any useful setting, chosen so that no accepted config can
@@ -196,6 +203,7 @@ class AUVConfig(Physics):
     | ``n_substeps`` | [1, 10000] | ``random_mission_waypoints`` | [2, 10000] |
     | ``noise_chunk`` | [1, 1e6] | ``v_r`` | (0, 1e4] |
     | ``patch_size`` | odd, [1, 15] | ``patch_spacing`` | [1e-6, 1e3] |
+    | ``failure_charge`` | bool | | |
 
     ``random_mission_min_step`` is in ``[0, min(v_r, r_max - delta))``. Memory is checked
     up front: the peak of sampling the bank, its ``current_bank_size (current_grid_size +
@@ -224,10 +232,24 @@ class AUVConfig(Physics):
     noise_chunk: int = 256
     patch_size: int = 5
     patch_spacing: float = 0.1
+    failure_charge: bool = False
+
+    #: Fields that :meth:`to_dict` leaves out at their default, so that a serialised
+    #: default config (shipped summaries, caches) reads as it did before they existed.
+    OPT_IN_FIELDS: ClassVar[tuple[str, ...]] = ("failure_charge",)
 
     def __post_init__(self) -> None:
         super().__post_init__()
         _validate_auv_config(self)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Field names to values, less the :attr:`OPT_IN_FIELDS` at their default
+        (``AUVConfig(**config.to_dict()) == config``)."""
+        out = dataclasses.asdict(self)
+        for f in dataclasses.fields(self):
+            if f.name in self.OPT_IN_FIELDS and out[f.name] == f.default:
+                del out[f.name]
+        return out
 
     # -- derived values -------------------------------------------------------------------
     @property
@@ -258,6 +280,13 @@ class AUVConfig(Physics):
         if self.max_time is not None:
             return self.max_time
         return self.time_per_leg * max(n_waypoints - 1, 1)
+
+    def failure_cost(self, n_waypoints: int) -> float:
+        """The benchmark's charge for a failed mission of ``n_waypoints`` points (start
+        included): ``(1 + epsilon) T_max + boundary_penalty``, ``T_max =``
+        :meth:`mission_time_limit` (:func:`auv_gym.benchmark.costs.failure_cost`)."""
+        t_max = self.mission_time_limit(int(n_waypoints))
+        return float((1.0 + self.epsilon) * t_max + self.boundary_penalty)
 
     def replace(self, **changes: Any) -> AUVConfig:
         """A validated copy with ``changes`` applied (unknown names raise ``ValueError``)."""
@@ -341,6 +370,7 @@ def _validate_auv_config(c: AUVConfig) -> None:
     set_int(c, "noise_chunk", 1, 1_000_000)
     set_int(c, "patch_size", 1, 15, odd=True)
     set_range(c, "patch_spacing", 1e-6, 1e3)
+    _store(c, "failure_charge", check_bool("failure_charge", c.failure_charge))
     n = c.current_grid_size
     check_memory(
         "current_grid_size, current_bank_size",

@@ -70,7 +70,11 @@ class NativeVecEnv(VecEnv):
         for i in idx:
             infos[i] = {k: info[k][i] for k in _INFO_KEYS if k in info}
             infos[i]["terminal_observation"] = obs[i].copy()
-            infos[i]["TimeLimit.truncated"] = bool(truncated[i] and not terminated[i])
+            # A failure_charge settles the return at -failure_cost: nothing to bootstrap.
+            settled = "reward_failure" in info and info["reward_failure"][i] != 0.0
+            infos[i]["TimeLimit.truncated"] = bool(
+                truncated[i] and not terminated[i] and not settled
+            )
         new_obs, _ = self.venv.reset(options={"reset_mask": dones})
         obs = obs.copy()
         obs[idx] = new_obs[idx]

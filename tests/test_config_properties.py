@@ -171,7 +171,8 @@ def test_every_field_has_a_spec() -> None:
 
     auv_fields = {f.name for f in dataclasses.fields(AUVConfig)}
     choice_fields = {"current_model", "current_strength_units", "obs_mode"}
-    assert auv_fields - choice_fields == set(AUV_SPECS)
+    bool_fields = {"failure_charge"}  # tests/test_env_failure_charge.py
+    assert auv_fields - choice_fields - bool_fields == set(AUV_SPECS)
     assert {f.name for f in dataclasses.fields(HJBConfig)} == set(HJB_SPECS)
 
 

@@ -17,8 +17,7 @@ def failure_cost(config: AUVConfig, n_waypoints: int) -> float:
     per unit time (eq. 9, ``|u| <= 1``) and no boundary penalty, so its cost is at most
     ``(1 + eps) T_max``: the charge exceeds it by ``boundary_penalty`` (docs/MODEL.md).
     """
-    t_max = config.mission_time_limit(int(n_waypoints))
-    return float((1.0 + config.epsilon) * t_max + config.boundary_penalty)
+    return config.failure_cost(n_waypoints)
 
 
 def mission_cost(cost: float, reached_all: bool, failure: float) -> float:

@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Mapping
 from types import SimpleNamespace
-from typing import Final, Generic, Literal, NamedTuple, Protocol, TypeAlias, TypedDict, TypeVar
+from typing import Any, Final, Generic, Literal, NamedTuple, Protocol, TypeAlias, TypedDict, TypeVar
 
 import numpy as np
 from gymnasium import spaces
@@ -307,6 +307,24 @@ def step_reward(u: Num, lost: Num, config: AUVConfig) -> tuple[float, Num, Num]:
     return -dt, -config.epsilon * dt * u * u, 0.0 - config.boundary_penalty * lost
 
 
+def failure_reward(config: AUVConfig, failed: Any, paid: Any, base: Any, n_waypoints: Any) -> Any:
+    """The ``failure_charge`` term of a step: where the step ends a failed episode (lost or
+    time limit) and the option is on, ``-failure_cost(n) - paid - base``, else 0. ``paid``
+    is the sum of the episode's earlier rewards, ``base`` this step's other terms, so the
+    episode's rewards sum to ``-failure_cost(n)`` (docs/MODEL.md §4). Python numbers in
+    the single env, ``(num_envs,)`` arrays (``n_waypoints`` per sub-env) in the vector env."""
+    if np.ndim(failed) == 0:
+        if not (config.failure_charge and failed):
+            return 0.0
+        return -config.failure_cost(int(n_waypoints)) - paid - base
+    out = np.zeros(np.shape(failed))
+    if config.failure_charge:
+        idx = np.flatnonzero(failed)
+        charge = np.array([config.failure_cost(int(m)) for m in n_waypoints[idx]])
+        out[idx] = -charge - paid[idx] - base[idx]
+    return out
+
+
 class StepInfo(TypedDict, Generic[Num]):
     """The ``info`` keys both environments give: ``StepInfo[float]`` in the single env,
     ``StepInfo[np.ndarray]`` (``(num_envs,)`` arrays; ``reason`` an object array of
@@ -319,6 +337,7 @@ class StepInfo(TypedDict, Generic[Num]):
     reward_time: Num
     reward_control: Num
     reward_boundary: Num
+    reward_failure: Num
     reason: Reason | np.ndarray
 
 
@@ -330,11 +349,12 @@ def step_info(
     r_time: Num,
     r_control: Num,
     r_boundary: Num,
+    r_failure: Num,
     reason: Reason | np.ndarray,
 ) -> StepInfo[Num]:
     """The ``info`` of a reset or step, less the position (the single env adds
     ``"position": (x, y)``, the vector env ``"x"`` and ``"y"``): target index, targets
-    reached, heading, time, the three reward terms and the end reason."""
+    reached, heading, time, the four reward terms and the end reason."""
     return {
         "waypoint_index": k,
         "waypoints_reached": reached,
@@ -343,6 +363,7 @@ def step_info(
         "reward_time": r_time,
         "reward_control": r_control,
         "reward_boundary": r_boundary,
+        "reward_failure": r_failure,
         "reason": reason,
     }
 

@@ -79,6 +79,11 @@ class InformativeConfig:
     def __post_init__(self) -> None:
         if not isinstance(self.physics, AUVConfig):
             raise ValueError(f"physics must be an AUVConfig; got {type(self.physics).__name__}")
+        if self.physics.failure_charge:
+            raise ValueError(
+                "failure_charge must be False for AUVInformative (an AUVWaypoint-v0 training "
+                "option); got True"
+            )
         set_range(self, "time_budget", 0.0, 1e6, lo_open=True)
         set_range(self, "d_r", 0.0, 1e3, lo_open=True)
         set_range(self, "energy_weight", 0.0, 1e6)

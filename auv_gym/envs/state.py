@@ -54,6 +54,8 @@ class Episode:
     noise_pos: int = 0
     trajectory: list[tuple[float, float]] = field(default_factory=list)
     """Positions since the reset, the start first."""
+    paid: float = 0.0
+    """The sum of the episode's rewards so far (for ``failure_charge``)."""
 
     @property
     def time(self) -> float:
@@ -98,6 +100,8 @@ class VectorEpisodes:
     noise: Floats
     """``(num_envs, noise_chunk, n_substeps, 2)`` normals; :attr:`noise_pos` the next row."""
     noise_pos: Ints
+    paid: Floats
+    """The sum of each episode's rewards so far (for ``failure_charge``)."""
     needs_reset: bool = True
     """No step allowed before the first reset."""
 
@@ -131,6 +135,7 @@ class VectorEpisodes:
             p_sym=np.zeros(n, dtype=np.int64),
             noise=noise,
             noise_pos=noise_pos,
+            paid=np.zeros(n),
         )
 
 

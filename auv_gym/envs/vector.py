@@ -127,7 +127,7 @@ class AUVWaypointVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         st.autoreset[idx] = False
         self._update_targets(idx, at_reset=True)
         st.needs_reset = False
-        return self._obs(), self._info(np.zeros(n), np.zeros(n), np.zeros(n))
+        return self._obs(), self._info(*(np.zeros(n) for _ in range(4)))
 
     def _reset_one(
         self,
@@ -157,6 +157,7 @@ class AUVWaypointVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         st.steps[i] = 0
         st.max_steps[i] = common.max_steps(cfg, m)
         st.reason[i] = _RUNNING
+        st.paid[i] = 0.0
         st.noise_pos[i] = cfg.noise_chunk  # exhausted: the first step draws a chunk
         if bank is not None:
             one = slice(i, i + 1)
@@ -203,7 +204,9 @@ class AUVWaypointVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         st.reason[truncated] = _TIME
         dt_term, r_control, r_boundary = common.step_reward(u, lost, cfg)
         r_time = np.full(n, dt_term)
-        rewards = r_time + r_control + r_boundary
+        base = r_time + r_control + r_boundary
+        r_fail = common.failure_reward(cfg, lost | truncated, st.paid, base, st.n_wp)
+        rewards = base + r_fail
 
         if any_reset:
             idx = np.flatnonzero(resetting)
@@ -213,15 +216,11 @@ class AUVWaypointVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
             rewards[idx] = 0.0
             terminated[idx] = False
             truncated[idx] = False
-            r_time[idx] = r_control[idx] = r_boundary[idx] = 0.0
+            r_time[idx] = r_control[idx] = r_boundary[idx] = r_fail[idx] = 0.0
+        st.paid += rewards
         st.autoreset = terminated | truncated
-        return (
-            self._obs(),
-            rewards,
-            terminated,
-            truncated,
-            self._info(r_time, r_control, r_boundary),
-        )
+        info = self._info(r_time, r_control, r_boundary, r_fail)
+        return self._obs(), rewards, terminated, truncated, info
 
     # -- helpers --------------------------------------------------------------------------
     def _next_noise(self, active: np.ndarray) -> np.ndarray:
@@ -313,14 +312,14 @@ class AUVWaypointVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         return cx.reshape(px.shape), cy.reshape(px.shape)
 
     def _info(
-        self, r_time: np.ndarray, r_control: np.ndarray, r_boundary: np.ndarray
+        self, r_time: np.ndarray, r_control: np.ndarray, r_boundary: np.ndarray, r_fail: np.ndarray
     ) -> dict[str, Any]:
         st = self._state
         reached = common.targets_reached(st.reason == _REACHED, st.k, st.n_wp)
         info: dict[str, Any] = {
             **common.step_info(
                 st.k.copy(), reached, st.theta.copy(), st.steps * st.plan.config.dt,
-                r_time, r_control, r_boundary, _REASON_NAMES[st.reason],
+                r_time, r_control, r_boundary, r_fail, _REASON_NAMES[st.reason],
             ),
             "x": st.x.copy(),
             "y": st.y.copy(),

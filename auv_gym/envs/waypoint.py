@@ -79,7 +79,9 @@ class AUVWaypointEnv(gym.Env[np.ndarray, np.ndarray]):
     summed over the legs; leaving ``r_max`` adds ``-boundary_penalty`` (eq. 23: 100). The
     terms are in ``info["reward_time"]``, ``info["reward_control"]`` and
     ``info["reward_boundary"]``. The hitting time is resolved to the step: the step that
-    enters the target ball is charged in full.
+    enters the target ball is charged in full. With ``failure_charge=True`` (training only;
+    default off) the last step of a failed episode (lost or time limit) adds
+    ``info["reward_failure"]`` so that the return is ``-failure_cost`` (MODEL.md §4), else 0.
 
     ## Starting State
 
@@ -201,7 +203,7 @@ class AUVWaypointEnv(gym.Env[np.ndarray, np.ndarray]):
         self._update_target(at_reset=True)
         if self.render_mode == "human":
             self.render()
-        return self._obs(), self._info(0.0, 0.0, 0.0)
+        return self._obs(), self._info(0.0, 0.0, 0.0, 0.0)
 
     # -- step -----------------------------------------------------------------------------
     def step(self, action: Any) -> tuple[np.ndarray, SupportsFloat, bool, bool, dict[str, Any]]:
@@ -241,8 +243,12 @@ class AUVWaypointEnv(gym.Env[np.ndarray, np.ndarray]):
         if self.render_mode == "human":
             self.render()
         r_time, r_control, r_boundary = common.step_reward(u, lost, cfg)
-        reward = r_time + r_control + r_boundary
-        return self._obs(), reward, terminated, truncated, self._info(r_time, r_control, r_boundary)
+        base = r_time + r_control + r_boundary
+        r_fail = common.failure_reward(cfg, lost or truncated, s.paid, base, len(s.targets))
+        reward = base + r_fail
+        s.paid += reward
+        info = self._info(r_time, r_control, r_boundary, r_fail)
+        return self._obs(), reward, terminated, truncated, info
 
     # -- helpers --------------------------------------------------------------------------
     def _current(self, x: float, y: float) -> tuple[float, float]:
@@ -300,11 +306,13 @@ class AUVWaypointEnv(gym.Env[np.ndarray, np.ndarray]):
             obs = np.concatenate((obs, patch.astype(np.float32)))
         return np.clip(obs, self._obs_low, self._obs_high)
 
-    def _info(self, r_time: float, r_control: float, r_boundary: float) -> dict[str, Any]:
+    def _info(
+        self, r_time: float, r_control: float, r_boundary: float, r_fail: float
+    ) -> dict[str, Any]:
         s = self._state
         reached = common.targets_reached(s.reason == REASON_REACHED, s.k, len(s.targets))
         info = common.step_info(
-            s.k, reached, s.theta, s.time, r_time, r_control, r_boundary, s.reason
+            s.k, reached, s.theta, s.time, r_time, r_control, r_boundary, r_fail, s.reason
         )
         return {**info, "position": (s.x, s.y)}
 

@@ -79,7 +79,7 @@ class Summary(Keyed):
             "missions": {k: np.asarray(v).tolist() for k, v in self.missions.items()},
             "mission_groups": {k: list(v) for k, v in self.mission_groups.items()},
             "mission_kinds": dict(self.mission_kinds),
-            "base_config": asdict(self.base_config),
+            "base_config": self.base_config.to_dict(),
             "groups": [g.to_dict() for g in self.groups],
             "paired": [p.to_dict() for p in self.paired],
             "wall_time_s": {str(k): v for k, v in self.wall_time_s.items()},
