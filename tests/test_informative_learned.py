@@ -16,7 +16,7 @@ from stable_baselines3.common.vec_env import VecMonitor  # noqa: E402
 from baselines.informative.learned import PolicyAgent, score, seed_statistics  # noqa: E402
 from baselines.sb3_vec import NativeVecEnv  # noqa: E402
 from baselines.training.hyperparams import load_hyperparams  # noqa: E402
-from baselines.training.shaping import DistanceShaping  # noqa: E402
+from baselines.training.shaping import DistanceShaping, RandomBackground  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 HP = ROOT / "baselines" / "hyperparams"
@@ -68,6 +68,68 @@ def test_zero_weight_shaping_leaves_the_rewards_unchanged() -> None:
     assert sums == [0.0, 0.0]
 
 
+def test_random_background_pays_each_site_shows_it_and_takes_it_back_on_failure() -> None:
+    # The wrapped env is the env on the field R + b: per sub-env, over its first episode,
+    # the reward paid before the last step exceeds the env's by b x (sites added so far,
+    # counted here from the env's own count step by step); a failed episode's extra sums
+    # to 0 (never taking it back leaves b x sites > 0), a reached one keeps it. The patch
+    # shows b more where the env's patch is > 0 and the map b x the share of unmeasured
+    # water cells per block (recomputed from the env's public remaining-information
+    # raster with a plain reshape mean). Random actions at dt = 0.5 fail mostly.
+    n = 6
+    raw = VecMonitor(NativeVecEnv.make(n, "AUVInformative-v0", field="random", dt=0.5))
+    raw.seed(5)
+    env = RandomBackground(raw, max_background=0.2, seed=1)
+    native = raw.venv.venv
+    cfg = native.config
+    k2, g, blk = cfg.patch_size**2, cfg.map_size, cfg.map_block
+    orig_wait = raw.step_wait
+    captured: dict[str, np.ndarray] = {}
+
+    def spy() -> tuple:
+        out = orig_wait()
+        captured["raw"] = np.asarray(out[1], dtype=np.float64)
+        captured["obs"] = np.array(out[0], copy=True)
+        return out
+
+    def check_obs(obs: np.ndarray, plain: np.ndarray, b: np.ndarray) -> None:
+        p0, p1 = 9, 9 + k2
+        want = plain[:, p0:p1] + np.where(plain[:, p0:p1] > 0, b[:, None], 0.0)
+        assert np.allclose(obs[:, p0:p1], want, atol=1e-6)
+        fresh = (native.remaining_information() > 0).reshape(n, g, blk, g, blk).mean(axis=(2, 4))
+        want = plain[:, p1:] + b[:, None] * fresh.reshape(n, -1)
+        assert np.allclose(obs[:, p1:], want, atol=1e-5)
+        assert np.array_equal(obs[:, :9], plain[:, :9])
+
+    first = env.reset()
+    b = env._b.copy()
+    assert np.all((b > 0) & (b < 0.2)) and np.unique(b).size == n
+    check_obs(first, raw.venv.venv.core.observe(), b)
+    raw.step_wait = spy  # type: ignore[method-assign]
+    core = native.core
+    rng = np.random.default_rng(0)
+    paid, sites, done = np.zeros(n), np.zeros(n), np.zeros(n, dtype=bool)
+    last, ends, checked = core.count.copy(), [""] * n, 0
+    while not done.all():
+        obs, wrapped, dones, infos = env.step(rng.uniform(-1, 1, (n, 1)).astype(np.float32))
+        check_obs(obs, captured["obs"], env._b)
+        extra = wrapped - captured["raw"]
+        for i in np.flatnonzero(~done):
+            if dones[i]:
+                ends[i] = infos[i]["reason"]
+                total = paid[i] + extra[i]
+                assert total == pytest.approx(0.0 if ends[i] != "reached" else paid[i], abs=1e-5)
+            else:
+                sites[i] += core.count[i] - last[i]
+                paid[i] += extra[i]
+                assert paid[i] == pytest.approx(b[i] * sites[i], rel=1e-5, abs=1e-6)
+                checked += 1
+        last = core.count.copy()
+        done |= dones
+    assert sites.max() >= 2 and checked > 10
+    assert any(e != "reached" for e in ends)
+
+
 def test_the_informative_entries_load_and_bad_shaping_is_refused(tmp_path: Path) -> None:
     ppo = load_hyperparams("informative", HP / "informative_ppo.yml", algo="ppo")
     sac = load_hyperparams("informative", HP / "informative_sac.yml", algo="sac")
@@ -79,6 +141,7 @@ def test_the_informative_entries_load_and_bad_shaping_is_refused(tmp_path: Path)
     for old, new, match in (
         ("distance_weight: 1.0", "distance_weight: -1", "distance_weight"),
         ("distance_weight: 1.0", "weight: 1.0", "shaping"),
+        ("distance_weight: 1.0", "distance_weight: 1.0\n    background: -0.1", "background"),
         ("env_id: AUVInformative-v0", "env_id: AUVNope-v0", "env_id"),
         ("dt: 0.2", "time_budget: -3", "time_budget"),
     ):

@@ -42,9 +42,13 @@ def make_train_env(
     venv: Any = VecMonitor(NativeVecEnv.make(n_envs, env_id, **dict(env_kwargs)))
     venv.seed(seed)
     if shaping:
-        from baselines.training.shaping import DistanceShaping
+        from baselines.training.shaping import DistanceShaping, RandomBackground
 
-        venv = DistanceShaping(venv, gamma=gamma, **shaping)
+        sh = dict(shaping)
+        background = sh.pop("background", 0.0)
+        venv = DistanceShaping(venv, gamma=gamma, **sh)
+        if background:
+            venv = RandomBackground(venv, max_background=background, seed=seed)
     if normalize_reward:
         venv = VecNormalize(venv, norm_obs=False, norm_reward=True, gamma=gamma)
     return venv

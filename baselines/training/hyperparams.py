@@ -181,18 +181,23 @@ def _check_env_kwargs(env_id: str, env_kwargs: dict[str, Any]) -> None:
 
 
 def _shaping(entry: dict[str, Any], env_id: str, where: str) -> dict[str, Any] | None:
-    """The entry's training-only ``shaping: {distance_weight: w}`` (AUVInformative only)."""
+    """The entry's training-only ``shaping: {distance_weight: w[, background: b]}``
+    (AUVInformative only; :mod:`baselines.training.shaping`)."""
     if "shaping" not in entry:
         return None
     sh = entry["shaping"]
-    if env_id == "AUVWaypoint-v0" or not isinstance(sh, dict) or set(sh) != {"distance_weight"}:
+    if (env_id == "AUVWaypoint-v0" or not isinstance(sh, dict) or "distance_weight" not in sh
+            or not set(sh) <= {"distance_weight", "background"}):  # fmt: skip
         raise ValueError(
-            f"{where}.shaping must be {{distance_weight: w}} on an AUVInformative env; got {sh!r}"
+            f"{where}.shaping must be {{distance_weight: w[, background: b]}} on an "
+            f"AUVInformative env; got {sh!r}"
         )
-    w = sh["distance_weight"]
-    if isinstance(w, bool) or not isinstance(w, (int, float)) or not 0 <= w <= 1e3:
-        raise ValueError(f"{where}.shaping.distance_weight must be a number in [0, 1e3]; got {w!r}")
-    return {"distance_weight": float(w)}
+    out = {}
+    for key, val in sh.items():
+        if isinstance(val, bool) or not isinstance(val, (int, float)) or not 0 <= val <= 1e3:
+            raise ValueError(f"{where}.shaping.{key} must be a number in [0, 1e3]; got {val!r}")
+        out[key] = float(val)
+    return out
 
 
 def schedule(value: Any, name: str = "learning_rate") -> Any:

@@ -16,6 +16,8 @@ from typing import Any
 import numpy as np
 from stable_baselines3.common.vec_env import VecEnvWrapper
 
+from auv_gym.envs.informative_obs import STATE_NAMES, block_means
+
 
 class DistanceShaping(VecEnvWrapper):
     """``reward + gamma Phi(s') - Phi(s)``, ``Phi = -distance_weight * obs[:, 0]``
@@ -42,3 +44,86 @@ class DistanceShaping(VecEnvWrapper):
         shaped = rewards + (target - self._phi).astype(np.float32)
         self._phi = phi_next
         return obs, shaped, dones, infos
+
+
+def native_env(venv: Any) -> Any:
+    """The native batched env under SB3 wrappers (the first ``.venv`` with a ``core``)."""
+    env = venv
+    while not hasattr(env, "core"):
+        if not hasattr(env, "venv"):
+            raise ValueError("RandomBackground needs a NativeVecEnv of AUVInformative underneath")
+        env = env.venv
+    return env
+
+
+class RandomBackground(VecEnvWrapper):
+    """Training-only domain randomisation: the field ``R + b`` on water, ``b`` per episode.
+
+    ``b`` is drawn per episode, uniform in ``[0, max_background]``, from
+    ``np.random.default_rng(seed)``. Every new measurement site pays ``b`` more (taken back
+    with the rest on failure), and the observation's patch and map show ``b`` more on every
+    water cell not yet measured (the native env's remaining-information raster tells which),
+    so the wrapped env is the env on the field ``R + b`` (up to the last step of an episode,
+    whose site the autoreset hides). Why: the random training fields are zero between their
+    peaks, while the suite's default field has a background of about 0.08 on all its water;
+    an agent trained without one sees an input unlike any in training there, and one that
+    never met a budget that binds (there is always more to measure) does not learn to turn
+    home in time (results/informative/learned/README.md). It changes the optimal policies
+    (it is not potential-based); the scored env is never wrapped.
+    """
+
+    def __init__(self, venv: Any, max_background: float, seed: int) -> None:
+        super().__init__(venv)
+        if len(venv.observation_space.shape or ()) != 1:
+            raise ValueError("RandomBackground needs the flat Box observation (obs_type='flat')")
+        self.max_background = float(max_background)
+        native = native_env(venv)
+        self._core = native.core
+        cfg = native.core.config
+        k2, g = cfg.patch_size**2, cfg.map_size
+        self._patch = slice(len(STATE_NAMES), len(STATE_NAMES) + k2)
+        self._map = slice(len(STATE_NAMES) + k2, len(STATE_NAMES) + k2 + g * g)
+        self._rng = np.random.default_rng(seed)
+        n = venv.num_envs
+        self._b = np.zeros(n)
+        self._given = np.zeros(n)
+        self._count = np.zeros(n, dtype=np.int64)
+
+    def _new_episodes(self, idx: Any) -> None:
+        self._b[idx] = self._rng.uniform(0.0, self.max_background, np.size(idx))
+        self._given[idx] = 0.0
+        self._count[idx] = self._core.count[idx]
+
+    def _observe(self, obs: Any) -> Any:
+        """The patch and map with ``b`` added on the unmeasured water cells."""
+        out = np.array(obs, dtype=np.float32, copy=True)
+        b = self._b.astype(np.float32)[:, None]
+        patch = out[:, self._patch]
+        patch += np.where(patch > 0.0, b, np.float32(0.0))
+        o = self._core.observer
+        (h, w), (g, blk) = self._core.fields.shape, (self._core.config.map_size,
+                                                     self._core.config.map_block)  # fmt: skip
+        fresh = (o.remaining[:, o.pad : o.pad + h, o.pad : o.pad + w] > 0.0).astype(np.float32)
+        out[:, self._map] += b * block_means(fresh, g, blk).reshape(len(out), -1)
+        return out
+
+    def reset(self) -> Any:
+        obs = self.venv.reset()
+        self._new_episodes(np.arange(self.num_envs))
+        return self._observe(obs)
+
+    def step_wait(self) -> Any:
+        obs, rewards, dones, infos = self.venv.step_wait()
+        count = self._core.count
+        live = ~np.asarray(dones, dtype=bool)
+        # a finished sub-env is already reset: its last step's site (if any) is not paid
+        bonus = self._b * np.where(live, count - self._count, 0)
+        self._given += bonus
+        failed = np.array([bool(d) and infos[i].get("reason") != "reached"
+                           for i, d in enumerate(dones)])  # fmt: skip
+        bonus[failed] -= self._given[failed]
+        self._count = count.copy()
+        done_idx = np.flatnonzero(dones)
+        if done_idx.size:
+            self._new_episodes(done_idx)
+        return self._observe(obs), rewards + bonus.astype(np.float32), dones, infos
