@@ -130,18 +130,41 @@ def test_random_background_pays_each_site_shows_it_and_takes_it_back_on_failure(
     assert any(e != "reached" for e in ends)
 
 
+def test_the_eval_env_has_the_training_env_wrapper_layout() -> None:
+    # SB3's EvalCallback syncs VecNormalize by walking both wrapper chains in step: a
+    # training env with one wrapper more (RandomBackground) fails it at the first eval.
+    from baselines.training.envs import make_eval_env, make_train_env
+
+    def chain(env: object) -> list[str]:
+        out = []
+        while hasattr(env, "venv"):
+            out.append(type(env).__name__)
+            env = env.venv
+        return out
+
+    kw = {"field": "random", "dt": 0.5}
+    train = make_train_env(kw, 2, 0, normalize_reward=True, env_id="AUVInformative-v0",
+                           shaping={"distance_weight": 1.0, "background": 0.1})  # fmt: skip
+    ev = make_eval_env(kw, 2, 0, env_id="AUVInformative-v0", shaped=True, background=True)
+    want = ["VecNormalize", "RandomBackground", "DistanceShaping", "VecMonitor", "NativeVecEnv"]
+    assert chain(train) == chain(ev) == want
+    ev.reset()
+    obs, rew, _, _ = ev.step(np.zeros((2, 1), dtype=np.float32))
+    assert np.array_equal(obs, ev.venv.venv.venv.venv.venv.core.observe())
+
+
 def test_the_informative_entries_load_and_bad_shaping_is_refused(tmp_path: Path) -> None:
     ppo = load_hyperparams("informative", HP / "informative_ppo.yml", algo="ppo")
     sac = load_hyperparams("informative", HP / "informative_sac.yml", algo="sac")
     for hp in (ppo, sac):
         assert hp.env_id == "AUVInformative-v0" and hp.env_kwargs["field"] == "random"
-        assert hp.shaping == {"distance_weight": 1.0}
+        assert hp.shaping == {"distance_weight": 1.0, "background": 0.15}
     assert load_hyperparams("paper", algo="ppo").env_id == "AUVWaypoint-v0"
     text = (HP / "informative_ppo.yml").read_text(encoding="utf-8")
     for old, new, match in (
         ("distance_weight: 1.0", "distance_weight: -1", "distance_weight"),
         ("distance_weight: 1.0", "weight: 1.0", "shaping"),
-        ("distance_weight: 1.0", "distance_weight: 1.0\n    background: -0.1", "background"),
+        ("background: 0.15", "background: -0.1", "background"),
         ("env_id: AUVInformative-v0", "env_id: AUVNope-v0", "env_id"),
         ("dt: 0.2", "time_budget: -3", "time_budget"),
     ):

@@ -70,6 +70,7 @@ def make_eval_env(
     wrap_normalize: bool = True,
     env_id: str = "AUVWaypoint-v0",
     shaped: bool = False,
+    background: bool = False,
 ) -> Any:
     """The evaluation env: raw rewards, default ``dt``, wrapped like the training env.
 
@@ -85,6 +86,10 @@ def make_eval_env(
         from baselines.training.shaping import DistanceShaping
 
         venv = DistanceShaping(venv, distance_weight=0.0, gamma=1.0)
+    if background:  # likewise a RandomBackground of b = 0: observations and rewards unchanged
+        from baselines.training.shaping import RandomBackground
+
+        venv = RandomBackground(venv, max_background=0.0, seed=seed)
     if not wrap_normalize:
         return venv
     return VecNormalize(venv, training=False, norm_obs=False, norm_reward=False)

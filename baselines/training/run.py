@@ -131,7 +131,8 @@ def _make_envs(args: TrainArgs, hp: Hyperparams, eval_seed: int) -> tuple[Any, A
                          env_id=hp.env_id, shaping=hp.shaping)  # fmt: skip
     eval_env = make_eval_env(hp.env_kwargs, args.eval_envs, eval_seed,
                              wrap_normalize=hp.normalize_reward, env_id=hp.env_id,
-                             shaped=bool(hp.shaping))  # fmt: skip
+                             shaped=bool(hp.shaping),
+                             background=bool((hp.shaping or {}).get("background")))  # fmt: skip
     return env, eval_env
 
 
