@@ -22,10 +22,10 @@ import numpy as np
 
 from auv_gym.envs.informative_config import BUDGET_TIERS, InformativeConfig
 from auv_gym.io import write_json_atomic
-from baselines.informative.agents import GreedyAgent, WaypointTracker
+from baselines.informative.agents import GreedyAgent
 from baselines.informative.evaluate import (
-    budget_tracker,
     calibrated_plan,
+    plan_tracker,
     rollout,
     straight_reference,
     suite_missions,
@@ -59,9 +59,9 @@ def evaluate_case(
     ap = adaptive_plan(mission.field, mission.start, mission.end)
     plan, log = calibrated_plan(mission, cfg, model)
     agents = {
-        "paper": WaypointTracker(model, [pp] * n, cfg.physics.delta),
-        "adaptive": WaypointTracker(model, [ap] * n, cfg.physics.delta),
-        "budget_aware": budget_tracker(model, plan, n, cfg),
+        "paper": plan_tracker(model, pp, n, cfg),
+        "adaptive": plan_tracker(model, ap, n, cfg),
+        "budget_aware": plan_tracker(model, plan, n, cfg),
         "greedy": GreedyAgent(model),
     }
     out: dict[str, Any] = {"straight_reference": straight_reference(mission, cfg)}

@@ -20,8 +20,8 @@ import numpy as np
 
 from auv_gym.envs.informative_config import InformativeConfig
 from auv_gym.io import write_atomic
-from baselines.informative.agents import GreedyAgent, WaypointTracker
-from baselines.informative.evaluate import budget_tracker, rollout, suite_missions
+from baselines.informative.agents import GreedyAgent
+from baselines.informative.evaluate import plan_tracker, rollout, suite_missions
 from baselines.informative.paths import LegModel
 
 
@@ -59,8 +59,8 @@ def main(argv: list[str] | None = None) -> int:
     m = suite_missions(cfg, n_random=0)[0]
     pp, bp = np.array(case["paper_plan"]), np.array(case["budget_plan"])
     agents = {
-        "paper (decoupled)": (WaypointTracker(model, [pp], cfg.physics.delta), "k"),
-        "budget-aware": (budget_tracker(model, bp, 1, cfg), "tab:red"),
+        "paper (decoupled)": (plan_tracker(model, pp, 1, cfg), "k"),
+        "budget-aware": (plan_tracker(model, bp, 1, cfg), "tab:red"),
         "greedy": (GreedyAgent(model), "tab:blue"),
     }
     f = m.field

@@ -89,7 +89,7 @@ def reach_run(
 ) -> dict[str, Any]:
     """The budget-aware plan (the shipped one, or from ``budget_plans``, an
     ``eval_informative.py`` results file), HJB-tracked, on ``episodes`` fresh seeds."""
-    from baselines.informative.evaluate import budget_tracker
+    from baselines.informative.evaluate import plan_tracker
     from baselines.informative.paths import LegModel
     from baselines.informative.suite import _budget_plans
 
@@ -102,7 +102,7 @@ def reach_run(
         plan = load_informative_references(tier).content["plans"][mission]["budget_aware"]
     model = LegModel.for_physics(t.config.physics)
     seeds = list(range(seed_from, seed_from + episodes))
-    agent = budget_tracker(model, np.asarray(plan), episodes, t.config)
+    agent = plan_tracker(model, np.asarray(plan), episodes, t.config)
     rec = run_mission(agent.act, t.config, m, seeds)
     r = rec["reached"]
     lo, hi = clopper_pearson(int(r.sum()), r.size)

@@ -104,24 +104,18 @@ def test_an_unknown_suite_version_is_refused_by_name(
 
 
 def test_every_baseline_reaches_the_end_on_the_suite() -> None:
-    """The budget-aware planner reaches the end in every shipped episode of every tier and
-    the greedy law in at least 30 of 32 of every mission; the decoupled plans (which
-    ignore the budget) where their plan fits it, on the default mission at the default and
-    the long budget, in at least 28 of 32 (the failures are listed in
-    results/informative/README.md). A failed episode delivers nothing."""
+    """Every reference agent reaches the end in every shipped episode of every tier (the
+    trackers' late-skip guard and the drift clearance, docs/MODEL.md section 6; the
+    reduced rebuild below ties the shipped episodes to the code). A delivered episode
+    delivers its information, > 0."""
     tiers, _ = load_informative_suite()
     for tier in INFORMATIVE_TIERS:
         refs = load_informative_references(tier)
         for m in tiers[tier].missions:
-            assert refs.reached["budget_aware"][m.name].all(), (tier, m.name)
-            assert refs.reached["greedy"][m.name].sum() >= 30, (tier, m.name)
             for agent in REFERENCE_AGENTS:
                 d, r = refs.delivered[agent][m.name], refs.reached[agent][m.name]
-                assert np.all(d[~r] == 0.0) and np.all(d[r] > 0.0), (tier, m.name, agent)
-    for tier in ("informative", "informative-long"):
-        refs = load_informative_references(tier)
-        for agent in ("paper", "adaptive"):
-            assert refs.reached[agent]["default"].sum() >= 28, (tier, agent)
+                assert r.all(), (tier, m.name, agent, int(r.sum()), r.size)
+                assert np.all(d > 0.0), (tier, m.name, agent)
 
 
 def test_the_bound_is_above_every_agent_on_every_mission() -> None:

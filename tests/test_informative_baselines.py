@@ -13,13 +13,13 @@ from auv_gym.fields import UncertaintyField
 from auv_gym.planning import default_endpoints
 from baselines.informative.agents import GreedyAgent, WaypointTracker
 from baselines.informative.evaluate import (
-    GUARD,
     Mission,
-    budget_tracker,
     calibrated_plan,
+    plan_tracker,
     rollout,
     straight_reference,
 )
+from baselines.informative.guard import GUARD
 from baselines.informative.paths import (
     CLEARANCE,
     LegModel,
@@ -27,7 +27,13 @@ from baselines.informative.paths import (
     information_along,
     sample_polyline,
 )
-from baselines.informative.planner import land_free_detour, paper_plan, plan_budgeted
+from baselines.informative.planner import (
+    adaptive_plan,
+    clear_of_land,
+    land_free_detour,
+    paper_plan,
+    plan_budgeted,
+)
 
 SEEDS = [0, 1, 2, 3]
 
@@ -51,8 +57,9 @@ def results(setting):
     cfg, m, model, pp = setting
     plan, _ = calibrated_plan(m, cfg, model, rounds=3, episodes=4, iterations=400)
     agents = {
-        "paper": WaypointTracker(model, [pp] * len(SEEDS), cfg.physics.delta),
-        "budget": budget_tracker(model, plan, len(SEEDS), cfg),
+        "paper": plan_tracker(model, pp, len(SEEDS), cfg),
+        "adaptive": plan_tracker(model, adaptive_plan(m.field, m.start, m.end), len(SEEDS), cfg),
+        "budget": plan_tracker(model, plan, len(SEEDS), cfg),
         "greedy": GreedyAgent(model),
     }
     return {name: rollout(m, cfg, agent, SEEDS) for name, agent in agents.items()}
@@ -84,8 +91,8 @@ def test_budget_plan_respects_its_estimate_and_stays_off_land():
     s, e = default_endpoints(field)
     assert crosses_land(field, sample_polyline(np.stack([s, e]), 0.02), np.stack([s, e]), 0.2)
     detour = land_free_detour(field, s, e, cfg.harbour_radius)
-    plan = plan_budgeted(field, s, e, cfg, model, iterations=300, slack=(0.1, 3.0))
-    assert model.path_time(plan) * 1.1 + 3.0 <= 40.0
+    plan = plan_budgeted(field, s, e, cfg, model, iterations=300)
+    assert GUARD.need(model.path_time(plan)) <= 40.0
     ends = plan[[0, -1]]
     assert not crosses_land(field, sample_polyline(plan, 0.02), ends, 0.2, CLEARANCE)
     samples = sample_polyline(detour, 0.02)
@@ -108,6 +115,26 @@ def test_guard_skips_waypoints_when_late(setting):
     plain = WaypointTracker(model, [far] * 2, cfg.physics.delta)
     assert rollout(m, short, guarded, [0, 1])["reached"].all()
     assert not rollout(m, short, plain, [0, 1])["reached"].any()
+
+
+def test_decoupled_plans_are_made_flyable_off_land():
+    """The paper's plan on the coastal mission has a waypoint 0.05 off the coast near
+    Santa Cruz (3 of the suite's 32 vehicles ran aground there): it is dropped, and every
+    leg keeps CLEARANCE off land outside the harbours; a clear plan is unchanged."""
+    from auv_gym.planning import plan_waypoints
+
+    field = UncertaintyField.default()
+    s, e = default_endpoints(field)
+    raw = plan_waypoints(field, s, e, method="paper", seed=0, allow_land=False).waypoints
+    ends = raw[[0, -1]]
+    near = [crosses_land(field, p[None], ends, 0.2, CLEARANCE) for p in raw[1:-1]]
+    assert any(near)  # the raw plan has a waypoint near land (power)
+    plan = paper_plan(field, s, e)
+    assert np.array_equal(plan[[0, -1]], ends) and len(plan) < len(raw)
+    for a, b in zip(plan[:-1], plan[1:], strict=True):
+        leg = sample_polyline(np.stack([a, b]), 0.02)
+        assert not crosses_land(field, leg, ends, 0.2, CLEARANCE)
+    assert np.array_equal(clear_of_land(field, plan, 0.2), plan)
 
 
 def test_mission_is_a_plain_record():

@@ -14,13 +14,15 @@ starts sub-environment ``i``'s next episode.
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from auv_gym.dynamics import relative_coordinates
-from baselines.informative.paths import CLEARANCE, LegModel, crosses_land, sample_polyline
+from baselines.informative.guard import GUARD, LateSkipGuard, TimeRule
+from baselines.informative.paths import LegModel, meets_land
 
 FloatArray = NDArray[np.float64]
 
@@ -35,15 +37,16 @@ class WaypointTracker:
         waypoints: list[FloatArray],
         delta: float,
         *,
-        guard: tuple[float, float] | None = None,
+        guard: TimeRule | None = None,
         guard_every: int = 25,
     ) -> None:
-        """``guard = (factor, reserve)``: every ``guard_every`` steps, while the expected time
-        of the rest of the plan (``E[T]`` per leg from the vehicle on) times ``factor`` plus
-        ``reserve`` exceeds the time left, skip the next interior waypoint (the budget-aware
-        tracker; the paper's method has no guard)."""
+        """``guard``: every ``guard_every`` steps, the :class:`LateSkipGuard` of that rule
+        skips interior waypoints while the rest of the plan does not fit the time left
+        (every baseline tracker has it, :data:`~baselines.informative.guard.GUARD`;
+        ``None``: the plain tracker)."""
         self.model, self.delta = model, float(delta)
-        self.guard, self.guard_every, self._steps = guard, guard_every, 0
+        self.guard = None if guard is None else LateSkipGuard(model, guard, guard_every)
+        self._steps = 0
         width = max(len(w) for w in waypoints)
         self.wp = np.array(
             [np.concatenate([w, np.repeat(w[-1:], width - len(w), 0)]) for w in waypoints]
@@ -64,46 +67,33 @@ class WaypointTracker:
             if not hand.any():
                 break
             self.k[hand] += 1
-        if self.guard is not None and self._steps % self.guard_every == 0 and obs is not None:
-            self._skip_if_late(env, s, _time_left(env, obs))
+        if self.guard is not None and self._steps % self.guard.every == 0 and obs is not None:
+            self.guard.apply(env, s, _time_left(env, obs), self.wp, self.k, self.last)
             t = self.wp[ar, self.k]
             r, phi = relative_coordinates(s.x, s.y, s.heading, t[:, 0], t[:, 1])
         self._steps += 1
         return self.model.control(r, phi).astype(np.float32)[:, None]
 
-    def _skip_if_late(self, env: Any, s: Any, left: FloatArray) -> None:
-        assert self.guard is not None
-        factor, reserve = self.guard
-        for i in range(len(self.k)):
-            while self.k[i] < self.last[i]:
-                rest = np.concatenate(
-                    [[[s.x[i], s.y[i]]], self.wp[i, self.k[i] : self.last[i] + 1]]
-                )
-                heading = float(s.heading[i])
-                to = rest[1] - rest[0]
-                phi = float(np.angle(np.exp(1j * (np.arctan2(to[1], to[0]) - heading))))
-                if factor * self.model.path_time(rest, phi) + reserve <= left[i]:
-                    break
-                self.k[i] += 1
-
 
 class GreedyAgent:
     """The greedy receding-horizon law (see the module docstring).
 
-    ``speed_factor`` inflates straight-line travel times (turns, currents, noise),
-    ``margin`` (time units) is kept in reserve, and the target is re-chosen when it is
-    measured (its cell's remaining value drops), reached, or every ``replan_steps``."""
+    ``speed_factor`` inflates the straight-line travel time of the score, a cell is
+    reachable when ``rule.need(E[T] to it + E[T] from it to the end)`` fits the time left
+    (the trackers' :class:`~baselines.informative.guard.TimeRule`), and the target is
+    re-chosen when it is measured (its cell's remaining value drops), reached, or every
+    ``replan_steps``."""
 
     def __init__(
         self,
         model: LegModel,
         *,
         speed_factor: float = 1.25,
-        margin: float = 4.0,
+        rule: TimeRule = GUARD,
         replan_steps: int = 50,
     ) -> None:
         self.model = model
-        self.speed_factor, self.margin, self.replan_steps = speed_factor, margin, replan_steps
+        self.speed_factor, self.rule, self.replan_steps = speed_factor, rule, replan_steps
         self._safe: dict[tuple[int, float, float], NDArray[np.bool_]] = {}
         self._targets: FloatArray | None = None
         self._cells: NDArray[np.intp] | None = None
@@ -146,36 +136,63 @@ class GreedyAgent:
         v = env.config.physics.v / self.speed_factor
         t0 = env.config.d_r / v
         go = np.hypot(cx - px, cy - py) / v
-        home = np.hypot(cx - end[:, :1], cy - end[:, 1:]) / v
         value = flat[idx]
-        ok = (value > 0.0) & (go + home + self.margin <= left[idx, None])
+        ok = (value > 0.0) & (
+            self.rule.need(self._expected(s, idx, end, cx, cy)) <= left[idx, None]
+        )
         for row, i in enumerate(idx):
             ok[row] &= self._safe_cells(env, int(i))
         score = np.where(ok, value / (go + t0), -np.inf)
         for row, i in enumerate(idx):
             best, has = self._first_clear(env, int(i), score[row], (cx, cy))
+            if not has and self._keep_cell(env, int(i)):
+                continue  # the way home from here meets land: on via the cell
             self._targets[i] = (cx[best], cy[best]) if has else end[row]
             self._cells[i] = best if has else -1
         self._age[idx] = 0
 
+    def _keep_cell(self, env: Any, i: int) -> bool:
+        """Whether to keep flying to the current cell instead of home: the straight way home
+        from the vehicle meets the drift clearance, and the vehicle is not yet at the cell
+        (whose way to the end is clear, :meth:`_safe_cells`)."""
+        assert self._targets is not None and self._cells is not None
+        p = np.array([env.core.x[i], env.core.y[i]])
+        if (
+            self._cells[i] < 0
+            or math.dist(p, self._targets[i]) <= 2 * self.model.feedback.config.delta
+        ):
+            return False
+        field = env.fields.fields[int(env.core.field[i])]
+        ends = np.stack([env.core.start[i], env.core.end[i]])
+        return meets_land(field, np.stack([p, env.core.end[i]]), ends, env.config.harbour_radius)
+
+    def _expected(self, s: Any, idx: Any, end: FloatArray, cx: Any, cy: Any) -> FloatArray:
+        """``E[T]`` vehicle -> cell -> end per chooser and raster cell, with the turns."""
+        px, py, th = s.x[idx, None], s.y[idx, None], s.heading[idx, None]
+        a_go = np.arctan2(cy - py, cx - px)
+        a_home = np.arctan2(end[:, 1:] - cy, end[:, :1] - cx)
+        go = self.model.leg_time(np.hypot(cx - px, cy - py), _wrap(a_go - th))
+        home = self.model.leg_time(np.hypot(end[:, :1] - cx, end[:, 1:] - cy), _wrap(a_home - a_go))
+        return go + home
+
     def _first_clear(self, env: Any, i: int, score: FloatArray, centres: Any) -> tuple[int, bool]:
-        """The best-scoring cell the straight line from the vehicle to it stays off land
-        (among the 8 best; ``(0, False)`` if none)."""
-        order = np.argsort(score)[::-1][:8]
+        """The best-scoring cell the straight line from the vehicle to it keeps its drift
+        clearance off land (among the 8 best; ``(0, False)`` if none)."""
+        order = np.argsort(score)[::-1][:32]
         field = env.fields.fields[int(env.core.field[i])]
         p = np.array([env.core.x[i], env.core.y[i]])
         ends = env.core.start[i : i + 1]
         for c in order:
             if not np.isfinite(score[c]):
                 break
-            seg = sample_polyline(np.stack([p, (centres[0][c], centres[1][c])]), 0.02)
-            if not crosses_land(field, seg, ends, env.config.harbour_radius, CLEARANCE):
+            leg = np.stack([p, (centres[0][c], centres[1][c])])
+            if not meets_land(field, leg, ends, env.config.harbour_radius):
                 return int(c), True
         return 0, False
 
     def _safe_cells(self, env: Any, i: int) -> NDArray[np.bool_]:
-        """Cells ``CLEARANCE`` off land whose straight line to the end is too (cached per
-        field and end)."""
+        """Cells whose straight line to the end keeps its drift clearance off land
+        (:func:`~baselines.informative.paths.meets_land`; cached per field and end)."""
         f_idx = int(env.core.field[i])
         end = env.core.end[i]
         key = (f_idx, float(end[0]), float(end[1]))
@@ -185,12 +202,14 @@ class GreedyAgent:
             safe = np.ones(cx.size, dtype=bool)
             if field.land.any():
                 for c in range(cx.size):
-                    seg = sample_polyline(np.stack([(cx[c], cy[c]), end]), 0.02)
-                    safe[c] = not crosses_land(
-                        field, seg, end[None], env.config.harbour_radius, CLEARANCE
-                    )
+                    leg = np.stack([(cx[c], cy[c]), end])
+                    safe[c] = not meets_land(field, leg, end[None], env.config.harbour_radius)
             self._safe[key] = safe
         return self._safe[key]
+
+
+def _wrap(a: Any) -> Any:
+    return np.angle(np.exp(1j * a))
 
 
 def _time_left(env: Any, obs: Any) -> FloatArray:

@@ -13,6 +13,7 @@ from auv_gym.envs.informative_fields import draw_endpoints, make_bank
 from auv_gym.fields import UncertaintyField
 from auv_gym.planning import default_endpoints
 from baselines.informative.agents import WaypointTracker
+from baselines.informative.guard import GUARD
 from baselines.informative.paths import FloatArray, LegModel, information_along, sample_polyline
 from baselines.informative.planner import plan_budgeted
 
@@ -96,7 +97,7 @@ def calibrated_plan(
             mission.field, mission.start, mission.end, config, model,
             seed=r, iterations=iterations, budget=budget,
         )  # fmt: skip
-        tracker = budget_tracker(model, plan, episodes, config)
+        tracker = plan_tracker(model, plan, episodes, config)
         rec = rollout(mission, config, tracker, seeds)
         slowest = float(np.max(np.where(rec["reached"], rec["time"], 1.1 * config.time_budget)))
         log.append({"budget": budget, "slowest": slowest, "reach": float(rec["reached"].mean())})
@@ -107,13 +108,10 @@ def calibrated_plan(
     return plan, log
 
 
-#: The budget-aware tracker's guard ``(factor, reserve)``: calibration flights took up to
-#: 1.25x the plan's summed ``E[T]``.
-GUARD = (1.25, 3.0)
-
-
-def budget_tracker(
+def plan_tracker(
     model: LegModel, plan: FloatArray, n: int, config: InformativeConfig
 ) -> WaypointTracker:
-    """The budget-aware plan tracked by HJB, with the late-skip guard :data:`GUARD`."""
+    """``plan`` tracked by HJB in ``n`` sub-environments with the late-skip guard of every
+    baseline tracker (:data:`~baselines.informative.guard.GUARD`): the paper's and the
+    adaptive decoupled method and the budget-aware planner alike."""
     return WaypointTracker(model, [plan] * n, config.physics.delta, guard=GUARD)

@@ -10,8 +10,10 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy.ndimage import distance_transform_edt
 
 from auv_gym.config import AUVConfig
+from auv_gym.fields.grid import vector_lookup
 from auv_gym.hjb import HJBConfig, HJBSolution, load_or_solve
 
 FloatArray = NDArray[np.float64]
@@ -51,27 +53,66 @@ def information_along(field: Any, samples: FloatArray, d_r: float) -> tuple[floa
 #: deviates by noise and current (about 0.05 over a leg at sigma = 0.05, RMS 0.4 v).
 CLEARANCE = 0.1
 
-_AROUND = np.array([[0.0, 0.0], [1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]])
+_DISTANCE: dict[int, tuple[Any, Any]] = {}
+
+
+def land_distance(field: Any, points: FloatArray) -> FloatArray:
+    """Distance (map units) from the grid node nearest each point to the nearest land node
+    (0 on land; a Euclidean distance transform of the land mask, cached per field)."""
+    hit = _DISTANCE.get(id(field))
+    if hit is None or hit[0] is not field:
+        step = (abs(float(field.lat[1] - field.lat[0])), abs(float(field.lon[1] - field.lon[0])))
+        table = distance_transform_edt(~field.land, sampling=step)
+        hit = (field, vector_lookup(field.lon, field.lat, table, nearest=True, fill=np.inf))
+        _DISTANCE[id(field)] = hit
+    return np.asarray(hit[1](points[..., 0], points[..., 1]), dtype=np.float64)
 
 
 def crosses_land(
-    field: Any, samples: FloatArray, ends: FloatArray, harbour: float, clearance: float = 0.0
+    field: Any, samples: FloatArray, ends: FloatArray, harbour: float, clearance: Any = 0.0
 ) -> bool:
-    """Whether a sample is outside the box, or on land or within ``clearance`` of it (land
-    at the sample or ``clearance`` away along the axes), away from the harbours ``ends``."""
+    """Whether a sample is outside the box, or, away from the harbours ``ends``, on land
+    or within ``clearance`` of it (:func:`land_distance` of its nearest node) or of the
+    box's edge. ``clearance``: one value or one per sample."""
     if not np.all(field.contains(samples)):
         return True
-    if not field.land.any():
-        return False
-    land = np.zeros(len(samples), dtype=bool)
-    for d in _AROUND if clearance > 0 else _AROUND[:1]:
-        land |= field.land_at(samples + clearance * d)
-    if not land.any():
+    c = np.asarray(clearance, dtype=np.float64)
+    x, y = samples[:, 0], samples[:, 1]
+    edge = np.minimum(
+        np.minimum(x - field.lon.min(), field.lon.max() - x),
+        np.minimum(y - field.lat.min(), field.lat.max() - y),
+    )
+    bad = edge < c
+    if field.land.any():
+        bad |= field.land_at(samples) if not np.any(c > 0) else land_distance(field, samples) <= c
+    if not bad.any():
         return False
     near = np.zeros(len(samples), dtype=bool)
     for e in ends:
         near |= np.hypot(*(samples - e).T) <= harbour
-    return bool(np.any(land & ~near))
+    return bool(np.any(bad & ~near))
+
+
+#: Tracking drift across a leg per unit of distance from its nearer end: the HJB feedback
+#: aims at the waypoint, so a cross current bends the flown path downstream of the
+#: straight leg (0.18 to 0.28 off legs of 0.6 to 1.3 near Santa Cruz on the coastal
+#: mission, where vehicles ran aground with the clearance alone).
+DRIFT = 0.6
+
+
+def meets_land(
+    field: Any, points: FloatArray, ends: FloatArray, harbour: float, spacing: float = 0.02
+) -> bool:
+    """Whether the polyline ``points`` comes within its *drift clearance* of land outside
+    the harbours ``ends`` (or leaves the box): at each sample ``max(CLEARANCE, DRIFT d)``,
+    ``d`` the distance to the nearer end of its leg (:func:`crosses_land`)."""
+    samples, clear = [], []
+    for a, b in zip(points[:-1], points[1:], strict=True):
+        length = math.dist(a, b)
+        t = np.arange(max(1, math.ceil(length / spacing)) + 1) / max(1, math.ceil(length / spacing))
+        samples.append(a + t[:, None] * (b - a))
+        clear.append(np.maximum(CLEARANCE, DRIFT * length * np.minimum(t, 1.0 - t)))
+    return crosses_land(field, np.concatenate(samples), ends, harbour, np.concatenate(clear))
 
 
 @dataclass(frozen=True)
@@ -99,20 +140,29 @@ class LegModel:
     def control(self, r: Any, phi: Any) -> FloatArray:
         return np.clip(self.feedback.control_at(r, phi), -1.0, 1.0)
 
+    def leg_time(self, length: Any, phi: Any) -> Any:
+        """Expected time of straight legs of ``length`` entered at heading error ``phi``
+        (vectorised): ``E[T](r, phi)`` up to ``r_max / 2``, the excess at speed ``v``
+        (``E[T]`` is the exit time of ``delta < r < r_max``: near ``r_max`` it counts
+        exits through the outer circle and falls, by up to 15 time units at ``phi = pi``;
+        below ``r_max / 2`` it is ``(r - delta) / v`` plus a turn within 0.01)."""
+        cfg = self.feedback.config
+        length = np.asarray(length, dtype=np.float64)
+        r = np.clip(length, cfg.delta, 0.5 * cfg.r_max)
+        return self.times.value_at(r, phi) + np.maximum(length - r, 0.0) / cfg.v
+
     def path_time(self, points: FloatArray, first_phi: float | None = None) -> float:
         """Expected time to fly the polyline leg by leg: ``E[T]`` at each leg's length and
         the turn from the previous leg (the first leg at ``first_phi``, or the worst
-        heading when ``None``); legs beyond ``r_max`` add their excess at speed ``v``."""
-        cfg = self.feedback.config
+        heading when ``None``), by :meth:`leg_time`."""
         legs = np.diff(points, axis=0)
         length = np.hypot(legs[:, 0], legs[:, 1])
         ang = np.arctan2(legs[:, 1], legs[:, 0])
         turn = np.angle(np.exp(1j * (ang[1:] - ang[:-1])))
-        r = np.clip(length, cfg.delta, cfg.r_max - cfg.h_r)
-        extra = np.maximum(length - r, 0.0).sum() / cfg.v
         if first_phi is None:
-            first = float(np.max(self.times.value_at(r[0], np.linspace(-math.pi, math.pi, 33))))
+            first = float(np.max(self.leg_time(np.full(33, length[0]),
+                                               np.linspace(-math.pi, math.pi, 33))))  # fmt: skip
         else:
-            first = float(self.times.value_at(r[0], first_phi))
-        rest = float(np.sum(self.times.value_at(r[1:], turn))) if len(r) > 1 else 0.0
-        return first + rest + extra
+            first = float(self.leg_time(length[0], first_phi))
+        rest = float(np.sum(self.leg_time(length[1:], turn))) if len(length) > 1 else 0.0
+        return first + rest

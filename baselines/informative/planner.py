@@ -20,12 +20,14 @@ import numpy as np
 
 from auv_gym.envs.informative_config import InformativeConfig
 from auv_gym.planning import plan_waypoints
+from baselines.informative.guard import GUARD, TimeRule
 from baselines.informative.paths import (
     CLEARANCE,
     FloatArray,
     LegModel,
     crosses_land,
     information_along,
+    meets_land,
     sample_polyline,
 )
 
@@ -38,32 +40,64 @@ MIN_LEG = 0.3
 MAX_WAYPOINTS = 60
 
 
-def paper_plan(field: Any, start: FloatArray, end: FloatArray, seed: int = 0) -> FloatArray:
-    """The paper's 15 waypoints (Algorithm 1, D_R = 0.3, V_R = 2), interior points off land."""
-    return plan_waypoints(field, start, end, method="paper", seed=seed, allow_land=False).waypoints
+def paper_plan(
+    field: Any, start: FloatArray, end: FloatArray, seed: int = 0, harbour: float = 0.2
+) -> FloatArray:
+    """The paper's 15 waypoints (Algorithm 1, D_R = 0.3, V_R = 2), interior points off
+    land, made flyable (:func:`clear_of_land`, ``harbour`` the env's harbour radius)."""
+    plan = plan_waypoints(field, start, end, method="paper", seed=seed, allow_land=False)
+    return clear_of_land(field, plan.waypoints, harbour)
 
 
-def adaptive_plan(field: Any, start: FloatArray, end: FloatArray, seed: int = 0) -> FloatArray:
+def adaptive_plan(
+    field: Any, start: FloatArray, end: FloatArray, seed: int = 0, harbour: float = 0.2
+) -> FloatArray:
     """The stronger decoupled plan: ``plan_waypoints(method="adaptive")`` (8 adaptive-step
-    chains, best kept), 15 waypoints, interior points off land."""
-    return plan_waypoints(
-        field, start, end, method="adaptive", seed=seed, allow_land=False
-    ).waypoints
+    chains, best kept), 15 waypoints, interior points off land, made flyable."""
+    plan = plan_waypoints(field, start, end, method="adaptive", seed=seed, allow_land=False)
+    return clear_of_land(field, plan.waypoints, harbour)
 
 
-def land_free_detour(field: Any, start: FloatArray, end: FloatArray, harbour: float) -> FloatArray:
+def clear_of_land(field: Any, plan: FloatArray, harbour: float) -> FloatArray:
+    """A decoupled plan the tracker can fly: interior waypoints within :data:`CLEARANCE` of
+    land dropped (reaching one, the vehicle hits the coast), then each leg that comes
+    within its drift clearance of land outside the harbours
+    (:func:`~baselines.informative.paths.meets_land`) replaced by its
+    :func:`land_free_detour` (kept if there is none). Unchanged where the plan is clear."""
+    ends = plan[[0, -1]]
+    keep = [plan[0]]
+    for p in plan[1:-1]:
+        if not crosses_land(field, p[None], ends, harbour, CLEARANCE):
+            keep.append(p)
+    keep.append(plan[-1])
+    out = [plan[:1]]
+    for a, b in zip(keep[:-1], keep[1:], strict=True):
+        leg = np.stack([a, b])
+        if meets_land(field, leg, ends, harbour, PLAN_SPACING):
+            try:
+                leg = land_free_detour(field, a, b, harbour, ends=ends)
+            except ValueError:
+                pass
+        out.append(leg[1:])
+    return np.concatenate(out)
+
+
+def land_free_detour(
+    field: Any, start: FloatArray, end: FloatArray, harbour: float, ends: Any = None
+) -> FloatArray:
     """``[start, m, end]`` with ``m`` the midpoint moved sideways by the least offset (0.05
-    steps, either side) that keeps both legs off land; ``[start, end]`` if that already is."""
+    steps, either side) that keeps both legs off land; ``[start, end]`` if that already is.
+    ``ends``: the harbours where land is water (default ``start`` and ``end``)."""
     straight = np.stack([start, end])
-    ends = np.stack([start, end])
-    if not crosses_land(field, sample_polyline(straight, PLAN_SPACING), ends, harbour, CLEARANCE):
+    ends = straight if ends is None else np.asarray(ends)
+    if not meets_land(field, straight, ends, harbour, PLAN_SPACING):
         return straight
     d = end - start
     normal = np.array([-d[1], d[0]]) / max(float(np.hypot(*d)), 1e-12)
     for off in np.arange(0.05, 3.0, 0.05):
         for sign in (1.0, -1.0):
             p = np.stack([start, 0.5 * (start + end) + sign * off * normal, end])
-            if not crosses_land(field, sample_polyline(p, PLAN_SPACING), ends, harbour, CLEARANCE):
+            if not meets_land(field, p, ends, harbour, PLAN_SPACING):
                 return p
     raise ValueError("no land-free detour with one waypoint between start and end")
 
@@ -76,15 +110,14 @@ class _Objective:
         field: Any,
         config: InformativeConfig,
         model: LegModel,
-        slack: tuple[float, float],
+        rule: TimeRule,
         budget: float,
     ) -> None:
         self.field, self.config, self.model = field, config, model
-        self.fraction, self.reserve = slack
-        self.budget = budget
+        self.rule, self.budget = rule, budget
 
     def time(self, p: FloatArray) -> float:
-        return self.model.path_time(p) * (1.0 + self.fraction) + self.reserve
+        return float(self.rule.need(self.model.path_time(p)))
 
     def __call__(self, p: FloatArray) -> float:
         if len(p) > MAX_WAYPOINTS or (
@@ -93,10 +126,10 @@ class _Objective:
             return -math.inf
         if self.time(p) > self.budget:
             return -math.inf
-        samples = sample_polyline(p, PLAN_SPACING)
         harbour = self.config.harbour_radius
-        if crosses_land(self.field, samples, p[[0, -1]], harbour, CLEARANCE):
+        if meets_land(self.field, p, p[[0, -1]], harbour, PLAN_SPACING):
             return -math.inf
+        samples = sample_polyline(p, PLAN_SPACING)
         return information_along(self.field, samples, self.config.d_r)[0]
 
 
@@ -124,21 +157,22 @@ def plan_budgeted(
     *,
     seed: int = 0,
     iterations: int = 3000,
-    slack: tuple[float, float] = (0.1, 3.0),
+    rule: TimeRule = GUARD,
     initial: FloatArray | None = None,
     budget: float | None = None,
 ) -> FloatArray:
     """The budget-aware plan: waypoints ``(m, 2)`` from ``start`` to ``end``.
 
-    ``slack = (fraction, reserve)``: a path is feasible when ``E[T] (1 + fraction) +
-    reserve <= budget`` (default ``config.time_budget``; a calibration passes a smaller
-    one, :func:`baselines.informative.evaluate.calibrated_plan`). Annealing from ``initial`` (default
+    A path is feasible when ``rule.need(E[T]) <= budget`` (the trackers' late-skip rule,
+    so that the guard skips nothing on a typical flight; ``budget`` default
+    ``config.time_budget``, a calibration passes a smaller one,
+    :func:`baselines.informative.evaluate.calibrated_plan`). Annealing from ``initial`` (default
     :func:`land_free_detour`; the paper's plan is a good one when it fits) with the
     temperature falling geometrically from 0.3 to 1e-3 and the step from 0.3 to 0.03;
     the best feasible path seen is returned.
     """
     rng = np.random.default_rng(seed)
-    f = _Objective(field, config, model, slack, config.time_budget if budget is None else budget)
+    f = _Objective(field, config, model, rule, config.time_budget if budget is None else budget)
     p = land_free_detour(field, start, end, config.harbour_radius) if initial is None else initial
     cur = f(p)
     if not math.isfinite(cur):

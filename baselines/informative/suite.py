@@ -40,11 +40,11 @@ from auv_gym.benchmark.informative_suite import (
 from auv_gym.benchmark.suite import with_sha256
 from auv_gym.envs.informative_config import BUDGET_TIERS, InformativeConfig
 from auv_gym.io import write_json_atomic
-from baselines.informative.agents import GreedyAgent, WaypointTracker
+from baselines.informative.agents import GreedyAgent
 from baselines.informative.evaluate import (
     SUITE_BANK,
-    budget_tracker,
     calibrated_plan,
+    plan_tracker,
     suite_field_indices,
     suite_missions,
 )
@@ -89,13 +89,14 @@ def define_suite(episodes: int = EPISODES) -> dict[str, Any]:
 def _agents(
     model: LegModel, cfg: InformativeConfig, plans: Mapping[str, Any], n: int
 ) -> dict[str, Any]:
-    delta = cfg.physics.delta
-    return {
-        "paper": WaypointTracker(model, [np.asarray(plans["paper"])] * n, delta),
-        "adaptive": WaypointTracker(model, [np.asarray(plans["adaptive"])] * n, delta),
-        "budget_aware": budget_tracker(model, np.asarray(plans["budget_aware"]), n, cfg),
-        "greedy": GreedyAgent(model),
+    """The reference agents: the three plans tracked by HJB with the shared late-skip
+    guard (:func:`~baselines.informative.evaluate.plan_tracker`), and the greedy law."""
+    out: dict[str, Any] = {
+        kind: plan_tracker(model, np.asarray(plans[kind]), n, cfg)
+        for kind in ("paper", "adaptive", "budget_aware")
     }
+    out["greedy"] = GreedyAgent(model)
+    return out
 
 
 def rebuild_references(
