@@ -98,6 +98,10 @@ def crosses_land(
 #: straight leg (0.18 to 0.28 off legs of 0.6 to 1.3 near Santa Cruz on the coastal
 #: mission, where vehicles ran aground with the clearance alone).
 DRIFT = 0.6
+#: Clearance within twice the harbour radius of the start and the end (map units): a
+#: vehicle leaves its dock at a random heading (one ran aground 0.22 from the start,
+#: 0.17 off its first leg, on the coastal mission at T = 120).
+DEPART = 0.15
 
 
 def meets_land(
@@ -105,14 +109,18 @@ def meets_land(
 ) -> bool:
     """Whether the polyline ``points`` comes within its *drift clearance* of land outside
     the harbours ``ends`` (or leaves the box): at each sample ``max(CLEARANCE, DRIFT d)``,
-    ``d`` the distance to the nearer end of its leg (:func:`crosses_land`)."""
+    ``d`` the distance to the nearer end of its leg, and at least :data:`DEPART` within
+    ``2 harbour`` of ``ends`` (:func:`crosses_land`)."""
     samples, clear = [], []
     for a, b in zip(points[:-1], points[1:], strict=True):
         length = math.dist(a, b)
         t = np.arange(max(1, math.ceil(length / spacing)) + 1) / max(1, math.ceil(length / spacing))
         samples.append(a + t[:, None] * (b - a))
         clear.append(np.maximum(CLEARANCE, DRIFT * length * np.minimum(t, 1.0 - t)))
-    return crosses_land(field, np.concatenate(samples), ends, harbour, np.concatenate(clear))
+    pts, c = np.concatenate(samples), np.concatenate(clear)
+    for e in ends:  # leaving or entering a dock, the vehicle may first turn any way
+        c = np.where(np.hypot(*(pts - e).T) <= 2.0 * harbour, np.maximum(c, DEPART), c)
+    return crosses_land(field, pts, ends, harbour, c)
 
 
 @dataclass(frozen=True)
