@@ -307,7 +307,7 @@ BASELINES_LAYERS: tuple[tuple[str, ...], ...] = (
     ("", "hjb_agent", "classical", "oracle", "sb3_predict", "sb3_vec", "shipped"),
     ("evaluation", "suite", "leaderboard"),
     ("training",),
-    ("sweep", "aggregate", "zoo", "informative"),
+    ("sweep", "aggregate", "zoo", "informative", "imitation"),
     ("cli",),
 )
 

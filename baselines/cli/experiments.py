@@ -1,14 +1,17 @@
 """``auv-gym multiseed`` and ``auv-gym ship-best``: the multi-seed workflow's two steps
 (the work is in :mod:`baselines.aggregate.multiseed` and
-:mod:`baselines.aggregate.ship_best`; building these parsers imports neither).
+:mod:`baselines.aggregate.ship_best`; building these parsers imports neither);
+``auv-gym dagger``: imitation of the oracle (:mod:`baselines.imitation`).
 
 auv-gym multiseed runs/multiseed --out reports/multiseed --max-sa 3 --episodes 16 --workers 2
 auv-gym ship-best results/multiseed/per_seed.csv runs/seed0 runs/multiseed [--force]
+auv-gym dagger results/dagger/patch5 --seeds 0,1,2,3,4
 """
 
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 from typing import Any
 
 from baselines.cli.args import UsageError, nonneg_int, positive_int
@@ -47,6 +50,32 @@ def cmd_ship_best(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_dagger(args: argparse.Namespace) -> int:
+    """Train, save and score the DAgger seeds (each seed's finished model and scores are
+    kept), then print the IQM per tier and track."""
+    from baselines.cli.args import set_torch_threads
+    from baselines.imitation.dagger import DaggerConfig
+    from baselines.imitation.experiment import aggregate_saved, run_experiment
+
+    set_torch_threads(1)
+    try:
+        seeds = [int(s) for s in args.seeds.split(",")]
+        obs = {"patch_size": args.patch_size, "patch_spacing": args.patch_spacing}
+        cfg = DaggerConfig(rounds=args.rounds, grad_steps=args.grad_steps, obs=obs)
+        tiers = args.tiers.split(",")
+        res = aggregate_saved(args.out) if args.aggregate_only else run_experiment(
+            args.out, seeds, cfg, tiers=tiers, episodes=args.episodes, force=args.force,
+            log=lambda s: print(s, flush=True))  # fmt: skip
+    except (ValueError, ImportError) as exc:
+        raise UsageError(str(exc)) from exc
+    for s in res.settings:
+        for e in s.estimates:
+            if e.agent == "DAgger" and e.metric == "iqm":
+                print(f"{s.setting}: IQM {e.estimate:.3f} [{e.ci_low:.3f}, {e.ci_high:.3f}] "
+                      f"({e.n_runs} seeds x {e.n_missions})")  # fmt: skip
+    return 0
+
+
 # fmt: off
 def add_experiment_parsers(sub: Any) -> None:
     """The ``multiseed`` and ``ship-best`` sub-commands."""
@@ -79,4 +108,19 @@ def add_experiment_parsers(sub: Any) -> None:
                    help="where to ship (default: the shipped baselines/models/best)")
     p.add_argument("--force", action="store_true", help="replace shipped files")
     p.set_defaults(func=cmd_ship_best)
+
+    p = sub.add_parser("dagger", help="DAgger from the oracle into a patch-observation MLP")
+    p.add_argument("out", type=Path, help="output folder (models/, scores/, aggregate/)")
+    p.add_argument("--seeds", default="0,1,2,3,4", help="comma-separated DAgger seeds")
+    p.add_argument("--rounds", type=positive_int, default=3, help="fits (round 0: BC)")
+    p.add_argument("--grad-steps", type=positive_int, default=2000, help="Adam steps per fit")
+    p.add_argument("--patch-size", type=positive_int, default=5)
+    p.add_argument("--patch-spacing", type=float, default=0.1)
+    p.add_argument("--episodes", type=positive_int, default=None,
+                   help="suite episodes per mission and leg (default: all 32)")
+    p.add_argument("--tiers", default="currents,strong,calm,noisy", help="tiers scored")
+    p.add_argument("--aggregate-only", action="store_true",
+                   help="only aggregate the seeds saved in OUT")
+    p.add_argument("--force", action="store_true", help="retrain seeds saved already")
+    p.set_defaults(func=cmd_dagger)
 # fmt: on

@@ -1,0 +1,154 @@
+"""DAgger from the oracle (baselines/imitation): labels, seeds, determinism, loss power."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+pytest.importorskip("stable_baselines3")
+pytest.importorskip("numba")
+
+from auv_gym.envs.waypoint import AUVWaypointEnv  # noqa: E402
+from baselines.imitation.dagger import (  # noqa: E402
+    DaggerConfig,
+    Labelled,
+    Learner,
+    collect,
+    run_dagger,
+)
+from baselines.imitation.pool import (  # noqa: E402
+    TierPool,
+    check_disjoint,
+    check_seeds,
+    derived_seeds,
+    draw_pool,
+    suite_placements,
+    suite_seeds,
+)
+from baselines.oracle import HJBOracleAgent  # noqa: E402
+
+
+class LawExpert:
+    """A cheap expert for the loop's plumbing: ``u = clip(k (phi + offset))``."""
+
+    def __init__(self, k: float = 3.0, offset: float = 0.0) -> None:
+        self.k, self.offset = k, offset
+
+    def bind(self, env: object) -> LawExpert:
+        return self
+
+    def set_active(self, mask: object) -> None:
+        pass
+
+    def __call__(self, obs: np.ndarray) -> np.ndarray:
+        return np.clip(self.k * (np.asarray(obs)[:, 1] + self.offset), -1.0, 1.0)
+
+    def predict(self, obs: np.ndarray, state: object = None, **_: object) -> tuple:
+        return self(obs).reshape(-1, 1).astype(np.float32), state
+
+
+def _tiny(**kw: object) -> DaggerConfig:
+    base = dict(tiers=("currents",), pool_sizes=(2,), episodes=2, rounds=2, waypoints=2,
+                max_steps=120, stride=1, grad_steps=40, batch_size=64, oracle_h=0.1)  # fmt: skip
+    base.update(kw)
+    return DaggerConfig(**base)  # type: ignore[arg-type]
+
+
+def test_default_pools_and_collection_seeds_are_disjoint_from_the_suite() -> None:
+    cfg = DaggerConfig()
+    taken, places = suite_seeds(), suite_placements()
+    assert len(taken) == 6 * 32 + 8 * 32 and len(places) > 10  # the suite: 14 items x 32
+    for tier, n in zip(cfg.tiers, cfg.pool_sizes, strict=True):
+        pool = draw_pool(cfg.env_config(tier), tier, n)
+        check_disjoint(pool)
+        assert not set(pool.draw_seeds) & taken
+        assert not {p for p in pool.placements if p is not None} & places
+        for seed in range(5):
+            for r in range(cfg.rounds + 1):
+                assert not set(derived_seeds(n * cfg.episodes, seed, r, tier)) & taken
+    # power: a suite seed, placement or mission is refused
+    one = next(iter(taken))
+    with pytest.raises(ValueError, match="suite's episode seeds"):
+        check_seeds([1, one], "collection")
+    pool = draw_pool(cfg.env_config("currents"), "currents", 2)
+    clash = dataclasses.replace(pool, placements=(next(iter(places)), pool.placements[1]))
+    with pytest.raises(ValueError, match="placements"):
+        check_disjoint(clash)
+    from auv_gym.benchmark.suite import load_suite
+
+    leg = load_suite().legs["currents"][0]
+    with pytest.raises(ValueError, match="mission is the suite's"):
+        check_disjoint(TierPool("currents", (leg.waypoints,), (None,), (1,)))
+
+
+def test_labels_are_the_oracles_action_on_the_states_the_learner_visits() -> None:
+    """Replay each labelled flight in a fresh single env with its seed, mission and placement
+    and the recorded actions; a fresh oracle (no cache) queried there gives the labels."""
+    cfg = _tiny()
+    conf = cfg.env_config("currents")
+    pool = draw_pool(conf, "currents", 1)
+    weak = LawExpert(offset=0.3)
+    seeds = derived_seeds(2, 99, 1, "currents")
+    got = collect(HJBOracleAgent(h=0.1, cache=False), conf, pool, seeds, learner=weak,
+                  episodes=2, max_steps=60, stride=1)  # fmt: skip
+    d = got.data
+    assert np.array_equal(d.action, weak(d.obs))  # the learner flew these states
+    assert np.mean(np.abs(d.action - d.label)) > 0.05  # and it is not the expert
+    for i in range(2):
+        rows = np.flatnonzero(d.state[:, 4] == i)
+        env = AUVWaypointEnv(config=conf)
+        obs, _ = env.reset(
+            seed=seeds[i],
+            options={"mission": pool.missions[0], "current_placement": pool.placements[0]},
+        )
+        oracle = HJBOracleAgent(h=0.1, cache=False).bind(env)
+        labels, shifted = [], []
+        for j in rows:
+            assert np.allclose(obs, d.obs[j], atol=1e-6)
+            labels.append(float(oracle.predict(obs)[0][0]))
+            obs, *_ = env.step(np.array([d.action[j]], dtype=np.float32))
+            shifted.append(float(oracle.predict(obs)[0][0]))
+        assert np.allclose(labels, d.label[rows], atol=1e-6)
+        # power: the label one step late (the next state's action) does not match
+        assert not np.allclose(shifted, d.label[rows], atol=1e-3)
+
+
+def test_dagger_is_deterministic_for_a_seed() -> None:
+    cfg = _tiny()
+    pools = {"currents": draw_pool(cfg.env_config("currents"), "currents", 2)}
+
+    def run(seed: int) -> tuple[list, list]:
+        res = run_dagger(cfg, seed, expert=LawExpert(), pools=pools)
+        w = [p.detach().numpy().copy() for p in res.learner.params]
+        hist = [{k: v for k, v in r.items() if k != "wall_time_s"} for r in res.history]
+        return w, hist
+
+    a, b, c = run(3), run(3), run(4)
+    assert all(np.array_equal(x, y) for x, y in zip(a[0], b[0], strict=True))
+    assert a[1] == b[1]
+    assert not all(np.array_equal(x, y) for x, y in zip(a[0], c[0], strict=True))
+    assert [r["driver"] for r in a[1]] == ["expert", "learner", "learner"]
+
+
+def test_the_fit_detects_a_permutation_of_the_labels() -> None:
+    """Cloned from the right labels the held-out error is small; from permuted labels
+    (the same values, paired with the wrong states) it is not."""
+    cfg = _tiny(pool_sizes=(4,), max_steps=200)
+    conf = cfg.env_config("currents")
+    pool = draw_pool(conf, "currents", 4)
+    got = collect(LawExpert(), conf, pool, derived_seeds(8, 7, 0, "currents"), learner=None,
+                  episodes=2, max_steps=200, stride=1)  # fmt: skip
+    d, rng = got.data, np.random.default_rng(0)
+    held = rng.random(len(d)) < 0.2
+    train = Labelled(*(getattr(d, k)[~held] for k in ("obs", "label", "action", "state")))
+    perm = dataclasses.replace(train, label=rng.permutation(train.label))
+
+    def heldout(data: Labelled) -> float:
+        lr = Learner(conf, (64, 64), 0)
+        lr.fit(data, 600, 128, 1e-3, np.random.default_rng(1))
+        return float(np.mean((lr.act(d.obs[held]) - d.label[held]) ** 2))
+
+    right, wrong = heldout(train), heldout(perm)
+    assert right < 0.25 * wrong, (right, wrong)
