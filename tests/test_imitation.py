@@ -9,6 +9,7 @@ import pytest
 
 pytest.importorskip("stable_baselines3")
 pytest.importorskip("numba")
+torch = pytest.importorskip("torch")
 
 from auv_gym.envs.waypoint import AUVWaypointEnv  # noqa: E402
 from baselines.imitation.dagger import (  # noqa: E402
@@ -28,6 +29,15 @@ from baselines.imitation.pool import (  # noqa: E402
     suite_seeds,
 )
 from baselines.oracle import HJBOracleAgent  # noqa: E402
+
+
+@pytest.fixture(autouse=True)
+def _one_torch_thread():
+    """Small MLPs are fastest on one thread (and the machine is shared)."""
+    before = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(before)
 
 
 class LawExpert:
@@ -147,8 +157,50 @@ def test_the_fit_detects_a_permutation_of_the_labels() -> None:
 
     def heldout(data: Labelled) -> float:
         lr = Learner(conf, (64, 64), 0)
-        lr.fit(data, 600, 128, 1e-3, np.random.default_rng(1))
+        lr.fit(data, 400, 128, 1e-3, np.random.default_rng(1))
         return float(np.mean((lr.act(d.obs[held]) - d.label[held]) ** 2))
 
     right, wrong = heldout(train), heldout(perm)
     assert right < 0.25 * wrong, (right, wrong)
+
+
+def test_a_saved_learner_is_a_ppo_zip_the_suite_loads_with_its_observation(tmp_path) -> None:
+    from baselines.aggregate.multiseed import model_agent
+    from baselines.imitation.experiment import load_policy, save_policy
+
+    cfg = _tiny(obs={"patch_size": 3, "patch_spacing": 0.2})
+    conf = cfg.env_config("currents")
+    learner = Learner(conf, (16, 16), 0)
+    record = {"algo": "ppo", "env_kwargs": {"obs_mode": "patch", **dict(cfg.obs)}}
+    path = save_policy(tmp_path / "dagger-s0.zip", learner, record, force=False)
+    obs = np.random.default_rng(0).normal(size=(7, 11 + 2 * 9)).astype(np.float32)
+    policy, mode, fields = load_policy(path)
+    assert (mode, fields) == ("patch", {"patch_size": 3, "patch_spacing": 0.2})
+    assert np.allclose(policy.predict(obs, deterministic=True)[0].ravel(), learner.act(obs))
+    agent = model_agent("DAgger-s0", path)  # the path of auv-gym score and multiseed
+    assert agent.obs_mode == "patch" and agent.obs_config == fields
+    with pytest.raises(FileExistsError, match="exists"):
+        save_policy(path, learner, record, force=False)
+
+
+def test_the_score_table_gives_rliables_iqm_over_seeds_and_missions() -> None:
+    from scipy.stats import trim_mean
+
+    from baselines.aggregate import aggregate
+    from baselines.imitation.experiment import score_table
+
+    rng = np.random.default_rng(5)
+    x = rng.normal(0.7, 0.3, size=(3, 6))
+    legs = rng.normal(0.4, 0.5, size=(3, 8))
+
+    def res(i: int) -> dict:
+        return {"missions": [{"name": f"m{j}", "score": x[i, j]} for j in range(6)],
+                "legs": [{"name": f"l{j}", "score": legs[i, j]} for j in range(8)]}  # fmt: skip
+
+    table = score_table({s: {"strong": res(s)} for s in range(3)})
+    agg = aggregate(table, 0, reps=200, profile_reps=50)
+    iqm = {(s.setting, e.agent): e.estimate for s in agg.settings for e in s.estimates
+           if e.metric == "iqm"}  # fmt: skip
+    assert np.isclose(iqm[("strong-mission", "DAgger")], trim_mean(x.ravel(), 0.25))
+    assert np.isclose(iqm[("strong-leg", "DAgger")], trim_mean(legs.ravel(), 0.25))
+    assert iqm[("strong-leg", "HJB")] == 0.0 and iqm[("strong-leg", "oracle")] == 1.0

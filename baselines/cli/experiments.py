@@ -61,7 +61,9 @@ def cmd_dagger(args: argparse.Namespace) -> int:
     try:
         seeds = [int(s) for s in args.seeds.split(",")]
         obs = {"patch_size": args.patch_size, "patch_spacing": args.patch_spacing}
-        cfg = DaggerConfig(rounds=args.rounds, grad_steps=args.grad_steps, obs=obs)
+        legs = tuple(int(n) for n in args.leg_pools.split(",")) if args.leg_pools else ()
+        cfg = DaggerConfig(rounds=args.rounds, grad_steps=args.grad_steps, obs=obs,
+                           leg_pool_sizes=legs)  # fmt: skip
         tiers = args.tiers.split(",")
         res = aggregate_saved(args.out) if args.aggregate_only else run_experiment(
             args.out, seeds, cfg, tiers=tiers, episodes=args.episodes, force=args.force,
@@ -116,6 +118,9 @@ def add_experiment_parsers(sub: Any) -> None:
     p.add_argument("--grad-steps", type=positive_int, default=2000, help="Adam steps per fit")
     p.add_argument("--patch-size", type=positive_int, default=5)
     p.add_argument("--patch-spacing", type=float, default=0.1)
+    p.add_argument("--leg-pools", default="",
+                   help="single-leg training missions per training tier (calm,currents,strong; "
+                   "default: none)")
     p.add_argument("--episodes", type=positive_int, default=None,
                    help="suite episodes per mission and leg (default: all 32)")
     p.add_argument("--tiers", default="currents,strong,calm,noisy", help="tiers scored")

@@ -58,18 +58,39 @@ class DaggerConfig:
     batch_size: int = 512
     grad_steps: int = 2000
     oracle_h: float | None = 0.05
+    #: Per training tier, single-leg missions added (group ``<tier>-leg``; ``()``: none),
+    #: flown with the suite's leg-track time limit ``leg_max_time``.
+    leg_pool_sizes: tuple[int, ...] = ()
+    leg_max_time: float = 240.0
 
     def __post_init__(self) -> None:
         if len(self.tiers) != len(self.pool_sizes) or not self.tiers:
             raise ValueError("pool_sizes must give one pool size per training tier")
+        if self.leg_pool_sizes and len(self.leg_pool_sizes) != len(self.tiers):
+            raise ValueError("leg_pool_sizes must give one size per training tier (or none)")
         for name in ("episodes", "rounds", "waypoints", "max_steps", "stride", "batch_size"):
             if int(getattr(self, name)) < 1:
                 raise ValueError(f"{name} must be >= 1; got {getattr(self, name)!r}")
 
     def env_config(self, tier: str) -> AUVConfig:
-        """The training tier's physics with the patch observation and the training ``dt``."""
-        return training_config(tier, obs_mode="patch", dt=self.dt,
-                               random_mission_waypoints=self.waypoints, **dict(self.obs))  # fmt: skip
+        """The training tier's physics with the patch observation and the training ``dt``;
+        ``<tier>-leg``: single legs with the leg track's time limit."""
+        base, _, leg = tier.partition("-")
+        extra: dict[str, Any] = {"random_mission_waypoints": 2, "max_time": self.leg_max_time} \
+            if leg else {"random_mission_waypoints": self.waypoints}  # fmt: skip
+        return training_config(base, obs_mode="patch", dt=self.dt, **extra, **dict(self.obs))
+
+    def groups(self) -> dict[str, int]:
+        """Each training group (a tier, or ``<tier>-leg``) and its pool size."""
+        out = dict(zip(self.tiers, self.pool_sizes, strict=True))
+        for t, n in zip(self.tiers, self.leg_pool_sizes, strict=False):
+            if n:
+                out[f"{t}-leg"] = n
+        return out
+
+    def draw_pools(self) -> dict[str, TierPool]:
+        """Every group's pool (:func:`baselines.imitation.pool.draw_pool`)."""
+        return {g: draw_pool(self.env_config(g), g, n) for g, n in self.groups().items()}
 
     def to_dict(self) -> dict[str, Any]:
         out = asdict(self)
@@ -264,17 +285,16 @@ def run_dagger(
     t0 = time.perf_counter()
     say = log or (lambda _s: None)
     expert = make_expert(cfg) if expert is None else expert
-    configs = {t: cfg.env_config(t) for t in cfg.tiers}
-    pools = dict(pools) if pools is not None else {
-        t: draw_pool(configs[t], t, n) for t, n in zip(cfg.tiers, cfg.pool_sizes, strict=True)
-    }  # fmt: skip
-    learner = Learner(configs[cfg.tiers[0]], cfg.net_arch, seed)
+    groups = list(cfg.groups())
+    configs = {t: cfg.env_config(t) for t in groups}
+    pools = dict(pools) if pools is not None else cfg.draw_pools()
+    learner = Learner(configs[groups[0]], cfg.net_arch, seed)
     rng = np.random.default_rng(derived_seeds(1, "fit", seed)[0])
-    data: dict[str, list[Labelled]] = {t: [] for t in cfg.tiers}
+    data: dict[str, list[Labelled]] = {t: [] for t in groups}
     history: list[dict[str, Any]] = []
     for r in range(cfg.rounds + 1):
         got = {}
-        for t in cfg.tiers:
+        for t in groups:
             flights = len(pools[t].missions) * cfg.episodes
             got[t] = collect(expert, configs[t], pools[t], derived_seeds(flights, seed, r, t),
                              learner=None if r == 0 else learner.act, episodes=cfg.episodes,

@@ -23,6 +23,9 @@ from pathlib import Path
 from typing import Any
 
 from auv_gym.benchmark import TIERS, evaluate
+from auv_gym.benchmark.runs import run_items, track_config, track_items
+from auv_gym.benchmark.scoring import track_score
+from auv_gym.benchmark.suite import load_references, load_suite
 from auv_gym.files import read_text
 from auv_gym.io import write_json_atomic, write_text_atomic
 from baselines.aggregate import aggregate
@@ -30,7 +33,6 @@ from baselines.aggregate.report import write_aggregate
 from baselines.aggregate.table import ScoreTable
 from baselines.evaluation.agents import ORACLE_AGENT, REFERENCE_AGENT
 from baselines.imitation.dagger import DaggerConfig, DaggerResult, make_expert, run_dagger
-from baselines.imitation.pool import draw_pool
 from baselines.sb3_predict import FastPredictor
 from baselines.training.artifacts import save_model_atomic
 
@@ -158,8 +160,7 @@ def run_experiment(
     then aggregate; returns the :class:`baselines.aggregate.Aggregate`."""
     cfg = cfg or DaggerConfig()
     expert = make_expert(cfg, cache_dir, log)
-    pools = {t: draw_pool(cfg.env_config(t), t, n)
-             for t, n in zip(cfg.tiers, cfg.pool_sizes, strict=True)}  # fmt: skip
+    pools = cfg.draw_pools()
     for seed in seeds:
         model = out / "models" / f"dagger-s{seed}.zip"
         done = out / "scores" / f"dagger-s{seed}.json"
@@ -180,3 +181,30 @@ def aggregate_saved(out: Path) -> Any:
         raise ValueError(f"out: no saved seed results in {out / 'scores'}")
     write_text_atomic(out / "history.csv", history_csv(history))
     return write_results(out, scores)
+
+
+def expert_scores(
+    cfg: DaggerConfig,
+    tiers: Sequence[str] = ("currents", "strong"),
+    episodes: int = 8,
+    log: Callable[[str], None] | None = None,
+) -> dict[str, dict[str, Any]]:
+    """The labeller's own score (the oracle at ``cfg.oracle_h``, the ceiling of what its
+    labels teach) on the suite's first ``episodes`` episodes of each mission and leg,
+    through the same rollout as a scored policy, against the shipped references."""
+    suite, out = load_suite(), {}
+    for tier in tiers:
+        refs, row = load_references(tier), {}
+        for track in TRACK_ROWS:
+            items = track_items(suite, tier, track)
+            runs = run_items(make_expert(cfg, None, log), track_config(suite, tier, track),
+                             items, episodes)  # fmt: skip
+            names = [it.name for it in items]
+            s = track_score(refs.of("blind", track, names, episodes),
+                            refs.of("oracle", track, names, episodes),
+                            [r.mission_cost for r in runs])  # fmt: skip
+            row[track] = {"score": s.score, "ci": list(s.ci), "episodes": episodes}
+        out[tier] = row
+        if log is not None:
+            log(f"labeller (oracle h={cfg.oracle_h}) {tier}: {row}")
+    return out
