@@ -50,6 +50,16 @@ def cmd_ship_best(args: argparse.Namespace) -> int:
     return 0
 
 
+def _ints(name: str, text: str) -> tuple[int, ...]:
+    try:
+        out = tuple(int(n) for n in text.split(","))
+    except ValueError:
+        raise UsageError(f"{name}: comma-separated integers >= 0 expected; got {text!r}") from None
+    if any(n < 0 for n in out):
+        raise UsageError(f"{name}: comma-separated integers >= 0 expected; got {text!r}")
+    return out
+
+
 def cmd_dagger(args: argparse.Namespace) -> int:
     """Train, save and score the DAgger seeds (each seed's finished model and scores are
     kept), then print the IQM per tier and track."""
@@ -59,11 +69,12 @@ def cmd_dagger(args: argparse.Namespace) -> int:
 
     set_torch_threads(1)
     try:
-        seeds = [int(s) for s in args.seeds.split(",")]
+        seeds = list(_ints("--seeds", args.seeds))
         obs = {"patch_size": args.patch_size, "patch_spacing": args.patch_spacing}
-        legs = tuple(int(n) for n in args.leg_pools.split(",")) if args.leg_pools else ()
+        legs = _ints("--leg-pools", args.leg_pools) if args.leg_pools else ()
+        pools = _ints("--pools", args.pools)
         cfg = DaggerConfig(rounds=args.rounds, grad_steps=args.grad_steps, obs=obs,
-                           leg_pool_sizes=legs)  # fmt: skip
+                           pool_sizes=pools, leg_pool_sizes=legs)  # fmt: skip
         tiers = args.tiers.split(",")
         res = aggregate_saved(args.out) if args.aggregate_only else run_experiment(
             args.out, seeds, cfg, tiers=tiers, episodes=args.episodes, force=args.force,
@@ -118,6 +129,8 @@ def add_experiment_parsers(sub: Any) -> None:
     p.add_argument("--grad-steps", type=positive_int, default=2000, help="Adam steps per fit")
     p.add_argument("--patch-size", type=positive_int, default=5)
     p.add_argument("--patch-spacing", type=float, default=0.1)
+    p.add_argument("--pools", default="6,20,20",
+                   help="4-leg training missions per training tier (calm,currents,strong)")
     p.add_argument("--leg-pools", default="",
                    help="single-leg training missions per training tier (calm,currents,strong; "
                    "default: none)")
