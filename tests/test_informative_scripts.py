@@ -23,6 +23,7 @@ def load(name: str):
     [
         ("eval_informative", ["--episodes", "1"]),
         ("bench_informative", ["--num-envs", "0"]),
+        ("hash_informative", ["--steps", "0"]),
         ("figure_informative", ["--results", "/nonexistent/x.json", "--out", "/nonexistent/y.png"]),
     ],
 )

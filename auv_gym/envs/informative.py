@@ -109,7 +109,7 @@ class AUVInformativeEnv(gym.Env[Any, np.ndarray]):
         if self._done:
             raise RuntimeError("step() called on a finished episode; call reset() first")
         u = np.array([checks.single_action(action)])
-        reward, _ = self.core.step(u, np.ones(1, dtype=bool))
+        reward = self.core.step(u, np.ones(1, dtype=bool))
         terminated = bool(self.core.reason[0] != RUNNING)
         self._done = terminated
         self.trajectory.append(self.position)

@@ -62,6 +62,7 @@ class InformativeCore:
         c = phys.noise_chunk
         self.noise = z((n, c, phys.n_substeps, 2))
         self.noise_pos = np.full(n, c, dtype=np.int64)
+        self._row0 = self.ar * c  # each vehicle's first noise row
 
     # -- reset ----------------------------------------------------------------------------
     def reset_one(self, i: int, heading: float | None = None) -> None:
@@ -72,6 +73,15 @@ class InformativeCore:
         """Start the next episode of each sub-environment in ``idx`` from its own generator
         (MODEL.md §6 order: field and endpoints, heading, current placement; then the
         noise); ``headings`` (one per entry, or ``None``) replace the drawn headings."""
+        field, x, y = self._restart(idx, headings)
+        self.total[idx] = self.pending[idx] = self.fields.value(field, x, y)
+        self.cx[idx], self.cy[idx] = self._current(idx)
+        self.observer.restart(idx, field)
+        self.observer.add_sites(idx, x, y)
+
+    def _restart(self, idx: NDArray[np.intp], headings: Any) -> tuple[Any, Any, Any]:
+        """The draws and the state of a restart, all but the start's gain, current and
+        raster; returns the vehicles' field index and start ``x, y``."""
         fixed = self.fixed
         for m, i in enumerate(idx):
             rng = self.rngs[i]
@@ -90,18 +100,17 @@ class InformativeCore:
             self.start[i], self.end[i] = s, e
             self.theta[i] = drawn if headings is None else headings[m]
         self.theta[idx] = wrap_angle(self.theta[idx])
-        self.x[idx], self.y[idx] = self.start[idx, 0], self.start[idx, 1]
+        start = self.start[idx]
+        x, y = start[:, 0], start[:, 1]
+        self.x[idx], self.y[idx] = x, y
         self.steps[idx] = 0
         self.reason[idx] = RUNNING
         self.noise_pos[idx] = self.phys.noise_chunk
         self.sites[idx] = _FAR
-        self.sites[idx, 0] = self.start[idx]
-        self.last[idx] = self.start[idx]
+        self.sites[idx, 0] = start
+        self.last[idx] = start
         self.count[idx] = 1
-        gain = self.fields.value(self.field[idx], self.x[idx], self.y[idx])
-        self.total[idx] = self.pending[idx] = gain
-        self.cx[idx], self.cy[idx] = self._current(idx)
-        self.observer.reset_many(idx, self.field[idx], self.x[idx], self.y[idx])
+        return self.field[idx], x, y
 
     def _current(self, idx: Any) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         if self.currents is None:
@@ -110,9 +119,17 @@ class InformativeCore:
         return self.currents.velocity(pi, sx, sy, sym, self.x[idx], self.y[idx], check=False)
 
     # -- step -----------------------------------------------------------------------------
-    def step(self, u: NDArray[np.float64], active: NDArray[np.bool_]) -> tuple[Any, Any]:
-        """Advance every vehicle (inactive ones too: the caller resets them); returns
-        ``(reward, gain)`` per vehicle and sets ``reason``."""
+    def step(
+        self, u: NDArray[np.float64], active: NDArray[np.bool_], restart: Any = None
+    ) -> NDArray[np.float64]:
+        """Advance every vehicle and set ``reason``; returns the rewards.
+
+        ``restart``: indices of vehicles that start their next episode instead (the vector
+        env's autoreset; ``active`` false for them, so they draw no noise): they are
+        advanced, measure nothing, restart from their generators as :meth:`reset_many`
+        would, and get reward 0. Their start's gain, the new sites' gains and the
+        currents are looked up together with the others' (one call each, not two).
+        """
         phys = self.phys
         noise = self._next_noise(active)
         x, y, th = self.x, self.y, self.theta
@@ -121,25 +138,48 @@ class InformativeCore:
                 x, y, th, u, self.cx, self.cy, noise[:, s, 0], noise[:, s, 1],
                 v=phys.v, sigma=phys.sigma, rho_min=phys.rho_min, dt=phys.substep_dt, xp=NUMPY,
             )  # fmt: skip
-            if self.currents is not None:
+            if self.currents is not None and s < phys.n_substeps - 1:
                 pi, sx, sy, sym = self.placement
                 self.cx, self.cy = self.currents.velocity(pi, sx, sy, sym, x, y, check=False)
         self.x, self.y, self.theta = x, y, wrap_angle(th)
         self.steps += 1
         failed = self._check_failures()
-        gain = self._measure(~failed)
-        reached = ~failed & (np.hypot(self.end[:, 0] - x, self.end[:, 1] - y) <= phys.delta)
+        ok = ~failed
+        if restart is not None:
+            ok[restart] = False
+        new = self._new_sites(ok)
+        reached = np.hypot(self.end[:, 0] - x, self.end[:, 1] - y) <= phys.delta
+        reached &= ok
         self.reason[reached] = REACHED
-        budget = ~failed & ~reached & (self.steps >= self.config.max_steps)
+        ok &= ~reached
+        budget = self.steps >= self.config.max_steps
+        budget &= ok
         self.reason[budget] = BUDGET
         failed |= budget
+        sites = new if restart is None else np.concatenate((new, restart))
+        if restart is not None:
+            self._restart(restart, None)
+        gain = np.zeros(self.n)
+        if sites.size:
+            gains = self.fields.value(self.field[sites], self.x[sites], self.y[sites])
+            gain[new] = gains[: new.size]
+            self.total[new] += gains[: new.size]
         reward = gain + self.pending
         self.pending[:] = 0.0
-        reward[failed] -= self.total[failed]
+        reward -= np.where(failed, self.total, 0.0)  # x - 0.0 is x, bit for bit
         lam = self.config.energy_weight
         if lam:
             reward -= lam * (1.0 + phys.epsilon * u * u) * phys.dt
-        return reward, gain
+        if restart is not None:
+            self.total[restart] = self.pending[restart] = gains[new.size :]
+            reward[restart] = 0.0
+            self.observer.restart(restart, self.field[restart])
+        if sites.size:
+            self.observer.add_sites(sites, self.x[sites], self.y[sites])
+        if self.currents is not None:
+            pi, sx, sy, sym = self.placement
+            self.cx, self.cy = self.currents.velocity(pi, sx, sy, sym, self.x, self.y, check=False)
+        return reward
 
     def _check_failures(self) -> NDArray[np.bool_]:
         x, y = self.x, self.y
@@ -155,59 +195,60 @@ class InformativeCore:
             self.reason[land] = LAND
         return out | land
 
-    def _measure(self, ok: NDArray[np.bool_]) -> NDArray[np.float64]:
-        """Add a site where the new position is farther than ``d_r`` from every site."""
+    def _new_sites(self, ok: NDArray[np.bool_]) -> NDArray[np.intp]:
+        """Record a site where an ``ok`` vehicle's new position is farther than ``d_r`` from
+        every site; returns those vehicles (their gain and raster are the caller's)."""
         d_r = self.config.d_r
         last = self.last
-        far = ok & (np.hypot(self.x - last[:, 0], self.y - last[:, 1]) > d_r)
-        gain = np.zeros(self.n)
-        if not far.any():
-            return gain
+        far = np.hypot(self.x - last[:, 0], self.y - last[:, 1]) > d_r
+        far &= ok
         idx = np.flatnonzero(far)
-        used = int(self.count[idx].max())
-        s = self.sites[idx, :used]
-        d = np.hypot(s[..., 0] - self.x[idx, None], s[..., 1] - self.y[idx, None])
-        new = idx[d.min(axis=1) > d_r]
+        if idx.size == 0:
+            return idx
+        x, y = self.x[idx], self.y[idx]
+        count = self.count[idx]
+        s = self.sites[idx, : int(count.max())]
+        d = np.hypot(s[..., 0] - x[:, None], s[..., 1] - y[:, None])
+        fresh = d.min(axis=1) > d_r
+        new = idx[fresh]
         if new.size == 0:
-            return gain
-        if int(self.count[new].max()) >= self.sites.shape[1]:
+            return new
+        x, y, count = x[fresh], y[fresh], count[fresh]
+        if int(count.max()) >= self.sites.shape[1]:
             grown = np.full((self.n, 2 * self.sites.shape[1], 2), _FAR)
             grown[:, : self.sites.shape[1]] = self.sites
             self.sites = grown
-        self.sites[new, self.count[new], 0] = self.x[new]
-        self.sites[new, self.count[new], 1] = self.y[new]
-        self.count[new] += 1
-        self.last[new, 0], self.last[new, 1] = self.x[new], self.y[new]
-        gain[new] = self.fields.value(self.field[new], self.x[new], self.y[new])
-        self.total[new] += gain[new]
-        self.observer.add_sites(new, self.x[new], self.y[new])
-        return gain
+        p = np.stack((x, y), axis=1)
+        self.sites[new, count] = p
+        self.count[new] = count + 1
+        self.last[new] = p
+        return new
 
     def _next_noise(self, active: NDArray[np.bool_]) -> NDArray[np.float64]:
         phys = self.phys
         c = phys.noise_chunk
-        exhausted = (self.noise_pos >= c) & active
-        if exhausted.any():
+        exhausted = np.flatnonzero((self.noise_pos >= c) & active)
+        if exhausted.size:
             shape = (c, phys.n_substeps, 2)
-            for i in np.flatnonzero(exhausted):
+            for i in exhausted:
                 self.noise[i] = self.rngs[i].standard_normal(c * phys.n_substeps * 2).reshape(shape)
             self.noise_pos[exhausted] = 0
-        rows = self.ar * c + np.minimum(self.noise_pos, c - 1)
+        rows = np.minimum(self.noise_pos, c - 1)
+        rows += self._row0
         self.noise_pos += 1
         return self.noise.reshape(self.n * c, phys.n_substeps, 2).take(rows, axis=0)
 
     # -- observation ----------------------------------------------------------------------
-    def state_features(self) -> NDArray[np.float64]:
-        """``(n, 9)``: r, phi, time left, current (forward, left) / v, position in the box,
-        cos and sin of the heading (MODEL.md §6)."""
+    def state_features(self) -> tuple[NDArray[np.float64], ...]:
+        """The 9 state entries' columns ``(n,)`` each: r, phi, time left, current (forward,
+        left) / v, position in the box, cos and sin of the heading (MODEL.md §6)."""
         r, phi = relative_coordinates(self.x, self.y, self.theta, self.end[:, 0], self.end[:, 1])
         cf, cl = world_to_vehicle_frame(self.cx, self.cy, self.theta)
         x0, x1, y0, y1 = self.fields.bounds
         left = 1.0 - self.steps / self.config.max_steps
         v = self.phys.v
-        cols = (r, phi, left, cf / v, cl / v, (self.x - x0) / (x1 - x0), (self.y - y0) / (y1 - y0),
+        return (r, phi, left, cf / v, cl / v, (self.x - x0) / (x1 - x0), (self.y - y0) / (y1 - y0),
                 np.cos(self.theta), np.sin(self.theta))  # fmt: skip
-        return np.stack(cols, axis=1)
 
     def observe(self, copy: bool = True) -> Any:
         return self.observer.observe(self.state_features(), self.x, self.y, self.theta, copy)

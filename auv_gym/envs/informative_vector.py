@@ -137,13 +137,11 @@ class AUVInformativeVectorEnv(VectorEnv[Any, np.ndarray, np.ndarray]):
         u = checks.vector_actions(actions, self.num_envs)
         resetting = self._autoreset
         any_reset = bool(resetting.any())
-        reward, _ = self.core.step(u, ~resetting if any_reset else self._all)
+        if any_reset:  # restarted within the step: reward 0, reason running
+            reward = self.core.step(u, ~resetting, np.flatnonzero(resetting))
+        else:
+            reward = self.core.step(u, self._all)
         terminated = self.core.reason != RUNNING
-        if any_reset:
-            idx = np.flatnonzero(resetting)
-            self.core.reset_many(idx)
-            reward[idx] = 0.0
-            terminated[idx] = False
         self._autoreset = terminated.copy()
         truncated = np.zeros(self.num_envs, dtype=bool)
         return self.core.observe(self.copy), reward, terminated, truncated, self._info()
