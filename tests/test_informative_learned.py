@@ -199,24 +199,30 @@ def test_policy_agent_clips_and_shapes_the_action() -> None:
 
 
 def test_the_shipped_model_reproduces_its_recorded_episodes() -> None:
-    # The shipped PPO seed on the default mission, episodes 0..2 (seeded 0..2, as in
-    # learned.json): the delivered information and the end reason of each equal the
-    # recorded ones (a wrong model, observation or seed changes them), and the record's
-    # mean is the mean of its own episodes.
+    # The shipped PPO seed on the suite's first mission of its tier, its first 3 episodes
+    # (the suite's seeds, as in learned.json): the delivered information and the end
+    # reason of each equal the recorded ones (a wrong model, observation or seed changes
+    # them), and the record's mean is the mean of its own episodes.
     from stable_baselines3 import PPO
 
-    from auv_gym.envs.informative_config import InformativeConfig
-    from baselines.informative.evaluate import rollout, suite_missions
+    from auv_gym.benchmark.informative_suite import (
+        INFORMATIVE_VERSION,
+        load_informative_suite,
+        run_mission,
+    )
 
     record = json.loads(SHIPPED.with_suffix(".json").read_text(encoding="utf-8"))
     learned = json.loads(LEARNED.read_text(encoding="utf-8"))
-    run = next(r for r in learned["runs"] if r["algo"] == "ppo" and r["seed"] == record["seed"])
-    ep = run["missions"]["default"]
-    assert record["selection"]["missions"]["default"]["delivered_mean"] == ep["delivered_mean"]
+    assert learned["suite_version"] == record["selection"]["suite_version"] == INFORMATIVE_VERSION
+    tier = load_informative_suite()[0][learned["tier"]]
+    mission = tier.missions[0]
+    run = next(r for r in learned["runs"] if r["kind"] == "ppo" and r["seed"] == record["seed"])
+    ep = run["missions"][mission.name]
+    assert record["selection"]["missions"][mission.name]["delivered_mean"] == ep["delivered_mean"]
     assert np.mean(ep["delivered"]) == pytest.approx(ep["delivered_mean"])
-    cfg = InformativeConfig()
     model = PPO.load(str(SHIPPED), device="cpu")
     assert model.observation_space.shape == (346,)
-    rec = rollout(suite_missions(cfg)[0], cfg, PolicyAgent(model), [0, 1, 2])
+    agent = PolicyAgent(model)
+    rec = run_mission(agent.act, tier.config, mission, list(tier.seeds[:3]))
     assert rec["delivered"].tolist() == pytest.approx(ep["delivered"][:3], abs=1e-6)
     assert [str(x) for x in rec["reason"]] == ep["reason"][:3]
