@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import hashlib
 import io
 import json
 import sys
@@ -65,11 +66,35 @@ def find_runs(runs_dir: Path) -> list[dict[str, Any]]:
         for p in sorted(runs_dir.glob(f"{algo}-{preset}-s*")):
             if (p / "model.zip").is_file():
                 rec = json.loads((p / "model.json").read_text(encoding="utf-8"))
-                out.append({"run": p.name, "path": p, "kind": kind, "algo": algo,
+                out.append({"run": p.name, "path": str(p), "kind": kind, "algo": algo,
                             "obs_type": obs_type, "seed": int(rec["seed"]),
                             "total_timesteps": int(rec["total_timesteps"]),
-                            "wall_time_s": rec.get("wall_time_s")})  # fmt: skip
+                            "wall_time_s": rec.get("wall_time_s"),
+                            "model_sha256": sha256_file(p / "model.zip")})  # fmt: skip
     return out
+
+
+def sha256_file(path: Path) -> str:
+    return hashlib.sha256(read_bytes(path)).hexdigest()
+
+
+def reuse(runs: list[dict[str, Any]], old: dict[str, Any], tier: str, episodes: int) -> int:
+    """Take the episodes of the runs an earlier ``learned.json`` flew with the same model on
+    the same suite, tier and episodes; returns how many."""
+    if (old.get("suite_version"), old.get("tier"), old.get("episodes")) != (
+        INFORMATIVE_VERSION, tier, episodes,
+    ):  # fmt: skip
+        return 0
+    done = {r["run"]: r for r in old["runs"] if "model_sha256" in r}
+    n = 0
+    for r in runs:
+        o = done.get(r["run"])
+        if o is not None and o["model_sha256"] == r["model_sha256"]:
+            r["missions"] = {m: {k: ep[k] for k in ("delivered", "information", "measurements",
+                                                   "time", "reason")}
+                             for m, ep in o["missions"].items()}  # fmt: skip
+            n += 1
+    return n
 
 
 def _block(rec: dict[str, Any], k: int, n: int) -> dict[str, Any]:
@@ -77,52 +102,63 @@ def _block(rec: dict[str, Any], k: int, n: int) -> dict[str, Any]:
             if isinstance(v, np.ndarray) and v.shape[:1] and v.shape[0] % n == 0}  # fmt: skip
 
 
-def mission_result(rec: dict[str, Any], paper: np.ndarray, best: np.ndarray) -> dict[str, Any]:
-    """One run's episodes on one mission, scored against the paired references."""
-    d = rec["delivered"]
+def episodes_of(rec: dict[str, Any]) -> dict[str, Any]:
+    """One run's episodes on one mission (per-episode lists)."""
+    out: dict[str, Any] = {k: [float(x) for x in rec[k]]
+                           for k in ("delivered", "information", "measurements", "time")}  # fmt: skip
+    out["reason"] = [str(x) for x in rec["reason"]]
+    return out
+
+
+def score_mission(ep: dict[str, Any], paper: np.ndarray, best: np.ndarray) -> None:
+    """Add the summary and the paired score against the references to ``ep``."""
+    d = np.array(ep["delivered"])
     sc, ci = paired_score([d], [paper], [best])
-    reasons, counts = np.unique(rec["reason"].astype(str), return_counts=True)
-    return {
-        "delivered": d.tolist(), "reason": [str(x) for x in rec["reason"]],
-        "delivered_mean": float(d.mean()), "reach_rate": float(rec["reached"].mean()),
-        "measurements_mean": float(rec["measurements"].mean()),
-        "time_mean": float(rec["time"].mean()), "score": float(sc), "score_ci": list(ci),
+    reasons, counts = np.unique(np.array(ep["reason"]), return_counts=True)
+    ep.update({
+        "delivered_mean": float(d.mean()),
+        "reach_rate": float(np.mean(np.array(ep["reason"]) == "reached")),
+        "measurements_mean": float(np.mean(ep["measurements"])),
+        "time_mean": float(np.mean(ep["time"])), "score": float(sc), "score_ci": list(ci),
         "paper_mean": float(paper.mean()), "strongest_mean": float(best.mean()),
         "minus_paper": {"mean": float((d - paper).mean()),
                         "se": float((d - paper).std(ddof=1) / np.sqrt(d.size))},
         "reasons": {str(r): int(c) for r, c in zip(reasons, counts, strict=True)},
-    }  # fmt: skip
+    })  # fmt: skip
 
 
-def evaluate_runs(runs: list[dict[str, Any]], tier: str, episodes: int) -> None:
-    """Fill every run's ``missions`` and benchmark ``score`` (see the module docstring)."""
-    tiers, _ = load_informative_suite()
-    t = tiers[tier]
-    refs = load_informative_references(tier)
+def roll_out(runs: list[dict[str, Any]], tier: str, episodes: int) -> None:
+    """Fly every run on every mission of ``tier`` (see the module docstring)."""
+    t = load_informative_suite()[0][tier]
     seeds = list(t.seeds[:episodes])
     for obs_type in ("flat", "dict"):
         mine = [r for r in runs if r["obs_type"] == obs_type]
         if not mine:
             continue
         cfg = t.config.replace(obs_type=obs_type)
-        agent = BlockAgent([load_model(r["path"] / "model.zip", r["algo"]) for r in mine],
+        agent = BlockAgent([load_model(Path(r["path"]) / "model.zip", r["algo"]) for r in mine],
                            len(seeds))  # fmt: skip
         for m in t.missions:
             t0 = time.perf_counter()
             rec = run_mission(agent.act, cfg, m, seeds * len(mine))
-            paper = refs.delivered["paper"][m.name][:episodes]
-            best = refs.delivered[refs.strongest][m.name][:episodes]
             for k, r in enumerate(mine):
-                r.setdefault("missions", {})[m.name] = mission_result(
-                    _block(rec, k, len(seeds)), paper, best)  # fmt: skip
+                r.setdefault("missions", {})[m.name] = episodes_of(_block(rec, k, len(seeds)))
             print(f"{m.name} ({obs_type}, {time.perf_counter() - t0:.0f} s): " + "  ".join(
-                f"{r['run']} {r['missions'][m.name]['delivered_mean']:.2f} "
-                f"({r['missions'][m.name]['reach_rate']:.2f})" for r in mine), flush=True)  # fmt: skip
+                f"{r['run']} {np.mean(r['missions'][m.name]['delivered']):.2f}" for r in mine),
+                flush=True)  # fmt: skip
+
+
+def score_runs(runs: list[dict[str, Any]], tier: str, episodes: int) -> None:
+    """Every run's per-mission and benchmark scores against the shipped references."""
+    t = load_informative_suite()[0][tier]
+    refs = load_informative_references(tier)
     names = [m.name for m in t.missions]
+    p = [refs.delivered["paper"][n][:episodes] for n in names]
+    s = [refs.delivered[refs.strongest][n][:episodes] for n in names]
     for r in runs:
+        for n, pp, ss in zip(names, p, s, strict=True):
+            score_mission(r["missions"][n], pp, ss)
         a = [np.array(r["missions"][n]["delivered"]) for n in names]
-        p = [refs.delivered["paper"][n][:episodes] for n in names]
-        s = [refs.delivered[refs.strongest][n][:episodes] for n in names]
         sc, ci = paired_score(a, p, s)
         r["score"], r["score_ci"] = float(sc), list(ci)
         r["reach_rate"] = float(np.mean([r["missions"][n]["reach_rate"] for n in names]))
@@ -133,7 +169,7 @@ def check_against_evaluate(run: dict[str, Any], tier: str, episodes: int) -> dic
     from auv_gym.benchmark import evaluate
 
     obs = {"obs_type": "dict"} if run["obs_type"] == "dict" else None
-    res = evaluate(load_model(run["path"] / "model.zip", run["algo"]), tier=tier,
+    res = evaluate(load_model(Path(run["path"]) / "model.zip", run["algo"]), tier=tier,
                    episodes=episodes, obs_config=obs)  # fmt: skip
     if abs(res.score - run["score"]) > 1e-9:
         raise RuntimeError(f"{run['run']}: evaluate() scores {res.score}, the batched "
@@ -187,6 +223,41 @@ def per_seed_csv(runs: list[dict[str, Any]]) -> str:
     return buf.getvalue()
 
 
+def _ci(st: dict[str, Any]) -> str:
+    return f"{st['estimate']:+.2f} [{st['ci'][0]:+.2f}, {st['ci'][1]:+.2f}]"
+
+
+def tables_md(runs: list[dict[str, Any]], summary: dict[str, Any], names: list[str]) -> str:
+    """``tables.md``: the per-seed and the over-seeds tables of the README."""
+    m0 = runs[0]["missions"]
+    head = " | ".join(f"{n} (paper {m0[n]['paper_mean']:.2f}, best {m0[n]['strongest_mean']:.2f})"
+                      for n in names)  # fmt: skip
+    lines = [f"| run | {head} | benchmark score | reach |", "|---" * (len(names) + 3) + "|"]
+    for r in runs:
+        cells = []
+        for n in names:
+            m = r["missions"][n]
+            bad = ", ".join(f"{k} {v}" for k, v in sorted(m["reasons"].items()) if k != "reached")
+            k = len(m["delivered"])
+            cells.append(f"{m['delivered_mean']:.2f} ({round(m['reach_rate'] * k)}/{k}"
+                         f"{'; ' + bad if bad else ''})")  # fmt: skip
+        lines.append(f"| {r['run']} | {' | '.join(cells)} | {r['score']:+.3f} "
+                     f"[{r['score_ci'][0]:+.2f}, {r['score_ci'][1]:+.2f}] | "
+                     f"{100 * r['reach_rate']:.0f} % |")  # fmt: skip
+    lines += ["", "| agent | IQM benchmark score (over seeds) | mean benchmark score | IQM "
+              "per-mission score (seeds x missions) | mean per-mission score | P(X > paper) "
+              "| reach | " + " | ".join(f"mean score {n}" for n in names) + " |",
+              "|---" * (7 + len(names)) + "|"]  # fmt: skip
+    for kind, st in summary.items():
+        b = st["benchmark_score_over_seeds"]
+        per = " | ".join(f"{st['per_mission_mean_score'][n]:+.2f}" for n in names)
+        lines.append(f"| {kind} x {st['n_seeds']} | {_ci(b['iqm'])} | {_ci(b['mean'])} | "
+                     f"{_ci(st['iqm'])} | {_ci(st['mean'])} | "
+                     f"{_ci(st['p_better_than_reference'])} | {100 * st['reach_rate']:.0f} % | "
+                     f"{per} |")  # fmt: skip
+    return "\n".join(lines) + "\n"
+
+
 def curves(runs: list[dict[str, Any]]) -> tuple[str, dict[str, Any]]:
     """``curves.csv`` (run, kind, env steps, wall s, return) and the arrays for the figure."""
     buf = io.StringIO()
@@ -195,7 +266,7 @@ def curves(runs: list[dict[str, Any]]) -> tuple[str, dict[str, Any]]:
     data: dict[str, Any] = {}
     for r in runs:
         try:
-            c = load_curves(r["path"])
+            c = load_curves(Path(r["path"]))
         except FileNotFoundError as exc:  # a run trained without --tensorboard
             print(f"no curve: {exc}")
             continue
@@ -239,7 +310,7 @@ def figure(data: dict[str, Any], path: Path) -> None:
 def ship(runs: list[dict[str, Any]], summary: dict[str, Any], tier: str) -> Path:
     """The PPO (MLP) seed of highest benchmark score, with a record of why."""
     best = max((r for r in runs if r["kind"] == "ppo"), key=lambda r: r["score"])
-    src = best["path"]
+    src = Path(best["path"])
     record = json.loads((src / "model.json").read_text(encoding="utf-8"))
     record["env_id"] = "AUVInformative-v0"
     record["selection"] = {
@@ -267,6 +338,15 @@ def _args(argv: list[str] | None) -> argparse.Namespace:
     ap.add_argument("--out", type=Path, default=Path("results/informative/learned"))
     ap.add_argument("--force", action="store_true", help="replace an existing learned.json")
     ap.add_argument("--ship", action="store_true", help="ship the best PPO seed (overwrites)")
+    ap.add_argument(
+        "--check",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="score the first run through auv_gym.benchmark.evaluate as well",
+    )
+    ap.add_argument("--reuse", type=Path, default=None,
+                    help="an earlier learned.json: reuse the episodes of its runs with the "
+                         "same model, suite, tier and episodes; fly only the others")  # fmt: skip
     return ap.parse_args(argv)
 
 
@@ -293,28 +373,27 @@ def main(argv: list[str] | None = None) -> int:
 
     torch.set_num_threads(1)  # a shared machine: extra threads only spin
     t0 = time.perf_counter()
-    evaluate_runs(runs, args.tier, episodes)
-    check = check_against_evaluate(runs[0], args.tier, episodes)
+    kept = reuse(runs, json.loads(args.reuse.read_text(encoding="utf-8")), args.tier,
+                 episodes) if args.reuse else 0  # fmt: skip
+    print(f"{kept} runs' episodes reused from {args.reuse}; flying {len(runs) - kept}")
+    roll_out([r for r in runs if "missions" not in r], args.tier, episodes)
+    score_runs(runs, args.tier, episodes)
+    check = check_against_evaluate(runs[0], args.tier, episodes) if args.check else None
     names = [m.name for m in tiers[args.tier].missions]
     summary = summarise(runs, names)
     curves_csv, data = curves(runs)
     args.out.mkdir(parents=True, exist_ok=True)
     write_text_atomic(args.out / "per_seed.csv", per_seed_csv(runs))
+    write_text_atomic(args.out / "tables.md", tables_md(runs, summary, names))
     write_text_atomic(args.out / "curves.csv", curves_csv)
     figure(data, args.out / "curves.png")
-    for r in runs:
-        r["path"] = str(r["path"])
     out = {"env_id": "AUVInformative-v0", "suite_version": INFORMATIVE_VERSION,
            "tier": args.tier, "time_budget": tiers[args.tier].config.time_budget,
            "episodes": episodes, "missions": names, "summary": summary,
            "evaluate_check": check, "runs": runs,
            "seconds": round(time.perf_counter() - t0, 1)}  # fmt: skip
     if args.ship:
-        for r in runs:
-            r["path"] = Path(r["path"])
         out["shipped"] = str(ship(runs, summary, args.tier))
-        for r in runs:
-            r["path"] = str(r["path"])
     write_json_atomic(target, out)
     for k, s in summary.items():
         print(
