@@ -85,22 +85,30 @@ def agent_row(tier: str, agent: str, refs: Any, names: list[str], reps: int) -> 
 
 
 def reach_run(
-    tier: str, mission: str, episodes: int, budget_plans: Path | None, seed_from: int = REACH_SEED
+    tier: str,
+    mission: str,
+    episodes: int,
+    budget_plans: Path | None,
+    seed_from: int = REACH_SEED,
+    calibrate: bool = False,
 ) -> dict[str, Any]:
     """The budget-aware plan (the shipped one, or from ``budget_plans``, an
-    ``eval_informative.py`` results file), HJB-tracked, on ``episodes`` fresh seeds."""
-    from baselines.informative.evaluate import plan_tracker
+    ``eval_informative.py`` results file, or with ``calibrate`` the rebuild's
+    ``calibrated_plan`` of this code), HJB-tracked, on ``episodes`` fresh seeds."""
+    from baselines.informative.evaluate import calibrated_plan, plan_tracker
     from baselines.informative.paths import LegModel
     from baselines.informative.suite import _budget_plans
 
     tiers, _ = load_informative_suite()
     t = tiers[tier]
     m = next(x for x in t.missions if x.name == mission)
-    if budget_plans is not None:
+    model = LegModel.for_physics(t.config.physics)
+    if calibrate:
+        plan = calibrated_plan(m, t.config, model)[0]
+    elif budget_plans is not None:
         plan = _budget_plans(budget_plans, tier)[mission]
     else:
         plan = load_informative_references(tier).content["plans"][mission]["budget_aware"]
-    model = LegModel.for_physics(t.config.physics)
     seeds = list(range(seed_from, seed_from + episodes))
     agent = plan_tracker(model, np.asarray(plan), episodes, t.config)
     rec = run_mission(agent.act, t.config, m, seeds)
@@ -137,6 +145,8 @@ def reach_main(argv: list[str]) -> int:
     ap.add_argument("--mission", default="default")
     ap.add_argument("--episodes", type=int, default=64)
     ap.add_argument("--budget-plans", type=Path, default=None)
+    ap.add_argument("--calibrate", action="store_true",
+                    help="calibrate the plan as the rebuild does instead of the shipped one")  # fmt: skip
     ap.add_argument("--seed-from", type=int, default=REACH_SEED)
     ap.add_argument("--out", type=Path, required=True)
     ap.add_argument("--force", action="store_true")
@@ -148,7 +158,8 @@ def reach_main(argv: list[str]) -> int:
     if args.out.exists() and not args.force:
         print(f"informative_stats reach: {args.out} exists (pass --force)", file=sys.stderr)
         return 2
-    res = reach_run(args.tier, args.mission, args.episodes, args.budget_plans, args.seed_from)
+    res = reach_run(args.tier, args.mission, args.episodes, args.budget_plans, args.seed_from,
+                    args.calibrate)  # fmt: skip
     write_json_atomic(args.out, res)
     print(f"reach {args.tier} {args.mission}: {res['reach']:.4f} [{res['reach_lo']:.4f}, "
           f"{res['reach_hi']:.4f}] {res['reasons']}")  # fmt: skip
