@@ -2,11 +2,12 @@
 method, the budget-aware planner and the greedy law over ``R`` on the default mission,
 episode seed 0 for all (the same noise), measurement sites as dots, the paper's waypoints.
 
-    python scripts/figure_informative.py --results results/informative/baselines.json
+    python scripts/figure_informative.py [--results results/informative/baselines.json]
         [--out results/informative/fig_informative.png] [--force]
 
-The plans are read from the results of ``scripts/eval_informative.py`` (default mission,
-default budget), so nothing is re-planned.
+The plans are the shipped suite references' (tier ``informative``, mission ``default``),
+or with ``--results`` those of a ``scripts/eval_informative.py`` results file (default
+mission, default budget), so nothing is re-planned.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ import argparse
 import json
 import sys
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -25,9 +27,27 @@ from baselines.informative.evaluate import plan_tracker, rollout, suite_missions
 from baselines.informative.paths import LegModel
 
 
+def _default_case(results: Path | None) -> dict[str, Any]:
+    """The default mission's budget and plans: from ``results`` (an
+    ``eval_informative.py`` file) or the shipped references of tier ``informative``."""
+    if results is None:
+        from auv_gym.benchmark.informative_suite import load_informative_references
+
+        refs = load_informative_references("informative").content
+        plans = refs["plans"]["default"]
+        return {"time_budget": refs["time_budget"], "paper_plan": plans["paper"],
+                "budget_plan": plans["budget_aware"]}  # fmt: skip
+    data = json.loads(results.read_text())
+    return next(
+        r
+        for r in data["results"]
+        if r["env_id"] == "AUVInformative-v0" and r["mission"] == "default"
+    )
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--results", type=Path, default=Path("results/informative/baselines.json"))
+    ap.add_argument("--results", type=Path, default=None)
     ap.add_argument("--out", type=Path, default=Path("results/informative/fig_informative.png"))
     ap.add_argument("--force", action="store_true")
     args = ap.parse_args(argv)
@@ -37,17 +57,11 @@ def main(argv: list[str] | None = None) -> int:
         )
         return 2
     try:
-        data = json.loads(args.results.read_text())
-        case = next(
-            r
-            for r in data["results"]
-            if r["env_id"] == "AUVInformative-v0" and r["mission"] == "default"
-        )
+        case = _default_case(args.results)
     except (OSError, ValueError, KeyError, StopIteration) as exc:
-        print(
-            f"figure_informative: cannot read the default case from {args.results}: {exc}",
-            file=sys.stderr,
-        )
+        where = args.results or "the shipped references"
+        print(f"figure_informative: cannot read the default case from {where}: {exc}",
+              file=sys.stderr)  # fmt: skip
         return 2
     import matplotlib
 
