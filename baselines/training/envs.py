@@ -20,6 +20,7 @@ from typing import Any
 from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
 from baselines.sb3_vec import NativeVecEnv
+from baselines.training.shaping import DistanceShaping, RandomBackground
 
 
 def make_train_env(
@@ -42,8 +43,6 @@ def make_train_env(
     venv: Any = VecMonitor(NativeVecEnv.make(n_envs, env_id, **dict(env_kwargs)))
     venv.seed(seed)
     if shaping:
-        from baselines.training.shaping import DistanceShaping, RandomBackground
-
         sh = dict(shaping)
         background = sh.pop("background", 0.0)
         venv = DistanceShaping(venv, gamma=gamma, **sh)
@@ -83,12 +82,8 @@ def make_eval_env(
     venv: Any = VecMonitor(NativeVecEnv.make(n_envs, env_id, **eval_env_kwargs(env_kwargs)))
     venv.seed(seed)
     if shaped:  # the training env's wrapper layout, with weight 0: rewards unchanged
-        from baselines.training.shaping import DistanceShaping
-
         venv = DistanceShaping(venv, distance_weight=0.0, gamma=1.0)
     if background:  # likewise a RandomBackground of b = 0: observations and rewards unchanged
-        from baselines.training.shaping import RandomBackground
-
         venv = RandomBackground(venv, max_background=0.0, seed=seed)
     if not wrap_normalize:
         return venv
