@@ -1,8 +1,10 @@
 """A Fig. 6-like figure for ``AUVInformative-v0``: the paths of the paper's decoupled
-method, the budget-aware planner and the greedy law over ``R`` on the default mission,
-episode seed 0 for all (the same noise), measurement sites as dots, the paper's waypoints.
+method, the budget-aware planner, the greedy law and the shipped learned policy over ``R``
+on the default mission, episode seed 0 for all (the same noise), measurement sites as
+dots, the paper's waypoints.
 
     python scripts/figure_informative.py [--results results/informative/baselines.json]
+        [--learned informative/ppo_informative | --learned none]
         [--out results/informative/fig_informative.png] [--force]
 
 The plans are the shipped suite references' (tier ``informative``, mission ``default``),
@@ -24,7 +26,9 @@ from auv_gym.envs.informative_config import InformativeConfig
 from auv_gym.io import write_atomic
 from baselines.informative.agents import GreedyAgent
 from baselines.informative.evaluate import plan_tracker, rollout, suite_missions
+from baselines.informative.learned import PolicyAgent
 from baselines.informative.paths import LegModel
+from baselines.shipped import load_shipped
 
 
 def _default_case(results: Path | None) -> dict[str, Any]:
@@ -50,6 +54,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--results", type=Path, default=None)
     ap.add_argument("--out", type=Path, default=Path("results/informative/fig_informative.png"))
     ap.add_argument("--force", action="store_true")
+    ap.add_argument(
+        "--learned", default="informative/ppo_informative",
+        help="shipped model whose path is drawn too (baselines.load_shipped name), or 'none'",
+    )  # fmt: skip
     args = ap.parse_args(argv)
     if args.out.exists() and not args.force:
         print(
@@ -63,6 +71,13 @@ def main(argv: list[str] | None = None) -> int:
         print(f"figure_informative: cannot read the default case from {where}: {exc}",
               file=sys.stderr)  # fmt: skip
         return 2
+    learned = None
+    if args.learned != "none":
+        try:
+            learned = load_shipped(args.learned)
+        except (OSError, ValueError, KeyError) as exc:
+            print(f"figure_informative: --learned {args.learned}: {exc}", file=sys.stderr)
+            return 2
     import matplotlib
 
     matplotlib.use("Agg")
@@ -77,6 +92,8 @@ def main(argv: list[str] | None = None) -> int:
         "budget-aware": (plan_tracker(model, bp, 1, cfg), "tab:red"),
         "greedy": (GreedyAgent(model), "tab:blue"),
     }
+    if learned is not None:
+        agents[f"learned ({args.learned})"] = (PolicyAgent(learned), "tab:orange")
     f = m.field
     fig, ax = plt.subplots(figsize=(7.5, 8))
     ax.contourf(
