@@ -177,6 +177,13 @@ def test_informative_inputs_are_checked() -> None:
         evaluate(home, tier="informative", episodes=10_000)
     with pytest.raises(TypeError, match="callable"):
         evaluate(3, tier="informative", episodes=1)
+    # before: track was ignored here, so a leg-track normalisation of an information value
+    # silently came back as the mission one; the informative tiers have missions only
+    with pytest.raises(ValueError, match=r"track must be one of \('mission',\); got 'leg'"):
+        get_normalized_score("informative", 0.5, track="leg")
+    assert get_normalized_score("informative", 0.5, track="mission") == get_normalized_score(
+        "informative", 0.5
+    )
 
 
 def test_a_reduced_rebuild_reproduces_the_shipped_references() -> None:

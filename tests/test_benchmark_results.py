@@ -6,9 +6,11 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import typing
 from typing import Any
 
 from auv_gym.benchmark.informative_scoring import InformativeResult
+from auv_gym.benchmark.policies import TierResult
 from auv_gym.benchmark.scoring import BenchmarkResult
 
 INF = float("inf")
@@ -48,3 +50,26 @@ def test_the_informative_summary_line_and_json_form() -> None:
     assert list(d) == [f.name for f in dataclasses.fields(InformativeResult)]
     assert d["ci"] == [0.5, None] and d["missions"] == [{"name": "default", "ci": [None, 0.5]}]
     json.dumps(d, allow_nan=False)
+
+
+def test_evaluate_is_typed_with_the_result_of_each_tier_family() -> None:
+    # before: evaluate was annotated -> BenchmarkResult, yet returned an InformativeResult
+    # on the informative tiers; the overloads name each family's result, and their literal
+    # tier names are exactly those the tier checks accept
+    from auv_gym.benchmark import scoring
+    from auv_gym.benchmark.informative_suite import INFORMATIVE_TIER_IDS, INFORMATIVE_TIERS
+    from auv_gym.benchmark.tiers import TIER_IDS, TIER_LETTERS, TIERS
+
+    hints = [typing.get_type_hints(f) for f in typing.get_overloads(scoring.evaluate)]
+    by_return = {h["return"]: h["tier"] for h in hints}
+    assert list(by_return) == [InformativeResult, BenchmarkResult, TierResult]
+    assert set(typing.get_args(by_return[InformativeResult])) == {
+        *INFORMATIVE_TIERS, *INFORMATIVE_TIER_IDS.values()}  # fmt: skip
+    assert set(typing.get_args(by_return[BenchmarkResult])) == {
+        *TIERS, *TIER_IDS.values(), *TIER_LETTERS.values()}  # fmt: skip
+    assert by_return[TierResult] is str
+    assert typing.get_type_hints(scoring.evaluate)["return"] is TierResult
+    for name in typing.get_args(by_return[InformativeResult]):
+        assert scoring.is_informative(name)
+    for name in typing.get_args(by_return[BenchmarkResult]):
+        assert not scoring.is_informative(name)

@@ -23,7 +23,7 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from types import MappingProxyType
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 
@@ -42,6 +42,14 @@ INFORMATIVE_TIER_IDS: MappingProxyType[str, str] = MappingProxyType({
     "informative-short": "AUVInformative-Short-v0",
     "informative-long": "AUVInformative-Long-v0",
 })  # fmt: skip
+#: Every name :func:`check_informative_tier` accepts, for typing:
+#: :func:`auv_gym.benchmark.evaluate` on one of these returns an ``InformativeResult``.
+InformativeTierName = Literal[
+    "informative", "informative-short", "informative-long",
+    "AUVInformative-v0", "AUVInformative-Short-v0", "AUVInformative-Long-v0",
+]  # fmt: skip
+#: The tracks of the informative tiers: missions only (no single-leg track).
+INFORMATIVE_TRACKS: tuple[str, ...] = ("mission",)
 #: The reference agents: the paper's decoupled method (score 0) and the other baselines.
 REFERENCE_AGENTS = ("paper", "adaptive", "budget_aware", "greedy")
 #: Agents that may be the strongest (score 1).

@@ -24,15 +24,21 @@ import math
 import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, overload
 
 import numpy as np
 
 from auv_gym.benchmark.informative_scoring import (
+    InformativeResult,
     evaluate_informative,
     informative_normalized_score,
 )
-from auv_gym.benchmark.informative_suite import INFORMATIVE_TIER_IDS, INFORMATIVE_TIERS
+from auv_gym.benchmark.informative_suite import (
+    INFORMATIVE_TIER_IDS,
+    INFORMATIVE_TIERS,
+    INFORMATIVE_TRACKS,
+    InformativeTierName,
+)
 from auv_gym.benchmark.policies import (
     TORCH_THREADS,
     PolicyPredictor,
@@ -46,7 +52,7 @@ from auv_gym.benchmark.policies import (
 from auv_gym.benchmark.runs import ItemRun, run_items, track_config, track_items
 from auv_gym.benchmark.stats import ratio_ci, stratified_halfwidth
 from auv_gym.benchmark.suite import SUITE_VERSION, TRACKS, load_references, load_suite
-from auv_gym.benchmark.tiers import check_tier
+from auv_gym.benchmark.tiers import WaypointTierName, check_tier
 from auv_gym.config import OBS_MODES
 from auv_gym.validation import check_choice, check_int, check_range
 
@@ -177,6 +183,24 @@ def _check_episodes(episodes: Any, most: int) -> int:
     return check_int("episodes", episodes, 1, most)
 
 
+@overload
+def evaluate(
+    policy: Any, tier: InformativeTierName, obs_mode: str = ..., episodes: int | None = ...,
+    seed: int | None = ..., progress: Any = ..., *, obs_config: Mapping[str, Any] | None = ...,
+    torch_threads: int | None = ...,
+) -> InformativeResult: ...  # fmt: skip
+@overload
+def evaluate(
+    policy: Any, tier: WaypointTierName = ..., obs_mode: str = ..., episodes: int | None = ...,
+    seed: int | None = ..., progress: Any = ..., *, obs_config: Mapping[str, Any] | None = ...,
+    torch_threads: int | None = ...,
+) -> BenchmarkResult: ...  # fmt: skip
+@overload
+def evaluate(
+    policy: Any, tier: str, obs_mode: str = ..., episodes: int | None = ...,
+    seed: int | None = ..., progress: Any = ..., *, obs_config: Mapping[str, Any] | None = ...,
+    torch_threads: int | None = ...,
+) -> TierResult: ...  # fmt: skip
 def evaluate(
     policy: Any,
     tier: str = "currents",
@@ -187,13 +211,15 @@ def evaluate(
     *,
     obs_config: Mapping[str, Any] | None = None,
     torch_threads: int | None = TORCH_THREADS,
-) -> BenchmarkResult:
+) -> TierResult:
     """Score ``policy`` on one tier of the suite ``waypoint-v1`` (module docstring).
 
     An informative tier (``"informative"``, ``"informative-short"``, ``"informative-long"``
     or its id) is scored by :func:`auv_gym.benchmark.informative_scoring.evaluate_informative`
     instead, and returns its ``InformativeResult`` (score 0 = the paper's decoupled method,
     1 = the tier's strongest baseline, information as a fraction of the certified bound).
+    Both results share :class:`~auv_gym.benchmark.policies.TierResult`; the overloads give
+    a type checker the exact one for a literal tier name.
 
     ``policy``: a callable on a batch of observations ``(n, d) -> (n,)`` or ``(n, 1)``
     actions (a lambda works), or an object with SB3's ``predict``; anything else is a
@@ -281,8 +307,10 @@ def _informative_options(obs_mode: str, obs_config: Mapping[str, Any] | None) ->
     return {"obs_config": obs_config}  # evaluate_informative checks its fields
 
 
-def _informative_score(tier: str, cost: float, _track: str) -> float:
-    """``cost`` is then the tier's mean delivered information (any ``track``)."""
+def _informative_score(tier: str, cost: float, track: str) -> float:
+    """``cost`` is then the tier's mean delivered information; the informative tiers have
+    the mission track only, so ``track`` must be ``"mission"``."""
+    check_choice("track", track, INFORMATIVE_TRACKS)
     return informative_normalized_score(tier, check_range("cost", cost, 0, 1e300))
 
 
@@ -316,6 +344,11 @@ def get_normalized_score(tier: str, cost: float, track: str = "mission") -> floa
 
     ``track``: ``"mission"`` (mean mission cost) or ``"leg"`` (mean leg cost). ``cost``
     must be finite and ``>= 0``; one so large that the score overflows is refused too.
+
+    On an informative tier ``cost`` is the tier's mean delivered information and the map
+    is :func:`~auv_gym.benchmark.informative_scoring.informative_normalized_score`
+    (0 = the paper's method, 1 = the strongest baseline); those tiers have no leg track,
+    so ``track`` must be ``"mission"`` (anything else is a ``ValueError`` naming ``track``).
     """
     return _FAMILIES[_family(tier)].normalise(tier, cost, track)
 

@@ -9,7 +9,7 @@ Gymnasium id (:data:`TIER_IDS`) whose default config is :func:`tier_config`.
 from __future__ import annotations
 
 from types import MappingProxyType
-from typing import Any
+from typing import Any, Literal
 
 from auv_gym.config import AUVConfig
 from auv_gym.validation import check_choice
@@ -29,6 +29,14 @@ TIER_IDS: MappingProxyType[str, str] = MappingProxyType({
 TIER_LETTERS: MappingProxyType[str, str] = MappingProxyType(
     {"calm": "a", "currents": "b", "noisy": "c", "strong": "d"}
 )
+
+#: Every name :func:`check_tier` accepts (the tiers, their ids and letters), for typing:
+#: :func:`auv_gym.benchmark.evaluate` on one of these returns a ``BenchmarkResult``.
+WaypointTierName = Literal[
+    "calm", "currents", "noisy", "strong",
+    "AUVWaypoint-Calm-v0", "AUVWaypoint-Currents-v0", "AUVWaypoint-Noisy-v0",
+    "AUVWaypoint-Strong-v0", "a", "b", "c", "d",
+]  # fmt: skip
 
 #: Each tier's AUVConfig overrides (of the defaults).
 TIER_OVERRIDES: MappingProxyType[str, MappingProxyType[str, Any]] = MappingProxyType({
