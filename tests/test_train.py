@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import subprocess
 from pathlib import Path
 from typing import Any
 
@@ -18,6 +19,8 @@ from auv_gym.config import AUVConfig
 from baselines.training import (
     PRESETS,
     TrainArgs,
+    git_commit,
+    git_dirty,
     load_hyperparams,
     shipped_model_path,
     train,
@@ -77,6 +80,7 @@ def test_training_smoke_writes_the_run_folder_and_resumes(tmp_path: Path) -> Non
     record = json.loads((run / "model.json").read_text())
     assert record["total_timesteps"] == res.total_timesteps >= 256
     assert record["seed"] == 0 and record["command"] == "pytest"
+    assert record["git_commit"] == git_commit() and record["git_dirty"] is git_dirty()
     saved = json.loads((run / "args.json").read_text())
     assert saved["args"]["preset"] == "tiny" and saved["hyperparams"]["n_envs"] == 2
     # The evaluation env runs at the env's default dt, not the training dt.
@@ -87,6 +91,33 @@ def test_training_smoke_writes_the_run_folder_and_resumes(tmp_path: Path) -> Non
     rec2 = json.loads((res2.run_dir / "model.json").read_text())
     assert rec2["resumed_from"] == str(ckpt)
     assert 512 <= res2.total_timesteps < 512 + 2 * 64 * 2  # continued from 128, not from 0
+
+
+def test_the_record_says_when_the_tree_differs_from_its_commit(tmp_path: Path) -> None:
+    # before: a record named HEAD alone, also when the code that ran was uncommitted
+    def git(*args: str) -> str:
+        cmd = ["git", "-c", "user.name=t", "-c", "user.email=t@t", *args]
+        return subprocess.run(cmd, cwd=repo, check=True, capture_output=True, text=True).stdout
+
+    repo = tmp_path / "repo"
+    (repo / "pkg").mkdir(parents=True)
+    assert git_commit(repo) == "" and git_dirty(repo) is None  # not a checkout (yet)
+    git("init", "-q")
+    code = repo / "pkg" / "mod.py"
+    code.write_text("X = 1\n")
+    git("add", "pkg/mod.py")
+    git("commit", "-qm", "one")
+    head = git("rev-parse", "HEAD").strip()
+    assert git_commit(repo / "pkg") == head and len(head) == 40
+    assert git_dirty(repo / "pkg") is False
+    code.write_text("X = 2\n")  # edited, not staged
+    assert git_dirty(repo) is True and git_commit(repo) == head
+    git("add", "pkg/mod.py")  # staged, not committed
+    assert git_dirty(repo) is True
+    git("commit", "-qm", "two")
+    assert git_dirty(repo) is False and git_commit(repo) == git("rev-parse", "HEAD").strip() != head
+    (repo / "run_out.json").write_text("{}")  # an untracked output is not a code change
+    assert git_dirty(repo) is False
 
 
 def test_train_args_parser_round_trips_and_validates() -> None:

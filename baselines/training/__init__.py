@@ -73,6 +73,7 @@ if TYPE_CHECKING:
         clear_run_dir,
         command_line,
         git_commit,
+        git_dirty,
         run_record,
         train,
     )
@@ -124,6 +125,7 @@ _LAZY = {
     "clear_run_dir": "baselines.training.run",
     "command_line": "baselines.training.run",
     "git_commit": "baselines.training.run",
+    "git_dirty": "baselines.training.run",
     "run_record": "baselines.training.run",
     "train": "baselines.training.run",
     "check_out_folder": "baselines.training.run",
@@ -156,6 +158,7 @@ __all__ = [
     "eval_env_kwargs",
     "eval_record",
     "git_commit",
+    "git_dirty",
     "hyperparams_path",
     "load_checkpoint",
     "load_hyperparams",

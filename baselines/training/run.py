@@ -265,7 +265,7 @@ def run_record(
     wall_time_this_run: float,
 ) -> dict[str, Any]:
     """``model.json``: how the model was made (command, seed, steps, wall time, versions,
-    machine, commit) and its evaluations (:func:`~baselines.training.artifacts.eval_record`)."""
+    machine, commit and whether the tree had uncommitted changes) and its evaluations (:func:`~baselines.training.artifacts.eval_record`)."""
     return {
         "algo": args.algo,
         "preset": args.preset,
@@ -289,20 +289,37 @@ def run_record(
             "numpy": np.__version__,
         },
         "git_commit": git_commit(),
+        "git_dirty": git_dirty(),
         **eval_record(run_dir),
     }
 
 
-def git_commit() -> str:
-    """The commit of the source tree (``""`` outside a git checkout)."""
+def git_commit(where: Path | None = None) -> str:
+    """The commit (``HEAD``) of the git checkout holding ``where`` (default: this source
+    tree); ``""`` outside a checkout. Whether the tree differs from it: :func:`git_dirty`."""
+    out = _git(["rev-parse", "HEAD"], where)
+    return "" if out is None else out.strip()
+
+
+def git_dirty(where: Path | None = None) -> bool | None:
+    """Whether the checkout holding ``where`` (default: this source tree) has uncommitted
+    changes to tracked files, staged or not, so that :func:`git_commit` does not name the
+    code that ran; ``None`` outside a checkout. Untracked files do not count (run folders
+    and caches are untracked; new code only runs once a tracked file imports it)."""
+    out = _git(["status", "--porcelain", "--untracked-files=no"], where)
+    return None if out is None else bool(out.strip())
+
+
+def _git(args: list[str], where: Path | None) -> str | None:
+    """``git args``'s stdout in ``where``, or ``None`` when git fails (no checkout, no git)."""
     try:
         out = subprocess.run(
-            ["git", "rev-parse", "HEAD"], capture_output=True, text=True, timeout=5,
-            cwd=Path(__file__).parent,
+            ["git", *args], capture_output=True, text=True, timeout=5,
+            cwd=Path(__file__).parent if where is None else where,
         )  # fmt: skip
-        return out.stdout.strip()
     except (OSError, subprocess.SubprocessError):
-        return ""
+        return None
+    return out.stdout if out.returncode == 0 else None
 
 
 def command_line(argv: list[str] | None = None) -> str:
@@ -327,4 +344,4 @@ def command_line(argv: list[str] | None = None) -> str:
 
 
 __all__ = ["EVAL_SEED_OFFSET", "check_run_dir", "clear_run_dir", "command_line", "git_commit",
-           "run_record", "train"]  # fmt: skip
+           "git_dirty", "run_record", "train"]  # fmt: skip
