@@ -1,5 +1,6 @@
-"""``auv_gym.benchmark.evaluate`` runs a torch policy on ``torch_threads`` threads (default
-1, :data:`auv_gym.benchmark.policies.TORCH_THREADS`) and restores torch's setting after;
+"""``auv_gym.benchmark.evaluate`` and the full harness ``baselines.evaluation.evaluate`` run
+a torch policy on ``torch_threads`` threads (default 1,
+:data:`auv_gym.benchmark.policies.TORCH_THREADS`) and restore torch's setting after;
 ``None`` leaves it. Seen from inside the policy's ``predict``."""
 
 from __future__ import annotations
@@ -11,6 +12,9 @@ import numpy as np
 import pytest
 
 from auv_gym.benchmark import evaluate
+from auv_gym.config import AUVConfig
+from baselines.evaluation import FIG6_SETTINGS, Agent
+from baselines.evaluation import evaluate as harness_evaluate
 
 torch = pytest.importorskip("torch")
 
@@ -58,3 +62,20 @@ def test_an_informative_tier_runs_on_one_thread_too(two_threads: None) -> None:
 def test_a_bad_thread_count_is_refused_naming_the_field(bad: Any) -> None:
     with pytest.raises((ValueError, TypeError), match="torch_threads"):
         evaluate(ThreadSpy(), tier="calm", episodes=1, torch_threads=bad)
+
+
+@pytest.mark.parametrize(("given", "expected"), [({}, 1), ({"torch_threads": None}, 2),
+                                                 ({"torch_threads": 3}, 3)])  # fmt: skip
+def test_the_full_harness_runs_the_policy_on_the_chosen_threads_too(
+    two_threads: None, given: dict[str, Any], expected: int
+) -> None:
+    # before: baselines.evaluation.evaluate left torch on its default threads ({2} here)
+    spy = ThreadSpy()
+    hop = {"hop": np.array([[1.0, 1.0], [1.4, 1.3]])}
+    harness_evaluate({"spy": Agent.fixed("spy", spy, "paper")}, hop, FIG6_SETTINGS[:2], 1, 0,
+                     base_config=AUVConfig(max_time=1.0), progress=False, **given)  # fmt: skip
+    assert spy.seen == {expected}
+    assert torch.get_num_threads() == 2
+    with pytest.raises((ValueError, TypeError), match="torch_threads"):
+        harness_evaluate({"spy": Agent.fixed("spy", spy, "paper")}, hop, FIG6_SETTINGS[:1], 1, 0,
+                         progress=False, torch_threads=0)  # fmt: skip

@@ -207,7 +207,8 @@ def cmd_demo(args: argparse.Namespace) -> None:
     set_torch_threads(args.torch_threads)
     agents = build_agents(paths, {})
     with claim_new_file(args.out, args.force, ".png") as out:  # held through the write
-        ev = evaluate(agents, {name: missions[name]}, settings, 1, args.seed, base_config=base)
+        ev = evaluate(agents, {name: missions[name]}, settings, 1, args.seed, base_config=base,
+                      torch_threads=None)  # --torch-threads set them  # fmt: skip
         fig6(ev, name, out, background=UncertaintyField.default())
     for r in ev.episodes:
         print(f"{r.setting:>14} {r.agent:>13}: cost {r.cost:7.3f}, time {r.mission_time:7.2f}, "

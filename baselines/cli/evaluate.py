@@ -308,6 +308,7 @@ def _evaluate(
         agents, missions, settings, episodes, args.seed, base_config=base,
         progress=not args.quiet, fixed_current="oracle" in agents,
         agent_missions=agent_missions, agent_settings=agent_settings,
+        torch_threads=None,  # --torch-threads set them
     )  # fmt: skip
 
 

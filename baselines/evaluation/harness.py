@@ -15,6 +15,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 import auv_gym  # noqa: F401  (registers AUVWaypoint-v0)
+from auv_gym.benchmark.policies import TORCH_THREADS, check_torch_threads, limit_torch_threads
 from auv_gym.benchmark.rollout import (
     BatchRun,
     placement_of,
@@ -157,16 +158,20 @@ def _batch(
 DIAGNOSTIC_COUNTERS = ("fallback_steps", "steps")
 
 
-def _run_job(ev: Evaluation, agent: Agent, setting: Setting, fixed: Any) -> None:
-    """Run ``agent`` in ``setting`` on its missions and add the results to ``ev``."""
+def _run_job(
+    ev: Evaluation, agent: Agent, setting: Setting, fixed: Any, threads: int | None
+) -> None:
+    """Run ``agent`` in ``setting`` on its missions (torch on ``threads``, once the agent is
+    built: it may import torch) and add the results to ``ev``."""
     cfg = agent.env_config(setting.config(ev.base_config))
     batch = _batch(ev, ev.missions_of(agent.name), fixed)
     first = [j * ev.n_episodes for j in range(len(batch.names))]
     t0 = time.perf_counter()
     predictor = agent.build(cfg)
     before = {k: int(getattr(predictor, k, 0)) for k in DIAGNOSTIC_COUNTERS}
-    run = run_batch(predictor, cfg, batch.missions, batch.seeds, track=first,
-                    placements=batch.placements)  # fmt: skip
+    with limit_torch_threads(threads):
+        run = run_batch(predictor, cfg, batch.missions, batch.seeds, track=first,
+                        placements=batch.placements)  # fmt: skip
     key = RunKey(agent.name, setting.name)
     ev.wall_time[key] = time.perf_counter() - t0
     if any(hasattr(predictor, k) for k in DIAGNOSTIC_COUNTERS):
@@ -197,6 +202,7 @@ def evaluate(
     fixed_current: bool = False,
     agent_missions: Mapping[str, Sequence[str]] | None = None,
     agent_settings: Mapping[str, Sequence[str]] | None = None,
+    torch_threads: int | None = TORCH_THREADS,
 ) -> Evaluation:
     """Every agent on every (setting, mission), ``episodes`` episodes each, same seeds.
 
@@ -212,8 +218,13 @@ def evaluate(
     episode (common random numbers). ``agent_missions`` restricts an agent to some of the
     missions (e.g. an expensive oracle to a subset); the others run every mission.
     ``agent_settings`` likewise restricts an agent to some settings (by name).
+
+    ``torch_threads``: torch's thread count while the agents run, restored afterwards
+    (default 1, as :func:`auv_gym.benchmark.evaluate`: an SB3 MLP is fastest on one, and
+    far faster on a loaded machine); ``None`` leaves torch's setting.
     """
     episodes, seed, chosen = _check_evaluate_args(agents, missions, episodes, seed, agent_missions)
+    threads = check_torch_threads(torch_threads)
     in_settings = _restrict("agent_settings", "setting", agents, agent_settings,
                             [s.name for s in settings])  # fmt: skip
     base = base_config or AUVConfig()
@@ -233,7 +244,7 @@ def evaluate(
             bar.set_postfix_str(f"{agent.name} / {setting.name}")
         if fixed_current and setting.name not in fixed:
             fixed[setting.name] = episode0_placements(setting.config(base), ev.missions, seed)
-        _run_job(ev, agent, setting, fixed.get(setting.name))
+        _run_job(ev, agent, setting, fixed.get(setting.name), threads)
         if bar is not None:
             bar.update(1)
     if bar is not None:
