@@ -1,6 +1,6 @@
 """Baselines of ``AUVInformative-v0`` on fixed missions, on common noise (docs/MODEL.md §6).
 
-    python scripts/eval_informative.py [--episodes 16] [--out results/informative/baselines.json]
+    python scripts/eval_informative.py [--episodes 16] [--out eval_informative.json]
         [--force] [--quick]
 
 For the default coastal mission at each budget tier and for two random-field missions at
@@ -78,7 +78,7 @@ def evaluate_case(
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--episodes", type=int, default=16)
-    ap.add_argument("--out", type=Path, default=Path("results/informative/baselines.json"))
+    ap.add_argument("--out", type=Path, default=Path("eval_informative.json"))
     ap.add_argument("--force", action="store_true")
     ap.add_argument("--quick", action="store_true")
     args = ap.parse_args(argv)

@@ -3,7 +3,7 @@ method, the budget-aware planner, the greedy law and the shipped learned policy 
 on the default mission, episode seed 0 for all (the same noise), measurement sites as
 dots, the paper's waypoints.
 
-    python scripts/figure_informative.py [--results results/informative/baselines.json]
+    python scripts/figure_informative.py [--results EVAL_INFORMATIVE_RESULTS.json]
         [--learned informative/ppo_informative | --learned none]
         [--out results/informative/fig_informative.png] [--force]
 
