@@ -204,3 +204,43 @@ def test_the_score_table_gives_rliables_iqm_over_seeds_and_missions() -> None:
     assert np.isclose(iqm[("strong-mission", "DAgger")], trim_mean(x.ravel(), 0.25))
     assert np.isclose(iqm[("strong-leg", "DAgger")], trim_mean(legs.ravel(), 0.25))
     assert iqm[("strong-leg", "HJB")] == 0.0 and iqm[("strong-leg", "oracle")] == 1.0
+
+
+def test_the_dagger_flags_reach_the_config_and_its_labeller(tmp_path) -> None:
+    """``--train-tiers``, ``--pools`` and ``--oracle-h`` set the run's training tiers, pools
+    and the labelling oracle's grid step (the expert the run builds from the config)."""
+    from baselines.cli import build_parser
+    from baselines.cli.experiments import dagger_config
+    from baselines.imitation.dagger import make_expert
+
+    parse = build_parser().parse_args
+    cfg = dagger_config(parse(["dagger", str(tmp_path), "--train-tiers", "d", "--pools", "8",
+                               "--oracle-h", "0.025", "--rounds", "7"]))  # fmt: skip
+    assert (cfg.tiers, cfg.pool_sizes, cfg.rounds) == (("strong",), (8,), 7)
+    assert cfg.oracle_h == 0.025 and make_expert(cfg).resolution["h"] == 0.025
+    assert cfg.env_config("strong") == DaggerConfig(tiers=("strong",), pool_sizes=(8,)).env_config(
+        "strong"
+    )
+    default = dagger_config(parse(["dagger", str(tmp_path)]))
+    assert default == DaggerConfig() and make_expert(default).resolution["h"] == 0.05
+
+
+@pytest.mark.parametrize(
+    ("flags", "names"),
+    [
+        (["--oracle-h", "0.2"], "oracle_h"),  # above delta: the world solver would refuse
+        (["--oracle-h", "0"], "--oracle-h"),
+        (["--train-tiers", "strong", "--pools", "6,20,20"], "--pools"),
+        (["--train-tiers", "windy", "--pools", "4"], "--train-tiers"),
+        (["--train-tiers", "strong,d", "--pools", "4,4"], "--train-tiers"),
+    ],
+)
+def test_bad_dagger_flags_exit_2_with_one_line_naming_them(tmp_path, capsys, flags,
+                                                           names) -> None:  # fmt: skip
+    from baselines.cli import exit_status
+
+    out = tmp_path / "run"
+    assert exit_status(["dagger", str(out), "--seeds", "0", *flags]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and names in err
+    assert not out.exists()  # refused before anything was trained or written

@@ -14,7 +14,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from baselines.cli.args import UsageError, nonneg_int, positive_int
+from baselines.cli.args import UsageError, nonneg_int, positive_float, positive_int
 
 
 def cmd_multiseed(args: argparse.Namespace) -> int:
@@ -60,21 +60,38 @@ def _ints(name: str, text: str) -> tuple[int, ...]:
     return out
 
 
+def dagger_config(args: argparse.Namespace) -> Any:
+    """The :class:`~baselines.imitation.dagger.DaggerConfig` of ``auv-gym dagger``'s flags
+    (a ``ValueError`` naming the flag for a bad training tier or pool list)."""
+    from auv_gym.benchmark.tiers import check_tier
+    from baselines.imitation.dagger import DaggerConfig
+
+    obs = {"patch_size": args.patch_size, "patch_spacing": args.patch_spacing}
+    legs = _ints("--leg-pools", args.leg_pools) if args.leg_pools else ()
+    pools = _ints("--pools", args.pools)
+    try:
+        train = tuple(check_tier(t) for t in args.train_tiers.split(","))
+    except ValueError as exc:
+        raise UsageError(f"--train-tiers: {exc}") from None
+    if len(set(train)) != len(train):
+        raise UsageError(f"--train-tiers: a tier is named twice; got {args.train_tiers!r}")
+    if len(pools) != len(train):
+        raise UsageError(f"--pools: one size per --train-tiers tier ({len(train)}); "
+                         f"got {args.pools!r}")  # fmt: skip
+    return DaggerConfig(tiers=train, rounds=args.rounds, grad_steps=args.grad_steps, obs=obs,
+                        pool_sizes=pools, leg_pool_sizes=legs, oracle_h=args.oracle_h)  # fmt: skip
+
+
 def cmd_dagger(args: argparse.Namespace) -> int:
     """Train, save and score the DAgger seeds (each seed's finished model and scores are
     kept), then print the IQM per tier and track."""
     from baselines.cli.args import set_torch_threads
-    from baselines.imitation.dagger import DaggerConfig
     from baselines.imitation.experiment import aggregate_saved, run_experiment
 
     set_torch_threads(1)
     try:
         seeds = list(_ints("--seeds", args.seeds))
-        obs = {"patch_size": args.patch_size, "patch_spacing": args.patch_spacing}
-        legs = _ints("--leg-pools", args.leg_pools) if args.leg_pools else ()
-        pools = _ints("--pools", args.pools)
-        cfg = DaggerConfig(rounds=args.rounds, grad_steps=args.grad_steps, obs=obs,
-                           pool_sizes=pools, leg_pool_sizes=legs)  # fmt: skip
+        cfg = dagger_config(args)
         tiers = args.tiers.split(",")
         res = aggregate_saved(args.out) if args.aggregate_only else run_experiment(
             args.out, seeds, cfg, tiers=tiers, episodes=args.episodes, force=args.force,
@@ -129,11 +146,15 @@ def add_experiment_parsers(sub: Any) -> None:
     p.add_argument("--grad-steps", type=positive_int, default=2000, help="Adam steps per fit")
     p.add_argument("--patch-size", type=positive_int, default=5)
     p.add_argument("--patch-spacing", type=float, default=0.1)
+    p.add_argument("--train-tiers", default="calm,currents,strong",
+                   help="comma-separated training tiers (one policy for all of them)")
     p.add_argument("--pools", default="6,20,20",
-                   help="4-leg training missions per training tier (calm,currents,strong)")
+                   help="4-leg training missions per training tier (one per --train-tiers)")
     p.add_argument("--leg-pools", default="",
-                   help="single-leg training missions per training tier (calm,currents,strong; "
-                   "default: none)")
+                   help="single-leg training missions per training tier (one per "
+                   "--train-tiers; default: none)")
+    p.add_argument("--oracle-h", type=positive_float, default=0.05,
+                   help="the labelling oracle's grid step (the suite's references: 0.025)")
     p.add_argument("--episodes", type=positive_int, default=None,
                    help="suite episodes per mission and leg (default: all 32)")
     p.add_argument("--tiers", default="currents,strong,calm,noisy", help="tiers scored")

@@ -27,6 +27,7 @@ import numpy as np
 from auv_gym.config import AUVConfig
 from auv_gym.envs.vector import AUVWaypointVectorEnv
 from auv_gym.envs.waypoint import AUVWaypointEnv
+from auv_gym.validation import check_range
 from baselines.imitation.pool import (
     TierPool,
     check_seeds,
@@ -71,6 +72,9 @@ class DaggerConfig:
         for name in ("episodes", "rounds", "waypoints", "max_steps", "stride", "batch_size"):
             if int(getattr(self, name)) < 1:
                 raise ValueError(f"{name} must be >= 1; got {getattr(self, name)!r}")
+        if self.oracle_h is not None:  # the world solver's range, checked before any solve
+            delta = min(self.env_config(t).delta for t in self.tiers)
+            check_range("oracle_h", self.oracle_h, 0.0, delta, lo_open=True, hi_label="delta")
 
     def env_config(self, tier: str) -> AUVConfig:
         """The training tier's physics with the patch observation and the training ``dt``;
