@@ -56,6 +56,9 @@ class InformativeConfig:
       multi-peak fields for ``field="random"``.
     - ``random_land`` -- the chance that a field of that bank has land (a random coast
       from one side and up to 2 islands, MODEL.md §6), [0, 1] (default 0.5; 0: no land).
+    - ``random_dock`` -- the chance that a random endpoint on a field with docks is a dock
+      (a coastal land node, under the harbour rule), else a point in water, [0, 1]
+      (default 0.5; a training option: the suite's missions are fixed).
     - ``random_min_distance``, ``random_max_distance`` -- distance between the random start
       and end, map units, ``0 < min <= max <= 7`` (the random box is 5 x 6).
     """
@@ -73,6 +76,7 @@ class InformativeConfig:
     random_fields: int = 64
     random_field_seed: int = 0
     random_land: float = 0.5
+    random_dock: float = 0.5
     random_min_distance: float = 1.0
     random_max_distance: float = 3.0
 
@@ -96,6 +100,7 @@ class InformativeConfig:
         set_int(self, "random_fields", 1, 4096)
         set_int(self, "random_field_seed", 0, 2**63 - 1)
         set_range(self, "random_land", 0.0, 1.0)
+        set_range(self, "random_dock", 0.0, 1.0)
         set_range(self, "random_min_distance", 0.0, 7.0, lo_open=True)
         set_range(
             self, "random_max_distance", self.random_min_distance, 7.0,

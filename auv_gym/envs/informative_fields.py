@@ -180,7 +180,7 @@ def draw_endpoints(
     ``random_min_distance..random_max_distance`` apart. On a field without land: the start
     uniform, the end at a uniform distance in a uniform direction, reflected back into the
     box (and clipped as a last resort), from ``u[1:]``. On a field with land: each a dock
-    or a point in water, redrawn until a water path joins them
+    (chance ``config.random_dock``) or a point in water, redrawn until a water path joins them
     (:func:`~auv_gym.envs.informative_water.draw_connected`, from a generator seeded by
     ``u[1:]``).
     """
@@ -192,7 +192,7 @@ def draw_endpoints(
     dist = (config.random_min_distance, config.random_max_distance)
     if bank.fields[index].land.any():
         child = np.random.default_rng(np.frombuffer(u[1:].tobytes(), dtype=np.uint32))
-        s, e = draw_connected(child, bank.water(index), (lo, hi), dist)
+        s, e = draw_connected(child, bank.water(index), (lo, hi), dist, config.random_dock)
         return index, s, e
     start = lo + u[1:3] * (hi - lo)
     d = dist[0] + u[3] * (dist[1] - dist[0])

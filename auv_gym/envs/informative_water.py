@@ -24,7 +24,8 @@ from auv_gym.fields import UncertaintyField
 #: Navigable water keeps this far from every land node (map units; the vehicle's U-turn
 #: circle is 0.045 across, noise and current move it about 0.05 meanwhile).
 NAVIGABLE_CLEARANCE = 0.1
-#: Chance that a random endpoint of a field with docks is a dock (else it is in water).
+#: Default chance that a random endpoint of a field with docks is a dock (else it is in
+#: water; ``InformativeConfig.random_dock``).
 DOCK_PROBABILITY = 0.5
 #: Endpoint pairs drawn before :func:`draw_connected` gives up.
 MAX_ENDPOINT_TRIES = 10_000
@@ -106,12 +107,13 @@ def _point(
     box: tuple[FloatArray, FloatArray],
     anchor: FloatArray | None,
     distance: tuple[float, float],
+    dock_probability: float,
 ) -> FloatArray | None:
-    """A dock (chance :data:`DOCK_PROBABILITY`) or a point whose nearest node is
+    """A dock (chance ``dock_probability``) or a point whose nearest node is
     navigable, in the box ``[lo, hi]``, ``distance`` from ``anchor`` if given; ``None`` if
     this draw failed."""
     lo, hi = box
-    if water.docks.size and rng.random() < DOCK_PROBABILITY:
+    if water.docks.size and rng.random() < dock_probability:
         d = water.docks
         ok = np.all((d >= lo) & (d <= hi), axis=1)
         if anchor is not None:
@@ -135,12 +137,14 @@ def draw_connected(
     water: WaterMap,
     box: tuple[FloatArray, FloatArray],
     distance: tuple[float, float],
+    dock_probability: float = DOCK_PROBABILITY,
 ) -> tuple[FloatArray, FloatArray]:
-    """A start and an end in ``box`` ``distance[0]..distance[1]`` apart, each a dock or a
-    point in navigable water, redrawn until they are connected through navigable water."""
+    """A start and an end in ``box`` ``distance[0]..distance[1]`` apart, each a dock
+    (chance ``dock_probability``) or a point in navigable water, redrawn until they are
+    connected through navigable water."""
     for _ in range(MAX_ENDPOINT_TRIES):
-        s = _point(rng, water, box, None, distance)
-        e = None if s is None else _point(rng, water, box, s, distance)
+        s = _point(rng, water, box, None, distance, dock_probability)
+        e = None if s is None else _point(rng, water, box, s, distance, dock_probability)
         if s is not None and e is not None and water.connected(s, e):
             return s, e
     raise RuntimeError(f"no connected endpoints in {MAX_ENDPOINT_TRIES} draws")

@@ -29,6 +29,7 @@ from auv_gym.config import AUVConfig
 from auv_gym.files import read_text
 from auv_gym.validation import check_choice, check_int
 from baselines.training.args import ALGOS, HYPERPARAMS_DIR, hyperparams_path
+from baselines.training.shaping import DISTANCES
 
 #: PPO's hyperparameter file (one entry per observation preset).
 HYPERPARAMS_PATH = HYPERPARAMS_DIR / "ppo.yml"
@@ -181,22 +182,30 @@ def _check_env_kwargs(env_id: str, env_kwargs: dict[str, Any]) -> None:
 
 
 def _shaping(entry: dict[str, Any], env_id: str, where: str) -> dict[str, Any] | None:
-    """The entry's training-only ``shaping: {distance_weight: w[, background: b]}``
-    (AUVInformative only; :mod:`baselines.training.shaping`)."""
+    """The entry's training-only ``shaping: {distance_weight: w[, background: b]
+    [, distance: euclidean|geodesic]}`` (AUVInformative only;
+    :mod:`baselines.training.shaping`)."""
     if "shaping" not in entry:
         return None
     sh = entry["shaping"]
     if (env_id == "AUVWaypoint-v0" or not isinstance(sh, dict) or "distance_weight" not in sh
-            or not set(sh) <= {"distance_weight", "background"}):  # fmt: skip
+            or not set(sh) <= {"distance_weight", "background", "distance"}):  # fmt: skip
         raise ValueError(
-            f"{where}.shaping must be {{distance_weight: w[, background: b]}} on an "
-            f"AUVInformative env; got {sh!r}"
+            f"{where}.shaping must be {{distance_weight: w[, background: b][, distance: d]}} "
+            f"on an AUVInformative env; got {sh!r}"
         )
-    out = {}
+    out: dict[str, Any] = {}
     for key, val in sh.items():
-        if isinstance(val, bool) or not isinstance(val, (int, float)) or not 0 <= val <= 1e3:
+        if key == "distance":
+            if val not in DISTANCES:
+                raise ValueError(
+                    f"{where}.shaping.distance must be one of {DISTANCES}; got {val!r}"
+                )
+            out[key] = val
+        elif isinstance(val, bool) or not isinstance(val, (int, float)) or not 0 <= val <= 1e3:
             raise ValueError(f"{where}.shaping.{key} must be a number in [0, 1e3]; got {val!r}")
-        out[key] = float(val)
+        else:
+            out[key] = float(val)
     return out
 
 

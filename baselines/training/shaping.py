@@ -4,9 +4,11 @@
 ``Phi(s) = -w r(s)`` (``r`` = observation entry 0, the distance to the end) and
 ``Phi = 0`` at a terminal state (Ng, Harada & Russell 1999): the shaped and the unshaped
 discounted problems have the same optimal policies, and the shaping gives the sparse
-"deliver or lose everything" return of the env a dense homing signal. The wrapped env's
-own reward, observation and termination are unchanged; the evaluation env is never
-shaped.
+"deliver or lose everything" return of the env a dense homing signal. With
+``distance="geodesic"``, ``r`` on a field with land is the water-path length to the end
+instead (:func:`baselines.training.geodesic.water_distance`, once per episode), which goes
+round a coast where the straight distance points into it. The wrapped env's own reward,
+observation and termination are unchanged; the evaluation env is never shaped.
 """
 
 from __future__ import annotations
@@ -17,28 +19,95 @@ import numpy as np
 from stable_baselines3.common.vec_env import VecEnvWrapper
 
 from auv_gym.envs.informative_obs import STATE_NAMES, block_means
+from baselines.training.geodesic import nearest_node, water_distance
+
+#: Distances :class:`DistanceShaping` offers.
+DISTANCES = ("euclidean", "geodesic")
+#: Water-distance tables :class:`GeodesicDistance` keeps (one per field and endpoints).
+CACHE_SIZE = 32
+
+
+class GeodesicDistance:
+    """Each sub-env's water-path distance to its end, for the native env ``core``.
+
+    A field without land gives the straight distance (observation entry 0); a field with
+    land the :func:`~baselines.training.geodesic.water_distance` table of the episode's
+    field, start and end (kept for :data:`CACHE_SIZE` episodes' endpoints) at the
+    vehicle's nearest node. A node with no water path (never one a vehicle reaches on
+    water) reads the straight distance plus the table's largest finite entry.
+    """
+
+    def __init__(self, core: Any) -> None:
+        self.core = core
+        self.tables: list[np.ndarray | None] = [None] * core.n
+        self._cache: dict[tuple[Any, ...], np.ndarray] = {}
+
+    def refresh(self, idx: Any) -> None:
+        """Build (or fetch) the tables of the episodes sub-envs ``idx`` just started."""
+        core = self.core
+        for i in np.atleast_1d(idx):
+            f = core.fields.fields[int(core.field[i])]
+            if not f.land.any():
+                self.tables[i] = None
+                continue
+            start, end = core.start[i].copy(), core.end[i].copy()
+            key = (int(core.field[i]), start.tobytes(), end.tobytes())
+            if key not in self._cache:
+                if len(self._cache) >= CACHE_SIZE:
+                    self._cache.pop(next(iter(self._cache)))
+                d = water_distance(f, end, [start, end], core.config.harbour_radius)
+                finite = np.isfinite(d)  # the end's own node is 0, so some entry is finite
+                self._cache[key] = np.where(finite, d, -d[finite].max())
+            self.tables[i] = self._cache[key]
+
+    def __call__(self, r: np.ndarray) -> np.ndarray:
+        """The distances of every sub-env now (``r``: the straight ones, obs entry 0)."""
+        core = self.core
+        out = np.asarray(r, dtype=np.float64).copy()
+        for i, t in enumerate(self.tables):
+            if t is not None:
+                f = core.fields.fields[int(core.field[i])]
+                d = float(t[nearest_node(f, np.array([core.x[i], core.y[i]]))])
+                out[i] = d if d >= 0.0 else out[i] - d  # unreachable: r + largest finite
+        return out
 
 
 class DistanceShaping(VecEnvWrapper):
-    """``reward + gamma Phi(s') - Phi(s)``, ``Phi = -distance_weight * obs[:, 0]``
-    (``Phi(terminal) = 0``); a flat ``Box`` observation only."""
+    """``reward + gamma Phi(s') - Phi(s)``, ``Phi = -distance_weight * d(s)``
+    (``Phi(terminal) = 0``); ``d`` the straight distance to the end (observation entry 0,
+    ``distance="euclidean"``) or the water-path one (``"geodesic"``,
+    :class:`GeodesicDistance`); a flat ``Box`` observation only."""
 
-    def __init__(self, venv: Any, distance_weight: float, gamma: float) -> None:
+    def __init__(
+        self, venv: Any, distance_weight: float, gamma: float, distance: str = "euclidean"
+    ) -> None:
         super().__init__(venv)
         if len(venv.observation_space.shape or ()) != 1:
             raise ValueError("DistanceShaping needs the flat Box observation (obs_type='flat')")
+        if distance not in DISTANCES:
+            raise ValueError(f"distance must be one of {DISTANCES}; got {distance!r}")
         self.weight = float(distance_weight)
         self.gamma = float(gamma)
+        self.geodesic = GeodesicDistance(native_env(venv).core) if distance == "geodesic" else None
         self._phi = np.zeros(venv.num_envs)
+
+    def potential(self, obs: Any) -> np.ndarray:
+        """``Phi`` of every sub-env's current state."""
+        r = np.asarray(obs)[:, 0].astype(np.float64)
+        return -self.weight * (r if self.geodesic is None else self.geodesic(r))
 
     def reset(self) -> Any:
         obs = self.venv.reset()
-        self._phi = -self.weight * np.asarray(obs)[:, 0].astype(np.float64)
+        if self.geodesic is not None:
+            self.geodesic.refresh(np.arange(self.num_envs))
+        self._phi = self.potential(obs)
         return obs
 
     def step_wait(self) -> Any:
         obs, rewards, dones, infos = self.venv.step_wait()
-        phi_next = -self.weight * np.asarray(obs)[:, 0].astype(np.float64)
+        if self.geodesic is not None and np.any(dones):
+            self.geodesic.refresh(np.flatnonzero(dones))
+        phi_next = self.potential(obs)
         # A finished sub-env's obs is already the next episode's first; its target is 0.
         target = np.where(dones, 0.0, self.gamma * phi_next)
         shaped = rewards + (target - self._phi).astype(np.float32)
@@ -51,7 +120,7 @@ def native_env(venv: Any) -> Any:
     env = venv
     while not hasattr(env, "core"):
         if not hasattr(env, "venv"):
-            raise ValueError("RandomBackground needs a NativeVecEnv of AUVInformative underneath")
+            raise ValueError("needs a NativeVecEnv of AUVInformative underneath")
         env = env.venv
     return env
 
