@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Iterator
-from typing import Any, Literal, NamedTuple
+from typing import Any, Literal, NamedTuple, overload
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -349,12 +349,21 @@ def _sample(
     return out[0], (out[1] if gradient else None), (out[2] if gradient else None)
 
 
+@overload
+def bilinear(
+    c00: NDArray[np.float64], c01: NDArray[np.float64], c10: NDArray[np.float64],
+    c11: NDArray[np.float64], fx: NDArray[np.float64], fy: NDArray[np.float64],
+) -> NDArray[np.float64]: ...  # fmt: skip
+@overload
+def bilinear(c00: complex, c01: complex, c10: complex, c11: complex, fx: float,
+             fy: float) -> complex: ...  # fmt: skip
 def bilinear(c00: Any, c01: Any, c10: Any, c11: Any, fx: Any, fy: Any) -> Any:
     """Bilinear interpolation in a cell with corners ``c[iy][ix]`` at fractions
     ``fx``, ``fy`` in ``[0, 1]``: along ``x`` on both rows, then along ``y``.
 
-    The one interpolation of the module: the batched, scalar and potential paths all call
-    it (on arrays, Python complex numbers or floats), so they round the same way.
+    The one interpolation of the module: the batched and potential paths call it on
+    float64 arrays, the scalar path on Python complex corners (``c_x + i c_y``) with float
+    fractions, so they round the same way (the overloads type each).
     """
     m0 = (c01 - c00) * fx + c00
     m1 = (c11 - c10) * fx + c10
