@@ -244,3 +244,17 @@ def test_bad_dagger_flags_exit_2_with_one_line_naming_them(tmp_path, capsys, fla
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and names in err
     assert not out.exists()  # refused before anything was trained or written
+
+
+def test_the_labellers_per_item_scores_pair_each_item_with_its_references(monkeypatch) -> None:
+    """The blind law flown as the "labeller" replays the suite's blind references, so its
+    score is exactly 0 on every mission and leg, and on the track (the suite's rule)."""
+    from baselines import suite as suite_refs
+    from baselines.imitation import experiment
+
+    monkeypatch.setattr(experiment, "make_expert", lambda *a, **k: suite_refs.blind_agent("strong"))
+    got = experiment.expert_scores(DaggerConfig(), tiers=("strong",), episodes=1)["strong"]
+    for track, n in (("mission", 6), ("leg", 8)):
+        items = got[track]["items"]
+        assert len(items) == n and all(v == 0.0 for v in items.values())
+        assert got[track]["score"] == 0.0

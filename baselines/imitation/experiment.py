@@ -191,7 +191,8 @@ def expert_scores(
 ) -> dict[str, dict[str, Any]]:
     """The labeller's own score (the oracle at ``cfg.oracle_h``, the ceiling of what its
     labels teach) on the suite's first ``episodes`` episodes of each mission and leg,
-    through the same rollout as a scored policy, against the shipped references."""
+    through the same rollout as a scored policy, against the shipped references (the
+    track's score and interval, and each mission's or leg's own score, ``items``)."""
     suite, out = load_suite(), {}
     for tier in tiers:
         refs, row = load_references(tier), {}
@@ -200,10 +201,12 @@ def expert_scores(
             runs = run_items(make_expert(cfg, None, log), track_config(suite, tier, track),
                              items, episodes)  # fmt: skip
             names = [it.name for it in items]
-            s = track_score(refs.of("blind", track, names, episodes),
-                            refs.of("oracle", track, names, episodes),
-                            [r.mission_cost for r in runs])  # fmt: skip
-            row[track] = {"score": s.score, "ci": list(s.ci), "episodes": episodes}
+            blind, oracle = (refs.of(a, track, names, episodes) for a in ("blind", "oracle"))
+            costs = [r.mission_cost for r in runs]
+            s = track_score(blind, oracle, costs)
+            per = {n: track_score([b], [o], [c]).score
+                   for n, b, o, c in zip(names, blind, oracle, costs, strict=True)}  # fmt: skip
+            row[track] = {"score": s.score, "ci": list(s.ci), "episodes": episodes, "items": per}
         out[tier] = row
         if log is not None:
             log(f"labeller (oracle h={cfg.oracle_h}) {tier}: {row}")
