@@ -131,6 +131,43 @@ class InformativeCore:
         currents are looked up together with the others' (one call each, not two).
         """
         phys = self.phys
+        self._advance(u, active)
+        failed = self._check_failures()
+        ok = ~failed
+        if restart is not None:
+            ok[restart] = False
+        new = self._new_sites(ok)
+        reached = np.hypot(self.end[:, 0] - self.x, self.end[:, 1] - self.y) <= phys.delta
+        reached &= ok
+        self.reason[reached] = REACHED
+        ok &= ~reached
+        budget = self.steps >= self.config.max_steps
+        budget &= ok
+        self.reason[budget] = BUDGET
+        failed |= budget
+        sites, gains = self._restart_and_look_up(new, restart)
+        gain = np.zeros(self.n)
+        gain[new] = gains[: new.size]
+        self.total[new] += gains[: new.size]
+        reward = gain + self.pending
+        self.pending[:] = 0.0
+        reward -= np.where(failed, self.total, 0.0)  # x - 0.0 is x, bit for bit
+        lam = self.config.energy_weight
+        if lam:
+            reward -= lam * (1.0 + phys.epsilon * u * u) * phys.dt
+        if restart is not None:
+            self._settle_restart(restart, gains[new.size :], reward)
+        if sites.size:
+            self.observer.add_sites(sites, self.x[sites], self.y[sites])
+        if self.currents is not None:
+            pi, sx, sy, sym = self.placement
+            self.cx, self.cy = self.currents.velocity(pi, sx, sy, sym, self.x, self.y, check=False)
+        return reward
+
+    def _advance(self, u: NDArray[np.float64], active: NDArray[np.bool_]) -> None:
+        """Every vehicle's substeps under action ``u`` (noise drawn for ``active`` ones),
+        with the currents at each substep's position; one more step counted."""
+        phys = self.phys
         noise = self._next_noise(active)
         x, y, th = self.x, self.y, self.theta
         for s in range(phys.n_substeps):
@@ -143,43 +180,32 @@ class InformativeCore:
                 self.cx, self.cy = self.currents.velocity(pi, sx, sy, sym, x, y, check=False)
         self.x, self.y, self.theta = x, y, wrap_angle(th)
         self.steps += 1
-        failed = self._check_failures()
-        ok = ~failed
-        if restart is not None:
-            ok[restart] = False
-        new = self._new_sites(ok)
-        reached = np.hypot(self.end[:, 0] - x, self.end[:, 1] - y) <= phys.delta
-        reached &= ok
-        self.reason[reached] = REACHED
-        ok &= ~reached
-        budget = self.steps >= self.config.max_steps
-        budget &= ok
-        self.reason[budget] = BUDGET
-        failed |= budget
-        sites = new if restart is None else np.concatenate((new, restart))
-        if restart is not None:
+
+    def _restart_and_look_up(
+        self, new: NDArray[np.intp], restart: Any
+    ) -> tuple[NDArray[np.intp], NDArray[np.float64]]:
+        """The autoreset: ``restart``'s vehicles start their next episode (as
+        :meth:`reset_many` would). Returns the vehicles whose gain :meth:`step` needs,
+        ``new`` (new sites) then ``restart`` (their start), and those gains, looked up in
+        one call."""
+        if restart is None:
+            sites = new
+        else:
+            sites = np.concatenate((new, restart))
             self._restart(restart, None)
-        gain = np.zeros(self.n)
-        if sites.size:
-            gains = self.fields.value(self.field[sites], self.x[sites], self.y[sites])
-            gain[new] = gains[: new.size]
-            self.total[new] += gains[: new.size]
-        reward = gain + self.pending
-        self.pending[:] = 0.0
-        reward -= np.where(failed, self.total, 0.0)  # x - 0.0 is x, bit for bit
-        lam = self.config.energy_weight
-        if lam:
-            reward -= lam * (1.0 + phys.epsilon * u * u) * phys.dt
-        if restart is not None:
-            self.total[restart] = self.pending[restart] = gains[new.size :]
-            reward[restart] = 0.0
-            self.observer.restart(restart, self.field[restart])
-        if sites.size:
-            self.observer.add_sites(sites, self.x[sites], self.y[sites])
-        if self.currents is not None:
-            pi, sx, sy, sym = self.placement
-            self.cx, self.cy = self.currents.velocity(pi, sx, sy, sym, self.x, self.y, check=False)
-        return reward
+        if not sites.size:
+            return sites, np.zeros(0)
+        return sites, self.fields.value(self.field[sites], self.x[sites], self.y[sites])
+
+    def _settle_restart(
+        self, restart: Any, start_gain: NDArray[np.float64], reward: NDArray[np.float64]
+    ) -> None:
+        """The autoreset's bookkeeping once the step's rewards are set: the restarted
+        vehicles' start gain is their new episode's total and pending reward (paid on
+        their next step), their reward now is 0, and their map restarts."""
+        self.total[restart] = self.pending[restart] = start_gain
+        reward[restart] = 0.0
+        self.observer.restart(restart, self.field[restart])
 
     def _check_failures(self) -> NDArray[np.bool_]:
         x, y = self.x, self.y
