@@ -31,7 +31,7 @@ from __future__ import annotations
 
 import os
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
@@ -119,6 +119,11 @@ class HJBOracleAgent:
         """The solved leg that sub-environment ``i`` is running now (solving it if needed)."""
         view = self._require_view()
         return self._leg_for(view, i, int(view.state()[3][i]))
+
+    def mission_legs(self, i: int = 0) -> list[LegSolution]:
+        """Every leg of sub-environment ``i``'s mission, in order (solving those not cached)."""
+        view = self._require_view()
+        return [self._leg_for(view, i, k) for k in range(1, len(view.mission(i)))]
 
     def _require_view(self) -> WorldView:
         if self._view is None:
@@ -266,17 +271,40 @@ def _near_edge(legs: list[LegSolution], x: np.ndarray, y: np.ndarray) -> np.ndar
 def _control_batch(
     legs: list[LegSolution], x: np.ndarray, y: np.ndarray, th: np.ndarray
 ) -> np.ndarray:
-    """``legs[i].control_at(x[i], y[i], th[i])`` for every ``i``, vectorised over ``i``.
+    """``legs[i].control_at(x[i], y[i], th[i])`` for every ``i`` (:func:`table_batch`)."""
+    return np.clip(table_batch(legs, "control", x, y, th), -1.0, 1.0)
 
-    The corner indices and trilinear weights are computed for the whole batch at once
-    (each point with its own leg's grid, as :func:`auv_gym.hjb.world.solution.trilinear`:
-    ``x, y`` clamped to the box, ``theta`` periodic); only the table gathers are per
-    distinct leg.
-    """
+
+def table_batch(
+    legs: Sequence[LegSolution], table: str, x: np.ndarray, y: np.ndarray, th: np.ndarray
+) -> np.ndarray:
+    """``legs[i]``'s ``table`` (``"control"`` or ``"value"``) at ``(x[i], y[i], th[i])``
+    for every ``i``, vectorised over ``i`` (:func:`trilinear_corners`); only the table
+    gathers are per distinct leg."""
     params = np.array(
         [(lg.xs[0], lg.ys[0], lg.h, lg.xs.size, lg.ys.size, lg.n_theta) for lg in legs]
     )
-    x0, y0, h, nx, ny, nt = params.T
+    flat, weight = trilinear_corners(params, x, y, th)
+    out = np.zeros(len(legs))
+    groups: dict[int, tuple[LegSolution, list[int]]] = {}
+    for i, lg in enumerate(legs):
+        groups.setdefault(id(lg), (lg, []))[1].append(i)
+    for lg, members in groups.values():
+        m = np.asarray(members)
+        values = getattr(lg, table).reshape(-1)
+        out[m] = (values[flat[:, m]] * weight[:, m]).sum(axis=0)
+    return out
+
+
+def trilinear_corners(
+    params: np.ndarray, x: np.ndarray, y: np.ndarray, th: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """The 8 corners' flat indices into each point's ``(n_theta, nx, ny)`` table and
+    their trilinear weights, both ``(8, n)``; ``params`` ``(n, 6)`` holds each point's grid
+    ``(x0, y0, h, nx, ny, n_theta)``. As :func:`auv_gym.hjb.world.solution.trilinear`:
+    ``x, y`` clamped to the box, ``theta`` periodic; batched over points of different grids.
+    """
+    x0, y0, h, nx, ny, nt = np.asarray(params, dtype=np.float64).T
     fx = np.clip((x - x0) / h, 0.0, nx - 1.0)
     fy = np.clip((y - y0) / h, 0.0, ny - 1.0)
     i0 = np.minimum(fx.astype(np.int64), nx.astype(np.int64) - 2)
@@ -293,13 +321,4 @@ def _control_batch(
             for dj, wj in ((0, 1.0 - ty), (1, ty)):
                 idx.append((k * nxi + i0 + di) * nyi + j0 + dj)
                 wts.append(wk * wi * wj)
-    flat = np.stack(idx)
-    weight = np.stack(wts)
-    out = np.zeros(len(legs))
-    groups: dict[int, tuple[LegSolution, list[int]]] = {}
-    for i, lg in enumerate(legs):
-        groups.setdefault(id(lg), (lg, []))[1].append(i)
-    for lg, members in groups.values():
-        m = np.asarray(members)
-        out[m] = (lg.control.reshape(-1)[flat[:, m]] * weight[:, m]).sum(axis=0)
-    return np.clip(out, -1.0, 1.0)
+    return np.stack(idx), np.stack(wts)

@@ -75,10 +75,17 @@ class NativeVecEnv(VecEnv):
             infos[i]["TimeLimit.truncated"] = bool(
                 truncated[i] and not terminated[i] and not settled
             )
-        new_obs, _ = self.venv.reset(options={"reset_mask": dones})
+        new_obs = self._reset_done(dones)
         obs = obs.copy()
         obs[idx] = new_obs[idx]
         return obs, rewards.astype(np.float32), dones, infos
+
+    def _reset_done(self, dones: np.ndarray) -> np.ndarray:
+        """Start new episodes in the finished sub-environments (``dones``, ``(n,)`` bool);
+        their first observations (rows of the others are not used). A subclass may pass
+        more reset options (e.g. missions from a pool: :mod:`baselines.training.oracle_shaping`)."""
+        new_obs, _ = self.venv.reset(options={"reset_mask": dones})
+        return np.asarray(new_obs)
 
     def close(self) -> None:
         self.venv.close()

@@ -19,7 +19,8 @@ from baselines.imitation.dagger import (  # noqa: E402
     collect,
     run_dagger,
 )
-from baselines.imitation.pool import (  # noqa: E402
+from baselines.oracle import HJBOracleAgent  # noqa: E402
+from baselines.training.pool import (  # noqa: E402
     TierPool,
     check_disjoint,
     check_seeds,
@@ -28,7 +29,6 @@ from baselines.imitation.pool import (  # noqa: E402
     suite_placements,
     suite_seeds,
 )
-from baselines.oracle import HJBOracleAgent  # noqa: E402
 
 
 @pytest.fixture(autouse=True)

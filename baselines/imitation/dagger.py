@@ -28,14 +28,14 @@ from auv_gym.config import AUVConfig
 from auv_gym.envs.vector import AUVWaypointVectorEnv
 from auv_gym.envs.waypoint import AUVWaypointEnv
 from auv_gym.validation import check_range
-from baselines.imitation.pool import (
+from baselines.oracle import HJBOracleAgent
+from baselines.training.pool import (
     TierPool,
     check_seeds,
     derived_seeds,
     draw_pool,
     training_config,
 )
-from baselines.oracle import HJBOracleAgent
 
 #: Columns of one labelled state.
 STATE_FIELDS = ("x", "y", "heading", "target", "env", "step")
@@ -93,7 +93,7 @@ class DaggerConfig:
         return out
 
     def draw_pools(self) -> dict[str, TierPool]:
-        """Every group's pool (:func:`baselines.imitation.pool.draw_pool`)."""
+        """Every group's pool (:func:`baselines.training.pool.draw_pool`)."""
         return {g: draw_pool(self.env_config(g), g, n) for g, n in self.groups().items()}
 
     def to_dict(self) -> dict[str, Any]:

@@ -20,6 +20,7 @@ from typing import Any
 from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
 from baselines.sb3_vec import NativeVecEnv
+from baselines.training.oracle_shaping import OracleShaping, make_pool_env
 from baselines.training.shaping import DistanceShaping, RandomBackground
 
 
@@ -32,16 +33,24 @@ def make_train_env(
     gamma: float = 0.99,
     env_id: str = "AUVWaypoint-v0",
     shaping: Mapping[str, Any] | None = None,
+    pool: Mapping[str, Any] | None = None,
 ) -> Any:
     """``VecMonitor(NativeVecEnv)``, optionally inside ``VecNormalize(norm_obs=False)``.
 
     Sub-environment ``i`` is seeded with ``seed + i`` (its own generator, see
     :class:`auv_gym.envs.vector.AUVWaypointVectorEnv`). ``shaping`` (training only):
     :class:`baselines.training.shaping.DistanceShaping`'s keywords, applied inside the
-    monitor's record of the raw returns.
+    monitor's record of the raw returns. ``pool`` (training only, AUVWaypoint): missions from
+    a pool of pre-solved legs (:class:`baselines.training.oracle_shaping.MissionPoolVecEnv`),
+    with ``pool["shaping"]`` shaped by the oracle's potential
+    (:class:`~baselines.training.oracle_shaping.OracleShaping`), also outside the monitor.
     """
-    venv: Any = VecMonitor(NativeVecEnv.make(n_envs, env_id, **dict(env_kwargs)))
+    native: Any = NativeVecEnv.make(n_envs, env_id, **dict(env_kwargs)) if pool is None else \
+        make_pool_env(env_kwargs, n_envs, seed, pool)  # fmt: skip
+    venv: Any = VecMonitor(native)
     venv.seed(seed)
+    if pool is not None and pool["shaping"]:
+        venv = OracleShaping(venv, gamma=gamma)
     if shaping:
         sh = dict(shaping)
         background = sh.pop("background", 0.0)

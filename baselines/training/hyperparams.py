@@ -29,6 +29,7 @@ from auv_gym.config import AUVConfig
 from auv_gym.files import read_text
 from auv_gym.validation import check_choice, check_int
 from baselines.training.args import ALGOS, HYPERPARAMS_DIR, hyperparams_path
+from baselines.training.oracle_shaping import check_pool_spec
 from baselines.training.shaping import DISTANCES
 
 #: PPO's hyperparameter file (one entry per observation preset).
@@ -38,7 +39,8 @@ PRESETS: tuple[str, ...] = ("paper", "extended", "patch", "patch_strong")
 #: The stable-baselines3 class of each algorithm the trainer trains.
 ALGO_CLASSES: dict[str, type[BaseAlgorithm]] = {"ppo": PPO, "sac": SAC, "td3": TD3}
 #: YAML keys that are not keywords of the algorithm's class.
-_NON_PPO_KEYS = ("env_kwargs", "n_envs", "n_timesteps", "normalize_reward", "env_id", "shaping")
+_NON_PPO_KEYS = ("env_kwargs", "n_envs", "n_timesteps", "normalize_reward", "env_id", "shaping",
+                 "pool")  # fmt: skip
 #: The environments an entry may name with ``env_id`` (default ``AUVWaypoint-v0``).
 ENV_IDS = ("AUVWaypoint-v0", "AUVInformative-Short-v0", "AUVInformative-v0",
            "AUVInformative-Long-v0")  # fmt: skip
@@ -65,6 +67,14 @@ class Hyperparams:
     action_noise: dict[str, Any] | None = field(default=None)
     env_id: str = "AUVWaypoint-v0"
     shaping: dict[str, Any] | None = field(default=None)
+    #: Training missions from a pool of pre-solved legs, optionally oracle-shaped
+    #: (:func:`baselines.training.oracle_shaping.check_pool_spec`; AUVWaypoint only).
+    pool: dict[str, Any] | None = field(default=None)
+
+    @property
+    def oracle_shaped(self) -> bool:
+        """Whether the training reward is shaped by the oracle's potential."""
+        return bool(self.pool and self.pool["shaping"])
 
     @property
     def ppo_kwargs(self) -> dict[str, Any]:
@@ -165,6 +175,7 @@ def load_hyperparams(
         action_noise=noise,
         env_id=env_id,
         shaping=_shaping(entry, env_id, f"{path}: {preset}"),
+        pool=_pool(entry, env_id, env_kwargs, f"{path}: {preset}"),
     )
 
 
@@ -207,6 +218,18 @@ def _shaping(entry: dict[str, Any], env_id: str, where: str) -> dict[str, Any] |
         else:
             out[key] = float(val)
     return out
+
+
+def _pool(
+    entry: dict[str, Any], env_id: str, env_kwargs: dict[str, Any], where: str
+) -> dict[str, Any] | None:
+    """The entry's training-only ``pool: {tier, ...}`` (AUVWaypoint only;
+    :func:`baselines.training.oracle_shaping.check_pool_spec`)."""
+    if "pool" not in entry:
+        return None
+    if env_id != "AUVWaypoint-v0":
+        raise ValueError(f"{where}.pool is for AUVWaypoint-v0 only; got env_id {env_id!r}")
+    return check_pool_spec(entry["pool"], env_kwargs, f"{where}.pool")
 
 
 def schedule(value: Any, name: str = "learning_rate") -> Any:

@@ -128,10 +128,10 @@ def _make_envs(args: TrainArgs, hp: Hyperparams, eval_seed: int) -> tuple[Any, A
     env (the env's default dt, unshaped)."""
     env = make_train_env(hp.env_kwargs, hp.n_envs, args.seed,
                          normalize_reward=hp.normalize_reward, gamma=hp.gamma,
-                         env_id=hp.env_id, shaping=hp.shaping)  # fmt: skip
+                         env_id=hp.env_id, shaping=hp.shaping, pool=hp.pool)  # fmt: skip
     eval_env = make_eval_env(hp.env_kwargs, args.eval_envs, eval_seed,
                              wrap_normalize=hp.normalize_reward, env_id=hp.env_id,
-                             shaped=bool(hp.shaping),
+                             shaped=bool(hp.shaping) or hp.oracle_shaped,
                              background=bool((hp.shaping or {}).get("background")))  # fmt: skip
     return env, eval_env
 
