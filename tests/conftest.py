@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import json
+import os
 import shutil
+import time
 from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
@@ -48,3 +50,26 @@ def edit_json() -> Callable[..., None]:
     """``edit_json(path, change, rehash=False)``: ``change(content)`` applied in place to
     the JSON file at ``path``; ``rehash`` recomputes its ``sha256`` (a consistent edit)."""
     return _edit_json
+
+
+# -- opt-in CPU accounting: AUV_GYM_TEST_CPU=FILE appends "nodeid,cpu_s,children_cpu_s,wall_s"
+# per test (setup + call + teardown), so the costly tests can be found on a loaded machine,
+# where wall-clock durations mostly measure the load.
+_CPU_LOG = os.environ.get("AUV_GYM_TEST_CPU")
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_protocol(item: pytest.Item, nextitem: pytest.Item | None) -> Iterator[None]:
+    if not _CPU_LOG:
+        yield
+        return
+    import resource  # POSIX only, and only when asked for
+
+    t0 = time.perf_counter()
+    s0, c0 = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    yield
+    s1, c1 = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    own = s1.ru_utime + s1.ru_stime - s0.ru_utime - s0.ru_stime
+    kids = c1.ru_utime + c1.ru_stime - c0.ru_utime - c0.ru_stime
+    with open(_CPU_LOG, "a", encoding="utf-8") as f:
+        f.write(f'"{item.nodeid}",{own:.2f},{kids:.2f},{time.perf_counter() - t0:.2f}\n')

@@ -216,24 +216,43 @@ BAD: list[tuple[str, str]] = [
 ]
 
 
+#: Cases also run in a real subprocess (the interpreter's own exit path, import-time warnings,
+#: torch in a fresh process); the in-process run of every case is the same check, 10x faster.
+IN_A_SUBPROCESS = ("", "evaluate --episodes 0", "train --seed -1", "plan --method bogus",
+                   "sweep {root}/sweep --workers 0 --backend process")  # fmt: skip
+
+
+def _one_line_exit_2(rc: int, stderr: str, frag: str) -> bool:
+    lines = [ln for ln in stderr.splitlines() if ln.strip()]
+    return (rc == 2 and len(lines) == 1 and "Traceback" not in stderr
+            and lines[0].startswith("auv-gym") and frag in lines[0])  # fmt: skip
+
+
 def test_every_user_error_is_one_line_and_exit_2(files: dict[str, Path]) -> None:
-    """Each bad command line in a subprocess: exit 2, one stderr line naming the problem."""
+    """Each bad command line through ``baselines.cli.main`` in this process (its own working
+    folder, a fresh process's warning filters), a few also in a subprocess: exit 2, one
+    stderr line naming the problem."""
     import shlex
 
+    from catalogue.runner import call_main, isolated
+
     fmt = {k: str(v) for k, v in files.items()}
-    cases = [(shlex.split(a.format(**fmt)), frag.format(**fmt)) for a, frag in BAD]
     cwd = files["root"] / "cwd"
     cwd.mkdir(exist_ok=True)
-    cases.sort(key=lambda c: c[0][:1] != ["train"])  # the slow ones (torch) first
-    with ThreadPoolExecutor(max_workers=4) as pool:
-        results = list(pool.map(lambda c: _run(c[0], cwd), cases))
     failures = []
-    for (args, frag), res in zip(cases, results, strict=True):
-        lines = [ln for ln in res.stderr.splitlines() if ln.strip()]
-        ok = (res.returncode == 2 and len(lines) == 1 and "Traceback" not in res.stderr
-              and lines[0].startswith("auv-gym") and frag in lines[0])  # fmt: skip
-        if not ok:
-            failures.append(f"{args}: rc={res.returncode} stderr={res.stderr[-600:]!r}")
+    for a, frag in BAD:
+        args, frag = shlex.split(a.format(**fmt)), frag.format(**fmt)
+        with isolated(cwd, {"AUV_GYM_DEBUG": None}):
+            rc, err = call_main(args)
+        if not _one_line_exit_2(rc, err, frag):
+            failures.append(f"{args}: rc={rc} stderr={err[-600:]!r}")
+    sub = [(shlex.split(a.format(**fmt)), f.format(**fmt)) for a, f in BAD if a in IN_A_SUBPROCESS]
+    assert len(sub) == len(IN_A_SUBPROCESS)
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        results = list(pool.map(lambda c: _run(c[0], cwd), sub))
+    for (args, frag), res in zip(sub, results, strict=True):
+        if not _one_line_exit_2(res.returncode, res.stderr, frag):
+            failures.append(f"subprocess {args}: rc={res.returncode} stderr={res.stderr[-600:]!r}")
     assert not failures, "\n".join(failures)
     # Nothing was written by the refused commands.
     assert json.loads((files["missions"] / "sa_greedy_s0.json").read_text()) == {"keep": "me"}

@@ -164,9 +164,24 @@ def start_sweep(tmp_path: Path, n: int) -> tuple[subprocess.Popen[bytes], list[P
         [sys.executable, "-m", "baselines.cli", "sweep", str(tmp_path / "out"), "--spec", str(spec),
          "--backend", "process", "--workers", str(n), "--quiet"],
         cwd=tmp_path, env=env(), start_new_session=True,
-        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+        stdout=subprocess.DEVNULL, stderr=(tmp_path / "driver.err").open("wb"),
     )  # fmt: skip
     return proc, files
+
+
+def wait_or_explain(proc: subprocess.Popen[bytes], seconds: float, err: Path) -> None:
+    """``proc.wait(seconds)``; past it, fail naming where the driver's threads sleep (their
+    ``/proc`` wait channels) and the end of its stderr, instead of a bare timeout."""
+    try:
+        proc.wait(timeout=seconds)
+    except subprocess.TimeoutExpired:
+        tasks = Path(f"/proc/{proc.pid}/task")
+        where = (
+            {t.name: (t / "wchan").read_text() for t in tasks.iterdir()} if tasks.is_dir() else {}
+        )
+        tail = err.read_bytes()[-1500:].decode(errors="replace") if err.exists() else ""
+        pytest.fail(f"the driver lived {seconds:g} s past the signal; threads wait in {where}; "
+                    f"its stderr ends: {tail!r}")  # fmt: skip
 
 
 @linux_only
@@ -182,7 +197,8 @@ def test_workers_and_their_tasks_die_with_the_driver(tmp_path: Path, signum: int
         workers = children(proc.pid)
         assert len(workers) >= 2
         os.kill(proc.pid, signum)  # the driver only, not its process group
-        proc.wait(timeout=60)
+        # Killing two workers takes well under a second; 120 s only allows for a loaded host.
+        wait_or_explain(proc, 120, tmp_path / "driver.err")
         everyone = workers + [p for f in files for p in pids(f)]
         assert wait_until(lambda: not [p for p in everyone if alive(p)], 10), (
             f"outlived the driver: {[p for p in everyone if alive(p)]}"

@@ -20,7 +20,7 @@ from typing import Any
 
 import pytest
 import yaml
-from test_sweep_hardening import alive, children, env, wait_until
+from test_sweep_hardening import alive, children, env, wait_or_explain, wait_until
 
 from baselines.sweep import FAILURES, load_result
 from baselines.training.resume import INTERRUPTED_DIR
@@ -56,13 +56,13 @@ def interrupt(tmp_path: Path, spec: Path, ready: Any, signum: int) -> None:
     the driver and its worker are gone."""
     proc = subprocess.Popen(sweep_argv(tmp_path, spec), cwd=tmp_path, env=env(),
                             start_new_session=True, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL)  # fmt: skip
+                            stderr=(tmp_path / "driver.err").open("wb"))  # fmt: skip
     workers: list[int] = []
     try:
         assert wait_until(ready, 300), "the run never got going"
         workers = children(proc.pid)
         os.kill(proc.pid, signum)
-        proc.wait(timeout=60)
+        wait_or_explain(proc, 120, tmp_path / "driver.err")
         assert wait_until(lambda: not any(map(alive, workers)), 10), "a worker lived on"
     finally:
         for p in [proc.pid, *workers]:
@@ -114,13 +114,20 @@ def test_a_sigkilled_training_sweep_resumes_from_the_newest_checkpoint(tmp_path:
 def test_a_run_interrupted_before_its_first_checkpoint_restarts_clean(tmp_path: Path) -> None:
     """Ctrl-C (SIGINT to the driver) while the run trains, with no checkpoints: the rerun
     moves the stale folder aside and trains from scratch."""
-    spec = write_spec(tmp_path, checkpoint_freq=0)
-    run = tmp_path / "runs" / RUN
-    interrupt(tmp_path, spec, lambda: (run / "args.json").is_file(), signal.SIGINT)
-    assert not (run / "model.json").exists(), "the interrupt must land midway"
-    record = rerun(tmp_path, spec)
+    for attempt in range(3):  # the run is short: on a loaded host it may finish first
+        root = tmp_path / f"try{attempt}"
+        root.mkdir()
+        spec = write_spec(root, checkpoint_freq=0)
+        run = root / "runs" / RUN
+        started = (run / "args.json").is_file
+        interrupt(root, spec, started, signal.SIGINT)
+        if not (run / "model.json").exists():
+            break
+    else:
+        pytest.fail("the run finished before the interrupt in 3 tries; it never landed midway")
+    record = rerun(root, spec)
     assert record["resumed_from"] is None and record["total_timesteps"] == TOTAL
-    (aside,) = (tmp_path / "runs" / INTERRUPTED_DIR).iterdir()
+    (aside,) = (root / "runs" / INTERRUPTED_DIR).iterdir()
     assert aside.name.startswith(f"{RUN}.") and (aside / "args.json").is_file()
     assert not (aside / "model.zip").exists() and (run / "model.zip").is_file()
 
