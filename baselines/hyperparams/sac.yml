@@ -81,3 +81,36 @@ extended:
   ent_coef: auto
   policy_kwargs:
     net_arch: [64, 64]
+
+# extended_lowalpha: `extended` with the entropy coefficient started at 0.01 instead of
+# SB3's 1.0 (still tuned to the target entropy -1). Diagnosis (results/sac_diagnosis):
+# with alpha = 1 the entropy bonus alpha * H (~0.68 a step at the start) is ~14x the
+# time cost (-(1 + eps u^2) dt ~ -0.05 a step), so the soft Q of every state turns
+# positive (+1.5 to +1.9 against Monte Carlo returns of -52 to -69) and, at gamma 0.999
+# and tau 0.005, stays positive for ~40k steps after alpha has fallen (the target's
+# error contracts by tau (1 - gamma) = 5e-6 a gradient step). While Q > 0 ending the
+# episode at the last waypoint (target r alone) is worth less than going on, so the
+# learner avoids the goal and circles to the time limit. Started at 0.01 the bonus never
+# exceeds ~0.007 a step, Q stays negative and the goal is reached in training.
+extended_lowalpha:
+  env_kwargs:
+    obs_mode: extended
+    current_model: gradient
+    sigma: 0.05
+    dt: 0.05
+    random_mission_waypoints: 3
+  n_envs: 4
+  n_timesteps: 3.0e5
+  normalize_reward: false
+  policy: MlpPolicy
+  learning_rate: 1.0e-3
+  buffer_size: 300000
+  learning_starts: 1000
+  batch_size: 256
+  tau: 0.005
+  gamma: 0.999
+  train_freq: 1
+  gradient_steps: 1
+  ent_coef: auto_0.01
+  policy_kwargs:
+    net_arch: [64, 64]

@@ -4,7 +4,8 @@
 entry per observation preset. An entry's ``env_kwargs`` are :class:`auv_gym.AUVConfig`
 fields; ``n_envs``, ``n_timesteps`` and ``normalize_reward`` configure the run;
 ``noise_type`` / ``noise_std`` (zoo style, off-policy only) give Gaussian action noise
-``N(0, noise_std^2)`` per action component; every other key is a keyword of the
+``N(0, noise_std^2)`` per action component; ``critic_init`` (off-policy only) starts every
+critic head and its target at that ``Q`` (:func:`init_critic`); every other key is a keyword of the
 algorithm's stable-baselines3 class (``learning_rate`` and PPO's ``clip_range`` may be
 ``"lin_<x>"``: decayed linearly to 0).
 """
@@ -19,6 +20,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import torch as th
 import yaml
 from stable_baselines3 import PPO, SAC, TD3
 from stable_baselines3.common.base_class import BaseAlgorithm
@@ -40,7 +42,7 @@ PRESETS: tuple[str, ...] = ("paper", "extended", "patch", "patch_strong")
 ALGO_CLASSES: dict[str, type[BaseAlgorithm]] = {"ppo": PPO, "sac": SAC, "td3": TD3}
 #: YAML keys that are not keywords of the algorithm's class.
 _NON_PPO_KEYS = ("env_kwargs", "n_envs", "n_timesteps", "normalize_reward", "env_id", "shaping",
-                 "pool")  # fmt: skip
+                 "pool", "critic_init")  # fmt: skip
 #: The environments an entry may name with ``env_id`` (default ``AUVWaypoint-v0``).
 ENV_IDS = ("AUVWaypoint-v0", "AUVInformative-Short-v0", "AUVInformative-v0",
            "AUVInformative-Long-v0")  # fmt: skip
@@ -70,6 +72,7 @@ class Hyperparams:
     #: Training missions from a pool of pre-solved legs, optionally oracle-shaped
     #: (:func:`baselines.training.oracle_shaping.check_pool_spec`; AUVWaypoint only).
     pool: dict[str, Any] | None = field(default=None)
+    critic_init: float | None = None
 
     @property
     def oracle_shaped(self) -> bool:
@@ -176,7 +179,42 @@ def load_hyperparams(
         env_id=env_id,
         shaping=_shaping(entry, env_id, f"{path}: {preset}"),
         pool=_pool(entry, env_id, env_kwargs, f"{path}: {preset}"),
+        critic_init=_critic_init(entry, algo, f"{path}: {preset}"),
     )
+
+
+def _critic_init(entry: dict[str, Any], algo: str, where: str) -> float | None:
+    """The entry's ``critic_init`` (off-policy only): a finite number, or absent."""
+    if "critic_init" not in entry:
+        return None
+    val = entry["critic_init"]
+    if algo == "ppo":
+        raise ValueError(f"{where}.critic_init is for off-policy algorithms, not ppo")
+    if isinstance(val, bool) or not isinstance(val, (int, float)) or not abs(val) <= 1e6:
+        raise ValueError(f"{where}.critic_init must be a number in [-1e6, 1e6]; got {val!r}")
+    return float(val)
+
+
+def init_critic(model: Any, value: float) -> None:
+    """Start every critic head of an SB3 off-policy ``model`` (SAC, TD3; sb3-contrib TQC)
+    at ``Q ~ value``: the output layer's bias is set to ``value`` (its weights keep their
+    small random init), then the target critic is copied from the critic.
+
+    Why (results/sac_diagnosis/README.md): a fresh critic outputs ``Q ~ 0``, above every
+    true value of this task (a policy that never finishes is worth about ``-dt / (1 -
+    gamma)`` = -50), the early entropy bonus lifts it above 0, and the target network
+    removes such an offset only at about ``tau (1 - gamma)`` per gradient step. While
+    ``Q > 0`` every terminal transition (target ``r`` alone) is worth less than going on,
+    so the learner avoids the final waypoint. Starting at the time-limit value removes it.
+    """
+    critic = model.critic
+    for head in critic.q_networks:
+        last = [m for m in head.modules() if isinstance(m, th.nn.Linear)][-1]
+        with th.no_grad():
+            last.bias.fill_(value)
+    target = getattr(model, "critic_target", None)
+    if target is not None:
+        target.load_state_dict(critic.state_dict())
 
 
 def _check_env_kwargs(env_id: str, env_kwargs: dict[str, Any]) -> None:
@@ -261,7 +299,10 @@ def make_model(hp: Hyperparams, env: Any, seed: int, *, tensorboard_log: str | N
         n = int(np.prod(env.action_space.shape))
         kwargs["action_noise"] = NormalActionNoise(np.zeros(n), hp.action_noise["std"] * np.ones(n))
     cls = ALGO_CLASSES[hp.algo]
-    return cls(
+    model = cls(
         policy, env, seed=seed, tensorboard_log=tensorboard_log, device="cpu", verbose=0,
         **kwargs,
     )  # fmt: skip
+    if hp.critic_init is not None:
+        init_critic(model, hp.critic_init)
+    return model
