@@ -104,21 +104,20 @@ def test_an_unknown_suite_version_is_refused_by_name(
 
 
 def test_every_baseline_reaches_the_end_on_the_suite() -> None:
-    """Every reference agent reaches the end in at least 29 of the 32 shipped episodes of
-    every mission of every tier, and in all 32 on the land-free random mission (the
-    trackers' late-skip guard and the drift clearance, docs/MODEL.md section 6; the
-    reduced rebuild below ties the shipped episodes to the code; the misses, on the coastal
-    missions, are listed in results/informative/README.md). A reached episode delivers its
-    information (> 0), a failed one nothing. Power: the decoupled plans without the guard
-    never arrived at T = 40 (0 of 32)."""
+    """Every reference agent reaches the end in all 32 shipped episodes of every mission
+    of every tier (the trackers' late-skip guard, the drift clearance and the adaptive
+    plan's dock approach, docs/MODEL.md section 6; the reduced rebuild below ties the
+    shipped episodes to the code). A reached episode delivers its information (> 0), a
+    failed one nothing. Power: the decoupled plans without the guard never arrived at
+    T = 40 (0 of 32); the adaptive plan without the dock approach reached 30 of 32 on
+    the coastal random-1."""
     tiers, _ = load_informative_suite()
     for tier in INFORMATIVE_TIERS:
         refs = load_informative_references(tier)
         for m in tiers[tier].missions:
-            dry = not m.field.land.any()
             for agent in REFERENCE_AGENTS:
                 d, r = refs.delivered[agent][m.name], refs.reached[agent][m.name]
-                assert r.sum() >= (r.size if dry else r.size - 3), (tier, m.name, agent, r.sum())
+                assert r.all(), (tier, m.name, agent, r.sum())
                 assert np.all(d[r] > 0.0) and np.all(d[~r] == 0.0), (tier, m.name, agent)
 
 

@@ -25,11 +25,16 @@ from baselines.informative.paths import (
     LegModel,
     crosses_land,
     information_along,
+    land_distance,
+    meets_land,
     sample_polyline,
 )
 from baselines.informative.planner import (
+    DOCK_CLEARANCE,
+    PLAN_SPACING,
     adaptive_plan,
     clear_of_land,
+    dock_approach,
     land_free_detour,
     paper_plan,
     plan_budgeted,
@@ -135,6 +140,48 @@ def test_decoupled_plans_are_made_flyable_off_land():
         leg = sample_polyline(np.stack([a, b]), 0.02)
         assert not crosses_land(field, leg, ends, 0.2, CLEARANCE)
     assert np.array_equal(clear_of_land(field, plan, 0.2), plan)
+
+
+def test_a_dock_is_approached_from_its_water_side():
+    """The coastal random-1 mission of informative-v2: the adaptive plan's last leg (1.19
+    long, from the south-east) keeps 0.17 off the coast 0.25 from the dock, where 2 of the
+    suite's 32 vehicles ran aground east of the harbour. dock_approach puts one waypoint
+    2 harbour before the dock, at the most water of the directions whose legs are clear
+    (checked here by brute force over a finer circle); a plan whose end is clear, or a
+    land-free field, is left as it is."""
+    from auv_gym.benchmark.informative_suite import load_informative_suite
+
+    tier = load_informative_suite()[0]["informative"]
+    m = next(x for x in tier.missions if x.name == "random-1")
+    h = tier.config.harbour_radius
+    plan = np.stack([m.start, [2.46694173, 4.02835776], [2.0, 5.125]])  # the shipped tail
+    ends = plan[[0, -1]]
+    assert np.array_equal(plan[-1], m.end)
+    assert not meets_land(m.field, plan[-2:], ends, h, PLAN_SPACING)  # clear at DEPART ...
+    assert meets_land(m.field, plan[-2:], ends, h, PLAN_SPACING, DOCK_CLEARANCE)  # ... not here
+    out = dock_approach(m.field, plan, h)
+    assert len(out) == len(plan) + 1
+    assert np.array_equal(out[:-2], plan[:-1]) and np.array_equal(out[-1], plan[-1])
+    p = out[-2]
+    assert np.hypot(*(p - m.end)) == pytest.approx(2 * h, rel=1e-12)
+    assert not meets_land(m.field, out[-3:], ends, h, PLAN_SPACING)
+    # the most water: no clear direction of a 360-point circle has more (the 72 of the
+    # planner are a subset, so they tie at best)
+    a = np.arange(360) * (2 * np.pi / 360)
+    ring = m.end + 2 * h * np.stack([np.cos(a), np.sin(a)], axis=1)
+    ring = ring[m.field.contains(ring)]
+    clear = [
+        q
+        for q in ring
+        if not meets_land(m.field, np.stack([plan[-2], q, m.end]), ends, h, PLAN_SPACING)
+    ]
+    best = max(land_distance(m.field, np.array(clear)))  # fmt: skip
+    assert land_distance(m.field, p[None])[0] == pytest.approx(best, abs=0.02)
+    assert p[0] < m.end[0]  # west of the dock, away from the coast the current sets onto
+    assert np.array_equal(dock_approach(m.field, out, h), out)  # the new last leg is clear
+    dry = next(x for x in tier.missions if x.name == "random-0")
+    straight = np.stack([dry.start, dry.end])
+    assert np.array_equal(dock_approach(dry.field, straight, h), straight)
 
 
 def test_mission_is_a_plain_record():

@@ -105,12 +105,13 @@ DEPART = 0.15
 
 
 def meets_land(
-    field: Any, points: FloatArray, ends: FloatArray, harbour: float, spacing: float = 0.02
-) -> bool:
+    field: Any, points: FloatArray, ends: FloatArray, harbour: float, spacing: float = 0.02,
+    depart: float = DEPART,
+) -> bool:  # fmt: skip
     """Whether the polyline ``points`` comes within its *drift clearance* of land outside
     the harbours ``ends`` (or leaves the box): at each sample ``max(CLEARANCE, DRIFT d)``,
-    ``d`` the distance to the nearer end of its leg, and at least :data:`DEPART` within
-    ``2 harbour`` of ``ends`` (:func:`crosses_land`)."""
+    ``d`` the distance to the nearer end of its leg, and at least ``depart`` (default
+    :data:`DEPART`) within ``2 harbour`` of ``ends`` (:func:`crosses_land`)."""
     samples, clear = [], []
     for a, b in zip(points[:-1], points[1:], strict=True):
         length = math.dist(a, b)
@@ -119,7 +120,7 @@ def meets_land(
         clear.append(np.maximum(CLEARANCE, DRIFT * length * np.minimum(t, 1.0 - t)))
     pts, c = np.concatenate(samples), np.concatenate(clear)
     for e in ends:  # leaving or entering a dock, the vehicle may first turn any way
-        c = np.where(np.hypot(*(pts - e).T) <= 2.0 * harbour, np.maximum(c, DEPART), c)
+        c = np.where(np.hypot(*(pts - e).T) <= 2.0 * harbour, np.maximum(c, depart), c)
     return crosses_land(field, pts, ends, harbour, c)
 
 

@@ -27,6 +27,7 @@ from baselines.informative.paths import (
     LegModel,
     crosses_land,
     information_along,
+    land_distance,
     meets_land,
     sample_polyline,
 )
@@ -38,6 +39,12 @@ PLAN_SPACING = 0.02
 MIN_LEG = 0.3
 #: Most waypoints of a budget-aware plan.
 MAX_WAYPOINTS = 60
+#: The adaptive plan's drift clearance on its way into a dock, within ``2 harbour`` of it
+#: (map units; :data:`~baselines.informative.paths.DEPART` is 0.15): on the coastal
+#: random-1 mission of ``informative-v2`` its last leg, 1.19 long, kept 0.17 off the
+#: coast 0.25 from the dock, and the cross current set 2 of the 32 suite episodes and
+#: 4 of 96 fresh ones aground east of the harbour.
+DOCK_CLEARANCE = 0.2
 
 
 def paper_plan(
@@ -53,9 +60,30 @@ def adaptive_plan(
     field: Any, start: FloatArray, end: FloatArray, seed: int = 0, harbour: float = 0.2
 ) -> FloatArray:
     """The stronger decoupled plan: ``plan_waypoints(method="adaptive")`` (8 adaptive-step
-    chains, best kept), 15 waypoints, interior points off land, made flyable."""
+    chains, best kept), 15 waypoints, interior points off land, made flyable, and into a
+    dock from its water side (:func:`dock_approach`)."""
     plan = plan_waypoints(field, start, end, method="adaptive", seed=seed, allow_land=False)
-    return clear_of_land(field, plan.waypoints, harbour)
+    return dock_approach(field, clear_of_land(field, plan.waypoints, harbour), harbour)
+
+
+def dock_approach(field: Any, plan: FloatArray, harbour: float) -> FloatArray:
+    """``plan`` with one more waypoint before its end where its last leg comes within
+    :data:`DOCK_CLEARANCE` of land near the end (:func:`~baselines.informative.paths.meets_land`
+    with that ``depart``): ``2 harbour`` from the end, in the one of 72 directions with the
+    most water (the largest land distance, inside the box) whose two legs keep their drift
+    clearance. Unchanged where the last leg is clear, or no direction fits."""
+    ends = plan[[0, -1]]
+    if not meets_land(field, plan[-2:], ends, harbour, PLAN_SPACING, DOCK_CLEARANCE):
+        return plan
+    angle = np.arange(72) * (2.0 * np.pi / 72)
+    cand = plan[-1] + 2.0 * harbour * np.stack([np.cos(angle), np.sin(angle)], axis=1)
+    inside = field.contains(cand)
+    water = np.where(inside, land_distance(field, np.where(inside[:, None], cand, plan[-1])), -1.0)
+    for k in np.argsort(-water, kind="stable"):
+        legs = np.stack([plan[-2], cand[k], plan[-1]])
+        if inside[k] and not meets_land(field, legs, ends, harbour, PLAN_SPACING):
+            return np.concatenate([plan[:-1], cand[k][None], plan[-1:]])
+    return plan
 
 
 def clear_of_land(field: Any, plan: FloatArray, harbour: float) -> FloatArray:
