@@ -265,6 +265,14 @@ def test_cli_writes_the_files_and_reports_bad_input_in_one_line(tmp_path, capsys
     assert exit_status(["aggregate", *args, "--force", "--no-plots"]) == 0
     assert exit_status(["aggregate", "--table", str(path)]) == 2
     assert exit_status(["aggregate", str(tmp_path / "missing")]) == 2
+    # the agent scoring 0 is --reference (issue 18: "blind" also names the blind HJB law);
+    # its old name --blind still works
+    for flag in ("--reference", "--blind"):
+        capsys.readouterr()
+        assert exit_status(["aggregate", *args, "--force", "--no-plots", flag, "nobody"]) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and "'nobody'" in err, (flag, err)
+    assert exit_status(["aggregate", *args, "--force", "--no-plots", "--reference", "HJB"]) == 0
 
 
 # -- multi-seed: two PPO "seeds" -> per-seed evaluations (a real sweep) -> the table

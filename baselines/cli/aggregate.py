@@ -36,8 +36,9 @@ def add_aggregate_arguments(p: argparse.ArgumentParser) -> argparse.ArgumentPars
                    help="a score table CSV (setting, agent, seed, mission, score); repeatable")
     p.add_argument("--out", default=None,
                    help="output folder (default: the one report folder given)")
-    p.add_argument("--blind", default=None,
-                   help="the agent scoring 0, reference of P(X > blind) (default: HJB)")
+    p.add_argument("--reference", "--blind", dest="reference", default=None, metavar="AGENT",
+                   help="the reference agent: scoring 0, and Y of P(X > Y) (default: HJB; "
+                   "--blind is its old name)")
     p.add_argument("--oracle", default=None,
                    help="the agent scoring 1 (recorded; default: oracle)")
     p.add_argument("--settings", nargs="+", default=None, help="only these settings")
@@ -96,7 +97,7 @@ def _run(args: argparse.Namespace) -> int:
 
     out = _check_out(args)
     table = _table(args)
-    blind = args.blind or REFERENCE_AGENT
+    blind = args.reference or REFERENCE_AGENT
     with claim(out / "aggregate.json", f"--out {str(out)!r}"):
         result = aggregate(table, args.seed, blind=blind, oracle=args.oracle or ORACLE_AGENT,
                            reps=args.reps, profile_reps=args.profile_reps,
