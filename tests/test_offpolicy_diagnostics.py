@@ -194,3 +194,16 @@ def test_critic_init_is_refused_for_ppo(tmp_path):
     path.write_text(text + "\n")
     with pytest.raises(ValueError, match="critic_init is for off-policy algorithms"):
         load_hyperparams("tiny", path, algo="ppo")
+
+
+def test_score_table_names_the_agent():
+    """The suite score table (used by scripts/aggregate_score_files.py for SAC seeds) keys
+    each seed's mission and leg rows under the given agent, beside the 0 / 1 references."""
+    from baselines.imitation.experiment import AGENT, score_table
+
+    res = {"missions": [{"name": "m0", "score": -8.0}], "legs": [{"name": "l0", "score": 0.5}]}
+    table = score_table({3: {"currents": res}, 4: {"currents": res}}, agent="SAC-x")
+    assert table.agents("currents-mission") == ["SAC-x", "HJB", "oracle"]
+    assert table.scores[("currents-mission", "SAC-x", 3, "m0")] == -8.0
+    assert table.scores[("currents-leg", "SAC-x", 4, "l0")] == 0.5
+    assert "DAgger" == AGENT and AGENT in score_table({0: {"currents": res}}).agents("currents-leg")

@@ -86,9 +86,10 @@ def score_model(path: Path, tiers: Sequence[str] = TIERS, episodes: int | None =
     return out
 
 
-def score_table(scores: Mapping[int, Mapping[str, Any]]) -> ScoreTable:
+def score_table(scores: Mapping[int, Mapping[str, Any]], agent: str = AGENT) -> ScoreTable:
     """Seeds' suite results -> a table with settings ``<tier>-<track>``, the rows'
-    per-mission (per-leg) scores, and the blind law (0) and oracle (1) by definition."""
+    per-mission (per-leg) scores of ``agent``, and the blind law (0) and oracle (1) by
+    definition."""
     table = ScoreTable()
     for seed, by_tier in scores.items():
         for tier, res in by_tier.items():
@@ -96,17 +97,19 @@ def score_table(scores: Mapping[int, Mapping[str, Any]]) -> ScoreTable:
                 setting = f"{tier}-{track}"
                 for row in res[key]:
                     src = f"seed {seed} {tier}"
-                    table.add((setting, AGENT, int(seed), row["name"]), float(row["score"]), src)
+                    table.add((setting, agent, int(seed), row["name"]), float(row["score"]), src)
                     table.add((setting, REFERENCE_AGENT, 0, row["name"]), 0.0, "definition")
                     table.add((setting, ORACLE_AGENT, 0, row["name"]), 1.0, "definition")
     return table
 
 
-def write_results(out: Path, scores: Mapping[int, Mapping[str, Any]], seed: int = 0) -> Any:
+def write_results(
+    out: Path, scores: Mapping[int, Mapping[str, Any]], seed: int = 0, agent: str = AGENT
+) -> Any:
     """The rliable aggregate (:func:`baselines.aggregate.report.write_aggregate` into
     ``<out>/aggregate/``) and ``<out>/suite_per_seed.csv`` (each seed's whole-suite scores
     per tier, both tracks, with the suite's own intervals); returns the aggregate."""
-    table = score_table(scores)
+    table = score_table(scores, agent)
     result = aggregate(table, seed)
     write_aggregate(result, table, out / "aggregate", force=True, plots=False)
     buf = io.StringIO()

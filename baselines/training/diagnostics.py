@@ -11,7 +11,7 @@
   those that ended by the time limit (the return to the limit plus a tail of the episode's
   own mean reward continued for ever, the value SB3's time-limit bootstrap aims at);
 - how the buffer's recent episodes ended (terminated or truncated) and the per-component
-  range of the buffered observations.
+  range, mean and spread of the buffered observations.
 
 The pure helpers (:func:`buffer_columns`, :func:`discounted_returns`) take NumPy arrays and
 are what the tests check against brute force.
@@ -159,9 +159,10 @@ class OffPolicyDiagnostics(BaseCallback):
         row.update(_policy_stats(model, net(obs), self._rng, self.sample))
         row.update(_q_vs_mc(model, cols, net))
         row.update(action_gap(model, net(obs[self._rng.choice(obs.shape[0], 512)])))
-        lo, hi, sd = obs.min(axis=0), obs.max(axis=0), obs.std(axis=0)
+        stats = {"min": obs.min(axis=0), "max": obs.max(axis=0), "mean": obs.mean(axis=0),
+                 "std": obs.std(axis=0)}  # fmt: skip
         for i in range(obs.shape[1]):
-            row[f"obs{i}_min"], row[f"obs{i}_max"], row[f"obs{i}_std"] = lo[i], hi[i], sd[i]
+            row.update({f"obs{i}_{k}": v[i] for k, v in stats.items()})
         return {k: float(v) for k, v in row.items()}
 
 
