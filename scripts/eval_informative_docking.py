@@ -7,7 +7,8 @@ Each model, wrapped in :class:`baselines.informative.docking.DockingPolicy`, is 
 ``auv_gym.benchmark.evaluate(policy, tier="informative")`` on the package suite (paired
 with the shipped references). Writes ``DIR/docking.json``: every model's result, and over
 the models rliable's IQM and mean of the benchmark scores with 95 % stratified-bootstrap
-intervals.
+intervals; and of the per-mission scores (models x missions, the missions as strata), with
+P(X > paper).
 """
 
 from __future__ import annotations
@@ -59,8 +60,12 @@ def main(argv: list[str] | None = None) -> int:
         runs.append({"model": str(path), **res.to_dict()})
     scores = np.array([[r["score"]] for r in runs])
     st = seed_statistics(scores, np.zeros((1, 1))) if len(runs) > 1 else None
+    per = np.array([[m["score"] for m in r["missions"]] for r in runs])
+    pm = seed_statistics(per, np.zeros((1, per.shape[1]))) if len(runs) > 1 else None
     out = {"radius": args.radius, "gain": args.gain, "runs": runs,
            "over_models": None if st is None else {k: st[k] for k in ("iqm", "mean")},
+           "per_mission_over_models": None if pm is None else {
+               k: pm[k] for k in ("iqm", "mean", "p_better_than_reference")},
            "seconds": round(time.perf_counter() - t0, 1)}  # fmt: skip
     args.out.mkdir(parents=True, exist_ok=True)
     write_json_atomic(target, out)
