@@ -91,7 +91,9 @@ extended:
 # error contracts by tau (1 - gamma) = 5e-6 a gradient step). While Q > 0 ending the
 # episode at the last waypoint (target r alone) is worth less than going on, so the
 # learner avoids the goal and circles to the time limit. Started at 0.01 the bonus never
-# exceeds ~0.007 a step, Q stays negative and the goal is reached in training.
+# exceeds ~0.007 a step and Q stays negative: seed 0 at 50k steps reached 32/32 evaluation
+# episodes (shipped settings: 0/32, all at the time limit); 5 seeds at 30k reached 0-100 %
+# of the suite's tier (b) missions (not yet enough steps; 3e5 is untested).
 extended_lowalpha:
   env_kwargs:
     obs_mode: extended

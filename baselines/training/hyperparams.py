@@ -205,7 +205,8 @@ def init_critic(model: Any, value: float) -> None:
     gamma)`` = -50), the early entropy bonus lifts it above 0, and the target network
     removes such an offset only at about ``tau (1 - gamma)`` per gradient step. While
     ``Q > 0`` every terminal transition (target ``r`` alone) is worth less than going on,
-    so the learner avoids the final waypoint. Starting at the time-limit value removes it.
+    so the learner avoids the final waypoint. Starting at the time-limit value removes the
+    offset, but not, alone, the circling (the entropy coefficient's start does that).
     """
     critic = model.critic
     for head in critic.q_networks:
