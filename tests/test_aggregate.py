@@ -357,6 +357,12 @@ def test_run_folders_and_models_are_checked(tmp_path):
     assert discover_runs([run]) == {"sac-paper-s2": run / "model.zip"}
     agent = model_agent("sac-paper-s2", run / "model.zip")
     assert agent.obs_mode == "paper" and agent.description.startswith("SAC")
+    # No record and a name that says nothing (auv-gym score's case): the zip says SAC.
+    plain = tmp_path / "policy.zip"
+    (run / "model.zip").replace(plain)
+    agent = model_agent("policy", plain)
+    assert agent.description.startswith("SAC") and type(agent.build(None)) is SAC
+    plain.replace(run / "model.zip")
     (run / "model.json").write_text(json.dumps({"algo": "td3"}))
     with pytest.raises(ValueError, match=r"model\.zip: cannot load an SB3 TD3 model"):
         model_agent("sac-paper-s2", run / "model.zip")

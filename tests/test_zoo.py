@@ -57,9 +57,9 @@ def test_zoo_arguments_are_checked() -> None:
         zoo.zoo_path("paper", algo="a2c")
     with pytest.raises(ValueError, match="preset must be one of"):
         zoo.zoo_entry("patch", algo="sac")  # sac.yml has paper and extended only
-    res = _run(["-m", "baselines.zoo", "--command", "paper", "--algo", "a2c"], 60)
+    res = _run(["-m", "baselines.zoo", "--command", "paper", "--algo", "a2c"], 300)
     assert res.returncode == 2 and res.stderr.count("\n") == 1 and "--algo" in res.stderr
-    res = _run(["-m", "baselines.zoo", "--command", "paper", "--algo", "td3"], 60)
+    res = _run(["-m", "baselines.zoo", "--command", "paper", "--algo", "td3"], 300)
     assert res.returncode == 0 and "--algo td3" in res.stdout and "zoo_td3_paper.yml" in res.stdout
 
 

@@ -22,6 +22,7 @@ import json
 import math
 import os
 import sys
+import zipfile
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import IO, Any
@@ -46,11 +47,28 @@ DEFAULT_ORACLE: dict[str, Any] = {"fn": "baselines.oracle:HJBOracleAgent", "kwar
 REPORTS = "reports"
 
 
+def _zip_algo(model: Path) -> str | None:
+    """The algorithm an SB3 zip was saved by: the module of its policy class in the zip's
+    ``data`` (``stable_baselines3.sac.policies`` -> ``sac``; PPO's policies live in
+    ``stable_baselines3.common``); ``None`` where the file does not say."""
+    try:
+        with open_regular(model) as fh, zipfile.ZipFile(fh) as zf:
+            data = json.loads(zf.read("data"))
+        module = str(data["policy_class"]["__module__"])
+    except (OSError, KeyError, TypeError, ValueError, zipfile.BadZipFile):
+        return None
+    parts = module.split(".")
+    if len(parts) > 1 and parts[1] in ALGOS:
+        return parts[1]
+    return "ppo" if module.startswith("stable_baselines3.common") else None
+
+
 def _algo(model: Path, record: Mapping[str, Any], agent: str) -> str:
+    """The record's ``algo``, else what the zip says, else the name's prefix, else PPO."""
     algo = str(record.get("algo") or "").lower()
     if not algo:
         prefix = agent.split("-")[0].lower()
-        algo = prefix if prefix in ALGOS else "ppo"
+        algo = _zip_algo(model) or (prefix if prefix in ALGOS else "ppo")
     if algo not in ALGOS:
         raise ValueError(f"{model}: algorithm {algo!r} is not one of {list(ALGOS)}")
     return algo
