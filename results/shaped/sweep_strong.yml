@@ -1,11 +1,12 @@
 # Shaped vs unshaped PPO-patch_strong on the same pool of training missions, 5 seeds each,
 # 200k env steps per run (1/15 of the preset's 3M). Run from the repository root:
-#   nice -n 19 auv-gym sweep runs/sweep-shaped-strong --spec results/shaped/sweep_strong.yml --backend process --workers 2
+#   nice -n 19 auv-gym sweep runs/sweep-shaped-strong --spec results/shaped/sweep_strong.yml --backend process --workers 4
+# (seed-major order: the two arms' seeds alternate, so a sweep stopped early leaves them even)
 fn: baselines.sweep.tasks:train_run
 key: "{preset}-s{seed}"
 grid:
-  preset: [patch_strong_shaped, patch_strong_pool]
   seed: [0, 1, 2, 3, 4]
+  preset: [patch_strong_pool, patch_strong_shaped]
 kwargs:
   hyperparams: results/shaped/ppo_shaped.yml
   total_timesteps: 200000
