@@ -163,10 +163,18 @@ def start_sweep(tmp_path: Path, n: int) -> tuple[subprocess.Popen[bytes], list[P
     proc = subprocess.Popen(
         [sys.executable, "-m", "baselines.cli", "sweep", str(tmp_path / "out"), "--spec", str(spec),
          "--backend", "process", "--workers", str(n), "--quiet"],
-        cwd=tmp_path, env=env(), start_new_session=True,
+        cwd=tmp_path, env=env(), start_new_session=True, preexec_fn=default_sigint,
         stdout=subprocess.DEVNULL, stderr=(tmp_path / "driver.err").open("wb"),
     )  # fmt: skip
     return proc, files
+
+
+def default_sigint() -> None:
+    """In the child before exec: Ctrl-C's default action. A shell without job control starts
+    a background job (``cmd &``, e.g. a CI runner's) with SIGINT ignored, a child inherits
+    that, and Python then installs no KeyboardInterrupt handler: the driver would rightly
+    ignore the test's SIGINT (seen: it waited in poll past the time limit)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
 def wait_or_explain(proc: subprocess.Popen[bytes], seconds: float, err: Path) -> None:

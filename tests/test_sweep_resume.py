@@ -20,7 +20,14 @@ from typing import Any
 
 import pytest
 import yaml
-from test_sweep_hardening import alive, children, env, wait_or_explain, wait_until
+from test_sweep_hardening import (
+    alive,
+    children,
+    default_sigint,
+    env,
+    wait_or_explain,
+    wait_until,
+)
 
 from baselines.sweep import FAILURES, load_result
 from baselines.training.resume import INTERRUPTED_DIR
@@ -55,7 +62,8 @@ def interrupt(tmp_path: Path, spec: Path, ready: Any, signum: int) -> None:
     """Start the sweep, wait for ``ready()``, send ``signum`` to the driver, and wait until
     the driver and its worker are gone."""
     proc = subprocess.Popen(sweep_argv(tmp_path, spec), cwd=tmp_path, env=env(),
-                            start_new_session=True, stdout=subprocess.DEVNULL,
+                            start_new_session=True, preexec_fn=default_sigint,
+                            stdout=subprocess.DEVNULL,
                             stderr=(tmp_path / "driver.err").open("wb"))  # fmt: skip
     workers: list[int] = []
     try:
