@@ -19,7 +19,7 @@ from __future__ import annotations
 import sys
 from collections import Counter
 from pathlib import Path
-from types import CodeType, FrameType
+from types import CodeType, FrameType, ModuleType
 from typing import Any
 
 import numpy as np
@@ -57,7 +57,11 @@ class _Mission:
                 and value.dtype.kind == "f"
                 and bool(np.array_equal(value, wp))
             )
-        if depth == 0 or isinstance(value, (int, float, bool, bytes, type)) or value is None:
+        # A module is code, not data (and reading some of torch's deprecated module
+        # attributes warns).
+        if depth == 0 or isinstance(value, (int, float, bool, bytes, type, ModuleType)):
+            return False
+        if value is None:
             return False
         if isinstance(value, dict):
             items = list(value.keys()) + list(value.values()) if len(value) <= MAX_ITEMS else []
