@@ -13,6 +13,7 @@ import pytest
 pytest.importorskip("stable_baselines3")
 
 from stable_baselines3.common.vec_env import VecMonitor  # noqa: E402
+from test_informative_learned import discounted_shaping  # noqa: E402
 
 from auv_gym.envs.informative_config import InformativeConfig  # noqa: E402
 from auv_gym.envs.informative_fields import draw_endpoints, make_bank  # noqa: E402
@@ -102,23 +103,7 @@ def _shaping_sums(gamma: float, weight: float, n: int, **kw: object) -> tuple[np
     env.reset()
     core = env.geodesic.core  # type: ignore[union-attr]
     first = (core.start.copy(), core.end.copy(), core.field.copy())
-    rng = np.random.default_rng(0)
-    acc, disc, done = np.zeros(n), np.ones(n), np.zeros(n, dtype=bool)
-    orig = raw.step_wait
-    captured: dict[str, np.ndarray] = {}
-
-    def spy() -> tuple:
-        out = orig()
-        captured["raw"] = np.asarray(out[1], dtype=np.float64)
-        return out
-
-    raw.step_wait = spy  # type: ignore[method-assign]
-    while not done.all():
-        _, shaped, dones, _ = env.step(rng.uniform(-1, 1, (n, 1)).astype(np.float32))
-        live = ~done
-        acc[live] += disc[live] * (shaped[live] - captured["raw"][live])
-        disc *= gamma
-        done |= dones
+    acc = discounted_shaping(raw, env, n, gamma)
     return (acc, *first)
 
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -24,14 +25,10 @@ SHIPPED = ROOT / "baselines" / "models" / "informative" / "ppo_informative.zip"
 LEARNED = ROOT / "results" / "informative" / "learned" / "learned.json"
 
 
-def _episode_sums(gamma: float, weight: float, n: int = 3) -> tuple[list[float], list[float]]:
-    """Run random actions until every sub-env finished one episode; per sub-env the
-    discounted sum of (shaped - raw) reward over its first episode, and ``w r(s_0)``."""
-    raw = VecMonitor(NativeVecEnv.make(n, "AUVInformative-v0", field="random", dt=0.5))
-    raw.seed(3)
-    env = DistanceShaping(raw, distance_weight=weight, gamma=gamma)
-    obs = env.reset()
-    r0 = weight * obs[:, 0].astype(np.float64)
+def discounted_shaping(raw: Any, env: Any, n: int, gamma: float) -> np.ndarray:
+    """Fly ``env`` (a shaping wrapper over ``raw``) with seeded random actions until every
+    sub-env's first episode ends; per sub-env the discounted sum of shaped minus raw reward
+    (the raw rewards read from ``raw.step_wait`` itself)."""
     rng = np.random.default_rng(0)
     acc, disc, done = np.zeros(n), np.ones(n), np.zeros(n, dtype=bool)
     orig = raw.step_wait
@@ -42,13 +39,25 @@ def _episode_sums(gamma: float, weight: float, n: int = 3) -> tuple[list[float],
         captured["raw"] = np.asarray(out[1], dtype=np.float64)
         return out
 
-    raw.step_wait = spy  # type: ignore[method-assign]
+    raw.step_wait = spy
     while not done.all():
         _, shaped, dones, _ = env.step(rng.uniform(-1, 1, (n, 1)).astype(np.float32))
         live = ~done
         acc[live] += disc[live] * (shaped[live] - captured["raw"][live])
         disc *= gamma
         done |= dones
+    return acc
+
+
+def _episode_sums(gamma: float, weight: float, n: int = 3) -> tuple[list[float], list[float]]:
+    """Run random actions until every sub-env finished one episode; per sub-env the
+    discounted sum of (shaped - raw) reward over its first episode, and ``w r(s_0)``."""
+    raw = VecMonitor(NativeVecEnv.make(n, "AUVInformative-v0", field="random", dt=0.5))
+    raw.seed(3)
+    env = DistanceShaping(raw, distance_weight=weight, gamma=gamma)
+    obs = env.reset()
+    r0 = weight * obs[:, 0].astype(np.float64)
+    acc = discounted_shaping(raw, env, n, gamma)
     return acc.tolist(), r0.tolist()
 
 
